@@ -1,0 +1,37 @@
+# facet — compress measured spectral BRDFs into a factored microfacet model and render
+# measured vs compressed side by side (see README.md and DESIGN notes in each layer).
+cmake_minimum_required(VERSION 3.20)
+project(facet LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FACET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FACET_BUILD_TESTS "Build the Catch2 tests" ON)
+option(FACET_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(FACET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(cmake/Dependencies.cmake)
+
+# Layers, lowest first; each folder is one library and only links the ones below it.
+add_subdirectory(brdf)
+add_subdirectory(compress)
+add_subdirectory(renderer)
+add_subdirectory(app)
+
+if(FACET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FACET_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

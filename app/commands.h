@@ -1,0 +1,17 @@
+// The subcommands of the `facet` executable; each lives in its own app/cmd_<name>.cpp and
+// registers itself on the CLI11 app with its options and a callback.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace facet::app {
+
+void add_measure_command(CLI::App& app);  // virtual acquisition → .bsdf / .binary
+void add_info_command(CLI::App& app);     // describe any material file
+void add_eval_command(CLI::App& app);     // fr for direction pairs from a file or stdin
+void add_fit_command(CLI::App& app);      // compress a BRDF → .fbrdf
+void add_render_command(CLI::App& app);   // render a scene
+void add_compare_command(CLI::App& app);  // relative-error heatmap of two images
+void add_run_command(CLI::App& app);      // the main job: fit, render both, compare, report
+
+}  // namespace facet::app

@@ -1,0 +1,36 @@
+// `facet`: compress measured spectral BRDFs and render measured vs compressed side by side.
+// A thin wrapper: every subcommand is in app/cmd_<name>.cpp; library errors (facet::Error)
+// become one line on stderr and exit status 1.
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.h"
+#include "brdf/util/error.h"
+#include "brdf/util/progress.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"facet — measured spectral BRDFs: compress, render, compare"};
+  app.require_subcommand(1);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "no progress bars");
+  facet::app::add_measure_command(app);
+  facet::app::add_info_command(app);
+  facet::app::add_eval_command(app);
+  facet::app::add_fit_command(app);
+  facet::app::add_render_command(app);
+  facet::app::add_compare_command(app);
+  facet::app::add_run_command(app);
+  app.parse_complete_callback([&] { facet::set_progress_enabled(!quiet); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const facet::Error& e) {
+    std::fprintf(stderr, "facet: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "facet: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

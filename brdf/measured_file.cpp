@@ -1,0 +1,53 @@
+// Format detection and dispatch for measured BRDF files (see measured_file.h).
+#include "brdf/measured_file.h"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/merl/merl_brdf.h"
+#include "brdf/rgl/rgl_brdf.h"
+#include "brdf/util/error.h"
+
+namespace facet {
+
+MeasuredFormat detect_measured_format(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open file");
+  char head[12] = {};
+  in.read(head, sizeof head);
+  std::streamsize got = in.gcount();
+  if (got == 12 && std::memcmp(head, "tensor_file\0", 12) == 0) return MeasuredFormat::Rgl;
+  if (got >= 12) {
+    int32_t dims[3];
+    std::memcpy(dims, head, 12);
+    std::error_code ec;
+    auto size = std::filesystem::file_size(path, ec);
+    if (!ec && dims[0] > 0 && dims[1] > 0 && dims[2] > 0 && dims[0] <= 4096 && dims[1] <= 4096 &&
+        dims[2] <= 4096 &&
+        size == 12 + uint64_t(dims[0]) * uint64_t(dims[1]) * uint64_t(dims[2]) * 3 * 8)
+      return MeasuredFormat::Merl;
+  }
+  return MeasuredFormat::Unknown;
+}
+
+BrdfPtr load_measured(const std::string& path, const LoadOptions& options) {
+  switch (detect_measured_format(path)) {
+    case MeasuredFormat::Rgl: return load_rgl(path, options);
+    case MeasuredFormat::Merl: return load_merl(path);
+    default:
+      fail(path, ": not a measured BRDF file (expected an RGL tensor file starting with "
+                 "'tensor_file' or a MERL .binary file of 90x90x180x3 doubles)");
+  }
+}
+
+std::string describe_measured(const std::string& path) {
+  switch (detect_measured_format(path)) {
+    case MeasuredFormat::Rgl: return describe_rgl(path);
+    case MeasuredFormat::Merl: return describe_merl(path);
+    default: fail(path, ": not a measured BRDF file");
+  }
+}
+
+}  // namespace facet

@@ -1,0 +1,27 @@
+# Third-party libraries, all from Debian 12 packages (scripts/setup-deps.sh installs them).
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+if(FACET_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(Catch)
+endif()
+
+# Debian's OpenImageIO config names /usr/include/opencv4 as an include directory, which exists
+# only when OpenCV's headers are installed. Drop it so the target is usable without OpenCV.
+foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${_oiio_target})
+    foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+      get_target_property(_dirs ${_oiio_target} ${_prop})
+      if(_dirs)
+        list(FILTER _dirs EXCLUDE REGEX "opencv4")
+        set_target_properties(${_oiio_target} PROPERTIES ${_prop} "${_dirs}")
+      endif()
+    endforeach()
+  endif()
+endforeach()

@@ -1,0 +1,6 @@
+# renderer/: scene files, meshes, the Embree scene, the spectral path tracer, film and image
+# output, and image comparison (relative error, heatmaps, statistics).
+file(GLOB FACET_RENDERER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+add_library(facet_renderer STATIC ${FACET_RENDERER_SOURCES})
+target_link_libraries(facet_renderer PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
+  tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Build facet and run the default test suite (everything but the ctest label "slow").
+# FACET_BUILD_DIR picks the build folder; arguments go to cmake's configure step.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${FACET_BUILD_DIR:-$root/build}"
+FACET_BUILD_DIR="$build" "$root/scripts/build.sh" "$@"
+cd "$build"
+ctest --output-on-failure -LE slow -j "$(nproc)"

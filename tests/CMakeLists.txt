@@ -1,0 +1,20 @@
+# Catch2 v2 tests: one executable per layer (tests/<layer>/*.cpp), each test case registered
+# with ctest. Test cases tagged [slow] are left out of the default run and registered again
+# under the ctest label "slow" (run them with: ctest -L slow).
+add_library(facet_test_main STATIC support/catch_main.cpp support/chi2.cpp support/test_paths.cpp)
+target_link_libraries(facet_test_main PUBLIC Catch2::Catch2 facet_brdf)
+target_include_directories(facet_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(facet_test_main PRIVATE
+  FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FACET_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+foreach(layer brdf compress renderer)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  if(_tests)
+    add_executable(facet_tests_${layer} ${_tests})
+    target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
+    catch_discover_tests(facet_tests_${layer} TEST_SPEC "~[slow]" TEST_PREFIX "${layer}: "
+      PROPERTIES TIMEOUT 600)
+    add_test(NAME "${layer}: slow tests" COMMAND facet_tests_${layer} "[slow]")
+    set_tests_properties("${layer}: slow tests" PROPERTIES LABELS slow TIMEOUT 3000)
+  endif()
+endforeach()
