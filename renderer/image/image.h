@@ -1,0 +1,43 @@
+// Float RGB(A) images and their files, through OpenImageIO: linear OpenEXR with metadata
+// (spp, time, scene, ...) and tone-mapped 8-bit sRGB PNG. Every write goes to a temporary
+// file in the same folder and is renamed into place, so no half-written image is ever left.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace facet::render {
+
+/// Row-major, top row first, interleaved channels (3 = RGB, 4 = RGBA).
+struct Image {
+  int width = 0, height = 0, channels = 3;
+  std::vector<float> pixels;
+
+  Image() = default;
+  Image(int w, int h, int c = 3) : width(w), height(h), channels(c), pixels(size_t(w) * h * c, 0.f) {}
+  float* at(int x, int y) { return &pixels[(size_t(y) * width + x) * channels]; }
+  const float* at(int x, int y) const { return &pixels[(size_t(y) * width + x) * channels]; }
+  size_t pixel_count() const { return size_t(width) * height; }
+};
+
+/// String metadata written into the EXR header ("facet:spp" = "64", ...).
+using ImageMetadata = std::map<std::string, std::string>;
+
+/// Linear EXR (half or float channels) with metadata. Throws facet::Error naming the path.
+void write_exr(const std::string& path, const Image& image, const ImageMetadata& meta = {},
+               bool half = false);
+/// 8-bit sRGB PNG: linear values × 2^exposure, then the sRGB transfer curve, clamped to [0,1].
+/// A 4th channel, if present, is written as alpha.
+void write_png_srgb(const std::string& path, const Image& image, float exposure = 0.f);
+/// 8-bit PNG of values already in display space [0,1] (figures, heatmaps): no tone mapping.
+void write_png_display(const std::string& path, const Image& image);
+/// Read any image OpenImageIO reads as float RGB (or RGBA if it has alpha), with its metadata.
+Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
+
+/// sRGB transfer function (linear → display) for one value in [0, 1].
+float srgb_encode(float linear);
+/// Rec. 709 / sRGB luminance of linear RGB.
+inline float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
+
+}  // namespace facet::render
