@@ -37,12 +37,18 @@ void add_compare_command(CLI::App& app) {
                   "image with the view cosine in R and the light cosine in G at each pixel's first "
                   "hit: adds statistics near grazing (|cos| < cos 80°) vs the rest")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--floor", a.floor, "dark-pixel floor as a fraction of the mean object luminance")->capture_default_str();
-  cmd->add_option("--abs-floor", a.abs_floor, "absolute luminance floor (overrides --floor)");
+  cmd->add_option("--floor", a.floor, "dark-pixel floor as a fraction of the mean object luminance")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--abs-floor", a.abs_floor, "absolute luminance floor (overrides --floor)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--max-error", a.max_error,
-                  "top of the colour scale as a fraction (0.2 = 20 %); default: the 99th percentile rounded up");
+                  "top of the colour scale as a fraction (0.2 = 20 %); default: the 99th percentile rounded up")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--log", a.log, "logarithmic colour scale");
-  cmd->add_option("--decades", a.decades, "decades shown by the logarithmic scale")->capture_default_str();
+  cmd->add_option("--decades", a.decades, "decades shown by the logarithmic scale")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 12.0));
   cmd->add_flag("--psnr-peak-one", a.psnr_one, "PSNR with peak 1 instead of the largest reference luminance");
   cmd->add_option("--json", a.json, "write the statistics as JSON");
   cmd->add_option("--side-by-side", a.side_by_side, "figure PNG: A | B | heatmap");

@@ -25,9 +25,13 @@ namespace {
 
 std::string temp_sibling(const std::string& path) {
   fs::path p(path);
-  // Keep the extension last: gnuplot's pngcairo does not care, but it keeps names readable.
-  return (p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) +
-                             p.extension().string())).string();
+  // ".<stem>.tmp<pid><ext>": hidden, per process, the extension kept last.
+  std::string name = ".";
+  name += p.stem().string();
+  name += ".tmp";
+  name += std::to_string(getpid());
+  name += p.extension().string();
+  return (p.parent_path() / name).string();
 }
 
 void write_atomic(const std::string& path, const char* data, size_t size) {
@@ -145,6 +149,9 @@ void run_gnuplot(const std::string& script, const std::string& set_commands) {
 
 void run_gnuplot_to_png(const std::string& script, const std::string& png_path,
                         const std::string& pre) {
+  std::error_code ec;
+  fs::path folder = fs::absolute(png_path).parent_path();
+  if (!fs::is_directory(folder, ec)) fail(png_path, ": folder ", folder.string(), " does not exist");
   std::string tmp = temp_sibling(png_path);
   std::string cmds = pre.empty() ? "" : pre + "; ";
   cmds += "outfile=" + gnuplot_path(fs::absolute(tmp).string());
@@ -154,7 +161,6 @@ void run_gnuplot_to_png(const std::string& script, const std::string& png_path,
     std::remove(tmp.c_str());
     throw;
   }
-  std::error_code ec;
   if (!fs::is_regular_file(tmp, ec) || fs::file_size(tmp, ec) == 0) {
     std::remove(tmp.c_str());
     fail(png_path, ": gnuplot (", script, ") ran but wrote no image");

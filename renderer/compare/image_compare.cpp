@@ -166,11 +166,17 @@ CompareResult compare_images(const Image& ref, const Image& cmp, const CompareOp
   }
 
   r.relative_error.assign(n, 0.f);
-  const float floor = float(r.floor);
+  const double floor = r.floor;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const auto& range) {
     for (size_t i = range.begin(); i < range.end(); ++i)
-      if (r.mask[i]) r.relative_error[i] = std::fabs(yc[i] - yr[i]) / std::max(yr[i], floor);
+      if (r.mask[i])
+        r.relative_error[i] = float(std::fabs(double(yc[i]) - double(yr[i])) / std::max(double(yr[i]), floor));
   });
+  // Only a floor absurdly small for the images' range can overflow a float error.
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(r.relative_error[i]))
+      fail("floor ", r.floor, " (", r.floor_rule, ") is too small for ", rn, ": the relative error of "
+           "pixel (x ", i % r.width, ", y ", i / r.width, ") overflows; give a larger floor");
   r.all = error_stats(r.relative_error, yr, yc, r.mask, r.psnr_peak);
 
   if (!masks.grazing.empty()) {

@@ -258,6 +258,10 @@ TEST_CASE("bad inputs are errors naming the image or the argument", "[compare]")
   CompareOptions black = named;
   black.floor_absolute = 0.01;  // a black reference is fine with an absolute floor
   CHECK(compare_images(grey(8, 6, 0.f), a, black).all.mean == Approx(50.0).epsilon(kTol));
+  CompareOptions tiny = named;
+  tiny.floor_absolute = 1e-40;  // 0.5 / 1e-40 does not fit a float
+  CHECK_THAT(message([&] { compare_images(grey(8, 6, 0.f), a, tiny); }),
+             Catch::Contains("too small") && Catch::Contains("ref.exr"));
   CompareOptions zero = named;
   zero.floor_fraction = 0.0;
   CHECK_THAT(message([&] { compare_images(a, a, zero); }), Catch::Contains("floor"));

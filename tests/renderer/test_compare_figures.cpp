@@ -154,6 +154,7 @@ TEST_CASE("heatmap figure PNG: known pixels, colour bar, nothing half-written", 
   }
   CHECK(!fs::exists(png2));
   CHECK(files_in(dir) == 1);
+  CHECK_THROWS_WITH(write_heatmap_png(dir + "/missing/heat.png", r, s), Catch::Contains("does not exist"));
 }
 
 TEST_CASE("side-by-side figure: reference | compressed | heatmap", "[compare]") {
@@ -198,7 +199,7 @@ TEST_CASE("error-against-time plot: PNG with its script and data, re-runnable", 
   LinePlot lp;
   lp.title = "fit error per sweep";
   lp.x_label = "time [s]";
-  lp.y_label = "E";
+  lp.y_label = "fit error E";
   lp.width = 640;
   lp.height = 400;
   lp.series = {{"E", {0, 1, 2}, {3, 2, 1.5}}};
