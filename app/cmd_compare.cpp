@@ -22,6 +22,17 @@ struct CompareArgs {
   bool log = false, psnr_one = false;
   float exposure = 0.f;
 };
+// CLI11's PositiveNumber prints DBL_MAX in its message; this one says what is expected.
+const CLI::Validator kPositive(
+    [](std::string& v) {
+      try {
+        double d = std::stod(v);
+        if (d > 0.0 && std::isfinite(d)) return std::string();
+      } catch (...) {
+      }
+      return "expected a positive number, got '" + v + "'";
+    },
+    "POSITIVE");
 }  // namespace
 
 void add_compare_command(CLI::App& app) {
@@ -39,12 +50,12 @@ void add_compare_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--floor", a.floor, "dark-pixel floor as a fraction of the mean object luminance")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd->add_option("--abs-floor", a.abs_floor, "absolute luminance floor (overrides --floor)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd->add_option("--max-error", a.max_error,
                   "top of the colour scale as a fraction (0.2 = 20 %); default: the 99th percentile rounded up")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd->add_flag("--log", a.log, "logarithmic colour scale");
   cmd->add_option("--decades", a.decades, "decades shown by the logarithmic scale")
       ->capture_default_str()

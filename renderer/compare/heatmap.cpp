@@ -60,7 +60,8 @@ std::string caption(const CompareResult& r, const HeatmapScale& s) {
      << ",  luminance floor " << std::setprecision(3) << r.floor << "\n"
      << r.all.count << " object pixels:  mean " << pct(r.all.mean) << ",  median " << pct(r.all.median)
      << ",  p95 " << pct(r.all.p95) << ",  p99 " << pct(r.all.p99) << "\n"
-     << "colour " << s.rule << ", clamped at the top;  grey: background";
+     << "colour " << s.rule << ", clamped at the top"
+     << (r.all.count < r.mask.size() ? ";  grey: background (not an object pixel)" : "");
   return os.str();
 }
 
@@ -74,7 +75,7 @@ std::string figure_script(const FigureLayout& L, int w, int h, const HeatmapScal
   double x_max = L.panels * w + (L.panels - 1) * gap_units - 0.5;
   std::ostringstream g;
   g.precision(10);
-  g << "# facet: relative-error figure (gnuplot " << "pngcairo). Re-run: gnuplot -e \"outfile='x.png'\" this.gp\n"
+  g << "# facet: relative-error figure; panels are 8-bit RGB files, top row first\n"
     << "if (!exists(\"outfile\")) outfile = 'figure.png'\n"
     << "set terminal pngcairo size " << L.width << "," << L.height
     << " noenhanced font 'Sans,10' background rgb 'white'\n"

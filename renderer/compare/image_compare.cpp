@@ -41,7 +41,7 @@ std::vector<float> luminances(const Image& img) {
 void check_flags(const std::vector<uint8_t>& flags, size_t n, const std::string& name,
                  const Image& ref, const std::string& ref_name) {
   if (flags.size() != n)
-    fail(name, ": has ", flags.size(), " entries, expected one per pixel of ", ref_name, " (",
+    fail(name, ": has ", flags.size(), " pixels, expected one per pixel of ", ref_name, " (",
          ref.width, "x", ref.height, " = ", n, ")");
 }
 
