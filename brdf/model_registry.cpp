@@ -1,14 +1,82 @@
-// The table of analytic models (see model_registry.h).
+// The table of analytic models (see model_registry.h): names, one-line summaries with the
+// parameters and their defaults, and construction from ModelParams.
 #include "brdf/model_registry.h"
 
 #include "brdf/analytic/lambertian.h"
+#include "brdf/analytic/microfacet_brdf.h"
+#include "brdf/analytic/morpho.h"
 #include "brdf/util/error.h"
 
 namespace facet {
 
+namespace {
+
+const char* kRoughness = "alpha=0.1 (or alpha_x=, alpha_y=; x = tangent), two_sided=0";
+
+// alpha sets both; alpha_x / alpha_y override one axis each.
+void roughness(const ModelParams& p, float& ax, float& ay) {
+  float a = p.get_float("alpha", 0.1f);
+  ax = p.get_float("alpha_x", a);
+  ay = p.get_float("alpha_y", a);
+  for (float v : {ax, ay})
+    if (!(v >= 1e-3f && v <= 4.f))
+      fail(p.context(), ": roughness alpha must lie in [0.001, 4], got ", v);
+}
+
+FresnelSpec conductor(const ModelParams& p) {
+  FresnelSpec f;
+  bool has_eta = p.has("eta") || p.has("k");
+  std::string metal = p.get_string("metal", has_eta ? "" : "gold");
+  if (has_eta) {
+    if (!metal.empty()) fail(p.context(), ": give either metal= or eta=/k=, not both");
+    float eta = p.get_float("eta", 1.f), k = p.get_float("k", 0.f);
+    if (!(eta > 0 && k >= 0)) fail(p.context(), ": need eta > 0 and k >= 0, got ", eta, ", ", k);
+    f.kind = FresnelSpec::Kind::Conductor;
+    f.conductor = {SpectrumTable::constant(eta), SpectrumTable::constant(k)};
+    f.name = str("eta=", eta, " k=", k);
+  } else if (metal == "perfect") {
+    f.kind = FresnelSpec::Kind::Perfect;
+    f.name = "perfect mirror (F=1)";
+  } else {
+    f.kind = FresnelSpec::Kind::Conductor;
+    f.conductor = metal_ior(metal);
+    f.name = metal;
+  }
+  return f;
+}
+
+FresnelSpec dielectric(const ModelParams& p) {
+  FresnelSpec f;
+  f.kind = FresnelSpec::Kind::Dielectric;
+  f.cauchy_a = p.get_float("ior", 1.5f);
+  f.cauchy_b = p.get_float("cauchy_b", 0.f);
+  if (!(f.cauchy_a > 0)) fail(p.context(), ": ior must be positive, got ", f.cauchy_a);
+  f.name = f.cauchy_b == 0.f ? str("ior=", f.cauchy_a)
+                             : str("ior=", f.cauchy_a, "+", f.cauchy_b, "/lambda_um^2");
+  return f;
+}
+
+BrdfPtr microfacet(NdfKind kind, bool is_conductor, const ModelParams& p) {
+  float ax, ay;
+  roughness(p, ax, ay);
+  FresnelSpec f = is_conductor ? conductor(p) : dielectric(p);
+  return std::make_shared<MicrofacetBrdf>(kind, ax, ay, f, p.get_int("two_sided", 0) != 0);
+}
+
+}  // namespace
+
 std::vector<ModelInfo> list_models() {
+  std::string metals = "metal=gold|silver|copper|aluminium|perfect (or eta=, k= constants), ";
+  std::string glass = "ior=1.5 (Cauchy a), cauchy_b=0 (um^2), ";
   return {
       {"lambertian", "ideal diffuse; albedo=0.5 (or albedo=a,b,.. with wavelengths=l1,l2,..), two_sided=0"},
+      {"ggx_conductor", "anisotropic GGX metal, height-correlated Smith; " + metals + kRoughness},
+      {"beckmann_conductor", "anisotropic Beckmann metal, height-correlated Smith; " + metals + kRoughness},
+      {"ggx_dielectric", "reflection-only rough dielectric interface, GGX; " + glass + kRoughness},
+      {"beckmann_dielectric", "reflection-only rough dielectric interface, Beckmann; " + glass + kRoughness},
+      {"morpho", "Morpho-like iridescent blue (chitin/air multilayer on ridges over a melanin base); "
+                 "layers=6, chitin_nm=80, air_nm=115, n_chitin=1.56, alpha_x=0.08, alpha_y=0.25, "
+                 "lamella_width_nm=1500, ridge_ratio=0.6, base_albedo=0.04, two_sided=0"},
   };
 }
 
@@ -21,6 +89,16 @@ BrdfPtr make_model(const std::string& name, const ModelParams& p) {
                               ? SpectrumTable::constant(albedo[0])
                               : SpectrumTable(lambda, albedo);
     model = std::make_shared<Lambertian>(table, p.get_int("two_sided", 0) != 0);
+  } else if (name == "ggx_conductor") {
+    model = microfacet(NdfKind::Ggx, true, p);
+  } else if (name == "beckmann_conductor") {
+    model = microfacet(NdfKind::Beckmann, true, p);
+  } else if (name == "ggx_dielectric") {
+    model = microfacet(NdfKind::Ggx, false, p);
+  } else if (name == "beckmann_dielectric") {
+    model = microfacet(NdfKind::Beckmann, false, p);
+  } else if (name == "morpho") {
+    model = std::make_shared<MorphoBrdf>(MorphoParams::from(p));
   } else {
     std::string names;
     for (const auto& m : list_models()) names += " " + m.name;
