@@ -21,9 +21,13 @@ class ThinFilmStack {
   /// Unpolarised reflectance for light arriving from the incidence medium at angle θ
   /// (cos θ clamped to [0, 1]; cos θ = 0 gives 1), wavelength λ in nm.
   double reflectance(double cos_theta, double lambda_nm) const;
+  /// The general complex-arithmetic path (reflectance() uses a faster real one when all
+  /// indices are real and none is below the incidence medium's).
+  double reflectance_complex(double cos_theta, double lambda_nm) const;
   const std::vector<ThinFilmLayer>& layers() const { return layers_; }
 
  private:
+  bool real_ = false;
   double n0_;
   std::vector<ThinFilmLayer> layers_;
   std::complex<double> ns_;

@@ -50,6 +50,16 @@ TEST_CASE("Thin-film stack: bare substrate and a quarter-wave layer match closed
   CHECK(hw.reflectance(1.0, l0) == Approx(fresnel_dielectric(1.0, ns)).epsilon(1e-10));
   // Grazing incidence reflects everything; the result stays in [0, 1].
   CHECK(qw.reflectance(0.0, l0) == Approx(1.0).epsilon(1e-6));
+  // The fast real-arithmetic path equals the general complex one (double rounding only).
+  ThinFilmStack stack(1.0, {{1.56, 80}, {1.0, 115}, {1.56, 80}, {1.0, 115}, {1.56, 80}}, 1.56);
+  for (double c : {1.0, 0.8, 0.4, 0.1, 0.001})
+    for (double l : {360.0, 455.0, 610.0, 990.0})
+      CHECK(stack.reflectance(c, l) == Approx(stack.reflectance_complex(c, l)).margin(1e-12));
+  // An absorbing film (complex path) thick enough that nothing returns from below
+  // (exp(−4πkd/λ) < 1e-20) reflects like the bulk absorber: the conductor Fresnel formula.
+  ThinFilmStack thick(1.0, {{{1.56, 0.05}, 50000}}, 1.0);
+  for (double c : {1.0, 0.5, 0.1})
+    CHECK(thick.reflectance(c, 500) == Approx(fresnel_conductor(c, 1.56, 0.05)).epsilon(1e-9));
 }
 
 TEST_CASE("Morpho: blue peak near normal incidence that shifts to shorter wavelengths") {
