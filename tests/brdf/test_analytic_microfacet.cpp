@@ -97,41 +97,48 @@ TEST_CASE("NDF and visible normals are normalised (GGX, Beckmann, anisotropic)")
     }
 }
 
-TEST_CASE("Microfacet samplers match their pdf (chi-square)") {
-  // 4 models × 3 roughnesses × 3 incidences + the Morpho below share α = 1% (Šidák).
+// 4 models × 3 roughnesses × 3 incidences + the Morpho below share α = 1% (Šidák).
+static void chi2_microfacet(const char* name) {
   const int kTests = 4 * 3 * 3 + 3;
-  for (const char* name : kMicrofacetModels)
-    for (float a : {0.05f, 0.3f, 1.0f})
-      for (float th_deg : {5.f, 45.f, 85.f}) {
-        auto m = model(name, {str("alpha_x=", a), str("alpha_y=", 0.5f * a)});
-        // Near-normal incidence with the narrowest lobe puts it at the pole, where the
-        // harness's (cos θ, φ) cells squeeze θ so much that Simpson's rule needs 256
-        // sub-intervals per cell (seconds per test): that case is the [slow] test below; the
-        // default suite tests α = 0.05 at 20° instead.
-        if (a < 0.1f && th_deg < 10.f) th_deg = 20.f;
-        Vec3 wi = spherical_direction(th_deg * kPi / 180, 0.5f);
-        test::Chi2Options opt;
-        opt.samples = 400000;
-        opt.cos_bins = 40;
-        opt.phi_bins = 80;
-        opt.num_tests = kTests;
-        // The harness integrates the pdf over each cell with Simpson's rule; a lobe of
-        // α = 0.05 spans only a few sub-intervals of a 12-point rule, so use a finer one.
-        // Coarser cells keep that affordable (the lobe still spans several cells).
-        // Near the horizon the lobe is squeezed in θ and needs the finer cells.
-        if (a < 0.1f) {
-          opt.integration_res = 64;
-          if (th_deg < 60.f) {
-            opt.cos_bins = 20;
-            opt.phi_bins = 40;
-          }
+  for (float a : {0.05f, 0.3f, 1.0f})
+    for (float th_deg : {5.f, 45.f, 85.f}) {
+      auto m = model(name, {str("alpha_x=", a), str("alpha_y=", 0.5f * a)});
+      // Near-normal incidence with the narrowest lobe puts it at the pole, where the
+      // harness's (cos θ, φ) cells squeeze θ so much that Simpson's rule needs 256
+      // sub-intervals per cell (seconds per test): that case is the [slow] test below; the
+      // default suite tests α = 0.05 at 20° instead.
+      if (a < 0.1f && th_deg < 10.f) th_deg = 20.f;
+      Vec3 wi = spherical_direction(th_deg * kPi / 180, 0.5f);
+      test::Chi2Options opt;
+      opt.samples = 400000;
+      opt.cos_bins = 40;
+      opt.phi_bins = 80;
+      opt.num_tests = kTests;
+      // The harness integrates the pdf over each cell by Simpson's rule with 12 sub-intervals;
+      // an α = 0.05 lobe spans only a few of them, so use 64, on coarser cells (the lobe still
+      // spans several) except near the horizon, where it is squeezed in θ.
+      if (a < 0.1f) {
+        opt.integration_res = 64;
+        if (th_deg < 60.f) {
+          opt.cos_bins = 20;
+          opt.phi_bins = 40;
         }
-        auto r = test::chi2_test_brdf(*m, wi, opt);
-        INFO(name << " alpha " << a << " theta_i " << th_deg << ": " << r.message);
-        CHECK(r.passed);
-        // The pdf integrates to the fraction of samples that stay above the horizon.
-        CHECK(r.pdf_integral == Approx(r.valid_fraction).margin(5e-3));
       }
+      auto r = test::chi2_test_brdf(*m, wi, opt);
+      INFO(name << " alpha " << a << " theta_i " << th_deg << ": " << r.message);
+      CHECK(r.passed);
+      // The pdf integrates to the fraction of samples that stay above the horizon.
+      CHECK(r.pdf_integral == Approx(r.valid_fraction).margin(5e-3));
+    }
+}
+
+TEST_CASE("GGX conductor sampler matches its pdf (chi-square)") { chi2_microfacet("ggx_conductor"); }
+TEST_CASE("Beckmann conductor sampler matches its pdf (chi-square)") {
+  chi2_microfacet("beckmann_conductor");
+}
+TEST_CASE("GGX dielectric sampler matches its pdf (chi-square)") { chi2_microfacet("ggx_dielectric"); }
+TEST_CASE("Beckmann dielectric sampler matches its pdf (chi-square)") {
+  chi2_microfacet("beckmann_dielectric");
 }
 
 TEST_CASE("Narrow microfacet lobes at near-normal incidence match their pdf", "[slow]") {
