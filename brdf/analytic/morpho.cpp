@@ -2,6 +2,7 @@
 #include "brdf/analytic/morpho.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -113,7 +114,7 @@ static std::shared_ptr<const MorphoBrdf::AlbedoTable> albedo_table(const MorphoB
 
   auto table = std::make_shared<MorphoBrdf::AlbedoTable>();
   table->es.assign(size_t(kNl) * kNp * kNt, 0.f);
-  tbb::parallel_for(0, kNl, [&](int l) {
+  auto fill = [&](int l) {
     float lambda = kL0 + kDl * l;
     // Layer reflectance on cos θ' nodes at this λ (exact TMM), linearly interpolated below.
     std::vector<float> R(kNc);
@@ -148,7 +149,10 @@ static std::shared_ptr<const MorphoBrdf::AlbedoTable> albedo_table(const MorphoB
         float e = float(sum / (kQuad * kQuad));
         table->es[(size_t(l) * kNp + ip) * kNt + it] = std::clamp(e, 0.f, 1.f);
       }
-  });
+  };
+  // Isolated: while this thread waits for the loop (holding the cache mutex) it must not pick
+  // up an unrelated outer task that could construct another Morpho and lock the mutex again.
+  tbb::this_task_arena::isolate([&] { tbb::parallel_for(0, kNl, fill); });
   cache[key] = table;
   return table;
 }
