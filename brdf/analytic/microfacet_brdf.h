@@ -8,7 +8,8 @@
 //    the REFLECTION-ONLY part of a rough dielectric interface: the transmitted energy leaves
 //    the model (as if absorbed below), so the albedo is the reflected fraction only.
 // Single scattering loses the energy of inter-reflections between microfacets, so the albedo
-// is below F even for F = 1 (about 1 − albedo is lost at α = 1; see the tests).
+// is below F even for F = 1: GGX α = 1 keeps 1 − ln 2 ≈ 0.31 at normal incidence, α = 0.3
+// keeps 0.88 (tests/brdf/test_analytic_energy.cpp lists the values).
 // Sampling: visible normals (GGX, Heitz 2018) or D·cos (Beckmann), reflected about h.
 #pragma once
 
