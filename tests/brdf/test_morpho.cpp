@@ -107,7 +107,8 @@ TEST_CASE("Morpho: lobe width grows with wavelength (diffraction)") {
   // multilayer factor R is identical: h along the normal, and h tilted 20° across the
   // ridges. Their ratio is the NDF ratio (times λ-independent G and V factors); a wider lobe
   // at longer λ makes the tilted one relatively brighter.
-  const auto& m = dynamic_cast<const MorphoBrdf&>(*make_model("morpho", {}));
+  auto model = make_model("morpho", {});
+  const auto& m = dynamic_cast<const MorphoBrdf&>(*model);
   auto pair_about = [](float tilt, Vec3& wi, Vec3& wo) {
     Vec3 h{0, std::sin(tilt), std::cos(tilt)};
     Vec3 t{0, std::cos(tilt), -std::sin(tilt)};  // in the y–z plane, ⟂ h
@@ -142,7 +143,8 @@ TEST_CASE("Morpho: ridge shadowing depends on azimuth, not only on elevation") {
 }
 
 TEST_CASE("Morpho: the diffuse base is weighted by what the layer does not reflect") {
-  const auto& m = dynamic_cast<const MorphoBrdf&>(*make_model("morpho", {}));
+  auto model = make_model("morpho", {});
+  const auto& m = dynamic_cast<const MorphoBrdf&>(*model);
   // Far from the lobe the BRDF is the base term ρb/π (1 − Es(wi))(1 − Es(wo)): it depends on
   // both directions (a constant ρd cannot fit it) and is darker where the layer reflects.
   Vec3 wi{0, 0, 1};
