@@ -1,12 +1,72 @@
-// RGL measured BSDF (Dupuy & Jakob 2018) as a facet BRDF. PLACEHOLDER until issue 2's RGL
-// work lands: the real header replaces this file.
+// RGL measured BSDF (Dupuy & Jakob 2018, "An Adaptive Parameterization for Efficient Material
+// Acquisition and Rendering") as a facet BRDF: spectral and RGB files, isotropic and
+// anisotropic (φi reductions 1, 2 and 4, mirrored like Mitsuba 3's `measured` plugin).
+//
+// Evaluation and sampling follow the reference loader (powitacq, REFERENCES.md §1):
+//   u_wm = square(wm) (φm relative to φi if isotropic), sample = vndf.invert(u_wm | φi, θi),
+//   fr·cosθo = spectra(sample | φi, θi, λ) · ndf(u_wm) / (4 σ(u_wi)),
+// so for the same file and directions eval()·cosθo equals powitacq's value to float precision
+// (facet returns fr without the cosine, so it divides by cosθo, floored at 1e-6). RGB files
+// clip negative channels to 0 and give fr at λ with rgb_basis() (spectrum.h). Sampling warps
+// through the luminance and vndf tables; pdf() is the density sample() draws with.
+// Elevations use the robust 2·asin(|w − z|/2) (as Mitsuba 3) rather than acos(w.z).
 #pragma once
 
 #include <string>
 
 #include "brdf/measured_file.h"
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/warp2d.h"
 
 namespace facet {
+
+class RglBrdf final : public Brdf {
+ public:
+  /// Build from checked tables (read_rgl_tables or virtual acquisition); name is the file.
+  RglBrdf(RglTables tables, std::string name);
+
+  std::string describe() const override;
+  std::span<const float> bands() const override;
+  BandKind band_kind() const override { return rgb_ ? BandKind::Rgb : BandKind::Spectral; }
+  void eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+            std::span<float> out) const override;
+  void eval_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const override;
+  BrdfSample sample(const Vec3& wi, Vec2 u) const override;
+  float pdf(const Vec3& wi, const Vec3& wo) const override;
+
+  /// powitacq's value, fr·cosθo, at every held band (RGB: the three clipped channels).
+  void eval_cos_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const;
+
+  bool isotropic() const { return isotropic_; }
+  int reduction() const { return reduction_; }
+  /// Bytes of tables held in memory (data and CDFs).
+  size_t memory_bytes() const;
+  const std::string& description() const { return description_; }
+
+ private:
+  struct Lookup {
+    float param[2];  ///< (φi, θi) of the (mirrored) incident direction
+    Vec2 sample;     ///< position in the data tables
+    float factor;    ///< ndf(u_wm) / (4 σ(u_wi))
+  };
+  /// Everything eval needs that does not depend on the band; false if fr = 0.
+  bool lookup(Vec3 wi, Vec3 wo, Lookup& q) const;
+  /// Mirror wi (and wo) into the φi range the file covers (reduction 2, 4); returns the signs.
+  void mirror(Vec3& wi, Vec3* wo, float& sx, float& sy) const;
+
+  std::string name_, description_;
+  bool rgb_ = false, isotropic_ = true;
+  int reduction_ = 1;
+  std::vector<float> bands_;
+  Warp2D<0> ndf_, sigma_;
+  Warp2D<2> vndf_, luminance_;
+  Warp2D<3> values_;  ///< spectra (φi, θi, λ) or rgb (φi, θi, channel)
+};
+
+/// Load an RGL .bsdf file (only the bands LoadOptions asks for); errors name the file and field.
 BrdfPtr load_rgl(const std::string& path, const LoadOptions& options);
+/// Multi-line summary: format, spectral/RGB, isotropy and reduction, incidences, bands, table
+/// sizes, file size, description.
 std::string describe_rgl(const std::string& path);
+
 }  // namespace facet

@@ -1,0 +1,275 @@
+// Conditioned piecewise-bilinear 2-D tables and warps (powitacq's / Mitsuba 3's Marginal2D);
+// see warp2d.h for the algorithm and the deviations.
+#include "brdf/rgl/warp2d.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brdf/util/error.h"
+
+namespace facet {
+
+namespace {
+
+constexpr float kOneMinusEpsilon = 0.999999940395355225f;  // largest float below 1
+
+/// Lower node of the grid cell holding x (in node units), clamped to [0, n−2]; NaN → 0.
+inline uint32_t cell(float x, uint32_t n) {
+  if (!(x > 0.f)) return 0;
+  if (x >= float(n - 2)) return n - 2;
+  return static_cast<uint32_t>(x);
+}
+
+/// t ∈ [0,1] where the integral of a density linear from a (at 0) to b (at 1) reaches u:
+/// a·t + (b − a)·t²/2 = u (the quadratic formula, or u/mean for a near-constant density).
+inline float invert_linear(float u, float a, float b) {
+  bool is_const = std::abs(a - b) < 1e-4f * (a + b);
+  if (is_const) return a + b > 0 ? 2.f * u / (a + b) : 0.f;
+  float disc = std::max(0.f, a * a - 2.f * u * (a - b));
+  return (a - std::sqrt(disc)) / (a - b);
+}
+
+}  // namespace
+
+template <int D>
+Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
+                  std::array<std::vector<float>, D> params, Kind kind)
+    : width_(width), height_(height), params_(std::move(params)) {
+  if (width < 2 || height < 2) fail("Warp2D: a table needs at least 2x2 nodes");
+  inv_patch_x_ = float(width - 1);
+  inv_patch_y_ = float(height - 1);
+  patch_x_ = 1.f / inv_patch_x_;
+  patch_y_ = 1.f / inv_patch_y_;
+  size_t slices = 1;
+  for (int d = D - 1; d >= 0; --d) {
+    if (params_[d].empty()) fail("Warp2D: parameter ", d, " has no values");
+    param_step_[d] = params_[d].size() > 1 ? slices : 0;
+    slices *= params_[d].size();
+  }
+  const size_t n = size_t(width) * height;
+  if (data.size() != slices * n) fail("Warp2D: expected ", slices * n, " values, got ", data.size());
+  data_ = std::move(data);
+  if (kind == Kind::Table) return;
+
+  marginal_cdf_.resize(slices * height);
+  conditional_cdf_.resize(slices * n);
+  for (size_t s = 0; s < slices; ++s) {
+    float* d = data_.data() + s * n;
+    float* cond = conditional_cdf_.data() + s * n;
+    float* marg = marginal_cdf_.data() + s * height;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      for (uint32_t y = 0; y < height; ++y) {  // conditional CDF along each row
+        double sum = 0;
+        size_t i = size_t(y) * width;
+        cond[i] = 0.f;
+        for (uint32_t x = 0; x + 1 < width; ++x, ++i) {
+          sum += 0.5 * (double(d[i]) + double(d[i + 1]));
+          cond[i + 1] = float(sum);
+        }
+      }
+      marg[0] = 0.f;  // marginal CDF over rows, from the row integrals
+      double sum = 0;
+      for (uint32_t y = 0; y + 1 < height; ++y) {
+        sum += 0.5 * (double(cond[(y + 1) * size_t(width) - 1]) +
+                      double(cond[(y + 2) * size_t(width) - 1]));
+        marg[y + 1] = float(sum);
+      }
+      float total = marg[height - 1];
+      if (total > 0.f && std::isfinite(total)) break;
+      std::fill(d, d + n, 1.f);  // nothing to sample: use the uniform distribution instead
+    }
+    float norm = 1.f / marg[height - 1];
+    for (size_t i = 0; i < n; ++i) {
+      cond[i] *= norm;
+      d[i] *= norm;
+    }
+    for (uint32_t y = 0; y < height; ++y) marg[y] *= norm;
+  }
+}
+
+template <int D>
+typename Warp2D<D>::ParamPos Warp2D<D>::locate(const float* param) const {
+  ParamPos pp;
+  for (int d = 0; d < D; ++d) {
+    const std::vector<float>& v = params_[d];
+    uint32_t n = static_cast<uint32_t>(v.size());
+    if (n == 1) {
+      pp.w0[d] = 1.f;
+      pp.w1[d] = 0.f;
+      continue;
+    }
+    float x = param[d];
+    uint32_t i = find_interval(n, [&](uint32_t k) { return v[k] <= x; });
+    float t = (x - v[i]) / (v[i + 1] - v[i]);
+    t = t > 0.f ? std::min(t, 1.f) : 0.f;  // clamp to the ends (and NaN → the first value)
+    pp.w1[d] = t;
+    pp.w0[d] = 1.f - t;
+    pp.slice += param_step_[d] * i;
+  }
+  return pp;
+}
+
+template <int D>
+std::pair<Vec2, float> Warp2D<D>::sample(Vec2 u, const float* param) const {
+  u.x = std::clamp(u.x, 1.f - kOneMinusEpsilon, kOneMinusEpsilon);
+  u.y = std::clamp(u.y, 1.f - kOneMinusEpsilon, kOneMinusEpsilon);
+  if (!(u.x == u.x)) u.x = 0.5f;  // NaN input
+  if (!(u.y == u.y)) u.y = 0.5f;
+  ParamPos pp = locate(param);
+  const size_t n = size_t(width_) * height_;
+
+  // Row first, from the marginal CDF.
+  auto marginal = [&](uint32_t y) { return data_at(marginal_cdf_.data(), y, height_, pp); };
+  uint32_t row = find_interval(height_, [&](uint32_t y) { return marginal(y) < u.y; });
+  u.y -= marginal(row);
+  size_t row_off = size_t(row) * width_;
+  float r0 = data_at(conditional_cdf_.data(), row_off + width_ - 1, n, pp);
+  float r1 = data_at(conditional_cdf_.data(), row_off + 2 * size_t(width_) - 1, n, pp);
+  u.y = invert_linear(u.y, r0, r1);
+
+  // Then the column, from the conditional CDF interpolated between the two rows.
+  u.x *= (1.f - u.y) * r0 + u.y * r1;
+  auto conditional = [&](uint32_t x) {
+    float v0 = data_at(conditional_cdf_.data(), row_off + x, n, pp);
+    float v1 = data_at(conditional_cdf_.data(), row_off + width_ + x, n, pp);
+    return (1.f - u.y) * v0 + u.y * v1;
+  };
+  uint32_t col = find_interval(width_, [&](uint32_t x) { return conditional(x) < u.x; });
+  u.x -= conditional(col);
+  size_t off = row_off + col;
+  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
+        v01 = data_at(data_.data(), off + width_, n, pp),
+        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  float c0 = (1.f - u.y) * v00 + u.y * v01, c1 = (1.f - u.y) * v10 + u.y * v11;
+  u.x = invert_linear(u.x, c0, c1);
+  Vec2 pos{(float(col) + u.x) * patch_x_, (float(row) + u.y) * patch_y_};
+  float pdf = ((1.f - u.x) * c0 + u.x * c1) * (inv_patch_x_ * inv_patch_y_);
+  return {pos, pdf};
+}
+
+template <int D>
+std::pair<Vec2, float> Warp2D<D>::invert(Vec2 pos, const float* param) const {
+  ParamPos pp = locate(param);
+  const size_t n = size_t(width_) * height_;
+  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  x -= float(ix);
+  y -= float(iy);
+  size_t off = size_t(iy) * width_ + ix;
+  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
+        v01 = data_at(data_.data(), off + width_, n, pp),
+        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  float c0 = (1.f - y) * v00 + y * v01, c1 = (1.f - y) * v10 + y * v11;
+  float pdf = (1.f - x) * c0 + x * c1;
+
+  // x: mass of the row-interpolated density up to x, plus the conditional CDF before the cell,
+  // over the row integral.
+  float ux = x * (c0 + 0.5f * x * (c1 - c0));
+  float cv0 = data_at(conditional_cdf_.data(), off, n, pp);
+  float cv1 = data_at(conditional_cdf_.data(), off + width_, n, pp);
+  ux += (1.f - y) * cv0 + y * cv1;
+  size_t row_off = size_t(iy) * width_;
+  float r0 = data_at(conditional_cdf_.data(), row_off + width_ - 1, n, pp);
+  float r1 = data_at(conditional_cdf_.data(), row_off + 2 * size_t(width_) - 1, n, pp);
+  float row_mass = (1.f - y) * r0 + y * r1;
+  ux = row_mass > 0.f ? ux / row_mass : 0.f;
+
+  // y: mass of the linear row density up to y, plus the marginal CDF before the cell.
+  float uy = y * (r0 + 0.5f * y * (r1 - r0));
+  uy += data_at(marginal_cdf_.data(), iy, height_, pp);
+  return {{ux, uy}, pdf * (inv_patch_x_ * inv_patch_y_)};
+}
+
+template <int D>
+float Warp2D<D>::eval(Vec2 pos, const float* param) const {
+  ParamPos pp = locate(param);
+  const size_t n = size_t(width_) * height_;
+  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
+  size_t off = size_t(iy) * width_ + ix;
+  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
+        v01 = data_at(data_.data(), off + width_, n, pp),
+        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  float v = w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11);
+  return marginal_cdf_.empty() ? v : v * (inv_patch_x_ * inv_patch_y_);
+}
+
+template <int D>
+void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const float> last,
+                          std::span<float> out) const
+  requires(D >= 1)
+{
+  std::array<float, D> param{};
+  for (int d = 0; d + 1 < D; ++d) param[d] = param_first[d];
+  param[D - 1] = params_[D - 1][0];
+  ParamPos base = locate(param.data());  // the last parameter contributes nothing here
+  const size_t n = size_t(width_) * height_;
+  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
+  size_t off = size_t(iy) * width_ + ix;
+  const std::vector<float>& v = params_[D - 1];
+  uint32_t nv = static_cast<uint32_t>(v.size());
+  float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
+  for (size_t k = 0; k < last.size(); ++k) {
+    ParamPos pp = base;
+    if (nv > 1) {
+      float l = last[k];
+      uint32_t i = find_interval(nv, [&](uint32_t j) { return v[j] <= l; });
+      float t = (l - v[i]) / (v[i + 1] - v[i]);
+      t = t > 0.f ? std::min(t, 1.f) : 0.f;
+      pp.w1[D - 1] = t;
+      pp.w0[D - 1] = 1.f - t;
+      pp.slice += param_step_[D - 1] * i;
+    }
+    float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
+          v01 = data_at(data_.data(), off + width_, n, pp),
+          v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+    out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
+  }
+}
+
+template <int D>
+void Warp2D<D>::eval_last_nodes(Vec2 pos, const float* param_first, std::span<float> out) const
+  requires(D >= 1)
+{
+  std::array<float, D> param{};
+  for (int d = 0; d + 1 < D; ++d) param[d] = param_first[d];
+  param[D - 1] = params_[D - 1][0];
+  ParamPos base = locate(param.data());
+  const size_t n = size_t(width_) * height_;
+  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
+  size_t off = size_t(iy) * width_ + ix;
+  uint32_t nv = static_cast<uint32_t>(params_[D - 1].size());
+  float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
+  for (uint32_t k = 0; k < nv && k < out.size(); ++k) {
+    ParamPos pp = base;
+    if (nv > 1) {  // exactly the node: weight 1 on it (as eval() at the node's value gives)
+      uint32_t i = std::min(k, nv - 2);
+      float t = k == nv - 1 ? 1.f : 0.f;
+      pp.w1[D - 1] = t;
+      pp.w0[D - 1] = 1.f - t;
+      pp.slice += param_step_[D - 1] * i;
+    }
+    float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
+          v01 = data_at(data_.data(), off + width_, n, pp),
+          v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+    out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
+  }
+}
+
+template <int D>
+size_t Warp2D<D>::memory_bytes() const {
+  size_t b = (data_.size() + marginal_cdf_.size() + conditional_cdf_.size()) * sizeof(float);
+  for (const auto& p : params_) b += p.size() * sizeof(float);
+  return b;
+}
+
+template class Warp2D<0>;
+template class Warp2D<2>;
+template class Warp2D<3>;
+
+}  // namespace facet
