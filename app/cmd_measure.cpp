@@ -1,11 +1,67 @@
-// PLACEHOLDER: `facet measure` lands with issue 2; this file is replaced then.
+// `facet measure --model NAME [--param k=v ...] [--preset database|small] [--rgb]
+//  [--isotropic|--anisotropic] [--reduction 1|2|4] -o FILE.bsdf`: virtual acquisition of an
+// analytic model into an RGL measured-BSDF file (Dupuy & Jakob 2018; brdf/rgl/acquisition.h).
+// FILE.binary (MERL) output is not wired yet: it needs write_merl_from_model from the MERL
+// helper (brdf/merl/merl_brdf.h).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
 #include "app/commands.h"
+#include "brdf/model_registry.h"
+#include "brdf/rgl/acquisition.h"
 #include "brdf/util/error.h"
+#include "brdf/util/progress.h"
 
 namespace facet::app {
+
 void add_measure_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("measure", "(not built yet: issue 2)");
-  cmd->allow_extras();
-  cmd->callback([] { fail("'facet measure' is not built yet (issue 2)"); });
+  auto* cmd = app.add_subcommand("measure", "virtual acquisition: measure an analytic model "
+                                            "into an RGL .bsdf file");
+  static std::string model, preset = "database", out;
+  static std::vector<std::string> params;
+  static bool rgb = false, isotropic = false, anisotropic = false;
+  static int reduction = 1;
+  cmd->add_option("--model", model, "analytic model (see the list below)")->required();
+  cmd->add_option("--param", params, "model parameter key=value (repeatable)");
+  cmd->add_option("--preset", preset, "database (195 bands, 8 theta_i x 16 phi_i, ~111 MB) or "
+                                      "small (a few hundred KB, for tests)")
+      ->check(CLI::IsMember({"database", "small"}));
+  cmd->add_flag("--rgb", rgb, "write linear RGB instead of spectra");
+  auto* iso = cmd->add_flag("--isotropic", isotropic, "one phi_i; the model is measured at phi_i = 0");
+  cmd->add_flag("--anisotropic", anisotropic, "16 phi_i (the default)")->excludes(iso);
+  cmd->add_option("--reduction", reduction, "anisotropic: phi_i covers 2pi/reduction; valid "
+                                            "only for models with that symmetry")
+      ->check(CLI::IsMember({1, 2, 4}));
+  cmd->add_option("-o,--output", out, "output file (.bsdf)")->required();
+  std::string names;
+  for (const auto& m : list_models()) names += "\n  " + m.name + ": " + m.summary;
+  cmd->footer("Models:" + names);
+  cmd->callback([] {
+    std::string ext = std::filesystem::path(out).extension().string();
+    if (ext == ".binary")
+      fail(out, ": MERL output is not available yet (it needs write_merl_from_model from "
+                "brdf/merl/merl_brdf.h); write a .bsdf file instead");
+    if (ext != ".bsdf") fail(out, ": unknown output format '", ext, "' (expected .bsdf)");
+    BrdfPtr brdf = make_model(model, ModelParams::parse(params, "--param"));
+    AcquisitionSettings s = acquisition_preset(preset, rgb, isotropic);
+    s.reduction = isotropic ? 1 : reduction;
+    s.progress = progress_enabled();
+    std::string param_text;
+    for (const auto& p : params) param_text += " " + p;
+    s.description = str("facet measure --model ", model, param_text, " --preset ", preset,
+                        rgb ? " --rgb" : "", isotropic ? " --isotropic" : "",
+                        !isotropic && reduction != 1 ? str(" --reduction ", reduction) : "",
+                        " (", brdf->describe(), ")");
+    auto t0 = std::chrono::steady_clock::now();
+    RglTables t = acquire_rgl(*brdf, s);
+    write_rgl_file(out, t);
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("wrote %s: %s %s, %zu phi_i x %zu theta_i, %zu %s, %.1f MB in %.1f s\n",
+                out.c_str(), rgb ? "RGB" : "spectral", isotropic ? "isotropic" : "anisotropic",
+                t.n_phi(), t.n_theta(), t.n_bands(), rgb ? "channels" : "bands",
+                std::filesystem::file_size(out) / 1e6, secs);
+  });
 }
+
 }  // namespace facet::app

@@ -40,8 +40,8 @@ struct AcquisitionSettings {
 
 /// "database": like the RGL database's spectral files — 195 bands over 360–1000 nm, 8 θi,
 /// data 32², vndf 128², ndf/sigma 128² (isotropic 2 × 128), 16 φi when anisotropic (≈ 111 MB).
-/// "small": 8 bands over 400–700 nm, 6 θi, 8 φi, data 16², vndf 32², ndf/sigma 32² — well
-/// under a megabyte, for tests. Unknown names throw.
+/// "small": 8 bands over 400–700 nm, 6 θi, 8 φi, data 16², vndf 32², ndf/sigma 32² — about
+/// 0.65 MB, for tests. Unknown names throw.
 AcquisitionSettings acquisition_preset(const std::string& name, bool rgb, bool isotropic);
 
 /// Measure the model into RGL tables (checked; write them with write_rgl_file).
