@@ -2,8 +2,11 @@
 // set and shapes are those powitacq and Mitsuba 3 require (REFERENCES.md §1).
 #include "brdf/rgl/rgl_tables.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "brdf/util/error.h"
 #include "brdf/vec.h"
@@ -34,8 +37,21 @@ void expect_table_dims(const std::string& where, const char* name, uint64_t h, u
          w);
 }
 
+/// n floats (zeroed). Large buffers are first marked for transparent huge pages, so filling
+/// a 100 MB table costs ~50 page faults rather than ~25 000 (the bulk of a load otherwise).
+std::vector<float> big_vector(size_t n) {
+  std::vector<float> v;
+  v.reserve(n);
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  uintptr_t begin = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
+  uintptr_t end = (reinterpret_cast<uintptr_t>(v.data() + n)) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  v.resize(n);
+  return v;
+}
+
 std::vector<float> read_all(const TensorFile& file, const TensorField& f) {
-  std::vector<float> v(f.count());  // bounded by the file size (checked by TensorFile)
+  std::vector<float> v = big_vector(f.count());  // bounded by the file size (TensorFile)
   file.copy_to(f, 0, v.size(), v.data());
   return v;
 }
@@ -198,7 +214,7 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options) {
     t.first_band = b0;
     t.wavelengths.assign(all_bands.begin() + b0, all_bands.begin() + b1 + 1);
     const uint64_t nb_file = all_bands.size(), nb = b1 - b0 + 1, nn = n * n;
-    t.values.resize(np * nt * nb * nn);
+    t.values = big_vector(np * nt * nb * nn);
     for (uint64_t s = 0; s < np * nt; ++s)  // one contiguous block of bands per incidence
       file.copy_to(*values, (s * nb_file + b0) * nn, nb * nn, t.values.data() + s * nb * nn);
   }

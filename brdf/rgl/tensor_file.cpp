@@ -96,7 +96,8 @@ TensorFile::TensorFile(const std::string& path) : path_(path) {
     fail(path, ": truncated tensor file: ", size_, " bytes, but the magic, version and field "
                "count alone take ", kPreambleBytes);
   }
-  void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+  // MAP_POPULATE: fault the whole file in at once (far cheaper than page by page on copy).
+  void* m = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   int map_errno = errno;
   ::close(fd);
   if (m == MAP_FAILED) fail(path, ": cannot map the file (", std::strerror(map_errno), ")");
