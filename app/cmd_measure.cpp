@@ -1,13 +1,14 @@
 // `facet measure --model NAME [--param k=v ...] [--preset database|small] [--rgb]
-//  [--isotropic|--anisotropic] [--reduction 1|2|4] -o FILE.bsdf`: virtual acquisition of an
-// analytic model into an RGL measured-BSDF file (Dupuy & Jakob 2018; brdf/rgl/acquisition.h).
-// FILE.binary (MERL) output is not wired yet: it needs write_merl_from_model from the MERL
-// helper (brdf/merl/merl_brdf.h).
+//  [--isotropic|--anisotropic] [--reduction 1|2|4] -o FILE.bsdf|FILE.binary`: virtual
+// acquisition of an analytic model into an RGL measured-BSDF file (Dupuy & Jakob 2018;
+// brdf/rgl/acquisition.h) or a MERL file (the model tabulated at the MERL bin centres,
+// brdf/merl/merl_brdf.h; isotropic RGB by definition of the format).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.h"
+#include "brdf/merl/merl_brdf.h"
 #include "brdf/model_registry.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/util/error.h"
@@ -17,7 +18,7 @@ namespace facet::app {
 
 void add_measure_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("measure", "virtual acquisition: measure an analytic model "
-                                            "into an RGL .bsdf file");
+                                            "into an RGL .bsdf or MERL .binary file");
   static std::string model, preset = "database", out;
   static std::vector<std::string> params;
   static bool rgb = false, isotropic = false, anisotropic = false;
@@ -39,11 +40,17 @@ void add_measure_command(CLI::App& app) {
   cmd->footer("Models:" + names);
   cmd->callback([] {
     std::string ext = std::filesystem::path(out).extension().string();
-    if (ext == ".binary")
-      fail(out, ": MERL output is not available yet (it needs write_merl_from_model from "
-                "brdf/merl/merl_brdf.h); write a .bsdf file instead");
-    if (ext != ".bsdf") fail(out, ": unknown output format '", ext, "' (expected .bsdf)");
+    if (ext != ".bsdf" && ext != ".binary")
+      fail(out, ": unknown output format '", ext, "' (expected .bsdf or .binary)");
     BrdfPtr brdf = make_model(model, ModelParams::parse(params, "--param"));
+    if (ext == ".binary") {
+      auto t0 = std::chrono::steady_clock::now();
+      write_merl_from_model(*brdf, out);
+      double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("wrote %s: MERL isotropic RGB 90 x 90 x 180, %.1f MB in %.1f s\n", out.c_str(),
+                  std::filesystem::file_size(out) / 1e6, secs);
+      return;
+    }
     AcquisitionSettings s = acquisition_preset(preset, rgb, isotropic);
     s.reduction = isotropic ? 1 : reduction;
     s.progress = progress_enabled();

@@ -82,12 +82,13 @@ Chi2Result chi2_test(const std::function<BrdfSample(Vec2)>& sample,
   double total = 0;
   for (int ic = 0; ic < nc; ++ic)
     for (int ip = 0; ip < np; ++ip) {
-      double z0 = -1 + 2.0 * ic / nc, dz = 2.0 / nc / m;
+      double dz = 2.0 / nc / m;
       double p0 = 2 * kPiD * ip / np, dp = 2 * kPiD / np / m;
       double sum = 0;
       for (int a = 0; a <= m; ++a) {
         double wa = (a == 0 || a == m) ? 1 : (a % 2 ? 4 : 2);
-        double z = z0 + a * dz, st = std::sqrt(std::max(0.0, 1 - z * z));
+        // z from integers, so the cell edge at the horizon is exactly 0 (not ±1e-17)
+        double z = -1 + 2.0 * (ic * m + a) / (double(nc) * m), st = std::sqrt(std::max(0.0, 1 - z * z));
         for (int b = 0; b <= m; ++b) {
           double wb = (b == 0 || b == m) ? 1 : (b % 2 ? 4 : 2);
           double phi = p0 + b * dp;
