@@ -1,0 +1,22 @@
+// Turning the four-wavelength radiance samples of a path into colour (REFERENCES.md §6): XYZ
+// = mean over the wavelengths of CMF(λ)·L(λ)/pdf(λ), divided by ∫ȳ, then linear sRGB; and
+// the per-pixel accumulators of the film (sums of values and squares, auxiliary sums).
+#pragma once
+
+#include <cstdint>
+
+#include "renderer/spectrum/color.h"
+#include "renderer/spectrum/wavelengths.h"
+
+namespace facet::render {
+
+/// Linear sRGB of one path's spectral radiance sample.
+Rgb sample_to_srgb(const SampledSpectrum& radiance, const SampledSpectrum& lambda, const SampledSpectrum& pdf);
+
+struct PixelAccumulator {
+  double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0};
+  double mask = 0, cos_view = 0, cos_light = 0;
+  uint32_t cos_light_count = 0;
+};
+
+}  // namespace facet::render

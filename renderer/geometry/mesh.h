@@ -1,0 +1,59 @@
+// Triangle meshes: every shape of a scene becomes one (OBJ files through tinyobjloader, and
+// the built-in sphere, rectangle and disk, tessellated with exact normals and UVs), and the
+// surface quantities the integrator needs at a hit — position, geometric and shading normals,
+// and a tangent for anisotropic materials (from the UVs, or a given direction).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "brdf/vec.h"
+#include "renderer/geometry/transform.h"
+
+namespace facet::render {
+
+struct TriangleMesh {
+  std::vector<Vec3> positions;
+  std::vector<Vec3> normals;  ///< per vertex (unit), or empty for flat shading
+  std::vector<Vec2> uvs;      ///< per vertex, or empty
+  std::vector<uint32_t> indices;  ///< three per triangle, counter-clockwise seen from outside
+
+  size_t triangle_count() const { return indices.size() / 3; }
+  float triangle_area(size_t tri) const;
+  /// Negate the normals and reverse the winding (an emitter or surface seen from inside).
+  void flip();
+  void apply(const Transform& t);
+  /// Area-weighted vertex normals (for meshes that come without any).
+  void compute_smooth_normals();
+};
+
+/// How the tangent (local x axis) of a shape's shading frame is chosen.
+struct TangentSpec {
+  enum class Kind { Auto, Uv, Vector } kind = Kind::Auto;  ///< Auto: UVs if present, else any
+  Vec3 vector{1, 0, 0};  ///< world-space direction, projected onto the tangent plane
+};
+
+/// Surface at a point of a triangle (Embree barycentrics: p = (1−u−v)·p0 + u·p1 + v·p2).
+struct SurfacePoint {
+  Vec3 p;
+  Vec3 ng;     ///< geometric normal, on the side of the shading normal
+  Frame frame; ///< shading frame: n = shading normal, s = tangent
+};
+SurfacePoint surface_point(const TriangleMesh& mesh, uint32_t tri, float u, float v,
+                           const TangentSpec& tangent);
+
+/// Load a Wavefront OBJ (all of its objects, triangulated) and transform it. Throws
+/// facet::Error naming the file if it is missing or malformed or holds no triangles.
+/// Meshes without normals get smooth area-weighted ones when `smooth` is set.
+TriangleMesh load_obj(const std::string& path, const Transform& transform, bool smooth = true);
+
+/// Built-in shapes, with exact vertex normals and UVs.
+TriangleMesh make_sphere(const Vec3& center, float radius, int segments = 96);
+/// Parallelogram center ± edge_u ± edge_v (half-edge vectors), normal along edge_u × edge_v.
+TriangleMesh make_rectangle(const Vec3& center, const Vec3& half_u, const Vec3& half_v);
+/// Disk of `radius` around `center` facing `normal`.
+TriangleMesh make_disk(const Vec3& center, const Vec3& normal, float radius, int segments = 96);
+
+}  // namespace facet::render

@@ -1,0 +1,174 @@
+// Path tracing with NEE and MIS (see path_tracer.h).
+#include "renderer/integrator/path_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brdf/sampling.h"
+
+namespace facet::render {
+namespace {
+
+// Offset a ray origin off the surface along the geometric normal (on the side of `dir`),
+// scaled with the magnitude of the position so that float error never re-hits the surface.
+Vec3 offset_origin(const Vec3& p, const Vec3& ng, const Vec3& dir) {
+  float scale = 1e-4f * (1.f + std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
+  return p + (dot(ng, dir) >= 0 ? ng : -ng) * scale;
+}
+
+bool is_black(const SampledSpectrum& s) {
+  for (float v : s)
+    if (v != 0.f) return false;
+  return true;
+}
+
+}  // namespace
+
+PathTracer::PathTracer(const Scene& scene) : scene_(scene) {
+  num_lights_ = int(scene.area_lights.size()) + (scene.environment ? 1 : 0);
+}
+
+// Lights are chosen uniformly: simple, and exact for the densities MIS needs.
+PathTracer::LightChoice PathTracer::choose_light(float u) const {
+  LightChoice c;
+  if (num_lights_ == 0) return c;
+  int i = std::min(num_lights_ - 1, int(u * num_lights_));
+  c.area = i < int(scene_.area_lights.size()) ? i : -1;
+  c.prob = 1.f / num_lights_;
+  return c;
+}
+
+float PathTracer::light_probability(int) const { return num_lights_ > 0 ? 1.f / num_lights_ : 0.f; }
+
+PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const SampledSpectrum& lambda,
+                             Pcg32& rng) const {
+  PathSample out;
+  SampledSpectrum beta;
+  beta.fill(1.f);
+  SampledSpectrum tmp, f;
+  Vec3 o = origin, d = direction;
+  float prev_pdf = 0.f;  // solid-angle density of the BRDF sample that made this ray
+  const auto& settings = scene_.integrator;
+
+  for (int depth = 0;; ++depth) {
+    RayHit hit = scene_.embree->intersect(o, d);
+    ++out.rays;
+    if (!hit.hit) {
+      if (scene_.environment) {
+        scene_.environment->eval(d, lambda, tmp);
+        float w = depth == 0 ? 1.f : power_heuristic(prev_pdf, light_probability(-1) * scene_.environment->pdf(d));
+        for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * tmp[k] * w;
+      }
+      break;
+    }
+    const Shape& shape = scene_.shapes[hit.geom_id];
+    SurfacePoint sp = surface_point(shape.mesh, hit.prim_id, hit.u, hit.v, shape.tangent);
+    Vec3 wi_world = -d;
+    if (depth == 0) {
+      out.hit_object = true;
+      out.cos_view = std::abs(dot(wi_world, sp.frame.n));
+    }
+    if (shape.light >= 0) {
+      const AreaLight& light = scene_.area_lights[shape.light];
+      light.eval(sp.ng, wi_world, lambda, tmp);
+      float w = 1.f;
+      if (depth > 0) {
+        float cos_l = std::abs(dot(sp.ng, wi_world));
+        float pdf_light = cos_l > 0 ? light_probability(shape.light) * light.pdf_area() * hit.t * hit.t / cos_l : 0.f;
+        w = power_heuristic(prev_pdf, pdf_light);
+      }
+      for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * tmp[k] * w;
+    }
+    if (shape.material < 0 || depth >= settings.max_depth) break;
+    const Brdf& brdf = *scene_.materials[shape.material].brdf;
+
+    // Shading frame on the camera side; the geometric normal on the same side as wi.
+    Frame frame = sp.frame;
+    Vec3 wi = frame.to_local(wi_world);
+    if (wi.z <= 0.f) {
+      if (!brdf.two_sided()) break;
+      frame.n = -frame.n;
+      frame.t = -frame.t;
+      wi = frame.to_local(wi_world);
+      if (wi.z <= 0.f) break;
+    }
+    Vec3 ng = dot(sp.ng, wi_world) >= 0 ? sp.ng : -sp.ng;
+
+    // Next-event estimation.
+    if (num_lights_ > 0) {
+      LightChoice lc = choose_light(rng.uniform());
+      float u_tri = rng.uniform();
+      Vec2 u = rng.uniform2();
+      Vec3 wl;
+      float dist = std::numeric_limits<float>::infinity(), pdf_light = 0.f;
+      SampledSpectrum le{};
+      if (lc.area >= 0) {
+        const AreaLight& light = scene_.area_lights[lc.area];
+        AreaLightSample ls = light.sample(u_tri, u);
+        Vec3 to = ls.p - sp.p;
+        float d2 = dot(to, to);
+        if (d2 > 0) {
+          dist = std::sqrt(d2);
+          wl = to / dist;
+          float cos_l = std::abs(dot(ls.n, wl));
+          if (cos_l > 0) {
+            pdf_light = lc.prob * ls.pdf_area * d2 / cos_l;
+            light.eval(ls.n, -wl, lambda, le);
+          }
+        }
+      } else {
+        EnvSample es = scene_.environment->sample(u);
+        if (es.pdf > 0) {
+          wl = es.dir;
+          pdf_light = lc.prob * es.pdf;
+          scene_.environment->eval(wl, lambda, le);
+        }
+      }
+      if (pdf_light > 0 && std::isfinite(pdf_light)) {
+        Vec3 wo = frame.to_local(wl);
+        if (depth == 0 && wo.z > 0) {
+          out.cos_light = wo.z;
+          out.has_cos_light = true;
+        }
+        if (wo.z > 0 && dot(wl, ng) > 0 && !is_black(le)) {
+          brdf.eval(wi, wo, lambda, f);
+          if (!is_black(f)) {
+            Vec3 po = offset_origin(sp.p, ng, wl);
+            float tfar = std::isinf(dist) ? dist : dist * (1.f - 1e-4f);
+            ++out.rays;
+            if (!scene_.embree->occluded(po, wl, 0.f, tfar)) {
+              float w = power_heuristic(pdf_light, brdf.pdf(wi, wo));
+              float c = wo.z * w / pdf_light;
+              for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * f[k] * le[k] * c;
+            }
+          }
+        }
+      }
+    }
+
+    // Continue the path by sampling the BRDF.
+    BrdfSample bs = brdf.sample(wi, rng.uniform2());
+    if (!(bs.pdf > 0) || !std::isfinite(bs.pdf) || bs.wo.z <= 0) break;
+    Vec3 wo_world = frame.to_world(bs.wo);
+    if (dot(wo_world, ng) <= 0) break;  // below the geometric surface: shading-normal leak
+    brdf.eval(wi, bs.wo, lambda, f);
+    float c = bs.wo.z / bs.pdf;
+    float max_beta = 0.f;
+    for (int k = 0; k < kWavelengths; ++k) {
+      beta[k] *= f[k] * c;
+      max_beta = std::max(max_beta, beta[k]);
+    }
+    if (!(max_beta > 0)) break;
+    if (depth + 1 >= settings.rr_depth) {
+      float survive = std::min(1.f, max_beta);
+      if (rng.uniform() >= survive) break;
+      for (float& b : beta) b /= survive;
+    }
+    prev_pdf = bs.pdf;
+    o = offset_origin(sp.p, ng, wo_world);
+    d = wo_world;
+  }
+  return out;
+}
+
+}  // namespace facet::render

@@ -1,0 +1,44 @@
+// Unidirectional spectral path tracing with next-event estimation and multiple importance
+// sampling (power heuristic, Veach 1997) for every material and light, Russian roulette and
+// a maximum depth. One path carries four hero wavelengths (REFERENCES.md §6); the BRDF
+// interface's sampling density does not depend on λ, so the four share every direction.
+// Shading frames come from the shape's shading normal and tangent; one-sided materials are
+// black from behind, two-sided ones (Brdf::two_sided) are mirrored to the front.
+#pragma once
+
+#include <cstdint>
+
+#include "renderer/integrator/rng.h"
+#include "renderer/scene/scene.h"
+#include "renderer/spectrum/wavelengths.h"
+
+namespace facet::render {
+
+/// What one camera path returns: radiance at the four wavelengths and first-hit data.
+struct PathSample {
+  SampledSpectrum radiance{};
+  bool hit_object = false;   ///< the camera ray hit a shape (not the background)
+  float cos_view = 0;        ///< |cos| between the view direction and the shading normal
+  float cos_light = 0;       ///< |cos| of the first NEE direction to the shading normal
+  bool has_cos_light = false;
+  uint32_t rays = 0;         ///< rays traced (closest-hit and shadow)
+};
+
+class PathTracer {
+ public:
+  explicit PathTracer(const Scene& scene);
+  PathSample trace(const Vec3& origin, const Vec3& dir, const SampledSpectrum& lambda, Pcg32& rng) const;
+
+ private:
+  struct LightChoice {
+    int area = -1;      ///< index into scene.area_lights, or −1 for the environment
+    float prob = 0;
+  };
+  LightChoice choose_light(float u) const;
+  float light_probability(int area_index) const;  ///< −1: environment
+
+  const Scene& scene_;
+  int num_lights_ = 0;
+};
+
+}  // namespace facet::render

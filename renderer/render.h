@@ -1,0 +1,49 @@
+// The renderer's public API (what `facet render` and `facet run` build on):
+//   Scene s = load_scene("scenes/morpho.json", {.mode = MaterialMode::Compressed, ...});
+//   RenderResult r = render(s, {});
+//   write_render_outputs(r, s, "out/morpho_ref");   // out/morpho_ref.exr + .png
+// load_scene (scene/scene_loader.h) parses the scene file and loads only the materials its
+// shapes use; SceneOptions swaps measured materials for compressed ones and overrides spp,
+// seed, threads, resolution and output. render() traces the image in parallel over tiles,
+// deterministically for a given seed whatever the thread count.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "renderer/image/image.h"
+#include "renderer/scene/scene.h"
+#include "renderer/scene/scene_loader.h"
+
+namespace facet::render {
+
+struct RenderOptions {
+  int threads = -1;       ///< −1: the scene's setting (0 = every core)
+  int spp = -1;           ///< −1: the scene's setting
+  bool progress = true;   ///< draw a progress bar (if progress bars are enabled)
+  std::string label = "render";
+  int tile_size = 16;
+};
+
+struct RenderResult {
+  Image image;     ///< linear sRGB, RGB, the mean over samples (NaN/Inf samples count as 0)
+  Image variance;  ///< per-pixel sample variance of one sample's RGB (divide by spp for the mean's)
+  Image mask;      ///< 1 channel: fraction of samples whose camera ray hit a shape
+  Image cos_view;  ///< 1 channel: mean |cos| of the view direction to the first hit's shading normal
+  Image cos_light; ///< 1 channel: mean |cos| of the first NEE direction to that normal (0: none)
+  int spp = 0;
+  uint64_t samples = 0, rays = 0, nan_samples = 0;
+  double seconds = 0, rays_per_second = 0, samples_per_second = 0;
+  int threads = 0;
+};
+
+RenderResult render(const Scene& scene, const RenderOptions& options = {});
+
+/// Write `stem`.exr (linear, float, metadata: spp, time, scene, seed, NaN count, sensor
+/// range) and `stem`.png (sRGB, the film's exposure). Folders are created.
+void write_render_outputs(const RenderResult& result, const Scene& scene, const std::string& stem);
+
+/// One line: "256×256, 64 spp, 2 threads: 3.1 s, 12.3 M rays/s, 1.3 M samples/s, 0 NaN".
+std::string summary_line(const RenderResult& result);
+
+}  // namespace facet::render

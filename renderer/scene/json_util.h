@@ -1,0 +1,40 @@
+// Typed access to a scene file's JSON with errors that name the file and the key path
+// ("scene.json: shapes[1].radius: expected a number, got string"), and a check that rejects
+// unknown keys so that a typo is an error rather than a silent default.
+#pragma once
+
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "brdf/vec.h"
+
+namespace facet::render::json_util {
+
+using nlohmann::json;
+
+/// Where a value is: the scene file and the key path inside it.
+struct Where {
+  std::string file, key;
+  Where operator[](const std::string& child) const { return {file, key.empty() ? child : key + "." + child}; }
+  Where operator[](size_t index) const { return {file, key + "[" + std::to_string(index) + "]"}; }
+};
+
+[[noreturn]] void fail_at(const Where& w, const std::string& message);
+std::string type_name(const json& j);
+
+void check_keys(const json& obj, const Where& w, std::initializer_list<const char*> allowed);
+const json& require(const json& obj, const Where& w, const std::string& key);
+bool has(const json& obj, const std::string& key);
+
+float get_float(const json& obj, const Where& w, const std::string& key, float fallback);
+float require_float(const json& obj, const Where& w, const std::string& key);
+int get_int(const json& obj, const Where& w, const std::string& key, int fallback, int min_value, int max_value);
+bool get_bool(const json& obj, const Where& w, const std::string& key, bool fallback);
+std::string get_string(const json& obj, const Where& w, const std::string& key, const std::string& fallback);
+std::string require_string(const json& obj, const Where& w, const std::string& key);
+Vec3 as_vec3(const json& j, const Where& w);
+Vec3 get_vec3(const json& obj, const Where& w, const std::string& key, const Vec3& fallback);
+Vec3 require_vec3(const json& obj, const Where& w, const std::string& key);
+
+}  // namespace facet::render::json_util

@@ -1,0 +1,116 @@
+// Scene materials (see material_loader.h).
+#include "renderer/scene/material_loader.h"
+
+#include <filesystem>
+
+#include "brdf/analytic/lambertian.h"
+#include "brdf/measured_file.h"
+#include "brdf/model_registry.h"
+#include "brdf/params.h"
+#include "brdf/util/error.h"
+#include "compress/compress.h"
+#include "renderer/scene/spectrum_json.h"
+#include "renderer/spectrum/cie.h"
+
+namespace facet::render {
+
+using namespace json_util;
+namespace fs = std::filesystem;
+
+std::string resolve_path(const std::string& base_dir, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(base_dir) / p;
+  return p.lexically_normal().string();
+}
+
+static std::string require_file(const json& j, const Where& w, const std::string& base_dir) {
+  std::string file = resolve_path(base_dir, require_string(j, w, "file"));
+  if (!fs::is_regular_file(file)) fail_at(w["file"], "file not found: " + file);
+  return file;
+}
+
+std::optional<std::string> measured_material_file(const json& j, const Where& w, const std::string& base_dir) {
+  std::string type = require_string(j, w, "type");
+  if (type != "measured" && type != "compressed") return std::nullopt;
+  return resolve_path(base_dir, require_string(j, w, "file"));
+}
+
+// A parameter value of an analytic model as the "key=value" text ModelParams expects.
+static std::string param_text(const json& v, const Where& w) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
+  if (v.is_number()) return v.dump();
+  if (v.is_array()) {
+    std::string s;
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number()) fail_at(w[i], "expected a number, got " + type_name(v[i]));
+      s += (i ? "," : "") + v[i].dump();
+    }
+    return s;
+  }
+  fail_at(w, "expected a number, string, boolean or array of numbers, got " + type_name(v));
+}
+
+Material load_material(const std::string& name, const json& j, const Where& w, const std::string& base_dir,
+                       const FilmSettings& film, const SceneOptions& options) {
+  Material m;
+  m.name = name;
+  m.type = require_string(j, w, "type");
+  compress::CompressOptions copt = options.compress;
+  copt.lambda_min = film.lambda_min;
+  copt.lambda_max = film.lambda_max;
+  LoadOptions lopt;
+  lopt.lambda_min = film.lambda_min;
+  lopt.lambda_max = film.lambda_max;
+  try {
+    if (m.type == "diffuse") {
+      check_keys(j, w, {"type", "reflectance", "two_sided"});
+      Spectrum s = has(j, "reflectance") ? parse_spectrum(j.at("reflectance"), w["reflectance"], SpectrumUse::Reflectance)
+                                         : Spectrum::constant(0.5f);
+      // Tabulated at 5 nm (exact for constants; the sigmoid varies slowly on that scale).
+      std::vector<float> l, v;
+      for (int i = 0; i < cie::kSamples; ++i) {
+        l.push_back(cie::kLambdaMin + cie::kStep * i);
+        v.push_back(std::min(1.f, s(l.back())));
+      }
+      m.kind = MaterialKind::Diffuse;
+      m.brdf = std::make_shared<Lambertian>(SpectrumTable(l, v), get_bool(j, w, "two_sided", false));
+    } else if (m.type == "measured") {
+      check_keys(j, w, {"type", "file"});
+      m.file = require_file(j, w, base_dir);
+      if (options.mode == MaterialMode::Compressed) {
+        m.kind = MaterialKind::Compressed;
+        m.brdf = compress::compressed_from_file(m.file, copt);
+      } else {
+        m.kind = MaterialKind::Measured;
+        m.brdf = load_measured(m.file, lopt);
+      }
+    } else if (m.type == "fbrdf") {
+      check_keys(j, w, {"type", "file"});
+      m.file = require_file(j, w, base_dir);
+      m.kind = MaterialKind::Factored;
+      m.brdf = compress::load_fbrdf(m.file);
+    } else if (m.type == "compressed") {
+      check_keys(j, w, {"type", "file", "preset"});
+      m.file = require_file(j, w, base_dir);
+      copt.preset = get_string(j, w, "preset", copt.preset);
+      m.kind = MaterialKind::Compressed;
+      m.brdf = compress::compressed_from_file(m.file, copt);
+    } else {
+      // Any analytic model: every other key is one of its parameters.
+      ModelParams params;
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "type") params.set(it.key(), param_text(it.value(), w[it.key()]));
+      m.kind = MaterialKind::Analytic;
+      m.brdf = make_model(m.type, params);
+    }
+  } catch (const Error& e) {
+    std::string msg = e.what();
+    if (msg.find(w.file) == std::string::npos) fail_at(w, msg);
+    throw;
+  }
+  if (!m.brdf) fail_at(w, "material could not be built");
+  return m;
+}
+
+}  // namespace facet::render

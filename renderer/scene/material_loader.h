@@ -1,0 +1,25 @@
+// Building the BRDF of one named material of a scene file: diffuse (Lambertian with a
+// spectrum or an sRGB colour), any analytic model of brdf/model_registry.h (the other keys
+// are its parameters), a measured file (.bsdf/.binary), a factored file (.fbrdf), or
+// `compressed` (a measured file fitted through compress/). Only the film's wavelength range
+// is loaded.
+#pragma once
+
+#include "renderer/scene/json_util.h"
+#include "renderer/scene/scene.h"
+#include "renderer/scene/scene_loader.h"
+
+namespace facet::render {
+
+/// j: the material's JSON object; base_dir: the scene file's folder.
+Material load_material(const std::string& name, const json_util::json& j, const json_util::Where& w,
+                       const std::string& base_dir, const FilmSettings& film, const SceneOptions& options);
+
+/// The absolute path of a material's measured file, if it is a measured or compressed one.
+std::optional<std::string> measured_material_file(const json_util::json& j, const json_util::Where& w,
+                                                  const std::string& base_dir);
+
+/// Resolve a path written in the scene file against the scene file's folder.
+std::string resolve_path(const std::string& base_dir, const std::string& path);
+
+}  // namespace facet::render

@@ -1,0 +1,37 @@
+// Loading a JSON scene file (format: scenes/README.md) into a Scene, with the overrides the
+// command line and `facet run` need: spp, seed, threads, resolution, output, and the swap of
+// every measured material for its compressed counterpart. Paths in the file are relative to
+// it. Errors are facet::Error naming the file and the key.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compress/compress.h"
+#include "renderer/scene/scene.h"
+
+namespace facet::render {
+
+enum class MaterialMode {
+  Reference,   ///< measured materials are the measured files themselves
+  Compressed,  ///< measured materials become compress::compressed_from_file(file, compress)
+};
+
+struct SceneOptions {
+  MaterialMode mode = MaterialMode::Reference;
+  /// Used in Compressed mode and for `compressed` materials (whose "preset" key, if given,
+  /// wins). lambda_min/max are always replaced by the film's sensor range.
+  compress::CompressOptions compress;
+  std::optional<int> spp, threads, width, height;
+  std::optional<uint64_t> seed;
+  std::optional<std::string> output;  ///< output path without extension
+};
+
+Scene load_scene(const std::string& path, const SceneOptions& options = {});
+
+/// The measured files (absolute paths) that the scene's shapes reference, from the JSON alone:
+/// nothing is loaded. Same order as Scene::measured_files().
+std::vector<std::string> list_measured_materials(const std::string& path);
+
+}  // namespace facet::render

@@ -1,0 +1,33 @@
+// Hero-wavelength sampling (REFERENCES.md §6, after pbrt-v4 SampleVisibleWavelengths): four
+// wavelengths per path, stratified from one random number (u_k = u + k/4 mod 1), over the
+// film's sensor range. Over the full visible range [360, 830] nm the importance function
+// pdf(λ) ∝ 1/cosh²(0.0072·(λ − 538)) is used; over any other range, uniform sampling. Either
+// way pdf() is the exact density on the range, so Σ f(λ_k)/pdf(λ_k)/4 is unbiased for ∫f.
+#pragma once
+
+#include <array>
+
+namespace facet::render {
+
+constexpr int kWavelengths = 4;
+using SampledSpectrum = std::array<float, kWavelengths>;
+
+class WavelengthSampler {
+ public:
+  /// Sensor range in nm (lambda_min < lambda_max, both within [300, 1000]).
+  WavelengthSampler(float lambda_min = 360.f, float lambda_max = 830.f);
+  /// Four stratified wavelengths from u ∈ [0,1), and their densities.
+  void sample(float u, SampledSpectrum& lambda, SampledSpectrum& pdf) const;
+  /// One wavelength from u ∈ [0,1).
+  float sample_one(float u) const;
+  float pdf(float lambda) const;
+  float lambda_min() const { return min_; }
+  float lambda_max() const { return max_; }
+  bool visible_importance() const { return visible_; }
+
+ private:
+  float min_, max_;
+  bool visible_;
+};
+
+}  // namespace facet::render
