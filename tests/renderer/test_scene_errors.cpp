@@ -1,0 +1,100 @@
+// Scene-file errors name the file and the key and say what was expected: a missing mesh, an
+// unknown material, a wrong type, an unknown key, invalid JSON; only referenced materials are
+// loaded; list_measured_materials reads the file alone.
+#include <catch2/catch.hpp>
+
+#include "brdf/util/error.h"
+#include "render_test_util.h"
+
+using namespace facet;
+using namespace facet::render;
+using Catch::Contains;
+
+namespace {
+std::string scene_with(const std::string& dir, const std::string& materials, const std::string& shapes) {
+  return test::write_scene(dir, "bad.json", R"({"materials": )" + materials + R"(, "shapes": )" + shapes + "}");
+}
+}  // namespace
+
+TEST_CASE("scene errors name the file and the key") {
+  std::string dir = test::scratch_dir("scene_errors");
+  std::string file = dir + "/bad.json";
+  SECTION("missing mesh") {
+    auto p = scene_with(dir, R"({"m": {"type": "diffuse"}})", R"([{"type": "obj", "file": "nope.obj", "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("shapes[0].file") && Contains("nope.obj"));
+  }
+  SECTION("unknown material name") {
+    auto p = scene_with(dir, R"({"m": {"type": "diffuse"}})", R"([{"type": "sphere", "radius": 1, "material": "gold"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("shapes[0].material") && Contains("unknown material 'gold'"));
+  }
+  SECTION("unknown material type") {
+    auto p = scene_with(dir, R"({"m": {"type": "unobtainium"}})", R"([{"type": "sphere", "radius": 1, "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("materials.m") && Contains("unobtainium"));
+  }
+  SECTION("wrong type") {
+    auto p = scene_with(dir, R"({"m": {"type": "diffuse"}})", R"([{"type": "sphere", "radius": "big", "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("shapes[0].radius") && Contains("expected a number"));
+  }
+  SECTION("a reflectance above 1") {
+    auto p = scene_with(dir, R"({"m": {"type": "diffuse", "reflectance": 1.5}})", R"([{"type": "sphere", "radius": 1, "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("materials.m.reflectance"));
+  }
+  SECTION("unknown key (a typo)") {
+    auto p = scene_with(dir, R"({"m": {"type": "diffuse"}})", R"([{"type": "sphere", "radus": 1, "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("shapes[0].radus") && Contains("unknown key"));
+  }
+  SECTION("a missing measured file") {
+    auto p = scene_with(dir, R"({"w": {"type": "measured", "file": "wing.bsdf"}})", R"([{"type": "sphere", "radius": 1, "material": "w"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("materials.w.file") && Contains("wing.bsdf"));
+  }
+  SECTION("not JSON") {
+    auto p = test::write_scene(dir, "bad.json", "{\"shapes\": [");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("not valid JSON"));
+  }
+  SECTION("missing scene file") {
+    CHECK_THROWS_WITH(load_scene(dir + "/none.json"), Contains("none.json"));
+  }
+  SECTION("a shape without material or emission") {
+    auto p = scene_with(dir, "{}", R"([{"type": "sphere", "radius": 1}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains("shapes[0].material"));
+  }
+}
+
+TEST_CASE("only the materials the shapes reference are loaded") {
+  std::string dir = test::scratch_dir("scene_refs");
+  // 'unused' points at a file that does not exist: loading it would fail.
+  auto p = scene_with(dir, R"({"m": {"type": "lambertian", "albedo": 0.3},
+                               "unused": {"type": "measured", "file": "missing.bsdf"}})",
+                      R"([{"type": "sphere", "radius": 1, "material": "m"}])");
+  Scene s = load_scene(p);
+  REQUIRE(s.materials.size() == 1);
+  CHECK(s.materials[0].kind == MaterialKind::Analytic);  // through make_model
+  CHECK(s.measured_files().empty());
+  CHECK(list_measured_materials(p).empty());
+  // Analytic-model parameter typos are reported by the model registry, located in the file.
+  auto q = scene_with(dir, R"({"m": {"type": "lambertian", "albdo": 0.3}})", R"([{"type": "sphere", "radius": 1, "material": "m"}])");
+  CHECK_THROWS_WITH(load_scene(q), Contains("materials.m") && Contains("albdo"));
+}
+
+TEST_CASE("list_measured_materials resolves paths against the scene file") {
+  std::string dir = test::scratch_dir("scene_measured");
+  auto p = scene_with(dir, R"({"w": {"type": "measured", "file": "data/wing.bsdf"},
+                               "c": {"type": "compressed", "file": "data/wing.bsdf"}})",
+                      R"([{"type": "sphere", "radius": 1, "material": "w"}, {"type": "disk", "radius": 1, "material": "c"}])");
+  auto files = list_measured_materials(p);
+  REQUIRE(files.size() == 1);
+  CHECK(files[0] == dir + "/data/wing.bsdf");
+}
+
+TEST_CASE("the bundled scenes parse") {
+  // Scenes whose materials are all available in every build (the Morpho scene needs a
+  // measured file made by `facet measure`, see scenes/README.md).
+  for (const char* name : {"default.json", "furnace.json"}) {
+    INFO(name);
+    Scene s = load_scene(test::source_dir() + "/scenes/" + name, test::overrides(1, 0, 8));
+    CHECK(s.shapes.size() >= 1);
+    CHECK(s.triangle_count() > 0);
+  }
+  auto files = list_measured_materials(test::source_dir() + "/scenes/morpho.json");
+  CHECK(files.size() == 1);
+}
