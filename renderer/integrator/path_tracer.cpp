@@ -55,8 +55,13 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     ++out.rays;
     if (!hit.hit) {
       if (scene_.environment) {
-        scene_.environment->eval(d, lambda, tmp);
-        float w = depth == 0 ? 1.f : power_heuristic(prev_pdf, light_probability(-1) * scene_.environment->pdf(d));
+        float w = 1.f;
+        if (depth == 0) {
+          scene_.environment->eval(d, lambda, tmp);
+        } else {
+          float pdf_env = scene_.environment->eval_pdf(d, lambda, tmp);
+          w = power_heuristic(prev_pdf, light_probability(-1) * pdf_env);
+        }
         for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * tmp[k] * w;
       }
       break;
@@ -117,11 +122,10 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
           }
         }
       } else {
-        EnvSample es = scene_.environment->sample(u);
+        EnvSample es = scene_.environment->sample_eval(u, lambda, le);
         if (es.pdf > 0) {
           wl = es.dir;
           pdf_light = lc.prob * es.pdf;
-          scene_.environment->eval(wl, lambda, le);
         }
       }
       if (pdf_light > 0 && std::isfinite(pdf_light)) {

@@ -19,26 +19,38 @@ Distribution1D::Distribution1D(std::vector<double> w) {
   }
   double sum = 0;
   for (double x : w) sum += x;
-  prob_.resize(w.size());
-  cdf_.resize(w.size() + 1);
-  cdf_[0] = 0;
-  for (size_t i = 0; i < w.size(); ++i) {
-    prob_[i] = w[i] / sum;
-    cdf_[i + 1] = cdf_[i] + prob_[i];
+  size_t n = w.size();
+  cdf_.resize(n + 1);
+  double acc = 0;
+  cdf_[0] = 0.f;
+  for (size_t i = 0; i < n; ++i) {
+    acc += w[i];
+    // Zero-weight bins keep exactly the previous value; the last entry is exactly 1.
+    cdf_[i + 1] = w[i] > 0 ? float(acc / sum) : cdf_[i];
   }
-  cdf_.back() = 1.0;
+  for (size_t i = n; i > 0 && cdf_[i] == cdf_[n]; --i) cdf_[i] = 1.f;
+  guide_.resize(n);
+  size_t i = 0;
+  for (size_t j = 0; j < n; ++j) {
+    float t = float(double(j) / double(n));
+    while (i + 1 < n && cdf_[i + 1] <= t) ++i;
+    guide_[j] = uint32_t(i);
+  }
 }
 
 size_t Distribution1D::sample_discrete(float u, float* prob, float* u_remapped) const {
-  size_t n = prob_.size();
-  size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), double(u)) - cdf_.begin());
-  i = std::min(n - 1, i == 0 ? 0 : i - 1);
-  while (prob_[i] == 0 && i + 1 < n) ++i;  // never land on an empty bin
-  while (prob_[i] == 0 && i > 0) --i;
-  if (prob) *prob = float(prob_[i]);
+  size_t n = size();
+  u = std::clamp(u, 0.f, 0.99999994f);
+  if (!(u == u)) u = 0.f;
+  size_t i = guide_[std::min(n - 1, size_t(double(u) * double(n)))];
+  while (i + 1 < n && cdf_[i + 1] <= u) ++i;  // the first bin with cdf[i] ≤ u < cdf[i + 1]
+  while (probability(i) == 0 && i + 1 < n) ++i;  // never land on an empty bin
+  while (probability(i) == 0 && i > 0) --i;
+  float p = probability(i);
+  if (prob) *prob = p;
   if (u_remapped) {
-    double r = prob_[i] > 0 ? (double(u) - cdf_[i]) / prob_[i] : 0.5;
-    *u_remapped = float(std::clamp(r, 0.0, 0.99999994));
+    float r = p > 0 ? (u - cdf_[i]) / p : 0.5f;
+    *u_remapped = std::clamp(r, 0.f, 0.99999994f);
   }
   return i;
 }

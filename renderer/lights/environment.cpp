@@ -19,7 +19,14 @@ EnvSample ConstantEnvironment::sample(Vec2 u) const { return {sample_uniform_sph
 float ConstantEnvironment::pdf(const Vec3&) const { return kUniformSpherePdf; }
 
 LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_deg, const std::string& source)
-    : image_(std::move(image)), scale_(scale), rotate_(rotate_deg * kPi / 180.f), d65_(Spectrum::d65(1.f)) {
+    : image_(std::move(image)), scale_(scale), rotate_(rotate_deg * kPi / 180.f) {
+  Spectrum d65 = Spectrum::d65(1.f);
+  basis_.resize(701);
+  for (int i = 0; i <= 700; ++i) {
+    float b[3];
+    rgb_basis(300.f + i, b);
+    for (int c = 0; c < 3; ++c) basis_[i][c] = d65(300.f + i) * b[c];
+  }
   if (image_.width < 1 || image_.height < 1 || image_.channels < 3)
     fail("environment map ", source, ": expected an RGB image, got ", image_.width, "×", image_.height, "×",
          image_.channels);
@@ -52,16 +59,24 @@ Vec3 LatLongEnvironment::from_uv(Vec2 uv) const {
   return {st * std::cos(phi), std::cos(theta), -st * std::sin(phi)};
 }
 
+void LatLongEnvironment::texel_radiance(int x, int y, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+  const float* p = image_.at(x, y);
+  for (int k = 0; k < kWavelengths; ++k) {
+    float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);
+    int i = int(l);
+    float t = l - float(i);
+    const auto &b0 = basis_[i], &b1 = basis_[i + 1];
+    float v0 = p[0] * b0[0] + p[1] * b0[1] + p[2] * b0[2];
+    float v1 = p[0] * b1[0] + p[1] * b1[1] + p[2] * b1[2];
+    out[k] = scale_ * ((1 - t) * v0 + t * v1);
+  }
+}
+
 void LatLongEnvironment::eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
   Vec2 uv = to_uv(dir);
   int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
   int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
-  const float* p = image_.at(x, y);
-  for (int k = 0; k < kWavelengths; ++k) {
-    float b[3];
-    rgb_basis(lambda[k], b);
-    out[k] = scale_ * d65_(lambda[k]) * (p[0] * b[0] + p[1] * b[1] + p[2] * b[2]);
-  }
+  texel_radiance(x, y, lambda, out);
 }
 
 EnvSample LatLongEnvironment::sample(Vec2 u) const {
@@ -72,9 +87,31 @@ EnvSample LatLongEnvironment::sample(Vec2 u) const {
   return {from_uv(uv), pdf_uv / (2 * kPi * kPi * st)};
 }
 
+EnvSample LatLongEnvironment::sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+  float pdf_uv;
+  Vec2 uv = dist_.sample(u, &pdf_uv);
+  float st = std::sin(uv.y * kPi);
+  if (!(pdf_uv > 0) || !(st > 0)) return {};
+  int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
+  int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
+  texel_radiance(x, y, lambda, out);
+  return {from_uv(uv), pdf_uv / (2 * kPi * kPi * st)};
+}
+
 float LatLongEnvironment::pdf(const Vec3& dir) const {
   Vec2 uv = to_uv(dir);
   float st = std::sin(uv.y * kPi);
+  if (!(st > 0)) return 0.f;
+  return dist_.pdf(uv) / (2 * kPi * kPi * st);
+}
+
+float LatLongEnvironment::eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+  Vec2 uv = to_uv(dir);
+  int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
+  int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
+  texel_radiance(x, y, lambda, out);
+  // sin θ from the direction itself (|d| = 1): no trigonometry.
+  float st = std::sqrt(std::max(0.f, 1.f - dir.y * dir.y));
   if (!(st > 0)) return 0.f;
   return dist_.pdf(uv) / (2 * kPi * kPi * st);
 }

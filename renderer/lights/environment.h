@@ -8,7 +8,9 @@
 // rotation about y), its row θ = acos(y) from the top.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <vector>
 #include <string>
 
 #include "brdf/vec.h"
@@ -31,6 +33,18 @@ class Environment {
   virtual void eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const = 0;
   virtual EnvSample sample(Vec2 u) const = 0;
   virtual float pdf(const Vec3& dir) const = 0;
+  /// sample() and eval() of the sampled direction in one go (maps skip a direction → texel
+  /// conversion).
+  virtual EnvSample sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+    EnvSample s = sample(u);
+    if (s.pdf > 0) eval(s.dir, lambda, out);
+    return s;
+  }
+  /// eval() and pdf() of one direction in one go; returns the pdf.
+  virtual float eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+    eval(dir, lambda, out);
+    return pdf(dir);
+  }
 };
 
 class ConstantEnvironment final : public Environment {
@@ -52,15 +66,19 @@ class LatLongEnvironment final : public Environment {
   void eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
   EnvSample sample(Vec2 u) const override;
   float pdf(const Vec3& dir) const override;
+  EnvSample sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
+  float eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
   const Image& image() const { return image_; }
 
  private:
   Vec2 to_uv(const Vec3& dir) const;
+  void texel_radiance(int x, int y, const SampledSpectrum& lambda, SampledSpectrum& out) const;
   Vec3 from_uv(Vec2 uv) const;
   Image image_;
   float scale_, rotate_;
   Distribution2D dist_;
-  Spectrum d65_;
+  // D65 (Y = 1) times each rgb_basis curve, tabulated at 1 nm over [300, 1000] nm.
+  std::vector<std::array<float, 3>> basis_;
 };
 
 /// Lat-long map from a file (EXR, HDR, PNG, ... through OpenImageIO).

@@ -10,7 +10,7 @@
 namespace facet::render {
 
 struct StudioOptions {
-  int width = 512, height = 256;
+  int width = 256, height = 128;  ///< ~0.7° per texel: softbox edges are 3–5° wide
   float key = 8.f;       ///< radiance of the overhead key softbox
   float rim = 4.f;       ///< radiance of each rim softbox
   float ambient = 0.15f; ///< radiance of the gradient at the zenith (half of it at the horizon)

@@ -3,14 +3,13 @@
 
 #include <filesystem>
 
-#include "brdf/analytic/lambertian.h"
 #include "brdf/measured_file.h"
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
 #include "brdf/util/error.h"
 #include "compress/compress.h"
 #include "renderer/scene/spectrum_json.h"
-#include "renderer/spectrum/cie.h"
+#include "renderer/materials/diffuse.h"
 
 namespace facet::render {
 
@@ -67,14 +66,8 @@ Material load_material(const std::string& name, const json& j, const Where& w, c
       check_keys(j, w, {"type", "reflectance", "two_sided"});
       Spectrum s = has(j, "reflectance") ? parse_spectrum(j.at("reflectance"), w["reflectance"], SpectrumUse::Reflectance)
                                          : Spectrum::constant(0.5f);
-      // Tabulated at 5 nm (exact for constants; the sigmoid varies slowly on that scale).
-      std::vector<float> l, v;
-      for (int i = 0; i < cie::kSamples; ++i) {
-        l.push_back(cie::kLambdaMin + cie::kStep * i);
-        v.push_back(std::min(1.f, s(l.back())));
-      }
       m.kind = MaterialKind::Diffuse;
-      m.brdf = std::make_shared<Lambertian>(SpectrumTable(l, v), get_bool(j, w, "two_sided", false));
+      m.brdf = std::make_shared<DiffuseBrdf>(s, get_bool(j, w, "two_sided", false));
     } else if (m.type == "measured") {
       check_keys(j, w, {"type", "file"});
       m.file = require_file(j, w, base_dir);

@@ -37,8 +37,18 @@ void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum
   for (int k = 0; k < kWavelengths; ++k) {
     float uk = u + float(k) / kWavelengths;
     if (uk >= 1.f) uk -= 1.f;
-    lambda[k] = sample_one(uk);
-    pdf_out[k] = pdf(lambda[k]);
+    if (visible_) {
+      // With v = 0.85691062 − 1.82750197·u, λ = 538 − 138.888889·atanh(v) and, as
+      // 0.0072 × 138.888889 = 1, cosh²(0.0072 (λ − 538)) = cosh²(atanh v) = 1 / (1 − v²):
+      // the density needs no transcendental function.
+      float v = 0.85691062f - 1.82750197f * uk;
+      float l = 538.f - 138.888889f * 0.5f * std::log((1.f + v) / (1.f - v));
+      lambda[k] = std::fmin(std::fmax(l, min_), max_);
+      pdf_out[k] = 0.0039398042f * (1.f - v * v);
+    } else {
+      lambda[k] = min_ + uk * (max_ - min_);
+      pdf_out[k] = 1.f / (max_ - min_);
+    }
   }
 }
 

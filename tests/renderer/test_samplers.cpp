@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "brdf/analytic/lambertian.h"
+#include "renderer/materials/diffuse.h"
 #include "brdf/model_registry.h"
 #include "brdf/util/error.h"
 #include "renderer/lights/area_light.h"
@@ -116,8 +117,13 @@ TEST_CASE("chi-square: constant environment and an area light seen from a point"
 }
 
 TEST_CASE("chi-square: the diffuse material as the scene builds it") {
-  Lambertian l(SpectrumTable({400.f, 700.f}, {0.2f, 0.9f}), true);
-  auto r = test::chi2_test_brdf(l, normalize(Vec3{-0.3f, 0.6f, 0.2f}), {});
+  DiffuseBrdf d(Spectrum::rgb_reflectance({0.8f, 0.35f, 0.1f}), true);
+  auto r = test::chi2_test_brdf(d, normalize(Vec3{-0.3f, 0.6f, 0.2f}), {});
   INFO(r.message);
   CHECK(r.passed);
+  // Its albedo is the reflectance (cosine sampling: every sample weighs ρ exactly).
+  auto a = test::directional_albedo(d, normalize(Vec3{0.2f, 0.1f, 0.9f}), 600.f, 1000);
+  CHECK(a.mean == Approx(d.reflectance(600.f)).epsilon(1e-5));
+  CHECK(d.reflectance(300.f) == d.reflectance(360.f));  // constant beyond the table
+  CHECK_THROWS_AS(DiffuseBrdf(Spectrum::constant(1.2f), false), Error);
 }
