@@ -60,6 +60,9 @@ SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v
   if (tangent.kind == TangentSpec::Kind::Vector) {
     hint = tangent.vector;
     have_hint = true;
+  } else if (tangent.kind == TangentSpec::Kind::Around) {
+    hint = cross(tangent.vector, ns);
+    have_hint = true;
   } else if (want_uv && !m.uvs.empty()) {
     // dp/du from the UV parameterisation of the triangle.
     Vec2 d1 = m.uvs[i1] - m.uvs[i0], d2 = m.uvs[i2] - m.uvs[i0];

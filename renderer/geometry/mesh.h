@@ -31,8 +31,11 @@ struct TriangleMesh {
 
 /// How the tangent (local x axis) of a shape's shading frame is chosen.
 struct TangentSpec {
-  enum class Kind { Auto, Uv, Vector } kind = Kind::Auto;  ///< Auto: UVs if present, else any
-  Vec3 vector{1, 0, 0};  ///< world-space direction, projected onto the tangent plane
+  /// Auto: UVs if present, else any; Uv: dp/du; Vector: `vector` projected onto the tangent
+  /// plane; Around: circumferential about the axis `vector` through the origin of the
+  /// directions, i.e. axis × n (smooth everywhere except where n is parallel to the axis).
+  enum class Kind { Auto, Uv, Vector, Around } kind = Kind::Auto;
+  Vec3 vector{1, 0, 0};
 };
 
 /// Surface at a point of a triangle (Embree barycentrics: p = (1−u−v)·p0 + u·p1 + v·p2).

@@ -63,8 +63,14 @@ TangentSpec parse_tangent(const json& obj, const Where& w) {
   if (!has(obj, "tangent")) return t;
   const json& j = obj.at("tangent");
   if (j.is_string()) {
-    if (j.get<std::string>() != "uv") fail_at(w["tangent"], "expected \"uv\" or a direction [x, y, z]");
+    if (j.get<std::string>() != "uv")
+      fail_at(w["tangent"], "expected \"uv\", a direction [x, y, z] or {\"around\": [x, y, z]}");
     t.kind = TangentSpec::Kind::Uv;
+  } else if (j.is_object()) {
+    check_keys(j, w["tangent"], {"around"});
+    t.kind = TangentSpec::Kind::Around;
+    t.vector = normalize(require_vec3(j, w["tangent"], "around"));
+    if (length(t.vector) == 0) fail_at(w["tangent"]["around"], "must be non-zero");
   } else {
     t.kind = TangentSpec::Kind::Vector;
     t.vector = as_vec3(j, w["tangent"]);
