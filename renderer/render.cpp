@@ -24,6 +24,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   int threads = opt.threads >= 0 ? opt.threads : scene.integrator.threads;
   if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
   if (w < 1 || h < 1 || spp < 1) fail("render: resolution and spp must be ≥ 1");
+  if (!scene.embree) fail("render: the scene has no Embree BVH (build it with load_scene)");
   const uint64_t seed = scene.integrator.seed;
 
   PinholeCamera camera(scene.camera, w, h);
@@ -136,6 +137,17 @@ void write_render_outputs(const RenderResult& r, const Scene& scene, const std::
   meta["facet:materials"] = materials;
   write_exr(stem + ".exr", r.image, meta, false);
   write_png_srgb(stem + ".png", r.image, scene.film.exposure);
+}
+
+Image grazing_mask(const RenderResult& r, float degrees) {
+  float c = std::cos(degrees * kPi / 180.f);
+  Image m(r.mask.width, r.mask.height, 1);
+  for (size_t p = 0; p < m.pixels.size(); ++p) {
+    bool object = r.mask.pixels[p] > 0.5f;
+    bool grazing = r.cos_view.pixels[p] < c || (r.cos_light.pixels[p] > 0.f && r.cos_light.pixels[p] < c);
+    m.pixels[p] = object && grazing ? 1.f : 0.f;
+  }
+  return m;
 }
 
 std::string summary_line(const RenderResult& r) {

@@ -43,6 +43,11 @@ RenderResult render(const Scene& scene, const RenderOptions& options = {});
 /// range) and `stem`.png (sRGB, the film's exposure). Folders are created.
 void write_render_outputs(const RenderResult& result, const Scene& scene, const std::string& stem);
 
+/// 1-channel image: 1 where the pixel shows an object (mask > 0.5) seen or lit near grazing —
+/// the mean view cosine or the mean NEE light cosine below cos(degrees) — else 0. The error
+/// statistics of `facet run` split on it (degrees = 80: the paper's weak spot).
+Image grazing_mask(const RenderResult& result, float degrees = 80.f);
+
 /// One line: "256×256, 64 spp, 2 threads: 3.1 s, 12.3 M rays/s, 1.3 M samples/s, 0 NaN".
 std::string summary_line(const RenderResult& result);
 

@@ -22,10 +22,12 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     : image_(std::move(image)), scale_(scale), rotate_(rotate_deg * kPi / 180.f) {
   Spectrum d65 = Spectrum::d65(1.f);
   basis_.resize(701);
+  d65_.resize(701);
   for (int i = 0; i <= 700; ++i) {
     float b[3];
     rgb_basis(300.f + i, b);
-    for (int c = 0; c < 3; ++c) basis_[i][c] = d65(300.f + i) * b[c];
+    d65_[i] = d65(300.f + i);
+    for (int c = 0; c < 3; ++c) basis_[i][c] = d65_[i] * b[c];
   }
   if (image_.width < 1 || image_.height < 1 || image_.channels < 3)
     fail("environment map ", source, ": expected an RGB image, got ", image_.width, "×", image_.height, "×",
@@ -43,6 +45,17 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     }
   }
   dist_ = Distribution2D(w, image_.width, image_.height);
+  // A gray map (the studio) needs one value per texel, and rgb_basis sums to one, so its
+  // spectrum is value × D65: a third of the memory and no basis mixing.
+  bool gray = true;
+  for (size_t p = 0; p < image_.pixel_count() && gray; ++p) {
+    const float* c = &image_.pixels[p * image_.channels];
+    gray = c[0] == c[1] && c[1] == c[2];
+  }
+  if (gray) {
+    gray_.resize(image_.pixel_count());
+    for (size_t p = 0; p < gray_.size(); ++p) gray_[p] = image_.pixels[p * image_.channels];
+  }
 }
 
 Vec2 LatLongEnvironment::to_uv(const Vec3& d) const {
@@ -60,6 +73,16 @@ Vec3 LatLongEnvironment::from_uv(Vec2 uv) const {
 }
 
 void LatLongEnvironment::texel_radiance(int x, int y, const SampledSpectrum& lambda, SampledSpectrum& out) const {
+  if (!gray_.empty()) {
+    float v = scale_ * gray_[size_t(y) * image_.width + x];
+    for (int k = 0; k < kWavelengths; ++k) {
+      float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);
+      int i = int(l);
+      float t = l - float(i);
+      out[k] = v * ((1 - t) * d65_[i] + t * d65_[i + 1]);
+    }
+    return;
+  }
   const float* p = image_.at(x, y);
   for (int k = 0; k < kWavelengths; ++k) {
     float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);

@@ -79,6 +79,8 @@ class LatLongEnvironment final : public Environment {
   Distribution2D dist_;
   // D65 (Y = 1) times each rgb_basis curve, tabulated at 1 nm over [300, 1000] nm.
   std::vector<std::array<float, 3>> basis_;
+  std::vector<float> d65_;   ///< D65 (Y = 1) at 1 nm over [300, 1000] nm
+  std::vector<float> gray_;  ///< the texel values when every texel is gray (r = g = b)
 };
 
 /// Lat-long map from a file (EXR, HDR, PNG, ... through OpenImageIO).

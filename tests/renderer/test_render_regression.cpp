@@ -103,6 +103,23 @@ TEST_CASE("auxiliary images: object mask and first-hit cosines") {
   CHECK(r.cos_light.at(0, 0)[0] == 0.f);
 }
 
+TEST_CASE("grazing mask: object pixels with a view or light cosine below cos 80°") {
+  RenderResult r;
+  r.mask = Image(4, 1, 1);
+  r.cos_view = Image(4, 1, 1);
+  r.cos_light = Image(4, 1, 1);
+  // pixel:        object, facing   object, grazing view   object, grazing light   background
+  float mask[4] = {1.f, 1.f, 1.f, 0.f}, cv[4] = {0.9f, 0.1f, 0.9f, 0.f}, cl[4] = {0.8f, 0.8f, 0.05f, 0.f};
+  for (int i = 0; i < 4; ++i) {
+    r.mask.pixels[i] = mask[i];
+    r.cos_view.pixels[i] = cv[i];
+    r.cos_light.pixels[i] = cl[i];
+  }
+  Image g = grazing_mask(r, 80.f);
+  CHECK(g.pixels == std::vector<float>{0.f, 1.f, 1.f, 0.f});
+  CHECK(grazing_mask(r, 89.f).pixels == std::vector<float>{0.f, 0.f, 0.f, 0.f});
+}
+
 namespace {
 // A material that returns NaN for half of the directions: the renderer must count those
 // samples, drop them, and keep the image finite.
