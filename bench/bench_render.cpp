@@ -26,6 +26,7 @@
 #include "brdf/sampling.h"
 #include "brdf/util/error.h"
 #include "compress/compress.h"
+#include "renderer/film/camera.h"
 #include "renderer/integrator/rng.h"
 #include "renderer/lights/distribution.h"
 #include "renderer/render.h"
@@ -61,6 +62,19 @@ std::vector<Ray> make_rays(const Scene& scene, size_t n) {
     Vec3 n = dot(d, sp.ng) >= 0 ? sp.ng : -sp.ng;
     r.o = sp.p + n * (1e-4f * (1 + std::max({std::abs(sp.p.x), std::abs(sp.p.y), std::abs(sp.p.z)})));
     r.d = d;
+  }
+  return rays;
+}
+
+// Camera rays through every pixel (jittered), repeated to n: the renderer's primary rays.
+std::vector<Ray> make_camera_rays(const Scene& scene, size_t n) {
+  PinholeCamera cam(scene.camera, scene.film.width, scene.film.height);
+  std::vector<Ray> rays(n);
+  Pcg32 rng(777, 3);
+  for (size_t i = 0; i < n; ++i) {
+    size_t p = i % (size_t(scene.film.width) * scene.film.height);
+    float x = float(p % scene.film.width) + rng.uniform(), y = float(p / scene.film.width) + rng.uniform();
+    rays[i] = {cam.origin(), cam.direction(x, y)};
   }
   return rays;
 }
@@ -132,6 +146,9 @@ int main(int argc, char** argv) {
     double raw = 0.5 * (raw1 + raw2);
     std::printf("raw Embree rtcIntersect1, incoherent: %.2f M rays/s (%.2f and %.2f; %.0f%% hit)\n", raw * 1e-6,
                 raw1 * 1e-6, raw2 * 1e-6, 100 * hit);
+    double cam_hit = 0;
+    double cam = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, &cam_hit);
+    std::printf("raw Embree rtcIntersect1, camera rays: %.2f M rays/s (%.0f%% hit)\n", cam * 1e-6, 100 * cam_hit);
     std::printf("renderer (diffuse scene):            %.2f M rays/s = %.0f%% of raw; %.3f M samples/s; %.2f rays/sample; %.2f s\n",
                 r.rays_per_second * 1e-6, 100 * r.rays_per_second / raw, r.samples_per_second * 1e-6,
                 double(r.rays) / r.samples, r.seconds);
