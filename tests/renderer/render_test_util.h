@@ -79,21 +79,30 @@ inline ZStats z_test(const render::Image& a, const render::Image& va, int na, co
 }
 
 /// Z of every pixel channel of `a` against a constant expected colour, with the per-sample
-/// variance pooled over the whole image per channel. For scenes whose pixels all estimate the
-/// same value with (nearly) the same distribution — furnaces, closed forms — the pooled
-/// variance is far more reliable than each pixel's own estimate, which is small exactly when
-/// a skewed estimator happened to miss its rare large samples (and would then inflate |Z|).
+/// variance pooled per channel over groups of pixels that estimate the same value with the
+/// same distribution — here: pixels that see only the background (mask = 0) and pixels that
+/// see an object at all (mask > 0), pooled separately (mask = nullptr: one group). A partly
+/// covered pixel is a mixture of the two with the same mean, so its variance is a convex
+/// combination of theirs, at most the object group's (which is the larger in a furnace). For furnaces and closed
+/// forms the pooled variance is far more reliable than each pixel's own estimate, which is
+/// small exactly when a skewed estimator happened to miss its rare large samples (and would
+/// then inflate |Z|).
 inline ZStats z_test_pooled(const render::Image& a, const render::Image& va, int na, const render::Rgb& expected,
-                            double alpha) {
+                            double alpha, const render::Image* mask = nullptr) {
   ZStats s;
   size_t n = a.pixel_count();
   s.threshold = normal_two_sided_quantile(sidak(alpha, double(n * 3)));
+  auto group = [&](size_t p) { return mask && mask->pixels[p] > 0.f ? 1 : 0; };
   for (int k = 0; k < 3; ++k) {
-    double pooled = 0;
-    for (size_t p = 0; p < n; ++p) pooled += va.pixels[3 * p + k];
-    pooled /= double(n);
-    double sigma = std::max(std::sqrt(pooled / na), 1e-9);
+    double pooled[2] = {0, 0};
+    size_t count[2] = {0, 0};
     for (size_t p = 0; p < n; ++p) {
+      pooled[group(p)] += va.pixels[3 * p + k];
+      ++count[group(p)];
+    }
+    for (size_t p = 0; p < n; ++p) {
+      int g = group(p);
+      double sigma = std::max(std::sqrt(pooled[g] / double(count[g]) / na), 1e-9);
       double z = std::abs(a.pixels[3 * p + k] - expected[k]) / sigma;
       if (z > s.max_abs_z) {
         s.max_abs_z = z;

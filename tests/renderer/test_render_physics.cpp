@@ -1,8 +1,8 @@
 // Closed-form renders: the white furnace (a lossless white object in a uniform environment
 // renders exactly the environment) and pbrt-v4's integrator test (inside a sphere with
 // Kd = 0.5 and Le = 0.5 the radiance is Le / (1 − Kd) = 1 everywhere). Tolerances come from
-// the render's own sample variance: a per-pixel Z-test (variance pooled over the image, since
-// every pixel estimates the same value; 256 spp so that the skewed per-sample distribution is
+// the render's own sample variance: a per-pixel Z-test (variance pooled over the object pixels and
+// over the background pixels, each group estimating the same value alike; 256 spp so that the skewed per-sample distribution is
 // close to normal in the mean) with a Šidák-corrected overall level of 1e-3, and the image
 // mean within 5 standard errors. The furnace bunny is flat-shaded: with interpolated shading
 // normals a lossless surface is not exactly energy-conserving (directions between the shading
@@ -23,7 +23,7 @@ Rgb constant_spectrum_rgb(float v) {
 }
 
 void check_against_constant(const RenderResult& r, const Rgb& expected) {
-  auto z = test::z_test_pooled(r.image, r.variance, r.spp, expected, 1e-3);
+  auto z = test::z_test_pooled(r.image, r.variance, r.spp, expected, 1e-3, &r.mask);
   INFO("max |Z| " << z.max_abs_z << " at pixel " << z.worst_pixel << " channel " << z.worst_channel
                   << " (threshold " << z.threshold << ")");
   CHECK(z.passed());
