@@ -160,3 +160,15 @@ TEST_CASE("NaN samples are counted and dropped; the image stays finite") {
   CHECK(meta["facet:spp"] == "8");
   CHECK(meta["facet:scene"] == s.path);
 }
+
+TEST_CASE("the bundled default scene: 16 spp against 512 spp (block Z-test)", "[slow]") {
+  // As the regression test above, on scenes/default.json at 96×96 (studio lighting only).
+  SceneOptions lo_opt = test::overrides(16, 21, 96), hi_opt = test::overrides(512, 22, 96);
+  Scene lo_s = load_scene(test::source_dir() + "/scenes/default.json", lo_opt);
+  Scene hi_s = load_scene(test::source_dir() + "/scenes/default.json", hi_opt);
+  RenderResult lo = render::render(lo_s, test::quiet()), hi = render::render(hi_s, test::quiet());
+  auto z = test::z_test_blocks(lo.image, lo.spp, hi.image, hi.spp, hi.variance, 4, 1e-3);
+  INFO("max |Z| " << z.max_abs_z << " (threshold " << z.threshold << ")");
+  CHECK(z.passed());
+  CHECK(lo.nan_samples + hi.nan_samples == 0);
+}
