@@ -45,7 +45,10 @@ class Distribution2D {
  private:
   int width_ = 0, height_ = 0;
   Distribution1D marginal_;
-  std::vector<Distribution1D> rows_;
+  // The rows' CDFs and guide tables in two contiguous arrays (height × (width + 1) and
+  // height × width): one row's data lie together, with no pointer to chase.
+  std::vector<float> row_cdf_;
+  std::vector<uint32_t> row_guide_;
 };
 
 }  // namespace facet::render
