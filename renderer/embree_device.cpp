@@ -19,7 +19,12 @@ EmbreeScene::EmbreeScene() {
   if (!device_) fail("Embree: cannot create a device (error ", int(rtcGetDeviceError(nullptr)), ")");
   rtcSetDeviceErrorFunction(device_, &EmbreeScene::error_callback, this);
   scene_ = rtcNewScene(device_);
-  check();
+  if (!scene_ || has_error_) {
+    std::string message = has_error_ ? error_ : "cannot create a scene";
+    if (scene_) rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);  // the destructor does not run for a throwing constructor
+    fail("Embree: ", message);
+  }
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
 }
