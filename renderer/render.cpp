@@ -25,7 +25,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
   if (w < 1 || h < 1 || spp < 1) fail("render: resolution and spp must be ≥ 1");
   if (!scene.embree) fail("render: the scene has no Embree BVH (build it with load_scene)");
-  const uint64_t seed = scene.integrator.seed;
+  const uint64_t seed = opt.seed >= 0 ? uint64_t(opt.seed) : scene.integrator.seed;
 
   PinholeCamera camera(scene.camera, w, h);
   WavelengthSampler wavelengths(scene.film.lambda_min, scene.film.lambda_max);
@@ -112,6 +112,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   res.rays_per_second = seconds > 0 ? double(res.rays) / seconds : 0;
   res.samples_per_second = seconds > 0 ? double(res.samples) / seconds : 0;
   res.threads = threads;
+  res.seed = seed;
   return res;
 }
 
@@ -127,7 +128,7 @@ void write_render_outputs(const RenderResult& r, const Scene& scene, const std::
   meta["facet:spp"] = std::to_string(r.spp);
   meta["facet:time_s"] = str(r.seconds);
   meta["facet:scene"] = scene.path;
-  meta["facet:seed"] = std::to_string(scene.integrator.seed);
+  meta["facet:seed"] = std::to_string(r.seed);
   meta["facet:nan_samples"] = std::to_string(r.nan_samples);
   meta["facet:rays_per_s"] = str(r.rays_per_second);
   meta["facet:lambda_range_nm"] = str(scene.film.lambda_min, "-", scene.film.lambda_max);

@@ -20,6 +20,7 @@ namespace facet::render {
 struct RenderOptions {
   int threads = -1;       ///< −1: the scene's setting (0 = every core)
   int spp = -1;           ///< −1: the scene's setting
+  int64_t seed = -1;      ///< −1: the scene's setting (e.g. independent renders in an spp sweep)
   bool progress = true;   ///< draw a progress bar (if progress bars are enabled)
   std::string label = "render";
   int tile_size = 16;
@@ -35,6 +36,7 @@ struct RenderResult {
   uint64_t samples = 0, rays = 0, nan_samples = 0;
   double seconds = 0, rays_per_second = 0, samples_per_second = 0;
   int threads = 0;
+  uint64_t seed = 0;
 };
 
 RenderResult render(const Scene& scene, const RenderOptions& options = {});
