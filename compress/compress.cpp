@@ -1,19 +1,266 @@
-// PLACEHOLDER until the compression layer lands (issue 3).
+// The compression facade: fit_brdf (resample → weights → fit → basis → errors → report), the
+// content-hash fit cache, and the .fbrdf entry points (see compress.h).
 #include "compress/compress.h"
 
-#include <cstring>
-#include <fstream>
+#include <tbb/task_arena.h>
 
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "brdf/measured_file.h"
 #include "brdf/util/error.h"
+#include "compress/half.h"
+#include "compress/metrics.h"
+#include "compress/resample.h"
 
 namespace facet::compress {
-BrdfPtr compressed_from_file(const std::string& path, const CompressOptions&) { fail(path, ": compression not built yet"); }
-BrdfPtr load_fbrdf(const std::string& path) { fail(path, ": .fbrdf reader not built yet"); }
-std::string describe_fbrdf(const std::string& path) { fail(path, ": .fbrdf reader not built yet"); }
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+std::vector<float> select_bands(std::span<const float> all, float lo, float hi) {
+  std::vector<float> out;
+  int n = int(all.size()), first = -1, last = -1;
+  for (int i = 0; i < n; ++i)
+    if (all[i] >= lo && all[i] <= hi) {
+      if (first < 0) first = i;
+      last = i;
+    }
+  if (first < 0) {  // range between two bands (or outside): keep the bracketing ones
+    int hi_i = 0;
+    while (hi_i < n && all[hi_i] < lo) ++hi_i;
+    first = std::max(0, hi_i - 1);
+    last = std::min(n - 1, hi_i);
+  } else {
+    first = std::max(0, first - 1);
+    last = std::min(n - 1, last + 1);
+  }
+  for (int i = first; i <= last && n > 0; ++i) out.push_back(all[i]);
+  return out;
+}
+
+FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
+  auto t0 = Clock::now();
+  Preset preset = make_preset(opt.preset);
+  if (opt.grid) preset.grid = *opt.grid;
+  if (opt.fitter) preset.fitter = *opt.fitter;
+  if (opt.max_rank >= 0) preset.max_rank = opt.max_rank;
+  if (opt.precision >= 0) preset.precision = Precision(opt.precision);
+  preset.fitter.progress = opt.progress;
+  int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  if (!(opt.lambda_min <= opt.lambda_max)) fail("fit: lambda_min ", opt.lambda_min, " > lambda_max ", opt.lambda_max);
+
+  FitResult res;
+  FitReport& rep = res.report;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    // Which bands.
+    std::vector<float> lambdas;
+    auto native = brdf.bands();
+    bool use_native = false;
+    if (!native.empty()) {
+      lambdas = brdf.band_kind() == BandKind::Rgb ? std::vector<float>(native.begin(), native.end())
+                                                  : select_bands(native, opt.lambda_min, opt.lambda_max);
+      use_native = lambdas.size() == native.size();
+    } else if (!opt.wavelengths.empty()) {
+      lambdas = opt.wavelengths;
+    } else {
+      lambdas = {550.f};
+    }
+    Resampled data = resample(brdf, preset.grid, use_native ? std::span<const float>() : std::span<const float>(lambdas),
+                              opt.progress);
+    if (use_native) data.kind = brdf.band_kind();
+    rep.resample_seconds = data.seconds;
+    auto tf = Clock::now();
+    std::vector<BandFit> fits = fit_bands(data, preset.fitter);
+    rep.fit_seconds = since(tf);
+    size_t nb = fits.size();
+    std::vector<BandTables> tables(nb);
+    for (size_t b = 0; b < nb; ++b) tables[b] = fits[b].tables;
+    // Spectral basis for D, then the other blocks re-fitted with D frozen.
+    auto tb = Clock::now();
+    if (preset.max_rank > 0 && nb > 1) {
+      res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_energy, preset.precision == Precision::F16);
+      for (size_t b = 0; b < nb; ++b) tables[b].D = reconstruct_d(res.basis, b);
+      if (preset.refit_after_basis) {
+        FitterOptions fo = preset.fitter;
+        fo.freeze_d = true;
+        fo.warm_start = false;
+        std::vector<BandFit> refits = fit_bands(data, fo, &tables);
+        for (size_t b = 0; b < nb; ++b) {
+          refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+          tables[b] = refits[b].tables;
+          tables[b].D = reconstruct_d(res.basis, b);
+          refits[b].sweeps += fits[b].sweeps;
+          fits[b] = std::move(refits[b]);
+        }
+      }
+    }
+    res.precision = preset.precision;
+    if (preset.precision == Precision::F16)
+      for (auto& t : tables) {
+        quantise_half(t.F);
+        quantise_half(t.G);
+        if (res.basis.rank == 0) quantise_half(t.D);
+      }
+    rep.basis_seconds = since(tb);
+    res.model.grid = preset.grid;
+    res.model.wavelengths = data.wavelengths;
+    res.model.kind = data.kind;
+    res.model.two_sided = brdf.two_sided();
+    res.model.bands = std::move(tables);
+    res.model.source = opt.input_name.empty() ? brdf.describe() : opt.input_name;
+    res.brdf = std::make_shared<FactoredBrdf>(res.model);
+
+    // Report.
+    rep.input = opt.input_name.empty() ? "(analytic)" : opt.input_name;
+    rep.input_description = brdf.describe();
+    rep.preset = preset.name;
+    rep.preset_summary = preset.summary;
+    rep.grid = preset.grid.describe();
+    rep.precision = preset.precision == Precision::F16 ? "f16" : "f32";
+    rep.rank = res.basis.rank;
+    rep.rank_energy = res.basis.rank ? res.basis.energy_fraction : 1.0;
+    rep.grid_nodes = data.samples.grid_nodes;
+    rep.fitted_samples = data.samples.size();
+    rep.geometry = data.samples.geometry;
+    rep.threads = threads;
+    for (size_t b = 0; b < nb; ++b) {
+      BandReport br;
+      br.wavelength = data.wavelengths[b];
+      br.E = fits[b].E;
+      br.E_rel = fits[b].E_data > 0 ? fits[b].E / fits[b].E_data : 0.0;
+      br.rho_bar = fits[b].rho_bar;
+      br.sweeps = fits[b].sweeps;
+      br.g_rejected = fits[b].g_rejected;
+      br.converged = fits[b].converged;
+      br.valid = fits[b].valid;
+      br.masked = data.masked[b];
+      br.trace = fits[b].trace;
+      rep.values += data.masked[b];
+      rep.bands.push_back(std::move(br));
+    }
+    rep.input_is_file = opt.input_bytes > 0;
+    rep.input_bytes = opt.input_bytes > 0 ? opt.input_bytes : uint64_t(data.values.size()) * 4;
+    res.fits = std::move(fits);
+    data = Resampled{};  // release the samples before the error pass
+    auto tm = Clock::now();
+    if (opt.validation_pairs > 0) {
+      ValidationSet vs = make_validation_set(brdf, opt.validation_pairs);
+      rep.validation_pairs = vs.size();
+      rep.errors = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
+      for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
+    }
+    rep.metrics_seconds = since(tm);
+  });
+  rep.output_bytes = fbrdf_size(res.model, res.precision, &res.basis, rep.stored_summary());
+  rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
+  rep.total_seconds = since(t0);
+  rep.peak_rss_mb = peak_rss_mb();
+  return res;
+}
+
+void save_fit(const FitResult& fit, const std::string& path) {
+  write_fbrdf(path, fit.model, fit.precision, &fit.basis, fit.report.stored_summary());
+}
+
+namespace {
+uint64_t hash_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open file");
+  std::vector<char> buf(1 << 20);
+  uint64_t h = 0xcbf29ce484222325ull;
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    h = fnv1a64(buf.data(), size_t(in.gcount()), h);
+  }
+  return h;
+}
+}  // namespace
+
+BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {
+  std::string cache_path;
+  if (!o.cache_dir.empty()) {
+    std::string key = str(o.preset, "|", o.lambda_min, "|", o.lambda_max, "|fbrdf", kFbrdfVersion);
+    uint64_t h = fnv1a64(key.data(), key.size(), hash_file(path));
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)h);
+    std::filesystem::create_directories(o.cache_dir);
+    cache_path = o.cache_dir + "/" + std::filesystem::path(path).stem().string() + "." + o.preset + "." + hex + ".fbrdf";
+    if (std::filesystem::exists(cache_path)) {
+      try {
+        return load_fbrdf(cache_path);
+      } catch (const Error&) {
+        // A corrupt or stale cache entry is refitted and replaced.
+      }
+    }
+  }
+  LoadOptions lo;
+  lo.lambda_min = o.lambda_min;
+  lo.lambda_max = o.lambda_max;
+  BrdfPtr measured = load_measured(path, lo);
+  FitOptions fo;
+  fo.preset = o.preset;
+  fo.lambda_min = o.lambda_min;
+  fo.lambda_max = o.lambda_max;
+  fo.threads = o.threads;
+  fo.progress = o.progress;
+  fo.input_name = path;
+  std::error_code ec;
+  fo.input_bytes = std::filesystem::file_size(path, ec);
+  FitResult fit = fit_brdf(*measured, fo);
+  if (!cache_path.empty()) save_fit(fit, cache_path);
+  return fit.brdf;
+}
+
+BrdfPtr load_fbrdf(const std::string& path) {
+  FbrdfContents c = read_fbrdf(path);
+  return std::make_shared<FactoredBrdf>(std::move(c.model));
+}
+
+std::string describe_fbrdf(const std::string& path) {
+  FbrdfContents c = read_fbrdf(path);
+  const FactoredModel& m = c.model;
+  std::string s;
+  s += str("format      facet compressed BRDF (.fbrdf) version ", kFbrdfVersion, "\n");
+  s += str("file        ", path, " (", c.file_bytes, " bytes)\n");
+  s += str("model       factored microfacet (rho_d + rho_s D F G G / cos cos), ",
+           m.kind == BandKind::Rgb ? "RGB" : "spectral", m.two_sided ? ", two-sided" : "", "\n");
+  s += str("bands       ", m.wavelengths.size(), " (", m.wavelengths.front(), " - ", m.wavelengths.back(), " nm)\n");
+  s += str("grid        ", m.grid.describe(), "\n");
+  s += str("precision   ", c.precision == Precision::F16 ? "f16" : "f32", ", D basis rank ", c.rank,
+           c.rank ? "" : " (none)", "\n");
+  s += str("source      ", m.source, "\n");
+  if (!c.summary.empty()) {
+    try {
+      auto j = nlohmann::json::parse(c.summary);
+      if (j.contains("preset")) s += str("preset      ", j["preset"].get<std::string>(), "\n");
+      if (j.contains("error_overall")) {
+        const auto& e = j["error_overall"];
+        s += str("fit error   nrmse ", e.value("nrmse_cos", 0.0), ", log-rmse ", e.value("log_rmse", 0.0),
+                 ", rel p50 ", e.value("rel_p50", 0.0), " p90 ", e.value("rel_p90", 0.0), "\n");
+      }
+      if (j.contains("error_grazing")) {
+        const auto& e = j["error_grazing"];
+        s += str("  >80 deg   nrmse ", e.value("nrmse_cos", 0.0), ", log-rmse ", e.value("log_rmse", 0.0), "\n");
+      }
+    } catch (const std::exception&) {
+      s += str("summary     (unreadable)\n");
+    }
+  }
+  return s;
+}
+
 bool is_fbrdf(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[8] = {};
   in.read(head, 8);
-  return in.gcount() == 8 && std::memcmp(head, "FBRDF\0\0\0", 8) == 0;
+  return in.gcount() == 8 && std::memcmp(head, kFbrdfMagic, 8) == 0;
 }
+
 }  // namespace facet::compress

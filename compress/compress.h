@@ -1,16 +1,23 @@
-// The compression layer's entry points for the layers above (renderer, app): fit a measured
-// file into the factored model (or reuse a cached fit), and load compressed .fbrdf files.
-// PLACEHOLDER until issue 3 lands: the real header keeps these declarations.
+// The compression layer's entry points for the layers above (renderer, app): fit any BRDF
+// into the factored model (METHOD.md) with a report, fit a measured file (or reuse a cached
+// fit), and load and describe compressed .fbrdf files.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "brdf/brdf.h"
+#include "compress/factored_model.h"
+#include "compress/fbrdf_file.h"
+#include "compress/presets.h"
+#include "compress/report.h"
+#include "compress/spectral_basis.h"
 
 namespace facet::compress {
 
 struct CompressOptions {
-  std::string preset = "default";  ///< "paper" or "default" (see compress/ presets)
+  std::string preset = "default";  ///< "paper" or "default" (see compress/presets.h)
   float lambda_min = 0.f;          ///< sensor range (nm): bands outside it, but the nearest
   float lambda_max = 1e30f;        ///<   neighbour on each side, are not loaded or fitted
   std::string cache_dir;           ///< where fits are cached by content hash; empty: no cache
@@ -26,5 +33,40 @@ BrdfPtr load_fbrdf(const std::string& path);
 std::string describe_fbrdf(const std::string& path);
 /// True if the file starts with the .fbrdf magic.
 bool is_fbrdf(const std::string& path);
+
+/// Everything a fit can be told. The preset gives the grid, precision, basis and fitter
+/// settings; the optional overrides replace parts of it (tests, experiments).
+struct FitOptions {
+  std::string preset = "default";
+  float lambda_min = 0.f, lambda_max = 1e30f;  ///< band range (plus one neighbour each side)
+  std::vector<float> wavelengths;  ///< where to fit a model without bands (default: 550 nm)
+  int threads = 0;                 ///< 0: all cores
+  bool progress = true;
+  int validation_pairs = 16384;    ///< 0: skip the BRDF-space error report
+  std::string input_name;          ///< for the report
+  uint64_t input_bytes = 0;        ///< size of the input file (0: compare with resampled data)
+  // Overrides.
+  const GridSpec* grid = nullptr;
+  const FitterOptions* fitter = nullptr;
+  int max_rank = -1;               ///< -1: the preset's
+  int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
+};
+
+struct FitResult {
+  FactoredModel model;             ///< what the file stores (quantised as stored)
+  DBasis basis;                    ///< rank 0: none
+  Precision precision = Precision::F32;
+  std::shared_ptr<const FactoredBrdf> brdf;
+  std::vector<BandFit> fits;       ///< per band fit details (E traces, block traces)
+  FitReport report;
+};
+
+/// Resample `brdf` on the preset's grid, fit every band, build the basis, measure the errors.
+FitResult fit_brdf(const Brdf& brdf, const FitOptions& options);
+/// Write the fit as an .fbrdf file (atomically), its report summary stored inside.
+void save_fit(const FitResult& fit, const std::string& path);
+
+/// Bands of `all` inside [lo, hi] plus the nearest one outside on each side.
+std::vector<float> select_bands(std::span<const float> all, float lo, float hi);
 
 }  // namespace facet::compress

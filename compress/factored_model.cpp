@@ -1,0 +1,266 @@
+// The factored microfacet model: evaluation and importance sampling (see factored_model.h).
+#include "compress/factored_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brdf/angles.h"
+#include "brdf/sampling.h"
+#include "brdf/spectrum.h"
+#include "brdf/util/error.h"
+
+namespace facet::compress {
+
+void FactoredModel::validate(const std::string& what) const {
+  validate_grid(grid, what);
+  if (wavelengths.empty()) fail(what, ": no bands");
+  if (wavelengths.size() != bands.size())
+    fail(what, ": ", wavelengths.size(), " wavelengths but ", bands.size(), " band tables");
+  for (size_t i = 0; i < wavelengths.size(); ++i) {
+    if (!std::isfinite(wavelengths[i])) fail(what, ": wavelength ", i, " is not finite");
+    if (i && !(wavelengths[i] > wavelengths[i - 1]))
+      fail(what, ": wavelengths must increase (band ", i, ": ", wavelengths[i], ")");
+  }
+  auto check = [&](const std::vector<float>& v, size_t n, size_t b, const char* name) {
+    if (v.size() != n) fail(what, ": band ", b, " table ", name, " has ", v.size(), " entries, expected ", n);
+    for (size_t k = 0; k < n; ++k)
+      if (!std::isfinite(v[k]) || v[k] < 0)
+        fail(what, ": band ", b, " table ", name, "[", k, "] = ", v[k], " (expected finite and >= 0)");
+  };
+  for (size_t b = 0; b < bands.size(); ++b) {
+    const auto& t = bands[b];
+    if (!std::isfinite(t.rho_d) || t.rho_d < 0) fail(what, ": band ", b, " rho_d = ", t.rho_d);
+    if (!std::isfinite(t.rho_s) || t.rho_s < 0) fail(what, ": band ", b, " rho_s = ", t.rho_s);
+    check(t.D, grid.d_size(), b, "D");
+    check(t.F, size_t(grid.theta_d.n), b, "F");
+    check(t.G, size_t(grid.g.n), b, "G");
+  }
+}
+
+bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l) {
+  if (!(wi.z > 0) || !(wo.z > 0)) return false;
+  HalfDiff a = dirs_to_half_diff(wi, wo);
+  l.th = g.theta_h.lerp(a.theta_h);
+  l.ph = g.phi_h.lerp(a.phi_h);
+  l.td = g.theta_d.lerp(a.theta_d);
+  l.gi = g.g.lerp(theta_of(wi));
+  l.go = g.g.lerp(theta_of(wo));
+  l.inv_cc = 1.f / (std::max(wi.z, 1e-6f) * std::max(wo.z, 1e-6f));
+  return true;
+}
+
+namespace {
+inline float lerp1(const std::vector<float>& t, const Lerp& l) {
+  return (1 - l.t) * t[l.i0] + l.t * t[l.i1];
+}
+inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const Lerp& ph) {
+  float a = (1 - ph.t) * D[th.i0 * nphi + ph.i0] + ph.t * D[th.i0 * nphi + ph.i1];
+  float b = (1 - ph.t) * D[th.i1 * nphi + ph.i0] + ph.t * D[th.i1 * nphi + ph.i1];
+  return (1 - th.t) * a + th.t * b;
+}
+}  // namespace
+
+float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
+  float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) *
+               lerp1(t.G, l.gi) * lerp1(t.G, l.go) * l.inv_cc;
+  return t.rho_d + spec;
+}
+
+float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h) {
+  return lerp_d(D, g.phi_h.n, g.theta_h.lerp(theta_h), g.phi_h.lerp(phi_h));
+}
+
+double d_cos_integral(const std::vector<double>& D, const GridSpec& g) {
+  // φh covers [0, π) of the D table; the full circle sees each φh cell twice.
+  double full = 2.0 * (double(g.phi_h.hi) - g.phi_h.lo) / kPiD;
+  double sum = 0;
+  for (int i = 0; i < g.theta_h.n; ++i) {
+    double a, b;
+    g.theta_h.cell_edges(i, a, b);
+    double band = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));  // ∫cos sin dθ
+    for (int j = 0; j < g.phi_h.n; ++j)
+      sum += D[size_t(i) * g.phi_h.n + j] * band * g.phi_h.cell_width(j) * full;
+  }
+  return sum;
+}
+
+FactoredBrdf::FactoredBrdf(FactoredModel model) : model_(std::move(model)) {
+  model_.validate("factored model");
+  build_sampler();
+}
+
+std::string FactoredBrdf::describe() const {
+  return str("factored microfacet model, ", model_.bands.size(), " bands ",
+             model_.wavelengths.front(), "-", model_.wavelengths.back(), " nm, grid ",
+             model_.grid.theta_h.n, "x", model_.grid.phi_h.n, "x", model_.grid.theta_d.n, "x",
+             model_.grid.phi_d.n, (model_.source.empty() ? "" : ": "), model_.source);
+}
+
+bool FactoredBrdf::to_upper(Vec3& wi, Vec3& wo) const {
+  if (model_.two_sided && wi.z < 0) {
+    wi.z = -wi.z;
+    wo.z = -wo.z;
+  }
+  return wi.z > 0 && wo.z > 0;
+}
+
+void FactoredBrdf::eval_bands(const Vec3& wi_in, const Vec3& wo_in, std::span<float> out) const {
+  Vec3 wi = wi_in, wo = wo_in;
+  Lookup l;
+  if (!to_upper(wi, wo) || !make_lookup(model_.grid, wi, wo, l)) {
+    std::fill(out.begin(), out.end(), 0.f);
+    return;
+  }
+  size_t n = std::min(out.size(), model_.bands.size());
+  for (size_t b = 0; b < n; ++b) out[b] = eval_tables(model_.bands[b], model_.grid, l);
+}
+
+void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const float> lambda,
+                        std::span<float> out) const {
+  Vec3 wi = wi_in, wo = wo_in;
+  Lookup l;
+  if (!to_upper(wi, wo) || !make_lookup(model_.grid, wi, wo, l)) {
+    std::fill(out.begin(), out.end(), 0.f);
+    return;
+  }
+  auto band = [&](int b) { return eval_tables(model_.bands[size_t(b)], model_.grid, l); };
+  if (model_.kind == BandKind::Rgb && model_.bands.size() == 3) {
+    float c[3] = {band(0), band(1), band(2)};
+    for (size_t k = 0; k < lambda.size(); ++k) {
+      float w[3];
+      rgb_basis(lambda[k], w);
+      out[k] = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
+    }
+    return;
+  }
+  int last0 = -1, last1 = -1;
+  float v0 = 0, v1 = 0;
+  for (size_t k = 0; k < lambda.size(); ++k) {
+    BandLerp bl = band_lerp(model_.wavelengths, lambda[k]);
+    if (bl.i0 != last0) v0 = bl.i0 == last1 ? v1 : band(bl.i0);
+    last0 = bl.i0;
+    v1 = bl.i1 == bl.i0 ? v0 : band(bl.i1);
+    last1 = bl.i1;
+    out[k] = (1 - bl.t) * v0 + bl.t * v1;
+  }
+}
+
+void FactoredBrdf::build_sampler() {
+  const GridSpec& g = model_.grid;
+  size_t nb = model_.bands.size();
+  // Band-averaged specular distribution on the D nodes, and the two terms' albedos.
+  std::vector<float> dbar(g.d_size(), 0.f);
+  double a_d = 0, a_s = 0;
+  for (const auto& t : model_.bands) {
+    for (size_t k = 0; k < dbar.size(); ++k) dbar[k] += t.rho_s * t.D[k] / float(nb);
+    std::vector<double> dd(t.D.begin(), t.D.end());
+    a_d += kPiD * t.rho_d / double(nb);
+    a_s += 4.0 * t.rho_s * d_cos_integral(dd, g) * t.F[0] * t.G[0] * t.G[0] / double(nb);
+  }
+  // Cell edges in θ: the D axis's cells halved, closed to [0, π/2].
+  theta_edges_.clear();
+  if (g.theta_h.lo > 0) theta_edges_.push_back(0.0);
+  for (int i = 0; i < g.theta_h.n; ++i) {
+    double a, b;
+    g.theta_h.cell_edges(i, a, b);
+    if (theta_edges_.empty() || theta_edges_.back() < a) theta_edges_.push_back(a);
+    theta_edges_.push_back(g.theta_h.to_x((2 * i + 1) / (2.0 * g.theta_h.n)));
+    theta_edges_.push_back(b);
+  }
+  if (theta_edges_.back() < kPiD / 2 - 1e-9) theta_edges_.push_back(kPiD / 2);
+  theta_edges_.back() = std::min(theta_edges_.back(), kPiD / 2);
+  nt_ = int(theta_edges_.size()) - 1;
+  np_ = std::max(32, 4 * g.phi_h.n);
+  double dphi = 2 * kPiD / np_;
+  cell_pdf_.assign(size_t(nt_) * np_, 0.f);
+  std::vector<double> w(cell_pdf_.size());
+  double total = 0;
+  for (int i = 0; i < nt_; ++i) {
+    double a = theta_edges_[i], b = theta_edges_[i + 1];
+    double band = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
+    for (int j = 0; j < np_; ++j) {
+      double p0 = j * dphi, p1 = (j + 1) * dphi;
+      float m = 0;
+      for (double tt : {a, b, 0.5 * (a + b)})
+        for (double pp : {p0, p1, 0.5 * (p0 + p1)}) m = std::max(m, eval_d(dbar, g, float(tt), float(pp)));
+      w[size_t(i) * np_ + j] = double(m) * band * dphi;
+      total += w[size_t(i) * np_ + j];
+    }
+  }
+  cdf_.assign(cell_pdf_.size(), 1.f);
+  if (!(total > 0) || !std::isfinite(total)) {
+    w_diffuse_ = 1.f;  // no specular term: cosine sampling only
+    return;
+  }
+  double acc = 0;
+  for (size_t k = 0; k < w.size(); ++k) {
+    cell_pdf_[k] = float(w[k] / total);
+    acc += w[k] / total;
+    cdf_[k] = float(acc);
+  }
+  cdf_.back() = 1.f;
+  double wd = a_d + a_s > 0 ? a_d / (a_d + a_s) : 0.5;
+  w_diffuse_ = float(std::clamp(wd, 0.05, 0.95));
+}
+
+float FactoredBrdf::pdf_h(const Vec3& h) const {
+  if (!(h.z > 0) || w_diffuse_ >= 1.f) return 0.f;
+  double theta = theta_of(h);
+  double phi = std::atan2(h.y, h.x);
+  if (phi < 0) phi += 2 * kPiD;
+  int i = int(std::upper_bound(theta_edges_.begin(), theta_edges_.end(), theta) - theta_edges_.begin()) - 1;
+  i = std::clamp(i, 0, nt_ - 1);
+  double dphi = 2 * kPiD / np_;
+  int j = std::clamp(int(phi / dphi), 0, np_ - 1);
+  double a = theta_edges_[i], b = theta_edges_[i + 1];
+  double band = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
+  if (!(band > 0)) return 0.f;
+  return float(cell_pdf_[size_t(i) * np_ + j] * std::cos(theta) / (band * dphi));
+}
+
+BrdfSample FactoredBrdf::sample(const Vec3& wi_in, Vec2 u) const {
+  Vec3 wi = wi_in;
+  bool flip = model_.two_sided && wi.z < 0;
+  if (flip) wi.z = -wi.z;
+  if (!(wi.z > 0)) return {};
+  Vec3 wo;
+  if (u.x < w_diffuse_) {
+    u.x = std::min(u.x / w_diffuse_, 0.99999994f);
+    wo = sample_cosine_hemisphere(u);
+  } else {
+    float x = std::min((u.x - w_diffuse_) / (1 - w_diffuse_), 0.99999994f);
+    size_t k = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), x) - cdf_.begin());
+    k = std::min(k, cdf_.size() - 1);
+    while (k > 0 && cell_pdf_[k] == 0) --k;  // never land on an empty cell
+    float lo = k ? cdf_[k - 1] : 0.f;
+    float r = cell_pdf_[k] > 0 ? std::clamp((x - lo) / cell_pdf_[k], 0.f, 1.f) : 0.5f;
+    int i = int(k / size_t(np_)), j = int(k % size_t(np_));
+    double a = theta_edges_[i], b = theta_edges_[i + 1];
+    double sa = std::sin(a) * std::sin(a), sb = std::sin(b) * std::sin(b);
+    double theta = std::asin(std::sqrt(std::clamp(sa + r * (sb - sa), 0.0, 1.0)));
+    theta = std::clamp(theta, a, b);
+    double phi = (j + double(u.y)) * (2 * kPiD / np_);
+    Vec3 h = spherical_direction(float(theta), float(phi));
+    if (!(dot(wi, h) > 0)) return {};
+    wo = normalize(reflect(wi, h));
+  }
+  if (!(wo.z > 0)) return {};
+  float p = pdf(wi, wo);
+  if (!(p > 0)) return {};
+  if (flip) wo.z = -wo.z;
+  return {wo, p};
+}
+
+float FactoredBrdf::pdf(const Vec3& wi_in, const Vec3& wo_in) const {
+  Vec3 wi = wi_in, wo = wo_in;
+  if (!to_upper(wi, wo)) return 0.f;
+  float p = w_diffuse_ * cosine_hemisphere_pdf(wo.z);
+  if (w_diffuse_ < 1.f) {
+    Vec3 h = normalize(wi + wo);
+    float c = dot(wi, h);
+    if (c > 0) p += (1 - w_diffuse_) * pdf_h(h) / (4 * c);
+  }
+  return p;
+}
+
+}  // namespace facet::compress

@@ -1,0 +1,87 @@
+// The factored microfacet model of METHOD.md, one set of tables per band:
+//   ρM = ρd + ρs · D(θh, φh) · F(θd) · G(θi) · G(θo) / (cos θi · cos θo),
+// and FactoredBrdf, the model as a facet::Brdf (evaluation at any wavelength by interpolating
+// between the fitted bands, importance sampling driven by D).
+// Tables and interpolation (our decisions): D lives on the (θh, φh) nodes of the fit grid and
+// is bilinearly interpolated, periodic in φh with period π (D(φh) = D(φh + π)); F on the θd
+// nodes, linear; G on its own axis with nodes at both ends of [0, π/2], linear, its last node
+// (the horizon) fixed at 0 so that G(θ)/cos θ stays finite at grazing. At a fit-grid node D and
+// F take exactly their table entry, so the fit's parameterisation is the evaluator's.
+// Sampling: a half vector h from a piecewise 2-D distribution over (θh, φh ∈ [0, 2π)) cells
+// proportional to the band-averaged ρs·D (the max over each cell's corners and centre) times
+// the cell's ∫ cos θ sin θ; inside a cell sin²θ and φ are uniform, so the density of h is
+// ∝ cos θh there; wo = reflect(wi, h), pdf = p(h) / (4 |wi·h|). Mixed with cosine sampling with
+// weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
+// 4·mean ρs·∫D cos·F(0)·G(0)², the normal-incidence albedos of the two terms), so the whole
+// hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "brdf/brdf.h"
+#include "compress/grid.h"
+
+namespace facet::compress {
+
+struct BandTables {
+  float rho_d = 0, rho_s = 0;
+  std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g.n
+};
+
+struct FactoredModel {
+  GridSpec grid;
+  std::vector<float> wavelengths;
+  BandKind kind = BandKind::Spectral;
+  bool two_sided = false;
+  std::vector<BandTables> bands;
+  std::string source;  ///< description of what was fitted
+  /// Check sizes, finiteness and non-negativity; throws naming `what`.
+  void validate(const std::string& what) const;
+};
+
+/// Interpolation positions of one direction pair, shared by all bands.
+struct Lookup {
+  Lerp th, ph, td, gi, go;
+  float inv_cc = 0;
+};
+/// False if either direction is below the horizon (the model is 0 there).
+bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l);
+float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l);
+/// D at (θh, φh) (bilinear; used by the sampler and the normalisation).
+float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h);
+/// ∫ D(h) cos θh dh over the hemisphere by the midpoint rule on the D cells.
+double d_cos_integral(const std::vector<double>& D, const GridSpec& g);
+
+class FactoredBrdf final : public Brdf {
+ public:
+  explicit FactoredBrdf(FactoredModel model);
+  std::string describe() const override;
+  std::span<const float> bands() const override { return model_.wavelengths; }
+  BandKind band_kind() const override { return model_.kind; }
+  void eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+            std::span<float> out) const override;
+  void eval_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const override;
+  BrdfSample sample(const Vec3& wi, Vec2 u) const override;
+  float pdf(const Vec3& wi, const Vec3& wo) const override;
+  bool two_sided() const override { return model_.two_sided; }
+
+  const FactoredModel& model() const { return model_; }
+  float diffuse_weight() const { return w_diffuse_; }
+
+ private:
+  void build_sampler();
+  float pdf_h(const Vec3& h) const;
+  bool to_upper(Vec3& wi, Vec3& wo) const;
+
+  FactoredModel model_;
+  // Half-vector sampler: cells nt × np over θ ∈ [0, π/2] (edges theta_edges_) × φ ∈ [0, 2π).
+  int nt_ = 0, np_ = 0;
+  std::vector<double> theta_edges_;
+  std::vector<float> cell_pdf_;       ///< probability of each cell
+  std::vector<float> cdf_;            ///< cumulative over cells (row-major θ then φ)
+  float w_diffuse_ = 1.f;
+};
+
+}  // namespace facet::compress

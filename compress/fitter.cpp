@@ -1,0 +1,324 @@
+// Alternating weighted least squares fit of the factored model (see fitter.h).
+#include "compress/fitter.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "brdf/util/error.h"
+#include "brdf/util/progress.h"
+
+namespace facet::compress {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct State {
+  const SampleSet& s;
+  std::vector<float> w, y, gg, gg_trial;
+  std::vector<double> D, F, G;
+  double rd = 0, rs = 1;
+  std::vector<uint8_t> has_d, has_f, has_g;
+
+  explicit State(const SampleSet& set) : s(set) {}
+
+  size_t ncell() const { return s.grid.d_size(); }
+
+  void compute_gg(const std::vector<double>& g, std::vector<float>& out) const {
+    out.resize(s.size());
+    for (size_t j = 0; j < s.size(); ++j) {
+      double ti = s.gti[j], to = s.gto[j];
+      double gi = (1 - ti) * g[s.gi0[j]] + ti * g[s.gi0[j] + 1];
+      double go = (1 - to) * g[s.go0[j]] + to * g[s.go0[j] + 1];
+      out[j] = float(gi * go * s.inv_cc[j]);
+    }
+  }
+
+  double energy(const std::vector<float>& ggv) const {
+    double E = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        double r = rd + rsd * F[s.f_node[j]] * ggv[j] - y[j];
+        E += w[j] * r * r;
+      }
+    }
+    return E;
+  }
+
+  void update_d() {
+    for (size_t c = 0; c < ncell(); ++c) {
+      double num = 0, den = 0;
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        double a = rs * F[s.f_node[j]] * gg[j];
+        num += w[j] * a * (y[j] - rd);
+        den += w[j] * a * a;
+      }
+      if (den > 0) D[c] = std::max(0.0, num / den);
+    }
+  }
+
+  void update_f() {
+    size_t nf = F.size();
+    std::vector<double> num(nf, 0.0), den(nf, 0.0);
+    for (size_t c = 0; c < ncell(); ++c) {
+      double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        double a = rsd * gg[j];
+        num[s.f_node[j]] += w[j] * a * (y[j] - rd);
+        den[s.f_node[j]] += w[j] * a * a;
+      }
+    }
+    for (size_t m = 0; m < nf; ++m)
+      if (den[m] > 0) F[m] = std::max(0.0, num[m] / den[m]);
+  }
+
+  // Gauss-Newton step on G with backtracking; returns the new E (or E_cur if rejected).
+  double update_g(int& rejected) {
+    int ng = int(G.size());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(ng, ng);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(ng);
+    double E_cur = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        if (w[j] == 0) continue;
+        double a = rsd * F[s.f_node[j]] * s.inv_cc[j];
+        int i0 = s.gi0[j], o0 = s.go0[j];
+        double ti = s.gti[j], to = s.gto[j];
+        double gi = (1 - ti) * G[i0] + ti * G[i0 + 1];
+        double go = (1 - to) * G[o0] + to * G[o0 + 1];
+        double r = rd + double(rsd * F[s.f_node[j]] * gg[j]) - y[j];
+        E_cur += w[j] * r * r;
+        int idx[4] = {i0, i0 + 1, o0, o0 + 1};
+        double J[4] = {a * go * (1 - ti), a * go * ti, a * gi * (1 - to), a * gi * to};
+        for (int p = 0; p < 4; ++p) {
+          double wj = w[j] * J[p];
+          g(idx[p]) += wj * r;
+          for (int q = 0; q < 4; ++q) H(idx[p], idx[q]) += wj * J[q];
+        }
+      }
+    }
+    std::vector<int> free;
+    for (int k = 0; k < ng - 1; ++k)
+      if (H(k, k) > 0) free.push_back(k);
+    if (free.empty()) return E_cur;
+    int nf = int(free.size());
+    Eigen::MatrixXd Hf(nf, nf);
+    Eigen::VectorXd gf(nf);
+    for (int p = 0; p < nf; ++p) {
+      gf(p) = g(free[p]);
+      for (int q = 0; q < nf; ++q) Hf(p, q) = H(free[p], free[q]);
+      Hf(p, p) *= 1 + 1e-9;
+    }
+    Eigen::VectorXd delta = Hf.ldlt().solve(-gf);
+    if (!delta.allFinite()) {
+      ++rejected;
+      return E_cur;
+    }
+    std::vector<double> trial(G);
+    double step = 1.0;
+    for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
+      for (int p = 0; p < nf; ++p) trial[free[p]] = std::max(0.0, G[free[p]] + step * delta(p));
+      compute_gg(trial, gg_trial);
+      double E_new = energy(gg_trial);
+      if (E_new <= E_cur) {
+        G.swap(trial);
+        gg.swap(gg_trial);
+        return E_new;
+      }
+    }
+    ++rejected;
+    return E_cur;
+  }
+
+  void update_rs() {
+    double num = 0, den = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        double a = D[c] * F[s.f_node[j]] * gg[j];
+        num += w[j] * a * (y[j] - rd);
+        den += w[j] * a * a;
+      }
+    }
+    if (den > 0) rs = std::max(0.0, num / den);
+  }
+
+  void update_rd() {
+    double num = 0, den = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        num += w[j] * (y[j] - rsd * F[s.f_node[j]] * gg[j]);
+        den += w[j];
+      }
+    }
+    if (den > 0) rd = std::max(0.0, num / den);
+  }
+
+  void normalise() {
+    double sd = d_cos_integral(D, s.grid), sf = F[0], sg = G[0];
+    if (!(sd > 0) || !(sf > 0) || !(sg > 0) || !std::isfinite(sd * sf * sg * sg)) return;
+    for (auto& v : D) v /= sd;
+    for (auto& v : F) v /= sf;
+    for (auto& v : G) v /= sg;
+    rs *= sd * sf * sg * sg;
+    float k = float(1.0 / (sg * sg));
+    for (auto& v : gg) v *= k;
+  }
+
+  void fill_holes() {
+    const GridSpec& g = s.grid;
+    int nth = g.theta_h.n, nph = g.phi_h.n;
+    for (int jh = 0; jh < nph; ++jh) {
+      for (int ih = 0; ih < nth; ++ih) {
+        if (has_d[size_t(ih) * nph + jh]) continue;
+        for (int dist = 1; dist < nth; ++dist) {
+          int a = ih - dist, b = ih + dist;
+          if (a >= 0 && has_d[size_t(a) * nph + jh]) { D[size_t(ih) * nph + jh] = D[size_t(a) * nph + jh]; break; }
+          if (b < nth && has_d[size_t(b) * nph + jh]) { D[size_t(ih) * nph + jh] = D[size_t(b) * nph + jh]; break; }
+        }
+      }
+    }
+    int nf = int(F.size());
+    for (int m = 0; m < nf; ++m) {
+      if (has_f[m]) continue;
+      for (int dist = 1; dist < nf; ++dist) {
+        if (m - dist >= 0 && has_f[m - dist]) { F[m] = F[m - dist]; break; }
+        if (m + dist < nf && has_f[m + dist]) { F[m] = F[m + dist]; break; }
+      }
+    }
+  }
+};
+
+}  // namespace
+
+BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
+                 const BandTables* init) {
+  auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  BandFit out;
+  State st(s);
+  out.rho_bar = compute_weights(s, values, opt.weights, st.w);
+  size_t m = s.size();
+  st.y.resize(m);
+  std::vector<float> valid_vals;
+  for (size_t j = 0; j < m; ++j) {
+    st.y[j] = std::isnan(values[j]) ? 0.f : values[j];
+    if (st.w[j] > 0) {
+      ++out.valid;
+      valid_vals.push_back(values[j]);
+    }
+    out.E_data += double(st.w[j]) * st.y[j] * st.y[j];
+  }
+  const GridSpec& g = s.grid;
+  st.has_d.assign(g.d_size(), 0);
+  st.has_f.assign(size_t(g.theta_d.n), 0);
+  for (size_t c = 0; c < g.d_size(); ++c)
+    for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
+      if (st.w[j] > 0) {
+        st.has_d[c] = 1;
+        st.has_f[s.f_node[j]] = 1;
+      }
+  if (init && !opt.freeze_d) {
+    // A warm start from a degenerate neighbour (a zero band: ρs, D, F or G all 0) could never
+    // leave it (every block's coefficients would vanish): start cold instead.
+    auto mx = [](const std::vector<float>& v) { return v.empty() ? 0.f : *std::max_element(v.begin(), v.end()); };
+    if (!(double(init->rho_s) * mx(init->D) * mx(init->F) * mx(init->G) > 0)) init = nullptr;
+  }
+  if (init) {
+    st.D.assign(init->D.begin(), init->D.end());
+    st.F.assign(init->F.begin(), init->F.end());
+    st.G.assign(init->G.begin(), init->G.end());
+    st.rd = init->rho_d;
+    st.rs = init->rho_s;
+    st.G.back() = 0;
+  } else {
+    st.D.assign(g.d_size(), 0.0);
+    st.F.assign(size_t(g.theta_d.n), 1.0);
+    st.G.resize(size_t(g.g.n));
+    for (int k = 0; k < g.g.n; ++k) st.G[k] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
+    st.rs = 1;
+    st.rd = 0;
+    if (!valid_vals.empty()) {
+      auto q = valid_vals.begin() + valid_vals.size() / 4;
+      std::nth_element(valid_vals.begin(), q, valid_vals.end());
+      st.rd = 0.5 * std::max(0.f, *q);
+    }
+  }
+  st.compute_gg(st.G, st.gg);
+  double E = st.energy(st.gg);
+  out.trace.push_back({elapsed(), E});
+  auto record = [&](int id) {
+    if (!opt.record_blocks) return;
+    out.block_trace.push_back(st.energy(st.gg));
+    out.block_ids.push_back(id);
+  };
+  if (opt.record_blocks) {
+    out.block_trace.push_back(E);
+    out.block_ids.push_back(-1);
+  }
+  double exact = 1e-30 * out.E_data;
+  for (int sweep = 0; sweep < opt.max_sweeps && E > exact; ++sweep) {
+    if (!opt.freeze_d) {
+      st.update_d();
+      record(0);
+    }
+    st.update_f();
+    record(1);
+    st.update_g(out.g_rejected);
+    record(2);
+    st.update_rs();
+    record(3);
+    st.update_rd();
+    record(4);
+    if (!opt.freeze_d) {
+      st.normalise();
+      record(5);
+    }
+    double E_new = st.energy(st.gg);
+    out.sweeps = sweep + 1;
+    out.trace.push_back({elapsed(), E_new});
+    double rel = E > 0 ? (E - E_new) / E : 0.0;
+    E = E_new;
+    if (rel < opt.rel_tol || E <= exact) {
+      out.converged = true;
+      break;
+    }
+  }
+  if (E <= exact) out.converged = true;
+  st.fill_holes();
+  out.E = E;
+  out.tables.rho_d = float(st.rd);
+  out.tables.rho_s = float(st.rs);
+  out.tables.D.assign(st.D.begin(), st.D.end());
+  out.tables.F.assign(st.F.begin(), st.F.end());
+  out.tables.G.assign(st.G.begin(), st.G.end());
+  return out;
+}
+
+std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
+                               const std::vector<BandTables>* init) {
+  size_t nb = data.wavelengths.size();
+  if (init && init->size() != nb) fail("fit_bands: ", init->size(), " initial tables for ", nb, " bands");
+  std::vector<BandFit> fits(nb);
+  size_t chains = std::clamp<size_t>(size_t(std::max(1, opt.chains)), 1, nb);
+  if (!opt.warm_start || init) chains = nb;
+  Progress bar(opt.freeze_d ? "Re-fitting" : "Fitting", nb, "bands", opt.progress);
+  tbb::parallel_for(size_t(0), chains, [&](size_t c) {
+    size_t b0 = c * nb / chains, b1 = (c + 1) * nb / chains;
+    for (size_t b = b0; b < b1; ++b) {
+      const BandTables* start = init ? &(*init)[b] : (b > b0 && opt.warm_start ? &fits[b - 1].tables : nullptr);
+      fits[b] = fit_band(data.samples, data.band(b), opt, start);
+      bar.add();
+    }
+  });
+  bar.done();
+  return fits;
+}
+
+}  // namespace facet::compress

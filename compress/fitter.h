@@ -1,0 +1,83 @@
+// The fit of the factored model to resampled data (METHOD.md "Fitting procedure"):
+// alternating (block-coordinate) weighted least squares, one independent fit per band, bands
+// in parallel. E = Σ_j w_j (ρM_j − ρ*_j)², w = wV·wI·wC (weights.h).
+//
+// What the paper leaves open, and what we do:
+//  - Blocks, in this order per sweep: D, F, G, ρs, ρd. Every sample sits on one (θh, φh) node
+//    and one θd node (grid.h), so each D entry and each F entry is the exact 1-D weighted least
+//    squares minimiser over the samples that depend on it, and the entries of a block do not
+//    interact: the block update is the exact block minimiser. ρs and ρd are exact scalar
+//    minimisers. E cannot increase in these updates.
+//  - Positivity: every entry and scalar is kept >= 0 by projection; for a 1-D convex quadratic
+//    the clamped minimiser is the exact constrained minimiser, so monotonicity survives.
+//  - G appears twice (G(θi)·G(θo)) and is linearly interpolated between its nodes: the G block
+//    is a Gauss-Newton step on all free G nodes at once (normal equations, n_G × n_G, solved by
+//    LDLT with a 1e-9 relative diagonal damping), projected to >= 0, then accepted only if E
+//    does not increase; otherwise the step is halved up to 12 times and, failing that, G is
+//    left unchanged. The last G node (θ = π/2) is fixed at 0 (see factored_model.h).
+//  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to F(θd node
+//    0) = 1, G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
+//    step is skipped if a scale is not positive and finite). Neighbouring bands' tables then
+//    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
+//  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,
+//    D = 0, ρd = half the 25th percentile of the band's valid values; the first D update then
+//    sets D to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
+//  - Stopping: when the relative decrease of E over one sweep, (E_prev − E)/E_prev, falls under
+//    `rel_tol`, or E reaches 0 (relative to Σ w ρ*²), or after `max_sweeps`.
+//  - Invalid samples (masked in resample.h: below the horizon, grazing, NaN, Inf, negative,
+//    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
+//    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
+//    so evaluation has no holes; they do not change E.
+//  - Arithmetic: tables and sums in double, per-sample caches in float; the sums run in a
+//    fixed order, so a band's fit is deterministic whatever the thread count.
+#pragma once
+
+#include <vector>
+
+#include "compress/factored_model.h"
+#include "compress/resample.h"
+#include "compress/weights.h"
+
+namespace facet::compress {
+
+struct FitterOptions {
+  int max_sweeps = 50;
+  double rel_tol = 1e-5;
+  bool warm_start = true;     ///< initialise each band from its neighbour (within a chain)
+  int chains = 8;             ///< independent warm-start chains of neighbouring bands (fixed,
+                              ///< so the result does not depend on the thread count)
+  bool record_blocks = false; ///< record E after every block update (tests)
+  bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
+  WeightParams weights;
+  bool progress = true;
+};
+
+struct TracePoint {
+  double seconds = 0;  ///< since the start of this band's fit
+  double E = 0;
+};
+
+struct BandFit {
+  BandTables tables;
+  double E = 0;           ///< final weighted error
+  double E_data = 0;      ///< Σ w ρ*² (for a relative error E / E_data)
+  double rho_bar = 0;
+  int sweeps = 0;
+  bool converged = false;
+  std::vector<TracePoint> trace;      ///< E at start and after each sweep
+  std::vector<double> block_trace;    ///< E after every block update (record_blocks)
+  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 5 normalise
+  int g_rejected = 0;                 ///< G steps that found no decrease
+  size_t valid = 0;                   ///< samples with w > 0
+};
+
+/// Fit one band. `init` (optional) warm-starts from given tables (and with freeze_d keeps D).
+BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
+                 const BandTables* init = nullptr);
+
+/// Fit every band of a resampled data set (in parallel chains). init: optional per-band
+/// starting tables (size = bands) used instead of warm-starting.
+std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
+                               const std::vector<BandTables>* init = nullptr);
+
+}  // namespace facet::compress

@@ -1,0 +1,103 @@
+// Axes and the Rusinkiewicz fit grid (see grid.h).
+#include "compress/grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brdf/util/error.h"
+#include "brdf/vec.h"
+
+namespace facet::compress {
+
+double Axis::to_x(double u) const {
+  double s = spacing == Spacing::Sqrt ? u * u : u;
+  return lo + (double(hi) - lo) * s;
+}
+
+double Axis::to_u(double x) const {
+  double s = (x - lo) / (double(hi) - lo);
+  if (spacing == Spacing::Sqrt) return std::sqrt(std::max(0.0, s));
+  return s;
+}
+
+double Axis::node(int i) const {
+  if (nodes == Nodes::Endpoints) return n <= 1 ? lo : to_x(double(i) / (n - 1));
+  return to_x((i + 0.5) / n);
+}
+
+void Axis::cell_edges(int i, double& a, double& b) const {
+  if (nodes == Nodes::Endpoints) {
+    double h = n <= 1 ? 1.0 : 1.0 / (n - 1);
+    a = to_x(std::max(0.0, (i - 0.5) * h));
+    b = to_x(std::min(1.0, (i + 0.5) * h));
+  } else {
+    a = to_x(double(i) / n);
+    b = to_x(double(i + 1) / n);
+  }
+}
+
+double Axis::cell_width(int i) const {
+  double a, b;
+  cell_edges(i, a, b);
+  return b - a;
+}
+
+Lerp Axis::lerp(float x) const {
+  Lerp r;
+  if (n <= 1 || !std::isfinite(x)) return r;
+  double c;  // continuous node coordinate
+  if (periodic) {
+    double period = double(hi) - lo;
+    double s = std::fmod(double(x) - lo, period);
+    if (s < 0) s += period;
+    c = s / period * n - 0.5;  // uniform only (validated)
+    if (c < 0) c += n;
+    int i0 = std::min(int(c), n - 1);
+    r.i0 = i0;
+    r.i1 = (i0 + 1) % n;
+    r.t = float(std::clamp(c - i0, 0.0, 1.0));
+    return r;
+  }
+  double u = to_u(std::clamp(double(x), double(lo), double(hi)));
+  c = nodes == Nodes::Endpoints ? u * (n - 1) : u * n - 0.5;
+  if (c <= 0) return r;
+  if (c >= n - 1) {
+    r.i0 = r.i1 = n - 1;
+    return r;
+  }
+  r.i0 = int(c);
+  r.i1 = r.i0 + 1;
+  r.t = float(c - r.i0);
+  return r;
+}
+
+std::string Axis::describe() const {
+  return str(n, spacing == Spacing::Sqrt ? " sqrt" : "", " [", lo, ", ", hi, "]");
+}
+
+std::string GridSpec::describe() const {
+  return str("theta_h ", theta_h.describe(), ", phi_h ", phi_h.describe(), ", theta_d ",
+             theta_d.describe(), ", phi_d ", phi_d.describe(), ", G ", g.describe());
+}
+
+void validate_grid(const GridSpec& g, const std::string& what) {
+  auto check = [&](const Axis& a, const char* name) {
+    if (a.n < 1 || a.n > 4096) fail(what, ": grid axis ", name, " has ", a.n, " nodes (expected 1..4096)");
+    if (!(a.lo >= 0.f) || !(a.hi <= kPi + 1e-5f) || !(a.hi > a.lo))
+      fail(what, ": grid axis ", name, " range [", a.lo, ", ", a.hi, "] (expected 0 <= lo < hi <= pi)");
+    if (a.spacing != Spacing::Uniform && a.spacing != Spacing::Sqrt)
+      fail(what, ": grid axis ", name, " has unknown spacing ", int(a.spacing));
+    if (a.nodes != Nodes::CellCentres && a.nodes != Nodes::Endpoints)
+      fail(what, ": grid axis ", name, " has unknown node placement ", int(a.nodes));
+    if (a.periodic && (a.spacing != Spacing::Uniform || a.nodes != Nodes::CellCentres))
+      fail(what, ": grid axis ", name, " is periodic but not uniform cell-centred");
+  };
+  check(g.theta_h, "theta_h");
+  check(g.phi_h, "phi_h");
+  check(g.theta_d, "theta_d");
+  check(g.phi_d, "phi_d");
+  check(g.g, "G");
+  if (g.g.nodes != Nodes::Endpoints || g.g.n < 2) fail(what, ": G axis needs >= 2 end-point nodes");
+}
+
+}  // namespace facet::compress

@@ -1,0 +1,34 @@
+// Fit presets. `paper` is exactly the source paper's configuration (METHOD.md "The paper's
+// experiment"): grid θh 45 × φh 10 × θd 45 × φd 90, uniform, θh, θd ∈ [0, π/2], φh, φd ∈ [0, π],
+// every band, 32-bit floats, each band fitted independently from a cold start; the G table
+// (its resolution is not in the paper) has 45 nodes like θd. `default` is our best
+// configuration (see presets.cpp for what each choice buys, measured).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "compress/fbrdf_file.h"
+#include "compress/fitter.h"
+#include "compress/grid.h"
+
+namespace facet::compress {
+
+struct Preset {
+  std::string name;
+  GridSpec grid;
+  Precision precision = Precision::F32;
+  int max_rank = 0;            ///< spectral basis for D: 0 none, else at most this rank
+  double rank_energy = 1.0;    ///< retained energy that fixes the rank
+  bool refit_after_basis = false;
+  FitterOptions fitter;
+  std::string summary;         ///< one line for reports
+};
+
+Preset make_preset(const std::string& name);
+std::vector<std::string> preset_names();
+
+/// A grid from resolutions (θh spacing uniform or square root), the paper's ranges.
+GridSpec make_grid(int n_theta_h, int n_phi_h, int n_theta_d, int n_phi_d, int n_g, bool sqrt_theta_h);
+
+}  // namespace facet::compress

@@ -1,0 +1,166 @@
+// Fit reports (see report.h).
+#include "compress/report.h"
+
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/util/error.h"
+
+namespace facet::compress {
+
+double peak_rss_mb() {
+  struct rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+nlohmann::json to_json(const ErrorStats& e) {
+  return {{"rmse_cos", e.rmse}, {"nrmse_cos", e.nrmse}, {"log_rmse", e.log_rmse},
+          {"rel_p50", e.rel_p50}, {"rel_p90", e.rel_p90}, {"rel_p99", e.rel_p99}, {"count", e.count}};
+}
+
+nlohmann::json to_json(const MaskCounts& m) {
+  return {{"below_horizon", m.below_horizon}, {"grazing", m.grazing}, {"nan", m.nan},
+          {"inf", m.inf}, {"negative", m.negative}, {"huge", m.huge}};
+}
+
+nlohmann::json FitReport::to_json(bool with_traces) const {
+  using nlohmann::json;
+  json j;
+  j["input"] = input;
+  j["input_description"] = input_description;
+  j["preset"] = preset;
+  j["preset_summary"] = preset_summary;
+  j["grid"] = grid;
+  j["precision"] = precision;
+  j["basis_rank"] = rank;
+  j["basis_energy_fraction"] = rank_energy;
+  j["input_bytes"] = input_bytes;
+  j["input_is_file"] = input_is_file;
+  j["output_bytes"] = output_bytes;
+  j["compression_ratio"] = ratio;
+  j["bands"] = bands.size();
+  j["grid_nodes"] = grid_nodes;
+  j["fitted_samples"] = fitted_samples;
+  j["masked_nodes"] = compress::to_json(geometry);
+  j["masked_values"] = compress::to_json(values);
+  j["seconds"] = {{"resample", resample_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
+                  {"metrics", metrics_seconds}, {"total", total_seconds}};
+  j["peak_rss_mb"] = peak_rss_mb;
+  j["threads"] = threads;
+  j["validation_pairs"] = validation_pairs;
+  j["error"] = {{"overall", compress::to_json(errors.overall)},
+                {"grazing_above_80deg", compress::to_json(errors.grazing)},
+                {"rest", compress::to_json(errors.non_grazing)},
+                {"skipped_nonfinite_reference", errors.skipped}};
+  json jb = json::array();
+  for (const auto& b : bands) {
+    json e = {{"wavelength", b.wavelength}, {"E", b.E}, {"E_rel", b.E_rel}, {"rho_bar", b.rho_bar},
+              {"sweeps", b.sweeps}, {"converged", b.converged}, {"g_steps_rejected", b.g_rejected},
+              {"valid_samples", b.valid}, {"masked", compress::to_json(b.masked)},
+              {"error", compress::to_json(b.error)}};
+    if (with_traces) {
+      json t = json::array();
+      for (const auto& p : b.trace) t.push_back({p.seconds, p.E});
+      e["E_trace_seconds_E"] = t;
+    }
+    jb.push_back(e);
+  }
+  j["per_band"] = jb;
+  return j;
+}
+
+std::string FitReport::stored_summary() const {
+  nlohmann::json j = {{"input", input_description}, {"preset", preset}, {"bands", bands.size()},
+                      {"error_overall", compress::to_json(errors.overall)},
+                      {"error_grazing", compress::to_json(errors.grazing)},
+                      {"error_rest", compress::to_json(errors.non_grazing)},
+                      {"fit_seconds", fit_seconds + resample_seconds + basis_seconds}};
+  return j.dump();
+}
+
+std::string FitReport::text() const {
+  char buf[512];
+  std::string s;
+  auto line = [&](const char* fmt, auto... a) {
+    std::snprintf(buf, sizeof buf, fmt, a...);
+    s += buf;
+    s += "\n";
+  };
+  line("input       %s (%s)", input.c_str(), input_description.c_str());
+  line("preset      %s", preset_summary.c_str());
+  line("grid        %s", grid.c_str());
+  line("bands       %zu, precision %s, D basis rank %d (energy %.8f)", bands.size(), precision.c_str(),
+       rank, rank_energy);
+  line("size        %llu bytes (input %s %llu bytes) -> ratio %.1fx", (unsigned long long)output_bytes,
+       input_is_file ? "file" : "resampled data", (unsigned long long)input_bytes, ratio);
+  line("samples     %llu grid nodes, %llu fitted; masked nodes: %llu below horizon, %llu grazing",
+       (unsigned long long)grid_nodes, (unsigned long long)fitted_samples,
+       (unsigned long long)geometry.below_horizon, (unsigned long long)geometry.grazing);
+  line("masked vals %llu NaN, %llu Inf, %llu negative, %llu huge (all bands)",
+       (unsigned long long)values.nan, (unsigned long long)values.inf,
+       (unsigned long long)values.negative, (unsigned long long)values.huge);
+  auto err = [&](const char* name, const ErrorStats& e) {
+    line("%-11s nrmse %.4g  rmse %.4g  log-rmse %.4g  rel p50 %.4g p90 %.4g p99 %.4g  (%llu)", name,
+         e.nrmse, e.rmse, e.log_rmse, e.rel_p50, e.rel_p90, e.rel_p99, (unsigned long long)e.count);
+  };
+  err("error", errors.overall);
+  err(" >80 deg", errors.grazing);
+  err(" rest", errors.non_grazing);
+  int sweeps = 0, conv = 0;
+  for (const auto& b : bands) {
+    sweeps += b.sweeps;
+    conv += b.converged;
+  }
+  line("sweeps      %.1f per band on average, %d/%zu bands converged", bands.empty() ? 0.0 : double(sweeps) / bands.size(),
+       conv, bands.size());
+  line("time        resample %.2fs, fit %.2fs, basis %.2fs, metrics %.2fs, total %.2fs (%d threads)",
+       resample_seconds, fit_seconds, basis_seconds, metrics_seconds, total_seconds, threads);
+  line("memory      peak %.0f MB", peak_rss_mb);
+  return s;
+}
+
+void FitReport::write(const std::string& dir) const {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) fail(dir, ": cannot create report directory (", ec.message(), ")");
+  auto put = [&](const std::string& name, const std::string& content) {
+    std::string path = dir + "/" + name, tmp = path + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::trunc);
+      if (!out) fail(tmp, ": cannot open for writing");
+      out << content;
+      if (!out) fail(tmp, ": write failed");
+    }
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) fail(path, ": cannot rename into place (", ec.message(), ")");
+  };
+  put("fit_report.json", to_json(true).dump(2) + "\n");
+  std::string csv =
+      "band,wavelength_nm,E,E_rel,sweeps,converged,valid_samples,masked_nan,masked_inf,masked_negative,"
+      "masked_huge,nrmse_cos,rmse_cos,log_rmse,rel_p50,rel_p90,rel_p99\n";
+  char buf[512];
+  for (size_t i = 0; i < bands.size(); ++i) {
+    const auto& b = bands[i];
+    std::snprintf(buf, sizeof buf, "%zu,%g,%.9g,%.9g,%d,%d,%llu,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", i,
+                  b.wavelength, b.E, b.E_rel, b.sweeps, int(b.converged), (unsigned long long)b.valid,
+                  (unsigned long long)b.masked.nan, (unsigned long long)b.masked.inf,
+                  (unsigned long long)b.masked.negative, (unsigned long long)b.masked.huge, b.error.nrmse,
+                  b.error.rmse, b.error.log_rmse, b.error.rel_p50, b.error.rel_p90, b.error.rel_p99);
+    csv += buf;
+  }
+  put("fit_bands.csv", csv);
+  std::string tr = "band,wavelength_nm,sweep,seconds,E\n";
+  for (size_t i = 0; i < bands.size(); ++i)
+    for (size_t k = 0; k < bands[i].trace.size(); ++k) {
+      std::snprintf(buf, sizeof buf, "%zu,%g,%zu,%.6f,%.9g\n", i, bands[i].wavelength, k,
+                    bands[i].trace[k].seconds, bands[i].trace[k].E);
+      tr += buf;
+    }
+  put("fit_trace.csv", tr);
+}
+
+}  // namespace facet::compress

@@ -1,0 +1,58 @@
+// The fit report: size and ratio, BRDF-space errors per band and overall (metrics.h), the
+// error near grazing against the rest, E per sweep against wall time, timings, peak memory,
+// and what was masked and why. Printed as text, written as JSON (nlohmann_json) and CSV.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "compress/fitter.h"
+#include "compress/metrics.h"
+#include "compress/resample.h"
+
+namespace facet::compress {
+
+struct BandReport {
+  float wavelength = 0;
+  double E = 0, E_rel = 0, rho_bar = 0;
+  int sweeps = 0, g_rejected = 0;
+  bool converged = false;
+  uint64_t valid = 0;
+  MaskCounts masked;  ///< value reasons of this band
+  ErrorStats error;
+  std::vector<TracePoint> trace;
+};
+
+struct FitReport {
+  std::string input, input_description, preset, preset_summary, grid, precision;
+  int rank = 0;
+  double rank_energy = 1;
+  uint64_t input_bytes = 0;      ///< the input file, or the resampled data for analytic input
+  bool input_is_file = false;
+  uint64_t output_bytes = 0;
+  double ratio = 0;
+  uint64_t grid_nodes = 0, fitted_samples = 0;
+  MaskCounts geometry, values;   ///< node masks (horizon, grazing) and value masks (all bands)
+  double resample_seconds = 0, fit_seconds = 0, basis_seconds = 0, metrics_seconds = 0,
+         total_seconds = 0;
+  double peak_rss_mb = 0;
+  int threads = 0;
+  uint64_t validation_pairs = 0;
+  BrdfErrors errors;
+  std::vector<BandReport> bands;
+
+  nlohmann::json to_json(bool with_traces = true) const;
+  /// Short JSON (the key figures) stored inside the .fbrdf file.
+  std::string stored_summary() const;
+  std::string text() const;
+  /// DIR/fit_report.json, DIR/fit_bands.csv (per band), DIR/fit_trace.csv (E per sweep).
+  void write(const std::string& dir) const;
+};
+
+/// Peak resident memory of this process so far (getrusage), MB.
+double peak_rss_mb();
+nlohmann::json to_json(const ErrorStats& e);
+nlohmann::json to_json(const MaskCounts& m);
+
+}  // namespace facet::compress
