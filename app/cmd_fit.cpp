@@ -1,11 +1,77 @@
-// PLACEHOLDER: `facet fit` lands with issue 3; this file is replaced then.
+// `facet fit IN -o OUT.fbrdf [--preset paper|default] [--report DIR] [--lambda-min X
+// --lambda-max Y] [--threads N]`: compress a BRDF into the factored microfacet model of
+// METHOD.md and write it as .fbrdf; prints size, ratio, BRDF-space errors, times and memory.
+// IN is any material file facet reads; `--model NAME --param k=v ...` fits an analytic model
+// instead (at --wavelengths, default 550 nm).
+#include <filesystem>
+#include <iostream>
+
 #include "app/commands.h"
+#include "app/material_files.h"
+#include "brdf/model_registry.h"
+#include "brdf/params.h"
 #include "brdf/util/error.h"
+#include "brdf/util/progress.h"
+#include "compress/compress.h"
 
 namespace facet::app {
+
 void add_fit_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("fit", "(not built yet: issue 3)");
-  cmd->allow_extras();
-  cmd->callback([] { fail("'facet fit' is not built yet (issue 3)"); });
+  auto* cmd = app.add_subcommand("fit", "compress a BRDF into the factored model (.fbrdf)");
+  struct Args {
+    std::string input, output, preset = "default", report, model;
+    std::vector<std::string> params;
+    std::vector<float> wavelengths;
+    float lambda_min = 0.f, lambda_max = 1e30f;
+    int threads = 0, validation = 16384;
+  };
+  static Args a;
+  cmd->add_option("input", a.input, "material file (.bsdf, .binary, .fbrdf)");
+  cmd->add_option("-o,--output", a.output, "output .fbrdf file")->required();
+  cmd->add_option("--preset", a.preset, "paper | default")->check(CLI::IsMember({"paper", "default"}));
+  cmd->add_option("--report", a.report, "directory for fit_report.json, fit_bands.csv, fit_trace.csv");
+  cmd->add_option("--lambda-min", a.lambda_min, "shortest wavelength needed (nm)");
+  cmd->add_option("--lambda-max", a.lambda_max, "longest wavelength needed (nm)");
+  cmd->add_option("--threads", a.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--model", a.model, "fit an analytic model instead of a file");
+  cmd->add_option("--param", a.params, "model parameter key=value (repeatable)");
+  cmd->add_option("--wavelengths", a.wavelengths, "wavelengths (nm) to fit an analytic model at")->delimiter(',');
+  cmd->add_option("--validation-pairs", a.validation, "direction pairs for the BRDF-space errors")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([] {
+    if (a.input.empty() == a.model.empty()) fail("facet fit: give either an input file or --model NAME");
+    compress::FitOptions o;
+    o.preset = a.preset;
+    o.lambda_min = a.lambda_min;
+    o.lambda_max = a.lambda_max;
+    o.threads = a.threads;
+    o.progress = progress_enabled();
+    o.validation_pairs = a.validation;
+    BrdfPtr brdf;
+    if (!a.model.empty()) {
+      brdf = make_model(a.model, ModelParams::parse(a.params, "--param"));
+      o.input_name = "model " + a.model;
+      o.wavelengths = a.wavelengths;
+      if (o.wavelengths.empty() && a.lambda_max < 1e29f) {
+        for (float l = std::max(a.lambda_min, 1.f); l <= a.lambda_max + 1e-3f; l += 10.f) o.wavelengths.push_back(l);
+      }
+    } else {
+      if (!a.params.empty() || !a.wavelengths.empty()) fail("facet fit: --param and --wavelengths go with --model");
+      LoadOptions lo;
+      lo.lambda_min = a.lambda_min;
+      lo.lambda_max = a.lambda_max;
+      brdf = load_material_file(a.input, lo);
+      o.input_name = a.input;
+      o.input_bytes = std::filesystem::file_size(a.input);
+    }
+    compress::FitResult r = compress::fit_brdf(*brdf, o);
+    compress::save_fit(r, a.output);
+    std::cout << r.report.text() << "wrote       " << a.output << "\n";
+    if (!a.report.empty()) {
+      r.report.write(a.report);
+      std::cout << "report      " << a.report << "/fit_report.json, fit_bands.csv, fit_trace.csv\n";
+    }
+  });
 }
+
 }  // namespace facet::app

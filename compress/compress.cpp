@@ -46,6 +46,7 @@ std::vector<float> select_bands(std::span<const float> all, float lo, float hi) 
 
 FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   auto t0 = Clock::now();
+  double cpu0 = process_cpu_seconds();
   Preset preset = make_preset(opt.preset);
   if (opt.grid) preset.grid = *opt.grid;
   if (opt.fitter) preset.fitter = *opt.fitter;
@@ -87,10 +88,13 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     if (preset.max_rank > 0 && nb > 1) {
       res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_energy, preset.precision == Precision::F16);
       for (size_t b = 0; b < nb; ++b) tables[b].D = reconstruct_d(res.basis, b);
-      if (preset.refit_after_basis) {
+      // Re-fit the other blocks only where the basis had to give up energy (rank capped):
+      // at the target energy the projection changes D by ~sqrt(1 − energy) relative.
+      if (preset.refit_after_basis && res.basis.energy_fraction < preset.rank_energy) {
         FitterOptions fo = preset.fitter;
         fo.freeze_d = true;
         fo.warm_start = false;
+        fo.max_sweeps = preset.refit_sweeps;
         std::vector<BandFit> refits = fit_bands(data, fo, &tables);
         for (size_t b = 0; b < nb; ++b) {
           refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
@@ -161,6 +165,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   rep.output_bytes = fbrdf_size(res.model, res.precision, &res.basis, rep.stored_summary());
   rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
   rep.total_seconds = since(t0);
+  rep.cpu_seconds = process_cpu_seconds() - cpu0;
   rep.peak_rss_mb = peak_rss_mb();
   return res;
 }

@@ -19,7 +19,8 @@ using Clock = std::chrono::steady_clock;
 
 struct State {
   const SampleSet& s;
-  std::vector<float> w, y, gg, gg_trial;
+  std::vector<float> w, y;
+  std::vector<double> gg, gg_trial;  // G(θi)·G(θo)/(cos θi cos θo) per sample
   std::vector<double> D, F, G;
   double rd = 0, rs = 1;
   std::vector<uint8_t> has_d, has_f, has_g;
@@ -28,17 +29,17 @@ struct State {
 
   size_t ncell() const { return s.grid.d_size(); }
 
-  void compute_gg(const std::vector<double>& g, std::vector<float>& out) const {
+  void compute_gg(const std::vector<double>& g, std::vector<double>& out) const {
     out.resize(s.size());
     for (size_t j = 0; j < s.size(); ++j) {
       double ti = s.gti[j], to = s.gto[j];
       double gi = (1 - ti) * g[s.gi0[j]] + ti * g[s.gi0[j] + 1];
       double go = (1 - to) * g[s.go0[j]] + to * g[s.go0[j] + 1];
-      out[j] = float(gi * go * s.inv_cc[j]);
+      out[j] = gi * go * s.inv_cc[j];
     }
   }
 
-  double energy(const std::vector<float>& ggv) const {
+  double energy(const std::vector<double>& ggv) const {
     double E = 0;
     for (size_t c = 0; c < ncell(); ++c) {
       double rsd = rs * D[c];
@@ -92,7 +93,7 @@ struct State {
         double ti = s.gti[j], to = s.gto[j];
         double gi = (1 - ti) * G[i0] + ti * G[i0 + 1];
         double go = (1 - to) * G[o0] + to * G[o0 + 1];
-        double r = rd + double(rsd * F[s.f_node[j]] * gg[j]) - y[j];
+        double r = rd + rsd * F[s.f_node[j]] * gg[j] - y[j];
         E_cur += w[j] * r * r;
         int idx[4] = {i0, i0 + 1, o0, o0 + 1};
         double J[4] = {a * go * (1 - ti), a * go * ti, a * gi * (1 - to), a * gi * to};
@@ -136,6 +137,102 @@ struct State {
     return E_cur;
   }
 
+  // Joint Levenberg-Marquardt step on D, F, G and ρd at once (ρs held: it only moves along
+  // the scale gauge). The D block of the normal equations is diagonal (each sample touches one
+  // D entry), so D is eliminated by its Schur complement and only the small (F, G, ρd) system
+  // is solved densely. Accepted only if E decreases; μ adapts. Returns the new E.
+  double update_joint(double E_cur, double& mu) {
+    const size_t nd = ncell(), nf = F.size(), ng = G.size(), nr = nf + ng + 1;
+    std::vector<double> add(nd, 0.0), bd(nd, 0.0), ard(nr * nd, 0.0);
+    Eigen::MatrixXd arr = Eigen::MatrixXd::Zero(long(nr), long(nr));
+    Eigen::VectorXd br = Eigen::VectorXd::Zero(long(nr));
+    for (size_t c = 0; c < nd; ++c) {
+      double* col = ard.data() + c * nr;
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        if (w[j] == 0) continue;
+        int f = s.f_node[j], i0 = s.gi0[j], o0 = s.go0[j];
+        double ti = s.gti[j], to = s.gto[j];
+        double gi = (1 - ti) * G[i0] + ti * G[i0 + 1];
+        double go = (1 - to) * G[o0] + to * G[o0 + 1];
+        double aD = rs * F[f] * gg[j];
+        double r = rd + aD * D[c] - y[j];
+        double k = rs * D[c] * F[f] * s.inv_cc[j];
+        int idx[6] = {f, int(nf) + i0, int(nf) + i0 + 1, int(nf) + o0, int(nf) + o0 + 1, int(nf + ng)};
+        double J[6] = {rs * D[c] * gg[j], k * go * (1 - ti), k * go * ti, k * gi * (1 - to), k * gi * to, 1.0};
+        double wj = w[j];
+        add[c] += wj * aD * aD;
+        bd[c] += wj * aD * r;
+        for (int p = 0; p < 6; ++p) {
+          double wjp = wj * J[p];
+          col[idx[p]] += wjp * aD;
+          br(idx[p]) += wjp * r;
+          for (int q = 0; q < 6; ++q) arr(idx[p], idx[q]) += wjp * J[q];
+        }
+      }
+    }
+    // The last G node is fixed at 0; nodes without data stay as they are.
+    std::vector<uint8_t> fixed(nr, 0);
+    fixed[nf + ng - 1] = 1;
+    for (size_t p = 0; p < nr; ++p)
+      if (!(arr(long(p), long(p)) > 0)) fixed[p] = 1;
+    std::vector<double> tD(D), tF(F), tG(G);
+    double trd = rd;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      Eigen::MatrixXd S = arr;
+      Eigen::VectorXd t = br;
+      for (size_t p = 0; p < nr; ++p) S(long(p), long(p)) *= 1 + mu;
+      std::vector<double> dinv(nd, 0.0);
+      for (size_t c = 0; c < nd; ++c) {
+        if (!(add[c] > 0)) continue;
+        dinv[c] = 1.0 / (add[c] * (1 + mu));
+        const double* col = ard.data() + c * nr;
+        Eigen::Map<const Eigen::VectorXd> v(col, long(nr));
+        S.noalias() -= (v * dinv[c]) * v.transpose();
+        t.noalias() -= v * (dinv[c] * bd[c]);
+      }
+      for (size_t p = 0; p < nr; ++p)
+        if (fixed[p]) {
+          S.row(long(p)).setZero();
+          S.col(long(p)).setZero();
+          S(long(p), long(p)) = 1;
+          t(long(p)) = 0;
+        }
+      Eigen::VectorXd dr = S.ldlt().solve(-t);
+      if (!dr.allFinite()) {
+        mu *= 4;
+        continue;
+      }
+      for (size_t c = 0; c < nd; ++c) {
+        if (dinv[c] == 0) continue;
+        const double* col = ard.data() + c * nr;
+        double dot = 0;
+        for (size_t p = 0; p < nr; ++p) dot += col[p] * dr(long(p));
+        tD[c] = std::max(0.0, D[c] - dinv[c] * (bd[c] + dot));
+      }
+      for (size_t m = 0; m < nf; ++m) tF[m] = std::max(0.0, F[m] + dr(long(m)));
+      for (size_t k = 0; k < ng; ++k) tG[k] = std::max(0.0, G[k] + dr(long(nf + k)));
+      tG[ng - 1] = 0;
+      trd = std::max(0.0, rd + dr(long(nf + ng)));
+      std::swap(D, tD);
+      std::swap(F, tF);
+      std::swap(G, tG);
+      std::swap(rd, trd);
+      compute_gg(G, gg_trial);
+      double E_new = energy(gg_trial);
+      if (E_new < E_cur) {
+        gg.swap(gg_trial);
+        mu = std::max(mu / 3, 1e-12);
+        return E_new;
+      }
+      std::swap(D, tD);  // restore
+      std::swap(F, tF);
+      std::swap(G, tG);
+      std::swap(rd, trd);
+      mu *= 4;
+    }
+    return E_cur;
+  }
+
   void update_rs() {
     double num = 0, den = 0;
     for (size_t c = 0; c < ncell(); ++c) {
@@ -167,7 +264,7 @@ struct State {
     for (auto& v : F) v /= sf;
     for (auto& v : G) v /= sg;
     rs *= sd * sf * sg * sg;
-    float k = float(1.0 / (sg * sg));
+    double k = 1.0 / (sg * sg);
     for (auto& v : gg) v *= k;
   }
 
@@ -245,9 +342,9 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     st.rs = 1;
     st.rd = 0;
     if (!valid_vals.empty()) {
-      auto q = valid_vals.begin() + valid_vals.size() / 4;
+      auto q = valid_vals.begin() + valid_vals.size() / 10;
       std::nth_element(valid_vals.begin(), q, valid_vals.end());
-      st.rd = 0.5 * std::max(0.f, *q);
+      st.rd = std::max(0.f, *q);
     }
   }
   st.compute_gg(st.G, st.gg);
@@ -262,30 +359,43 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     out.block_trace.push_back(E);
     out.block_ids.push_back(-1);
   }
-  double exact = 1e-30 * out.E_data;
+  // Float data carry a relative rounding of ≤ 6e-8, so E/E_data under (6e-8)² ≈ 4e-15 is
+  // noise: below 1e-14 the fit is exact.
+  double exact = 1e-14 * out.E_data;
+  double mu = 1e-3;
   for (int sweep = 0; sweep < opt.max_sweeps && E > exact; ++sweep) {
-    if (!opt.freeze_d) {
-      st.update_d();
-      record(0);
+    bool als = !opt.joint_step || opt.freeze_d || opt.als_every <= 1 || sweep % opt.als_every == 0;
+    double E_new = E;
+    if (als) {
+      if (!opt.freeze_d) {
+        st.update_d();
+        record(0);
+      }
+      st.update_f();
+      record(1);
+      st.update_g(out.g_rejected);
+      record(2);
+      st.update_rs();
+      record(3);
+      st.update_rd();
+      record(4);
+      E_new = st.energy(st.gg);
     }
-    st.update_f();
-    record(1);
-    st.update_g(out.g_rejected);
-    record(2);
-    st.update_rs();
-    record(3);
-    st.update_rd();
-    record(4);
+    if (opt.joint_step && !opt.freeze_d) {
+      E_new = st.update_joint(E_new, mu);
+      record(6);
+    }
     if (!opt.freeze_d) {
       st.normalise();
       record(5);
+      if (opt.record_blocks) E_new = out.block_trace.back();
     }
-    double E_new = st.energy(st.gg);
     out.sweeps = sweep + 1;
     out.trace.push_back({elapsed(), E_new});
     double rel = E > 0 ? (E - E_new) / E : 0.0;
+    double E_prev_sweep = E;
     E = E_new;
-    if (rel < opt.rel_tol || E <= exact) {
+    if (rel < opt.rel_tol || E <= exact || (E_prev_sweep - E) < opt.abs_tol * out.E_data) {
       out.converged = true;
       break;
     }

@@ -15,15 +15,24 @@
 //    LDLT with a 1e-9 relative diagonal damping), projected to >= 0, then accepted only if E
 //    does not increase; otherwise the step is halved up to 12 times and, failing that, G is
 //    left unchanged. The last G node (θ = π/2) is fixed at 0 (see factored_model.h).
+//  - Beyond the paper (option joint_step, on in the default preset, off in `paper`): each sweep
+//    ends with one joint Levenberg-Marquardt step on D, F, G and ρd together, accepted only if
+//    E decreases. Block coordinate descent alone crawls along valleys where blocks trade off
+//    (ρd against a flat part of D, F against G); the joint step follows them. Its normal
+//    equations have a diagonal D block (one D entry per sample), eliminated by the Schur
+//    complement, so a step costs about one pass over the samples plus an (n_F + n_G)² solve.
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to F(θd node
 //    0) = 1, G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
 //    step is skipped if a scale is not positive and finite). Neighbouring bands' tables then
 //    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
 //  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,
-//    D = 0, ρd = half the 25th percentile of the band's valid values; the first D update then
+//    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data
+//    rarely go below; a constant band is then fitted exactly at once); the first D update then
 //    sets D to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
 //  - Stopping: when the relative decrease of E over one sweep, (E_prev − E)/E_prev, falls under
-//    `rel_tol`, or E reaches 0 (relative to Σ w ρ*²), or after `max_sweeps`.
+//    `rel_tol`, or by less than `abs_tol`·Σ w ρ*² (a change of the relative squared error
+//    too small to matter: 1e-7 by default), or E/Σ w ρ*² < 1e-14 (exact to the float precision of the data), or after
+//    `max_sweeps`.
 //  - Invalid samples (masked in resample.h: below the horizon, grazing, NaN, Inf, negative,
 //    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
 //    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
@@ -42,12 +51,15 @@ namespace facet::compress {
 
 struct FitterOptions {
   int max_sweeps = 50;
-  double rel_tol = 1e-5;
+  double rel_tol = 1e-5;      ///< stop when a sweep lowers E by less than this fraction of E
+  double abs_tol = 1e-7;      ///< ... or by less than this fraction of Σ w ρ*² (negligible)
   bool warm_start = true;     ///< initialise each band from its neighbour (within a chain)
   int chains = 8;             ///< independent warm-start chains of neighbouring bands (fixed,
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
+  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours)
+  int als_every = 1;          ///< with joint_step: the alternating blocks run every N-th sweep
   WeightParams weights;
   bool progress = true;
 };
@@ -66,7 +78,7 @@ struct BandFit {
   bool converged = false;
   std::vector<TracePoint> trace;      ///< E at start and after each sweep
   std::vector<double> block_trace;    ///< E after every block update (record_blocks)
-  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 5 normalise
+  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 6 joint, 5 normalise
   int g_rejected = 0;                 ///< G steps that found no decrease
   size_t valid = 0;                   ///< samples with w > 0
 };

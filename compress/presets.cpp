@@ -25,22 +25,25 @@ Preset make_preset(const std::string& name) {
     p.grid = make_grid(45, 10, 45, 90, 45, false);
     p.precision = Precision::F32;
     p.fitter.warm_start = false;
+    p.fitter.joint_step = false;  // the paper's plain alternating least squares
     p.fitter.max_sweeps = 50;
     p.fitter.rel_tol = 1e-5;
     p.summary = "paper: grid 45x10x45x90 uniform, every band, f32, independent cold-start fits";
   } else if (name == "default") {
     // Square-root θh spacing resolves narrow peaks (first node at 1e-4 rad); 24 φh nodes
-    // resolve anisotropy that 10 cannot; φd only moves θi, θo (the G factor), so 32 suffice.
+    // resolve anisotropy that 10 cannot; φd only moves θi, θo (the G factor), so 16 suffice.
     // Half precision, a rank-limited spectral basis for D, warm-started neighbouring bands.
-    p.grid = make_grid(64, 24, 32, 32, 32, true);
+    p.grid = make_grid(64, 24, 32, 16, 32, true);
     p.precision = Precision::F16;
     p.max_rank = 16;
     p.rank_energy = 1 - 1e-6;
     p.refit_after_basis = true;
     p.fitter.warm_start = true;
+    p.fitter.joint_step = true;
+    p.fitter.als_every = 3;
     p.fitter.max_sweeps = 40;
     p.fitter.rel_tol = 1e-5;
-    p.summary = "default: grid 64(sqrt)x24x32x32, f16, spectral basis for D (rank <= 16), warm starts";
+    p.summary = "default: grid 64(sqrt)x24x32x16, f16, spectral basis for D (rank <= 16), warm starts";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }

@@ -17,6 +17,12 @@ double peak_rss_mb() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
+double process_cpu_seconds() {
+  struct rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec) + 1e-6 * u.ru_utime.tv_usec + double(u.ru_stime.tv_sec) + 1e-6 * u.ru_stime.tv_usec;
+}
+
 nlohmann::json to_json(const ErrorStats& e) {
   return {{"rmse_cos", e.rmse}, {"nrmse_cos", e.nrmse}, {"log_rmse", e.log_rmse},
           {"rel_p50", e.rel_p50}, {"rel_p90", e.rel_p90}, {"rel_p99", e.rel_p99}, {"count", e.count}};
@@ -48,7 +54,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["masked_nodes"] = compress::to_json(geometry);
   j["masked_values"] = compress::to_json(values);
   j["seconds"] = {{"resample", resample_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
-                  {"metrics", metrics_seconds}, {"total", total_seconds}};
+                  {"metrics", metrics_seconds}, {"total", total_seconds}, {"cpu", cpu_seconds}};
   j["peak_rss_mb"] = peak_rss_mb;
   j["threads"] = threads;
   j["validation_pairs"] = validation_pairs;
@@ -117,8 +123,8 @@ std::string FitReport::text() const {
   }
   line("sweeps      %.1f per band on average, %d/%zu bands converged", bands.empty() ? 0.0 : double(sweeps) / bands.size(),
        conv, bands.size());
-  line("time        resample %.2fs, fit %.2fs, basis %.2fs, metrics %.2fs, total %.2fs (%d threads)",
-       resample_seconds, fit_seconds, basis_seconds, metrics_seconds, total_seconds, threads);
+  line("time        resample %.2fs, fit %.2fs, basis %.2fs, metrics %.2fs, total %.2fs wall, %.2fs CPU (%d threads)",
+       resample_seconds, fit_seconds, basis_seconds, metrics_seconds, total_seconds, cpu_seconds, threads);
   line("memory      peak %.0f MB", peak_rss_mb);
   return s;
 }

@@ -37,6 +37,7 @@ struct FitReport {
   double resample_seconds = 0, fit_seconds = 0, basis_seconds = 0, metrics_seconds = 0,
          total_seconds = 0;
   double peak_rss_mb = 0;
+  double cpu_seconds = 0;        ///< user + system CPU time of the process during the fit
   int threads = 0;
   uint64_t validation_pairs = 0;
   BrdfErrors errors;
@@ -52,6 +53,8 @@ struct FitReport {
 
 /// Peak resident memory of this process so far (getrusage), MB.
 double peak_rss_mb();
+/// User + system CPU time of this process so far (getrusage), seconds.
+double process_cpu_seconds();
 nlohmann::json to_json(const ErrorStats& e);
 nlohmann::json to_json(const MaskCounts& m);
 

@@ -3,8 +3,9 @@
 // is approximated by its rank-k truncated SVD, M ≈ C·B with B (k × entries, orthonormal rows)
 // stored once and C (bands × k) per band. k is the smallest rank whose retained energy
 // Σ_{i≤k} s_i² / Σ s_i² reaches `energy`, capped at `max_rank`. Reconstructed tables are
-// clamped at 0 (the model needs D ≥ 0); the fit of the other blocks is then redone with D
-// frozen (fitter.h, freeze_d) so ρs, F, G, ρd absorb what the truncation changed.
+// clamped at 0 (the model needs D ≥ 0). Where the rank cap stops short of the energy target,
+// the fit of the other blocks is redone with D frozen (fitter.h, freeze_d) so ρs, F, G, ρd
+// absorb what the truncation changed.
 #pragma once
 
 #include <vector>

@@ -1,0 +1,223 @@
+// Benchmark of the compression fit (issue 3): fit time, resampling time, peak memory, size,
+// ratio and BRDF-space error for the `paper` and `default` presets on the same input, each run
+// in its own child process (so each peak-memory figure is its own), and the ratios between
+// them measured in one run. Target (issue 3): default preset under 60 s wall on this 2-core
+// machine, resampling included, under 4 GB peak, ratio >= 1000x on the `database` Morpho file,
+// with an error no worse than the paper preset's.
+//
+// Usage: bench_fit FILE [options]         a measured file (.bsdf / .binary)
+//        bench_fit --synthetic [options]  a synthetic Morpho-like stand-in (see below)
+// Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
+//          (synthetic: N bands instead of 195)
+//          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --joint 0|1 --rank K --warm 0|1
+//          (the last group overrides the default preset, for experiments)
+// The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
+// αy = 0.3, lobe width ∝ (λ/550)^-0.5, a blue Schlick F0 peak at 470 nm over a dark diffuse
+// base, 195 bands over 360-1000 nm like the RGL database's spectral files. Its "input size" is
+// the size an RGL `database` anisotropic file has (111 MB), labelled as such.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+#include <string>
+#include <vector>
+
+#include "brdf/measured_file.h"
+#include "brdf/util/progress.h"
+#include "compress/compress.h"
+#include "tests/compress/test_models.h"
+
+using namespace facet;
+
+namespace {
+
+struct Args {
+  std::string file;
+  bool synthetic = false;
+  std::vector<std::string> presets{"paper", "default"};
+  int threads = 0;
+  float lmin = 0, lmax = 1e30f;
+  std::vector<int> grid;
+  int bands = 195;
+  int sqrt_th = -1, sweeps = -1, joint = -1, rank = -1, warm = -1;
+  double tol = -1;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string x;
+  while (std::getline(ss, x, ',')) out.push_back(x);
+  return out;
+}
+
+std::shared_ptr<test::TestGgx> synthetic(int nb) {
+  auto g = std::make_shared<test::TestGgx>();
+  g->ax = 0.06f;
+  g->ay = 0.3f;
+  g->alpha_exponent = -0.5f;
+  std::vector<float> l, f0, rd;
+  for (int i = 0; i < nb; ++i) {
+    float lam = 360.f + 640.f * i / float(std::max(1, nb - 1));
+    l.push_back(lam);
+    f0.push_back(0.04f + 0.8f * std::exp(-0.5f * std::pow((lam - 470.f) / 35.f, 2.f)));
+    rd.push_back(0.02f + 0.01f * (lam > 600.f));
+  }
+  g->f0 = SpectrumTable(l, f0);
+  g->rho_d = SpectrumTable(l, rd);
+  g->native = l;
+  g->prepare_bands();
+  return g;
+}
+
+// Run one preset; returns the report as JSON text (in the child).
+std::string run_one(const Args& a, const std::string& preset) {
+  BrdfPtr brdf;
+  compress::FitOptions o;
+  o.preset = preset;
+  o.threads = a.threads;
+  o.lambda_min = a.lmin;
+  o.lambda_max = a.lmax;
+  o.progress = false;
+  if (a.synthetic) {
+    brdf = synthetic(a.bands);
+    o.input_name = "synthetic Morpho-like GGX (" + std::to_string(a.bands) + " bands)";
+    // The size a `database` anisotropic RGL file would have for these bands (111 MB at 195).
+    o.input_bytes = uint64_t(111e6 * a.bands / 195.0);
+  } else {
+    LoadOptions lo;
+    lo.lambda_min = a.lmin;
+    lo.lambda_max = a.lmax;
+    brdf = load_measured(a.file, lo);
+    o.input_name = a.file;
+    o.input_bytes = std::filesystem::file_size(a.file);
+  }
+  compress::Preset p = compress::make_preset(preset);
+  compress::GridSpec grid = p.grid;
+  compress::FitterOptions fo = p.fitter;
+  if (preset == "default") {
+    if (a.grid.size() == 5)
+      grid = compress::make_grid(a.grid[0], a.grid[1], a.grid[2], a.grid[3], a.grid[4],
+                                 a.sqrt_th < 0 ? true : a.sqrt_th == 1);
+    if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
+    if (a.tol >= 0) fo.rel_tol = a.tol;
+    if (a.joint >= 0) fo.joint_step = a.joint == 1;
+    if (a.warm >= 0) fo.warm_start = a.warm == 1;
+    if (a.rank >= 0) o.max_rank = a.rank;
+    o.grid = &grid;
+    o.fitter = &fo;
+  }
+  compress::FitResult r = compress::fit_brdf(*brdf, o);
+  auto j = r.report.to_json(false);
+  return j.dump();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_fit: %s needs a value\n", s.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (s == "--synthetic") a.synthetic = true;
+    else if (s == "--presets") a.presets = split(next());
+    else if (s == "--threads") a.threads = std::stoi(next());
+    else if (s == "--lambda-min") a.lmin = std::stof(next());
+    else if (s == "--lambda-max") a.lmax = std::stof(next());
+    else if (s == "--grid") for (auto& x : split(next())) a.grid.push_back(std::stoi(x));
+    else if (s == "--bands") a.bands = std::stoi(next());
+    else if (s == "--sqrt") a.sqrt_th = std::stoi(next());
+    else if (s == "--sweeps") a.sweeps = std::stoi(next());
+    else if (s == "--tol") a.tol = std::stod(next());
+    else if (s == "--joint") a.joint = std::stoi(next());
+    else if (s == "--rank") a.rank = std::stoi(next());
+    else if (s == "--warm") a.warm = std::stoi(next());
+    else if (s[0] != '-' && a.file.empty()) a.file = s;
+    else {
+      std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [--presets paper,default] [--threads N] ...\n");
+      return 2;
+    }
+  }
+  if (a.file.empty() && !a.synthetic) {
+    std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [options]\n");
+    return 2;
+  }
+  std::printf("bench_fit: %s, %d hardware threads\n",
+              a.synthetic ? "SYNTHETIC Morpho-like input (not the RGL database file)" : a.file.c_str(),
+              int(std::thread::hardware_concurrency()));
+  std::vector<nlohmann::json> results;
+  for (const auto& preset : a.presets) {
+    int fd[2];
+    if (pipe(fd) != 0) return 1;
+    pid_t pid = fork();
+    if (pid == 0) {
+      close(fd[0]);
+      std::string out;
+      try {
+        out = run_one(a, preset);
+      } catch (const std::exception& e) {
+        out = nlohmann::json{{"bench_error", e.what()}}.dump();
+      }
+      size_t off = 0;
+      while (off < out.size()) {
+        ssize_t n = write(fd[1], out.data() + off, out.size() - off);
+        if (n <= 0) break;
+        off += size_t(n);
+      }
+      close(fd[1]);
+      _exit(0);
+    }
+    close(fd[1]);
+    std::string text;
+    char buf[65536];
+    ssize_t n;
+    while ((n = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
+    close(fd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    nlohmann::json j = text.empty() ? nlohmann::json{{"bench_error", "child failed"}} : nlohmann::json::parse(text);
+    if (j.contains("bench_error")) {
+      std::printf("%-8s ERROR %s\n", preset.c_str(), j["bench_error"].get<std::string>().c_str());
+      continue;
+    }
+    j["preset_run"] = preset;
+    const auto& s = j["seconds"];
+    const auto& e = j["error"]["overall"];
+    const auto& g = j["error"]["grazing_above_80deg"];
+    std::printf("%-8s bands %3d  resample %6.2fs  fit %6.2fs  basis+refit %5.2fs  total %6.2fs wall %6.2fs CPU  peak %6.0f MB\n",
+                preset.c_str(), int(j["bands"]), double(s["resample"]), double(s["fit"]), double(s["basis"]),
+                double(s["total"]), double(s["cpu"]), double(j["peak_rss_mb"]));
+    std::printf("%-8s size %9llu B  ratio %8.1fx  rank %2d  nrmse %.4g  log-rmse %.4g  rel p50 %.4g p90 %.4g p99 %.4g\n",
+                "", (unsigned long long)j["output_bytes"], double(j["compression_ratio"]), int(j["basis_rank"]),
+                double(e["nrmse_cos"]), double(e["log_rmse"]), double(e["rel_p50"]), double(e["rel_p90"]),
+                double(e["rel_p99"]));
+    std::printf("%-8s >80deg nrmse %.4g log-rmse %.4g rel p50 %.4g | grid %s\n", "", double(g["nrmse_cos"]),
+                double(g["log_rmse"]), double(g["rel_p50"]), j["grid"].get<std::string>().c_str());
+    results.push_back(j);
+  }
+  if (results.size() == 2) {
+    const auto &p = results[0], &d = results[1];
+    auto ratio = [](double x, double y) { return y != 0 ? x / y : 0.0; };
+    std::printf("%s / %s: time %.2fx, size %.1fx smaller, nrmse %.3f, log-rmse %.3f, rel p50 %.3f, >80deg nrmse %.3f\n",
+                d["preset_run"].get<std::string>().c_str(), p["preset_run"].get<std::string>().c_str(),
+                ratio(double(d["seconds"]["total"]), double(p["seconds"]["total"])),
+                ratio(double(p["output_bytes"]), double(d["output_bytes"])),
+                ratio(double(d["error"]["overall"]["nrmse_cos"]), double(p["error"]["overall"]["nrmse_cos"])),
+                ratio(double(d["error"]["overall"]["log_rmse"]), double(p["error"]["overall"]["log_rmse"])),
+                ratio(double(d["error"]["overall"]["rel_p50"]), double(p["error"]["overall"]["rel_p50"])),
+                ratio(double(d["error"]["grazing_above_80deg"]["nrmse_cos"]),
+                      double(p["error"]["grazing_above_80deg"]["nrmse_cos"])));
+  }
+  return 0;
+}
