@@ -1,0 +1,146 @@
+// The factored model as a BRDF (compress/factored_model.h): exact table values at grid nodes,
+// reciprocity, band interpolation, zero below the horizon, and the sampler against its pdf
+// (chi-square, tests/support/chi2.h).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "brdf/angles.h"
+#include "compress/factored_model.h"
+#include "compress/presets.h"
+#include "support/chi2.h"
+
+using namespace facet;
+using namespace facet::compress;
+
+namespace {
+// A model with a narrow anisotropic lobe in D (width w in θh, φh-dependent).
+FactoredModel lobe_model(double width, double rho_d, bool sqrt_th = true) {
+  FactoredModel m;
+  m.grid = make_grid(32, 16, 16, 8, 16, sqrt_th);
+  m.wavelengths = {450.f, 650.f};
+  for (int b = 0; b < 2; ++b) {
+    BandTables t;
+    t.rho_d = float(rho_d * (1 + b));
+    t.rho_s = 0.5f;
+    for (int i = 0; i < m.grid.theta_h.n; ++i)
+      for (int j = 0; j < m.grid.phi_h.n; ++j) {
+        double th = m.grid.theta_h.node(i), ph = m.grid.phi_h.node(j);
+        double wph = width * (1 + 0.8 * std::cos(2 * ph));
+        t.D.push_back(float(std::exp(-th * th / (wph * wph)) / (wph * wph)));
+      }
+    for (int i = 0; i < m.grid.theta_d.n; ++i) t.F.push_back(1.f + 0.1f * i);
+    for (int i = 0; i < m.grid.g.n; ++i) t.G.push_back(i + 1 == m.grid.g.n ? 0.f : float(std::cos(m.grid.g.node(i))));
+    m.bands.push_back(t);
+  }
+  return m;
+}
+}  // namespace
+
+TEST_CASE("factored model takes its table values at grid nodes") {
+  FactoredModel m = lobe_model(0.2, 0.05);
+  FactoredBrdf f(m);
+  const GridSpec& g = m.grid;
+  int checked = 0;
+  for (int i = 2; i < g.theta_h.n; i += 7)
+    for (int j = 0; j < g.phi_h.n; j += 5)
+      for (int k = 1; k < g.theta_d.n / 2; k += 3) {
+        HalfDiff a{float(g.theta_h.node(i)), float(g.phi_h.node(j)), float(g.theta_d.node(k)), 0.7f};
+        Vec3 wi, wo;
+        half_diff_to_dirs(a, wi, wo);
+        if (wi.z < 0.05f || wo.z < 0.05f) continue;
+        Lerp gi = g.g.lerp(theta_of(wi)), go = g.g.lerp(theta_of(wo));
+        const BandTables& t = m.bands[0];
+        double G = ((1 - gi.t) * t.G[gi.i0] + gi.t * t.G[gi.i1]) * ((1 - go.t) * t.G[go.i0] + go.t * t.G[go.i1]);
+        double expect = t.rho_d + t.rho_s * t.D[size_t(i) * g.phi_h.n + j] * t.F[k] * G / (wi.z * wo.z);
+        float v[2];
+        f.eval_bands(wi, wo, v);
+        // Node lookups from recomputed angles are off by float rounding (~1e-6 in the node
+        // coordinate) times the neighbour difference: 1e-4 relative is ample.
+        CHECK(v[0] == Approx(expect).epsilon(1e-4));
+        ++checked;
+      }
+  CHECK(checked > 10);
+}
+
+TEST_CASE("factored model is reciprocal, zero below the horizon, interpolates bands") {
+  FactoredBrdf f(lobe_model(0.3, 0.05));
+  Vec3 wi = normalize(Vec3{0.3f, -0.2f, 0.8f}), wo = normalize(Vec3{-0.4f, 0.5f, 0.6f});
+  float a[2], b[2];
+  f.eval_bands(wi, wo, a);
+  f.eval_bands(wo, wi, b);
+  CHECK(a[0] == Approx(b[0]).epsilon(1e-5));
+  CHECK(a[1] == Approx(b[1]).epsilon(1e-5));
+  CHECK(eval_at(f, wi, Vec3{0.f, 0.6f, -0.8f}, 450.f) == 0.f);
+  CHECK(eval_at(f, wi, wo, 550.f) == Approx(0.5f * (a[0] + a[1])).epsilon(1e-6));
+  CHECK(eval_at(f, wi, wo, 300.f) == Approx(a[0]));  // clamped outside the bands
+  CHECK(eval_at(f, wi, wo, 900.f) == Approx(a[1]));
+  // Grazing: finite.
+  Vec3 graz = normalize(Vec3{1.f, 0.f, 1e-7f});
+  CHECK(std::isfinite(eval_at(f, graz, wo, 450.f)));
+  CHECK(std::isfinite(eval_at(f, graz, normalize(Vec3{-1.f, 0.f, 1e-7f}), 450.f)));
+}
+
+TEST_CASE("factored model sampler matches its pdf (chi-square)") {
+  // Five configurations: broad and narrow lobes, uniform and square-root grids, several wi;
+  // they share the significance level (Šidák).
+  struct Case { double width, rho_d; bool sqrt_th; Vec3 wi; };
+  std::vector<Case> cases = {{0.3, 0.05, true, normalize(Vec3{0.2f, 0.1f, 0.95f})},
+                             {0.05, 0.0, true, normalize(Vec3{0.5f, 0.3f, 0.6f})},
+                             {0.05, 0.02, false, normalize(Vec3{-0.3f, 0.4f, 0.5f})},
+                             {0.6, 0.5, true, normalize(Vec3{0.9f, 0.f, 0.2f})},
+                             {0.1, 0.0, true, normalize(Vec3{0.1f, -0.2f, 0.97f})}};
+  for (const auto& c : cases) {
+    FactoredBrdf f(lobe_model(c.width, c.rho_d, c.sqrt_th));
+    test::Chi2Options o;
+    o.num_tests = int(cases.size());
+    o.samples = 400000;
+    // The sampled density is piecewise constant over (θh, φh) cells, so the pdf of wo jumps
+    // across the cell images; Simpson's rule converges only as O(1/res) across a jump, so the
+    // per-bin integral needs a fine sub-grid (60², error ≲ 0.3 % of a bin) to stay below the
+    // statistical noise of ~1000 expected samples per bin.
+    o.integration_res = 60;
+    auto r = test::chi2_test_brdf(f, c.wi, o);
+    INFO("width " << c.width << " rho_d " << c.rho_d << ": " << r.message);
+    CHECK(r.passed);
+    // Samples that fail (wo below the horizon) are missing from the density's integral.
+    CHECK(r.pdf_integral == Approx(r.valid_fraction).epsilon(0.02));
+  }
+}
+
+TEST_CASE("narrow lobe: sampled elevation histogram matches the pdf near the pole") {
+  // A lobe 0.02 rad wide at normal incidence is narrower than the chi-square test's bins, so
+  // check the θo marginal on fine bins (0.005 rad) instead: counts against the pdf integrated
+  // with a fine midpoint rule, each within 5 standard deviations of its Poisson noise.
+  FactoredBrdf f(lobe_model(0.02, 0.0));
+  Vec3 wi{0, 0, 1};
+  const int nb = 24, n = 400000;
+  const double dth = 0.005;
+  std::vector<double> hist(nb, 0.0), expect(nb, 0.0);
+  uint64_t state = 12345;
+  auto rnd = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return std::min(float((state >> 40) * 0x1p-24), 0.99999994f);
+  };
+  for (int k = 0; k < n; ++k) {
+    BrdfSample s = f.sample(wi, {rnd(), rnd()});
+    if (!(s.pdf > 0)) continue;
+    int b = int(theta_of(s.wo) / dth);
+    if (b < nb) hist[b] += 1;
+  }
+  for (int b = 0; b < nb; ++b)
+    for (int a = 0; a < 40; ++a) {
+      double th = (b + (a + 0.5) / 40) * dth;
+      for (int p = 0; p < 64; ++p) {
+        double ph = (p + 0.5) * 2 * kPiD / 64;
+        expect[b] += f.pdf(wi, spherical_direction(float(th), float(ph))) * std::sin(th) * (dth / 40) * (2 * kPiD / 64) * n;
+      }
+    }
+  double total = 0;
+  for (int b = 0; b < nb; ++b) {
+    INFO("bin " << b << ": " << hist[b] << " samples, expected " << expect[b]);
+    CHECK(std::abs(hist[b] - expect[b]) < 5 * std::sqrt(expect[b] + 1) + 1e-3 * expect[b]);
+    total += hist[b];
+  }
+  CHECK(total > 0.5 * n);  // the lobe holds most of the samples
+}
