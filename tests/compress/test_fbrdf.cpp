@@ -1,0 +1,192 @@
+// The .fbrdf format (compress/fbrdf_file.h): round trips at f32 (exact) and f16 (to its
+// stated precision), basis storage, and bad input — truncation at every header byte and in
+// the payload, bad magic, version, counts, corrupted checksum, NaN — each a facet::Error
+// naming the file and the field, never a crash; and the atomic write.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/util/error.h"
+#include "compress/compress.h"
+#include "compress/half.h"
+#include "support/test_paths.h"
+
+using namespace facet;
+using namespace facet::compress;
+
+namespace {
+FactoredModel small_model(int bands = 3) {
+  FactoredModel m;
+  m.grid = make_grid(8, 4, 6, 4, 5, true);
+  m.source = "test model";
+  for (int b = 0; b < bands; ++b) {
+    m.wavelengths.push_back(400.f + 50.f * b);
+    BandTables t;
+    t.rho_d = 0.1f * b;
+    t.rho_s = 1.5f + b;
+    for (size_t k = 0; k < m.grid.d_size(); ++k) t.D.push_back(float(1.0 / (1 + k + b)));
+    for (int k = 0; k < m.grid.theta_d.n; ++k) t.F.push_back(1.f + 0.25f * k);
+    for (int k = 0; k < m.grid.g.n; ++k) t.G.push_back(k + 1 == m.grid.g.n ? 0.f : 1.f - 0.2f * k);
+    m.bands.push_back(t);
+  }
+  return m;
+}
+
+std::vector<char> slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+void spit(const std::string& p, const std::vector<char>& d, size_t n) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(d.data(), std::streamsize(n));
+}
+void fix_checksum(std::vector<char>& d) {
+  uint64_t h = fnv1a64(d.data(), d.size() - 8);
+  std::memcpy(d.data() + d.size() - 8, &h, 8);
+}
+std::string error_of(const std::string& path) {
+  try {
+    read_fbrdf(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("fbrdf f32 round trip is exact") {
+  std::string dir = test::scratch_dir("fbrdf_f32");
+  FactoredModel m = small_model();
+  std::string path = dir + "/m.fbrdf";
+  write_fbrdf(path, m, Precision::F32, nullptr, "{\"preset\":\"paper\"}");
+  REQUIRE(is_fbrdf(path));
+  CHECK(std::filesystem::file_size(path) == fbrdf_size(m, Precision::F32, nullptr, "{\"preset\":\"paper\"}"));
+  FbrdfContents c = read_fbrdf(path);
+  CHECK(c.model.wavelengths == m.wavelengths);
+  CHECK(c.model.source == m.source);
+  CHECK(c.summary == "{\"preset\":\"paper\"}");
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    CHECK(c.model.bands[b].D == m.bands[b].D);
+    CHECK(c.model.bands[b].F == m.bands[b].F);
+    CHECK(c.model.bands[b].G == m.bands[b].G);
+    CHECK(c.model.bands[b].rho_d == m.bands[b].rho_d);
+    CHECK(c.model.bands[b].rho_s == m.bands[b].rho_s);
+  }
+  CHECK(c.model.grid.theta_h.spacing == Spacing::Sqrt);
+  std::string d = describe_fbrdf(path);
+  CHECK(d.find("3 (400 - 500 nm)") != std::string::npos);
+  CHECK(d.find("preset      paper") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
+}
+
+TEST_CASE("fbrdf f16 with a basis round-trips to half precision") {
+  std::string dir = test::scratch_dir("fbrdf_f16");
+  FactoredModel m = small_model(5);
+  DBasis basis = fit_d_basis(m.bands, 5, 1.0, true);
+  std::string path = dir + "/m.fbrdf";
+  write_fbrdf(path, m, Precision::F16, &basis, "");
+  FbrdfContents c = read_fbrdf(path);
+  CHECK(c.rank == basis.rank);
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    auto d = reconstruct_d(basis, b);
+    for (size_t k = 0; k < d.size(); ++k) CHECK(c.model.bands[b].D[k] == d[k]);
+    for (size_t k = 0; k < m.bands[b].F.size(); ++k)
+      // f16 of v/scale with |v/scale| ≤ 1: relative step 2^-11 at worst near the top of a
+      // binade, so |error| ≤ 2^-11 · scale.
+      CHECK(std::abs(c.model.bands[b].F[k] - m.bands[b].F[k]) <= 0x1p-11f * half_scale(m.bands[b].F));
+    // The D basis: rank 5 of 5 bands reproduces D up to the f16 rounding of the rows.
+    for (size_t k = 0; k < d.size(); ++k)
+      CHECK(std::abs(d[k] - m.bands[b].D[k]) <= 2e-3f * half_scale(m.bands[b].D));
+  }
+  CHECK(std::filesystem::file_size(path) < fbrdf_size(m, Precision::F32, nullptr, ""));
+}
+
+TEST_CASE("half conversion") {
+  for (float v : {0.f, 1.f, -2.f, 0.5f, 65504.f, 6.1035156e-05f, 5.9604645e-08f, 0.333333f}) {
+    float r = half_to_float(float_to_half(v));
+    CHECK(std::abs(r - v) <= std::abs(v) * 0x1p-11f);
+  }
+  CHECK(std::isinf(half_to_float(float_to_half(1e6f))));
+  CHECK(std::isnan(half_to_float(float_to_half(std::numeric_limits<float>::quiet_NaN()))));
+  CHECK(half_to_float(float_to_half(1.f + 0x1p-11f)) == 1.f);  // ties to even
+  CHECK(half_to_float(float_to_half(3e-8f)) == 5.9604645e-08f);  // rounds up to the smallest subnormal
+}
+
+TEST_CASE("fbrdf reader rejects bad input with errors naming the file and field") {
+  std::string dir = test::scratch_dir("fbrdf_bad");
+  FactoredModel m = small_model();
+  std::string good = dir + "/good.fbrdf", bad = dir + "/bad.fbrdf";
+  write_fbrdf(good, m, Precision::F32, nullptr, "{}");
+  std::vector<char> d = slurp(good);
+  SECTION("truncated at every header byte and through the payload") {
+    for (size_t n = 0; n < d.size(); n += (n < 160 ? 1 : 37)) {
+      spit(bad, d, n);
+      std::string e = error_of(bad);
+      INFO("truncated to " << n << " bytes: " << e);
+      CHECK(e.find(bad) != std::string::npos);
+    }
+  }
+  SECTION("bad magic") {
+    d[0] = 'X';
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("magic") != std::string::npos);
+    CHECK_FALSE(is_fbrdf(bad));
+  }
+  SECTION("bad version") {
+    d[8] = 9;
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("version 9") != std::string::npos);
+  }
+  SECTION("absurd band count is refused before allocating") {
+    uint32_t n = 0xffffffffu;
+    std::memcpy(d.data() + 12, &n, 4);
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("band count") != std::string::npos);
+    n = 5000;  // plausible, but the file is far too short for it
+    std::memcpy(d.data() + 12, &n, 4);
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("header implies") != std::string::npos);
+  }
+  SECTION("absurd grid size") {
+    uint32_t n = 100000;
+    std::memcpy(d.data() + 24, &n, 4);  // θh node count
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("axis theta_h") != std::string::npos);
+  }
+  SECTION("corrupted payload fails the checksum") {
+    d[d.size() - 20] ^= 0x10;
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find("checksum") != std::string::npos);
+  }
+  SECTION("NaN in a table, checksum valid") {
+    float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(d.data() + d.size() - 12, &nan, 4);  // last D entry of the last band
+    fix_checksum(d);
+    spit(bad, d, d.size());
+    std::string e = error_of(bad);
+    CHECK(e.find("band 2 D") != std::string::npos);
+    CHECK(e.find("not finite") != std::string::npos);
+  }
+  SECTION("negative table entry, checksum valid") {
+    float neg = -1.f;
+    std::memcpy(d.data() + d.size() - 12, &neg, 4);
+    fix_checksum(d);
+    spit(bad, d, d.size());
+    CHECK(error_of(bad).find(">= 0") != std::string::npos);
+  }
+  SECTION("missing file") {
+    CHECK(error_of(dir + "/none.fbrdf").find("cannot open") != std::string::npos);
+  }
+}
+
+TEST_CASE("fbrdf writer validates the model and leaves no partial file") {
+  std::string dir = test::scratch_dir("fbrdf_write");
+  FactoredModel m = small_model();
+  m.bands[1].F[2] = std::numeric_limits<float>::infinity();
+  std::string path = dir + "/m.fbrdf";
+  CHECK_THROWS_AS(write_fbrdf(path, m, Precision::F32, nullptr, ""), Error);
+  CHECK_FALSE(std::filesystem::exists(path));
+  CHECK_THROWS_AS(write_fbrdf(dir + "/no/such/dir/m.fbrdf", small_model(), Precision::F32, nullptr, ""), Error);
+}
