@@ -1,0 +1,79 @@
+// The compression facade (compress/compress.h): fit → save → load gives the same model, the
+// report holds what issue 3 asks for, band selection keeps the interpolation neighbours, and
+// errors name what is wrong.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/util/error.h"
+#include "compress/compress.h"
+#include "support/test_paths.h"
+#include "test_models.h"
+
+using namespace facet;
+using namespace facet::compress;
+
+TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model; report complete") {
+  test::TestGgx g;
+  g.ax = 0.1f;
+  g.ay = 0.25f;
+  g.alpha_exponent = -0.5f;
+  std::vector<float> l;
+  for (int i = 0; i < 8; ++i) l.push_back(400.f + 40.f * i);
+  g.native = l;
+  g.prepare_bands();
+  GridSpec grid = make_grid(24, 12, 16, 8, 16, true);
+  FitOptions o;
+  o.grid = &grid;
+  o.progress = false;
+  o.validation_pairs = 3000;
+  FitResult r = fit_brdf(g, o);
+  CHECK(r.precision == Precision::F16);
+  CHECK(r.basis.rank >= 1);
+  CHECK(r.basis.rank <= 8);
+  CHECK(r.model.wavelengths == l);
+  std::string dir = test::scratch_dir("compress_facade");
+  std::string path = dir + "/g.fbrdf";
+  save_fit(r, path);
+  CHECK(std::filesystem::file_size(path) == r.report.output_bytes);
+  BrdfPtr loaded = load_fbrdf(path);
+  Vec3 wi = normalize(Vec3{0.3f, 0.2f, 0.9f}), wo = normalize(Vec3{-0.2f, -0.1f, 0.95f});
+  std::vector<float> a(8), b(8);
+  r.brdf->eval_bands(wi, wo, a);
+  loaded->eval_bands(wi, wo, b);
+  for (int k = 0; k < 8; ++k) CHECK(a[k] == b[k]);  // the in-memory model is what is stored
+  // The fit is decent: a GGX lobe is close to (not exactly) a factored model.
+  CHECK(r.report.errors.overall.log_rmse < 0.05);
+  CHECK(r.report.errors.grazing.count > 0);
+  CHECK(r.report.errors.non_grazing.count > 0);
+  CHECK(r.report.ratio > 1);
+  r.report.write(dir + "/rep");
+  auto j = nlohmann::json::parse(std::ifstream(dir + "/rep/fit_report.json"));
+  for (const char* key : {"compression_ratio", "output_bytes", "error", "per_band", "seconds", "peak_rss_mb",
+                          "masked_nodes", "masked_values", "basis_rank"})
+    CHECK(j.contains(key));
+  CHECK(j["per_band"].size() == 8);
+  CHECK(j["per_band"][0]["E_trace_seconds_E"].size() >= 2);
+  CHECK(std::filesystem::file_size(dir + "/rep/fit_bands.csv") > 100);
+  CHECK(std::filesystem::file_size(dir + "/rep/fit_trace.csv") > 100);
+  CHECK(describe_fbrdf(path).find("D basis rank") != std::string::npos);
+}
+
+TEST_CASE("band selection keeps one neighbour each side") {
+  std::vector<float> b = {400, 410, 420, 430, 440, 450};
+  CHECK(select_bands(b, 415, 435) == std::vector<float>{410, 420, 430, 440});
+  CHECK(select_bands(b, 0, 1e30f) == b);
+  CHECK(select_bands(b, 412, 418) == std::vector<float>{410, 420});
+  CHECK(select_bands(b, 500, 600) == std::vector<float>{450});
+  CHECK(select_bands(b, 100, 200) == std::vector<float>{400});
+}
+
+TEST_CASE("facade errors name the problem") {
+  test::TestGgx g;
+  FitOptions o;
+  o.preset = "best";
+  CHECK_THROWS_WITH(fit_brdf(g, o), Catch::Contains("unknown preset 'best'"));
+  CHECK_THROWS_WITH(load_fbrdf("/nonexistent/x.fbrdf"), Catch::Contains("/nonexistent/x.fbrdf"));
+  CHECK_FALSE(is_fbrdf("/nonexistent/x.fbrdf"));
+}
