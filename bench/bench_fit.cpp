@@ -7,14 +7,19 @@
 //
 // Usage: bench_fit FILE [options]         a measured file (.bsdf / .binary)
 //        bench_fit --synthetic [options]  a synthetic Morpho-like stand-in (see below)
+//        bench_fit --cases     the stiff and extreme cases of issue 3 as a table (small grid)
+//        bench_fit --model NAME [--param k=v ...] [options]  an analytic model, fitted at
+//                  --bands N wavelengths over 360-1000 nm (195 by default)
 // Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
 //          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --joint 0|1 --rank K --warm 0|1
+//          --wi-exp Q (wI^Q)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
 // αy = 0.3, lobe width ∝ (λ/550)^-0.5, a blue Schlick F0 peak at 470 nm over a dark diffuse
-// base, 195 bands over 360-1000 nm like the RGL database's spectral files. Its "input size" is
-// the size an RGL `database` anisotropic file has (111 MB), labelled as such.
+// base, 195 bands over 360-1000 nm like the RGL database's spectral files. For synthetic and
+// analytic input the "input size" is the size an RGL `database` anisotropic file has for that
+// many bands (111 MB at 195), labelled as such.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,6 +33,8 @@
 #include <vector>
 
 #include "brdf/measured_file.h"
+#include "brdf/model_registry.h"
+#include "brdf/params.h"
 #include "brdf/util/progress.h"
 #include "compress/compress.h"
 #include "tests/compress/test_models.h"
@@ -37,7 +44,8 @@ using namespace facet;
 namespace {
 
 struct Args {
-  std::string file;
+  std::string file, model;
+  std::vector<std::string> params;
   bool synthetic = false;
   std::vector<std::string> presets{"paper", "default"};
   int threads = 0;
@@ -45,7 +53,7 @@ struct Args {
   std::vector<int> grid;
   int bands = 195;
   int sqrt_th = -1, sweeps = -1, joint = -1, rank = -1, warm = -1;
-  double tol = -1;
+  double tol = -1, wi_exp = -1;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -84,7 +92,12 @@ std::string run_one(const Args& a, const std::string& preset) {
   o.lambda_min = a.lmin;
   o.lambda_max = a.lmax;
   o.progress = false;
-  if (a.synthetic) {
+  if (!a.model.empty()) {
+    brdf = make_model(a.model, ModelParams::parse(a.params, "--param"));
+    o.input_name = "model " + a.model;
+    for (int i = 0; i < a.bands; ++i) o.wavelengths.push_back(360.f + 640.f * i / float(std::max(1, a.bands - 1)));
+    o.input_bytes = uint64_t(111e6 * a.bands / 195.0);
+  } else if (a.synthetic) {
     brdf = synthetic(a.bands);
     o.input_name = "synthetic Morpho-like GGX (" + std::to_string(a.bands) + " bands)";
     // The size a `database` anisotropic RGL file would have for these bands (111 MB at 195).
@@ -108,6 +121,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     if (a.tol >= 0) fo.rel_tol = a.tol;
     if (a.joint >= 0) fo.joint_step = a.joint == 1;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
+    if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
     if (a.rank >= 0) o.max_rank = a.rank;
     o.grid = &grid;
     o.fitter = &fo;
@@ -117,9 +131,87 @@ std::string run_one(const Args& a, const std::string& preset) {
   return j.dump();
 }
 
+// The stiff/extreme-case table: each case fitted on a 32x16x32x16 grid (default-preset
+// fitter, f32, no basis) at 450/550/650 nm.
+int run_cases() {
+  using test::TestGgx;
+  using test::EditedBrdf;
+  auto ggx = [](float ax, float ay) {
+    auto g = std::make_shared<TestGgx>();
+    g->ax = ax;
+    g->ay = ay;
+    return g;
+  };
+  auto base = ggx(0.2f, 0.3f);
+  const float c80 = std::cos(80.f * kPi / 180.f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  struct Case {
+    std::string name;
+    std::shared_ptr<Brdf> brdf;
+  };
+  auto diffuse = ggx(0.2f, 0.2f);
+  diffuse->f0 = SpectrumTable::constant(0.f);
+  std::vector<Case> cases = {
+      {"near-mirror a=0.002", ggx(0.002f, 0.002f)},
+      {"very rough a=1", ggx(1.f, 1.f)},
+      {"pure diffuse", std::make_shared<EditedBrdf>(*diffuse, [](const Vec3& wi, const Vec3& wo, float, float) {
+         return wi.z > 0 && wo.z > 0 ? 0.3f * kInvPi : 0.f; })},
+      {"anisotropy ax/ay=50", ggx(0.5f, 0.01f)},
+      {"band 550 all zero", std::make_shared<EditedBrdf>(*base, [](const Vec3&, const Vec3&, float l, float v) {
+         return l == 550.f ? 0.f : v; })},
+      {"NaN/neg/huge at 450", std::make_shared<EditedBrdf>(*base, [=](const Vec3& wi, const Vec3& wo, float l, float v) {
+         if (l != 450.f) return v;
+         uint32_t h = uint32_t(std::abs(wi.x * 7919.f + wo.y * 104729.f + wi.z * 1299709.f));
+         return h % 7 == 0 ? nan : h % 11 == 0 ? -1.f : h % 13 == 0 ? 1e30f : v; })},
+      {"data only >80 deg", std::make_shared<EditedBrdf>(*base, [=](const Vec3& wi, const Vec3& wo, float, float v) {
+         return (wi.z < c80 || wo.z < c80) ? v : nan; })},
+      {"data only <80 deg", std::make_shared<EditedBrdf>(*base, [=](const Vec3& wi, const Vec3& wo, float, float v) {
+         return (wi.z < c80 || wo.z < c80) ? nan : v; })},
+  };
+  std::printf("%-22s %7s %6s %10s %9s %9s %9s %8s %8s %8s %8s %s\n", "case", "sweeps", "conv", "E/E_data",
+              "nrmse", "log-rmse", "rel p50", "NaN", "neg", "huge", "finite", "tables>=0");
+  compress::GridSpec grid = compress::make_grid(32, 16, 32, 16, 16, true);
+  for (const auto& c : cases) {
+    compress::FitOptions o;
+    o.grid = &grid;
+    o.precision = 0;
+    o.max_rank = 0;
+    o.progress = false;
+    o.validation_pairs = 4000;
+    o.wavelengths = {450.f, 550.f, 650.f};
+    compress::FitResult r = compress::fit_brdf(*c.brdf, o);
+    int sweeps = 0, conv = 0;
+    double erel = 0;
+    bool finite = true, nonneg = true;
+    for (const auto& b : r.report.bands) {
+      sweeps = std::max(sweeps, b.sweeps);
+      conv += b.converged;
+      erel = std::max(erel, b.E_rel);
+      finite &= std::isfinite(b.E);
+    }
+    for (const auto& t : r.model.bands) {
+      for (const auto* v : {&t.D, &t.F, &t.G})
+        for (float x : *v) {
+          finite &= std::isfinite(x);
+          nonneg &= x >= 0;
+        }
+      nonneg &= t.rho_d >= 0 && t.rho_s >= 0;
+    }
+    const auto& e = r.report.errors.overall;
+    const auto& m = r.report.values;
+    std::printf("%-22s %7d %4d/3 %10.3g %9.4g %9.4g %9.4g %8llu %8llu %8llu %8s %s\n", c.name.c_str(), sweeps, conv,
+                erel, e.nrmse, e.log_rmse, e.rel_p50, (unsigned long long)m.nan, (unsigned long long)m.negative,
+                (unsigned long long)m.huge, finite ? "yes" : "NO", nonneg ? "yes" : "NO");
+  }
+  std::printf("(masked nodes per case: below horizon and grazing as in the report; NaN counts include\n"
+              " the values outside the kept domain for the partial-domain cases)\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--cases") return run_cases();
   Args a;
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];
@@ -131,6 +223,8 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (s == "--synthetic") a.synthetic = true;
+    else if (s == "--model") a.model = next();
+    else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());
     else if (s == "--threads") a.threads = std::stoi(next());
     else if (s == "--lambda-min") a.lmin = std::stof(next());
@@ -143,18 +237,21 @@ int main(int argc, char** argv) {
     else if (s == "--joint") a.joint = std::stoi(next());
     else if (s == "--rank") a.rank = std::stoi(next());
     else if (s == "--warm") a.warm = std::stoi(next());
+    else if (s == "--wi-exp") a.wi_exp = std::stod(next());
     else if (s[0] != '-' && a.file.empty()) a.file = s;
     else {
       std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [--presets paper,default] [--threads N] ...\n");
       return 2;
     }
   }
-  if (a.file.empty() && !a.synthetic) {
+  if (a.file.empty() && !a.synthetic && a.model.empty()) {
     std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [options]\n");
     return 2;
   }
   std::printf("bench_fit: %s, %d hardware threads\n",
-              a.synthetic ? "SYNTHETIC Morpho-like input (not the RGL database file)" : a.file.c_str(),
+              a.synthetic ? "SYNTHETIC Morpho-like input (not the RGL database file)"
+              : !a.model.empty() ? ("ANALYTIC model " + a.model + " evaluated directly (not an RGL file)").c_str()
+                                 : a.file.c_str(),
               int(std::thread::hardware_concurrency()));
   std::vector<nlohmann::json> results;
   for (const auto& preset : a.presets) {

@@ -86,11 +86,9 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     // Spectral basis for D, then the other blocks re-fitted with D frozen.
     auto tb = Clock::now();
     if (preset.max_rank > 0 && nb > 1) {
-      res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_energy, preset.precision == Precision::F16);
+      res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_tol, preset.precision == Precision::F16);
       for (size_t b = 0; b < nb; ++b) tables[b].D = reconstruct_d(res.basis, b);
-      // Re-fit the other blocks only where the basis had to give up energy (rank capped):
-      // at the target energy the projection changes D by ~sqrt(1 − energy) relative.
-      if (preset.refit_after_basis && res.basis.energy_fraction < preset.rank_energy) {
+      if (preset.refit_after_basis) {
         FitterOptions fo = preset.fitter;
         fo.freeze_d = true;
         fo.warm_start = false;
@@ -130,6 +128,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     rep.precision = preset.precision == Precision::F16 ? "f16" : "f32";
     rep.rank = res.basis.rank;
     rep.rank_energy = res.basis.rank ? res.basis.energy_fraction : 1.0;
+    rep.rank_residual = res.basis.rank ? res.basis.max_residual : 0.0;
     rep.grid_nodes = data.samples.grid_nodes;
     rep.fitted_samples = data.samples.size();
     rep.geometry = data.samples.geometry;

@@ -258,7 +258,7 @@ struct State {
   }
 
   void normalise() {
-    double sd = d_cos_integral(D, s.grid), sf = F[0], sg = G[0];
+    double sd = d_cos_integral(D, s.grid), sf = *std::max_element(F.begin(), F.end()), sg = G[0];
     if (!(sd > 0) || !(sf > 0) || !(sg > 0) || !std::isfinite(sd * sf * sg * sg)) return;
     for (auto& v : D) v /= sd;
     for (auto& v : F) v /= sf;

@@ -21,8 +21,8 @@
 //    (ρd against a flat part of D, F against G); the joint step follows them. Its normal
 //    equations have a diagonal D block (one D entry per sample), eliminated by the Schur
 //    complement, so a step costs about one pass over the samples plus an (n_F + n_G)² solve.
-//  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to F(θd node
-//    0) = 1, G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
+//  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
+//    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
 //    step is skipped if a scale is not positive and finite). Neighbouring bands' tables then
 //    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
 //  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,

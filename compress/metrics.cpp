@@ -8,6 +8,7 @@
 #include <random>
 
 #include "brdf/sampling.h"
+#include "compress/resample.h"
 
 namespace facet::compress {
 
@@ -93,8 +94,9 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
   for (size_t b = 0; b < nb; ++b) {
     double mean = 0;
     uint64_t n = 0;
+    auto usable = [](double fr) { return fr >= 0 && fr <= kHugeValue; };  // as resample.h masks
     for (size_t p = 0; p < np; ++p)
-      if (std::isfinite(ref[p * nb + b])) {
+      if (usable(ref[p * nb + b])) {
         mean += ref[p * nb + b];
         ++n;
       }
@@ -103,7 +105,7 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
     Acc band;
     for (size_t p = 0; p < np; ++p) {
       double fr = ref[p * nb + b], fm = fit[p * nb + b];
-      if (!std::isfinite(fr)) {
+      if (!usable(fr)) {
         ++e.skipped;
         continue;
       }

@@ -8,8 +8,8 @@
 //   nrmse      rmse / sqrt(mean((fr·c)²))                the same relative to the signal
 //   log_rmse   sqrt(mean((ln(1 + fm·c) − ln(1 + fr·c))²)) log-RMSE of cosine-weighted values
 //   rel_p50/90/99  percentiles of |fm − fr| / (fr + ε), ε = 1e-3 · mean fr of the band
-// and the same split into "grazing" (θi or θo > 80°) and the rest. Pairs where the reference is
-// not finite are skipped (and counted).
+// and the same split into "grazing" (θi or θo > 80°) and the rest. Reference values that the
+// fit masks (NaN, Inf, negative, huge: resample.h) are skipped here too, and counted.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +34,7 @@ struct ErrorStats {
 struct BrdfErrors {
   std::vector<ErrorStats> per_band;
   ErrorStats overall, grazing, non_grazing;
-  uint64_t skipped = 0;  ///< (pair, band) values where the reference was not finite
+  uint64_t skipped = 0;  ///< (pair, band) values where the reference was unusable
 };
 
 /// Errors of `model` against `reference` at the given wavelengths (reference evaluated with

@@ -36,14 +36,14 @@ Preset make_preset(const std::string& name) {
     p.grid = make_grid(64, 24, 32, 16, 32, true);
     p.precision = Precision::F16;
     p.max_rank = 16;
-    p.rank_energy = 1 - 1e-6;
+    p.rank_tol = 2e-3;
     p.refit_after_basis = true;
     p.fitter.warm_start = true;
     p.fitter.joint_step = true;
     p.fitter.als_every = 3;
     p.fitter.max_sweeps = 40;
     p.fitter.rel_tol = 1e-5;
-    p.summary = "default: grid 64(sqrt)x24x32x16, f16, spectral basis for D (rank <= 16), warm starts";
+    p.summary = "default: grid 64(sqrt)x24x32x16, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }

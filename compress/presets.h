@@ -19,7 +19,7 @@ struct Preset {
   GridSpec grid;
   Precision precision = Precision::F32;
   int max_rank = 0;            ///< spectral basis for D: 0 none, else at most this rank
-  double rank_energy = 1.0;    ///< retained energy that fixes the rank
+  double rank_tol = 0;         ///< largest relative D residual per band that fixes the rank
   bool refit_after_basis = false;
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
   FitterOptions fitter;

@@ -44,6 +44,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["precision"] = precision;
   j["basis_rank"] = rank;
   j["basis_energy_fraction"] = rank_energy;
+  j["basis_max_band_residual"] = rank_residual;
   j["input_bytes"] = input_bytes;
   j["input_is_file"] = input_is_file;
   j["output_bytes"] = output_bytes;
@@ -61,7 +62,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["error"] = {{"overall", compress::to_json(errors.overall)},
                 {"grazing_above_80deg", compress::to_json(errors.grazing)},
                 {"rest", compress::to_json(errors.non_grazing)},
-                {"skipped_nonfinite_reference", errors.skipped}};
+                {"skipped_unusable_reference", errors.skipped}};
   json jb = json::array();
   for (const auto& b : bands) {
     json e = {{"wavelength", b.wavelength}, {"E", b.E}, {"E_rel", b.E_rel}, {"rho_bar", b.rho_bar},
@@ -99,8 +100,8 @@ std::string FitReport::text() const {
   line("input       %s (%s)", input.c_str(), input_description.c_str());
   line("preset      %s", preset_summary.c_str());
   line("grid        %s", grid.c_str());
-  line("bands       %zu, precision %s, D basis rank %d (energy %.8f)", bands.size(), precision.c_str(),
-       rank, rank_energy);
+  line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g)", bands.size(),
+       precision.c_str(), rank, rank_energy, rank_residual);
   line("size        %llu bytes (input %s %llu bytes) -> ratio %.1fx", (unsigned long long)output_bytes,
        input_is_file ? "file" : "resampled data", (unsigned long long)input_bytes, ratio);
   line("samples     %llu grid nodes, %llu fitted; masked nodes: %llu below horizon, %llu grazing",

@@ -28,6 +28,7 @@ struct FitReport {
   std::string input, input_description, preset, preset_summary, grid, precision;
   int rank = 0;
   double rank_energy = 1;
+  double rank_residual = 0;      ///< largest relative D residual of a band under the basis
   uint64_t input_bytes = 0;      ///< the input file, or the resampled data for analytic input
   bool input_is_file = false;
   uint64_t output_bytes = 0;

@@ -9,15 +9,19 @@
 
 namespace facet::compress {
 
-DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double energy, bool half) {
+DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half) {
   DBasis out;
   if (bands.empty()) return out;
   size_t nb = bands.size(), ne = bands[0].D.size();
   out.entries = int(ne);
+  // Rows scaled to unit norm, so every band has the same say in the basis whatever its scale.
   Eigen::MatrixXd M(nb, ne);
+  std::vector<double> norm(nb, 0.0);
   for (size_t b = 0; b < nb; ++b) {
     if (bands[b].D.size() != ne) fail("spectral basis: band ", b, " has a D of another size");
-    for (size_t k = 0; k < ne; ++k) M(b, k) = bands[b].D[k];
+    for (size_t k = 0; k < ne; ++k) norm[b] += double(bands[b].D[k]) * bands[b].D[k];
+    norm[b] = std::sqrt(norm[b]);
+    for (size_t k = 0; k < ne; ++k) M(b, k) = norm[b] > 0 ? bands[b].D[k] / norm[b] : 0.0;
   }
   // SVD through the small Gram matrix M Mᵀ (bands × bands): eigenvalues s², vectors U.
   Eigen::MatrixXd gram = M * M.transpose();
@@ -25,38 +29,58 @@ DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double en
   Eigen::VectorXd ev = eig.eigenvalues().reverse().cwiseMax(0.0);
   Eigen::MatrixXd U = eig.eigenvectors().rowwise().reverse();
   double total = ev.sum();
-  int k = 0;
-  double kept = 0;
   int cap = std::min<int>(std::max(1, max_rank), int(nb));
-  while (k < cap) {
-    if (ev(k) <= 1e-300) break;
-    kept += ev(k);
-    ++k;
-    if (total <= 0 || kept >= energy * total) break;
-  }
-  k = std::max(k, 1);
-  out.rank = k;
-  out.energy_fraction = total > 0 ? kept / total : 1.0;
-  for (int i = 0; i < int(ev.size()); ++i) out.singular_values.push_back(std::sqrt(ev(i)));
-  out.basis.assign(size_t(k) * ne, 0.f);
-  out.coeffs.assign(nb * size_t(k), 0.f);
-  for (int i = 0; i < k; ++i) {
+  std::vector<std::vector<float>> rows;
+  // Per band: residual² = |D_b|² − Σ_i c_bi² for the (numerically) orthonormal stored rows;
+  // computed exactly below for the reported figure.
+  std::vector<double> left(nb);
+  for (size_t b = 0; b < nb; ++b) left[b] = norm[b] * norm[b];
+  auto worst = [&] {
+    double w = 0;
+    for (size_t b = 0; b < nb; ++b)
+      if (norm[b] > 0) w = std::max(w, std::sqrt(std::max(0.0, left[b])) / norm[b]);
+    return w;
+  };
+  for (int i = 0; i < cap && worst() > tol; ++i) {
     double s = std::sqrt(ev(i));
-    if (!(s > 0)) continue;
+    if (!(s > 1e-12 * std::sqrt(std::max(total, 1e-300)))) break;
     Eigen::VectorXd v = M.transpose() * U.col(i) / s;  // unit right singular vector
     std::vector<float> row(ne);
     for (size_t e = 0; e < ne; ++e) row[e] = float(v(e));
     if (half) quantise_half(row);
-    std::copy(row.begin(), row.end(), out.basis.begin() + size_t(i) * ne);
-  }
-  // Coefficients by projection onto the stored (float) basis, so the reconstruction is the
-  // least-squares one for what is stored.
-  for (size_t b = 0; b < nb; ++b)
-    for (int i = 0; i < k; ++i) {
+    for (size_t b = 0; b < nb; ++b) {
       double c = 0;
-      for (size_t e = 0; e < ne; ++e) c += M(b, e) * out.basis[size_t(i) * ne + e];
-      out.coeffs[b * k + i] = float(c);
+      for (size_t e = 0; e < ne; ++e) c += double(bands[b].D[e]) * row[e];
+      left[b] -= c * c;
     }
+    rows.push_back(std::move(row));
+  }
+  int k = std::max<int>(1, int(rows.size()));
+  if (rows.empty()) rows.push_back(std::vector<float>(ne, 0.f));
+  out.rank = k;
+  double kept = 0;
+  for (int i = 0; i < k && i < int(ev.size()); ++i) kept += ev(i);
+  out.energy_fraction = total > 0 ? kept / total : 1.0;
+  for (int i = 0; i < int(ev.size()); ++i) out.singular_values.push_back(std::sqrt(ev(i)));
+  out.basis.assign(size_t(k) * ne, 0.f);
+  for (int i = 0; i < k; ++i) std::copy(rows[i].begin(), rows[i].end(), out.basis.begin() + size_t(i) * ne);
+  // Coefficients: least squares on the stored (float/f16) rows, via their small Gram matrix.
+  Eigen::MatrixXd B(k, ne);
+  for (int i = 0; i < k; ++i)
+    for (size_t e = 0; e < ne; ++e) B(i, long(e)) = out.basis[size_t(i) * ne + e];
+  Eigen::LDLT<Eigen::MatrixXd> gb(B * B.transpose());
+  out.coeffs.assign(nb * size_t(k), 0.f);
+  out.max_residual = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    Eigen::VectorXd d(ne);
+    for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
+    Eigen::VectorXd c = gb.solve(B * d);
+    for (int i = 0; i < k; ++i) out.coeffs[b * k + i] = float(c(i));
+    std::vector<float> r = reconstruct_d(out, b);
+    double err = 0;
+    for (size_t e = 0; e < ne; ++e) err += (double(r[e]) - d(long(e))) * (double(r[e]) - d(long(e)));
+    if (norm[b] > 0) out.max_residual = std::max(out.max_residual, std::sqrt(err) / norm[b]);
+  }
   return out;
 }
 

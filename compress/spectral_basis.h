@@ -1,11 +1,13 @@
 // A low-rank spectral basis for the D tables (our extension beyond the paper): neighbouring
 // bands' normalised D tables are nearly the same, so the stacked matrix M (bands × D entries)
-// is approximated by its rank-k truncated SVD, M ≈ C·B with B (k × entries, orthonormal rows)
-// stored once and C (bands × k) per band. k is the smallest rank whose retained energy
-// Σ_{i≤k} s_i² / Σ s_i² reaches `energy`, capped at `max_rank`. Reconstructed tables are
-// clamped at 0 (the model needs D ≥ 0). Where the rank cap stops short of the energy target,
-// the fit of the other blocks is redone with D frozen (fitter.h, freeze_d) so ρs, F, G, ρd
-// absorb what the truncation changed.
+// is approximated by a truncated SVD, M ≈ C·B with B (k × entries, orthonormal rows) stored
+// once and C (bands × k) per band. The SVD is of the rows scaled to unit norm (every band
+// counts alike), and k is the smallest rank at which every band's relative residual
+// |D_b − C_b·B| / |D_b| is at most `tol`, capped at `max_rank` (a global energy criterion let
+// a few bands with an unusual D lose most of it). Coefficients are the least-squares fit to
+// the rows as stored (f16-rounded where the file is f16). Reconstructed tables are clamped at
+// 0 (the model needs D ≥ 0); the fit of the other blocks is then redone with D frozen
+// (fitter.h, freeze_d) so ρs, F, G, ρd absorb what the truncation changed.
 #pragma once
 
 #include <vector>
@@ -19,13 +21,14 @@ struct DBasis {
   int entries = 0;              ///< D entries per band
   std::vector<float> basis;     ///< rank × entries
   std::vector<float> coeffs;    ///< bands × rank
-  double energy_fraction = 1;   ///< retained energy
+  double energy_fraction = 1;   ///< retained energy (of the unit-norm rows)
+  double max_residual = 0;      ///< largest relative residual of a band
   std::vector<double> singular_values;
 };
 
 /// half: the basis rows are quantised as the f16 file stores them before the coefficients are
-/// computed (by projection onto the stored rows).
-DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double energy, bool half);
+/// computed (least squares on the stored rows).
+DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half);
 /// D of band b from the basis (clamped at 0).
 std::vector<float> reconstruct_d(const DBasis& basis, size_t band);
 

@@ -34,7 +34,12 @@ double compute_weights(const SampleSet& s, const float* values, const WeightPara
   w.resize(s.size());
   for (size_t j = 0; j < s.size(); ++j) {
     float v = values[j];
-    w[j] = std::isnan(v) ? 0.f : float(s.wvi[j] * compressive_weight(double(v) / rho_bar, wp));
+    double wvi = s.wvi[j];
+    if (wp.importance_exponent != 1.0) {
+      double wi = double(s.wi[j].z) * s.wo[j].z;  // wI; wvi = wV·wI
+      wvi *= std::pow(wi, wp.importance_exponent - 1.0);
+    }
+    w[j] = std::isnan(v) ? 0.f : float(wvi * compressive_weight(double(v) / rho_bar, wp));
   }
   return rho_bar;
 }

@@ -19,6 +19,9 @@ namespace facet::compress {
 struct WeightParams {
   double p = 1.4;
   double alpha = 0.69314718055994530942;  ///< ln 2
+  /// wI is raised to this power (1: the paper's cos θi cos θo; < 1 gives grazing samples
+  /// more say, an option against the paper's named weakness).
+  double importance_exponent = 1.0;
 };
 
 /// (f(x; α)/x)^p, with its limit 1 at x = 0.

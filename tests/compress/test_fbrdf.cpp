@@ -84,7 +84,7 @@ TEST_CASE("fbrdf f32 round trip is exact") {
 TEST_CASE("fbrdf f16 with a basis round-trips to half precision") {
   std::string dir = test::scratch_dir("fbrdf_f16");
   FactoredModel m = small_model(5);
-  DBasis basis = fit_d_basis(m.bands, 5, 1.0, true);
+  DBasis basis = fit_d_basis(m.bands, 5, 0.0, true);
   std::string path = dir + "/m.fbrdf";
   write_fbrdf(path, m, Precision::F16, &basis, "");
   FbrdfContents c = read_fbrdf(path);
