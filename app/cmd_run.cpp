@@ -1,11 +1,32 @@
-// PLACEHOLDER: `facet run` lands with issue 5; this file is replaced then.
+// `facet run SCENE.json [-o DIR]`: the main job — fit (cached) every measured material the
+// scene uses, render reference and compressed, compare, sweep spp, and write report.md.
+#include <cstdio>
+
 #include "app/commands.h"
-#include "brdf/util/error.h"
+#include "brdf/util/progress.h"
+#include "renderer/run/scene_run.h"
 
 namespace facet::app {
+
 void add_run_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("run", "(not built yet: issue 5)");
-  cmd->allow_extras();
-  cmd->callback([] { fail("'facet run' is not built yet (issue 5)"); });
+  auto* cmd = app.add_subcommand("run", "fit, render measured and compressed, compare, report");
+  static render::RunOptions opt;
+  cmd->add_option("scene", opt.scene, "scene file (JSON)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--out", opt.out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--cache", opt.cache_dir, "fit cache folder (default: OUT/cache)");
+  cmd->add_option("--preset", opt.preset, "compression preset: default or paper")->capture_default_str();
+  cmd->add_option("--spp", opt.spp, "samples per pixel of the two compared renders (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp/2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", opt.threads, "threads (0: every core)")->check(CLI::NonNegativeNumber);
+  cmd->callback([] {
+    opt.progress = progress_enabled();
+    auto report = render::run_scene(opt);
+    std::printf("facet run: report %s/report.md, images %s/{reference,compressed}.{exr,png}, "
+                "heatmap %s/heatmap.png\n",
+                opt.out_dir.c_str(), opt.out_dir.c_str(), opt.out_dir.c_str());
+  });
 }
+
 }  // namespace facet::app

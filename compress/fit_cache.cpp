@@ -1,0 +1,93 @@
+// The content-hash fit cache (see fit_cache.h).
+#include "compress/fit_cache.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "brdf/measured_file.h"
+#include "brdf/util/error.h"
+
+namespace facet::compress {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+uint64_t hash_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open file");
+  std::vector<char> buf(1 << 20);
+  uint64_t h = 0xcbf29ce484222325ull;
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    h = fnv1a64(buf.data(), size_t(in.gcount()), h);
+  }
+  return h;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) fail(path, ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+std::string fit_cache_path(const std::string& path, const CompressOptions& o) {
+  if (o.cache_dir.empty()) return {};
+  std::string key = str(o.preset, "|", o.lambda_min, "|", o.lambda_max, "|fbrdf", kFbrdfVersion);
+  uint64_t h = fnv1a64(key.data(), key.size(), hash_file(path));
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return (fs::path(o.cache_dir) / (fs::path(path).stem().string() + "." + o.preset + "." + hex + ".fbrdf"))
+      .string();
+}
+
+CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr loaded) {
+  CachedFit out;
+  out.cache_path = fit_cache_path(path, o);
+  if (!out.cache_path.empty() && fs::exists(out.cache_path)) {
+    try {
+      out.brdf = load_fbrdf(out.cache_path);
+      std::ifstream js(out.cache_path + ".json");
+      if (js) out.report = nlohmann::json::parse(js);
+      else out.report = nlohmann::json::parse(read_fbrdf(out.cache_path).summary);
+      out.reused = true;
+      return out;
+    } catch (const std::exception&) {
+      // A corrupt or stale entry: fit again and replace it.
+    }
+  }
+  if (!loaded) {
+    LoadOptions lo;
+    lo.lambda_min = o.lambda_min;
+    lo.lambda_max = o.lambda_max;
+    loaded = load_measured(path, lo);
+  }
+  FitOptions fo;
+  fo.preset = o.preset;
+  fo.lambda_min = o.lambda_min;
+  fo.lambda_max = o.lambda_max;
+  fo.threads = o.threads;
+  fo.progress = o.progress;
+  fo.input_name = path;
+  std::error_code ec;
+  fo.input_bytes = fs::file_size(path, ec);
+  FitResult fit = fit_brdf(*loaded, fo);
+  out.brdf = fit.brdf;
+  out.report = fit.report.to_json(true);
+  if (!out.cache_path.empty()) {
+    fs::create_directories(o.cache_dir);
+    save_fit(fit, out.cache_path);
+    write_text_atomic(out.cache_path + ".json", out.report.dump(1) + "\n");
+  }
+  return out;
+}
+
+}  // namespace facet::compress

@@ -1,0 +1,30 @@
+// The fit cache: a fit of a measured file is stored as CACHE/<stem>.<preset>.<hash>.fbrdf, the
+// hash covering the input file's bytes, the preset, the sensor range and the format version,
+// with the fit's full report beside it (<same>.fbrdf.json). A later run with unchanged inputs
+// loads the file instead of fitting again; a corrupt or stale entry is refitted and replaced.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "compress/compress.h"
+
+namespace facet::compress {
+
+struct CachedFit {
+  BrdfPtr brdf;             ///< the factored model
+  std::string cache_path;   ///< the .fbrdf file (empty when options.cache_dir is empty)
+  bool reused = false;      ///< true: loaded from the cache, no fit was run
+  nlohmann::json report;    ///< FitReport::to_json of the fit (from the cache's sidecar if reused)
+};
+
+/// Where the fit of `measured_path` under `options` is cached ("" without a cache folder).
+std::string fit_cache_path(const std::string& measured_path, const CompressOptions& options);
+
+/// Fit `measured_path` (or reuse its cached fit). `loaded`, if given, is the file already
+/// loaded with the options' band range, so it is not read twice.
+CachedFit fit_cached(const std::string& measured_path, const CompressOptions& options,
+                     BrdfPtr loaded = nullptr);
+
+}  // namespace facet::compress

@@ -1,0 +1,122 @@
+// Markdown and JSON reports of `facet run` (see run_report.h).
+#include "renderer/run/run_report.h"
+
+#include <cstdio>
+
+#include "brdf/util/error.h"
+#include "renderer/compare/gnuplot.h"
+
+namespace facet::render {
+
+using nlohmann::json;
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string bytes(double b) {
+  if (b >= 1e6) return fmt("%.1f MB", b / 1e6);
+  if (b >= 1e3) return fmt("%.1f kB", b / 1e3);
+  return fmt("%.0f B", b);
+}
+
+double num(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+}
+
+std::string error_row(const std::string& name, const json& e) {
+  return "| " + name + " | " + fmt("%.4g", num(e, "nrmse_cos")) + " | " +
+         fmt("%.4g", num(e, "log_rmse")) + " | " + fmt("%.2f %%", 100 * num(e, "rel_p50")) +
+         " | " + fmt("%.2f %%", 100 * num(e, "rel_p90")) + " | " +
+         fmt("%.2f %%", 100 * num(e, "rel_p99")) + " |\n";
+}
+
+}  // namespace
+
+std::string run_report_markdown(const json& r) {
+  std::string md;
+  md += "# facet run: " + r.value("scene", std::string("?")) + "\n\n";
+  const json& film = r["film"];
+  md += str("Film ", film.value("width", 0), "×", film.value("height", 0), ", sensor range ",
+            film.value("lambda_min", 0.0), "–", film.value("lambda_max", 0.0), " nm, ",
+            r.value("spp", 0), " spp; compression preset `", r.value("preset", std::string()),
+            "`.\n\n");
+  if (r.contains("note")) md += "**" + r["note"].get<std::string>() + ".**\n\n";
+
+  if (r.contains("fits") && !r["fits"].empty()) {
+    md += "## Compression\n\n";
+    md += "| measured file | input | compressed | ratio | bands | grid | precision / rank | fit time | peak memory | cache |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const json& f : r["fits"]) {
+      const json& rep = f["report"];
+      md += "| " + f.value("measured_file", std::string()) + " | " + bytes(num(rep, "input_bytes")) +
+            " | " + bytes(num(rep, "output_bytes")) + " | " + fmt("%.0f×", num(rep, "compression_ratio")) +
+            " | " + std::to_string(rep.value("bands", 0)) + " | " + rep.value("grid", std::string()) +
+            " | " + rep.value("precision", std::string()) + " / " + std::to_string(rep.value("basis_rank", 0)) +
+            " | " + fmt("%.1f s", rep.contains("seconds") ? num(rep["seconds"], "total") : 0.0) + " | " +
+            fmt("%.0f MB", num(rep, "peak_rss_mb")) + " | " +
+            (f.value("reused_from_cache", false) ? "reused" : "fitted now") + " |\n";
+    }
+    md += "\nBRDF-space error of the fit (validation direction pairs; nrmse_cos: RMSE of fr·cosθi·cosθo "
+          "relative to the RMS reference; log_rmse on log(1 + fr·cos); relative-error percentiles of fr):\n\n";
+    md += "| material / pixel set | nrmse_cos | log_rmse | rel p50 | rel p90 | rel p99 |\n|---|---|---|---|---|---|\n";
+    for (const json& f : r["fits"]) {
+      const json& e = f["report"]["error"];
+      std::string stem = f.value("measured_file", std::string());
+      stem = stem.substr(stem.find_last_of('/') + 1);
+      md += error_row(stem + ": all", e["overall"]);
+      md += error_row(stem + ": θi or θo > 80°", e["grazing_above_80deg"]);
+      md += error_row(stem + ": rest", e["rest"]);
+    }
+    md += "\n";
+  }
+
+  md += "## Renders\n\n| render | spp | time | samples/s | rays/s | NaN samples |\n|---|---|---|---|---|---|\n";
+  for (const char* key : {"reference_render", "compressed_render"}) {
+    if (!r.contains(key)) continue;
+    const json& x = r[key];
+    md += str("| ", key == std::string("reference_render") ? "measured (reference)" : "compressed", " | ",
+              x.value("spp", 0), " | ", fmt("%.2f s", num(x, "seconds")), " | ",
+              fmt("%.3g", num(x, "samples_per_second")), " | ", fmt("%.3g", num(x, "rays_per_second")),
+              " | ", x.value("nan_samples", 0), " |\n");
+  }
+  md += "\n";
+  if (r.contains("comparison")) {
+    md += "![measured | compressed | relative error](side_by_side.png)\n\n";
+    md += "## Image error (compressed against measured, same spp and seed)\n\n";
+    md += r.value("comparison_markdown", std::string()) + "\n";
+    md += r.value("comparison_method", std::string()) + "\n\n";
+    md += "![relative-error heatmap](heatmap.png)\n\n";
+  }
+  if (r.contains("sweep")) {
+    md += "## Error against run time\n\n";
+    md += "Each material rendered at 1, 2, 4, … spp with a different seed, its mean relative error "
+          "measured against the reference image above (which has its own noise: the measured "
+          "curve levels off where the two noise levels meet; the compressed curve levels off at "
+          "the compression error).\n\n";
+    md += "![error against time](error_vs_time.png)\n\n";
+    md += "| material | spp | time | mean rel. error | median | RMSE |\n|---|---|---|---|---|---|\n";
+    for (const json& s : r["sweep"])
+      md += str("| ", s.value("material", std::string()), " | ", s.value("spp", 0), " | ",
+                fmt("%.3f s", num(s, "seconds")), " | ", fmt("%.2f %%", 100 * num(s, "mean_relative_error")),
+                " | ", fmt("%.2f %%", 100 * num(s, "median_relative_error")), " | ",
+                fmt("%.4g", num(s, "rmse")), " |\n");
+    md += "\n";
+  }
+  if (r.contains("fit_plot")) {
+    md += "## Fit error against fit time\n\n![fit error against time](fit_error_vs_time.png)\n\n";
+  }
+  if (r.contains("total_seconds")) md += fmt("Total run time %.1f s.\n", num(r, "total_seconds"));
+  return md;
+}
+
+void write_run_report(const std::string& dir, const json& report) {
+  write_text_file_atomic(dir + "/report.json", report.dump(2) + "\n");
+  write_text_file_atomic(dir + "/report.md", run_report_markdown(report));
+}
+
+}  // namespace facet::render

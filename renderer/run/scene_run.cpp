@@ -1,0 +1,207 @@
+// The main job, `facet run` (see scene_run.h). Order of work:
+//  1. load the scene with its measured materials (only the bands the film's sensor range needs);
+//  2. fit each measured material or reuse its cached fit (compress::fit_cached);
+//  3. load the scene again with every measured material swapped for its fit (cache hit);
+//  4. render reference and compressed at the same spp and seed; compare them;
+//  5. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
+//     its error against the reference image (the "high-spp render of the measured material");
+//  6. plots (gnuplot) and report.md / report.json.
+#include "renderer/run/scene_run.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/util/error.h"
+#include "compress/fit_cache.h"
+#include "renderer/compare/compare_report.h"
+#include "renderer/compare/gnuplot.h"
+#include "renderer/compare/heatmap.h"
+#include "renderer/compare/image_compare.h"
+#include "renderer/compare/plot.h"
+#include "renderer/render.h"
+#include "renderer/run/run_report.h"
+
+namespace facet::render {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::vector<uint8_t> object_mask(const RenderResult& r) {
+  std::vector<uint8_t> m(r.mask.pixel_count());
+  for (size_t i = 0; i < m.size(); ++i) m[i] = r.mask.pixels[i * r.mask.channels] >= 0.5f;
+  return m;
+}
+
+json render_json(const RenderResult& r) {
+  return {{"spp", r.spp}, {"seconds", r.seconds}, {"rays_per_second", r.rays_per_second},
+          {"samples_per_second", r.samples_per_second}, {"nan_samples", r.nan_samples},
+          {"threads", r.threads}};
+}
+
+}  // namespace
+
+json run_scene(const RunOptions& opt) {
+  auto t_start = std::chrono::steady_clock::now();
+  const std::string out = opt.out_dir;
+  fs::create_directories(out);
+  const std::string cache = opt.cache_dir.empty() ? (fs::path(out) / "cache").string() : opt.cache_dir;
+
+  SceneOptions so;
+  so.mode = MaterialMode::Reference;
+  so.threads = opt.threads;
+  if (opt.spp > 0) so.spp = opt.spp;
+  so.compress.preset = opt.preset;
+  so.compress.cache_dir = cache;
+  so.compress.threads = opt.threads;
+  so.compress.progress = opt.progress;
+  Scene reference = load_scene(opt.scene, so);
+  const int spp = reference.integrator.spp;
+  const uint64_t seed = reference.integrator.seed;
+
+  json report;
+  report["scene"] = fs::absolute(opt.scene).string();
+  report["output_dir"] = fs::absolute(out).string();
+  report["film"] = {{"width", reference.film.width}, {"height", reference.film.height},
+                    {"lambda_min", reference.film.lambda_min}, {"lambda_max", reference.film.lambda_max}};
+  report["spp"] = spp;
+  report["preset"] = opt.preset;
+
+  // 2. Fit (or reuse) every measured material, from the BRDF the reference scene loaded.
+  std::vector<std::string> measured = reference.measured_files();
+  json fits = json::array();
+  for (const std::string& path : measured) {
+    BrdfPtr loaded;
+    for (const Material& m : reference.materials)
+      if (m.kind == MaterialKind::Measured && m.file == path) loaded = m.brdf;
+    compress::CompressOptions co = so.compress;
+    co.lambda_min = reference.film.lambda_min;
+    co.lambda_max = reference.film.lambda_max;
+    compress::CachedFit fit = compress::fit_cached(path, co, loaded);
+    std::string fit_dir = (fs::path(out) / "fit" / fs::path(path).stem()).string();
+    fs::create_directories(fit_dir);
+    write_text_file_atomic(fit_dir + "/fit_report.json", fit.report.dump(2) + "\n");
+    json f = {{"measured_file", path}, {"fbrdf", fit.cache_path}, {"reused_from_cache", fit.reused},
+              {"report", fit.report}};
+    fits.push_back(f);
+  }
+  report["fits"] = fits;
+
+  RenderOptions ro;
+  ro.threads = opt.threads;
+  ro.spp = spp;
+  ro.progress = opt.progress;
+  ro.label = "reference";
+  RenderResult rr = render(reference, ro);
+  write_render_outputs(rr, reference, out + "/reference");
+  report["reference_render"] = render_json(rr);
+  if (measured.empty()) {
+    // Nothing to compress: compress/ is never touched.
+    report["note"] = "the scene uses no measured material: nothing to compress or compare";
+    write_run_report(out, report);
+    return report;
+  }
+
+  // 3-4. The compressed scene and its render, same spp and seed.
+  so.mode = MaterialMode::Compressed;
+  Scene compressed = load_scene(opt.scene, so);
+  ro.label = "compressed";
+  RenderResult rc = render(compressed, ro);
+  write_render_outputs(rc, compressed, out + "/compressed");
+  report["compressed_render"] = render_json(rc);
+
+  PixelMasks masks;
+  masks.object = object_mask(rr);
+  masks.object_name = "object mask of the reference render";
+  masks.grazing = grazing_from_cosines(rr.cos_view, rr.cos_light, "reference render cosines");
+  CompareOptions copt;
+  copt.reference_name = out + "/reference.exr";
+  copt.compressed_name = out + "/compressed.exr";
+  CompareResult cmp = compare_images(rr.image, rc.image, copt, masks);
+  HeatmapScale scale = auto_scale(cmp.all.p99, false);
+  FigureText text;
+  text.title = "measured (reference) vs compressed, " + std::to_string(spp) + " spp";
+  text.reference_title = "measured";
+  text.compressed_title = "compressed (" + opt.preset + ")";
+  write_heatmap_png(out + "/heatmap.png", cmp, scale, text);
+  write_side_by_side_png(out + "/side_by_side.png", rr.image, rc.image, cmp, scale,
+                         reference.film.exposure, text);
+  report["comparison"] = cmp;
+  report["comparison_markdown"] = markdown_table(cmp);
+  report["comparison_method"] = describe_method(cmp);
+  report["heatmap_scale"] = {{"lo", scale.lo}, {"hi", scale.hi}, {"log", scale.log}, {"rule", scale.rule}};
+
+  // 5. Error against run time: both materials at 1, 2, 4, … spp with another seed, each
+  // against the reference image (same mask and absolute floor as the comparison above).
+  int sweep_max = opt.sweep_max_spp > 0 ? opt.sweep_max_spp : std::max(1, spp / 2);
+  CompareOptions sweep_opt = copt;
+  sweep_opt.floor_absolute = cmp.floor;
+  PixelMasks sweep_masks;
+  sweep_masks.object = masks.object;
+  json sweep = json::array();
+  PlotSeries s_ref{"measured", {}, {}}, s_cmp{"compressed", {}, {}};
+  for (int s = 1; s <= sweep_max; s *= 2) {
+    for (int which = 0; which < 2; ++which) {
+      Scene& scene = which == 0 ? reference : compressed;
+      scene.integrator.seed = seed + 1000003ull * uint64_t(s);
+      RenderOptions so2 = ro;
+      so2.spp = s;
+      so2.progress = false;
+      RenderResult r = render(scene, so2);
+      CompareOptions co = sweep_opt;
+      co.compressed_name = str(which == 0 ? "measured" : "compressed", " sweep render at ", s, " spp");
+      CompareResult c = compare_images(rr.image, r.image, co, sweep_masks);
+      (which == 0 ? s_ref : s_cmp).x.push_back(r.seconds);
+      (which == 0 ? s_ref : s_cmp).y.push_back(std::max(c.all.mean, 1e-6));
+      sweep.push_back({{"material", which == 0 ? "measured" : "compressed"}, {"spp", s},
+                       {"seconds", r.seconds}, {"mean_relative_error", c.all.mean},
+                       {"median_relative_error", c.all.median}, {"rmse", c.all.rmse}});
+    }
+  }
+  reference.integrator.seed = compressed.integrator.seed = seed;
+  report["sweep"] = sweep;
+  write_error_vs_time_plot(out + "/error_vs_time.png", {s_ref, s_cmp},
+                           "mean relative error vs the " + std::to_string(spp) +
+                               "-spp measured render, against render time",
+                           "mean relative error");
+
+  // The fit's error against fit time: E / E_data per sweep for a few bands.
+  LinePlot fp;
+  fp.title = "fit: relative weighted error E / sum(w rho*^2) per sweep";
+  fp.x_label = "seconds since the band's fit started";
+  fp.y_label = "E / E_data";
+  fp.log_y = true;
+  for (const json& f : fits) {
+    const json& bands = f["report"]["per_band"];
+    size_t nb = bands.size();
+    for (size_t k = 0; k < 4 && nb > 0; ++k) {
+      size_t b = nb == 1 ? 0 : k * (nb - 1) / 3;
+      if (k > 0 && nb < 4 && b == (k - 1) * (nb - 1) / 3) continue;
+      const json& band = bands[b];
+      double E = band.value("E", 0.0), Erel = band.value("E_rel", 0.0);
+      if (!(E > 0 && Erel > 0) || !band.contains("E_trace_seconds_E")) continue;
+      double E_data = E / Erel;
+      PlotSeries ps;
+      ps.name = str(fs::path(f["measured_file"].get<std::string>()).stem().string(), " ",
+                    band["wavelength"].get<double>(), " nm");
+      for (const json& p : band["E_trace_seconds_E"]) {
+        ps.x.push_back(std::max(p[0].get<double>(), 1e-4));
+        ps.y.push_back(std::max(p[1].get<double>() / E_data, 1e-12));
+      }
+      if (!ps.x.empty()) fp.series.push_back(ps);
+    }
+  }
+  if (!fp.series.empty()) {
+    write_line_plot(out + "/fit_error_vs_time.png", fp);
+    report["fit_plot"] = "fit_error_vs_time.png";
+  }
+
+  report["total_seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  write_run_report(out, report);
+  return report;
+}
+
+}  // namespace facet::render

@@ -1,0 +1,28 @@
+// `facet run`, the main job (issue 5): for every measured material a scene uses, fit it — or
+// reuse the cached .fbrdf when the input file's content, the preset and the sensor range are
+// unchanged — then render the scene with the measured material (reference) and with the
+// compressed one, compare them pixel by pixel, sweep samples per pixel for both to measure
+// error against run time, and write images, figures, plots, report.md and report.json.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace facet::render {
+
+struct RunOptions {
+  std::string scene;              ///< scene file
+  std::string out_dir = "out/run";
+  std::string cache_dir;          ///< fits cached by content hash; empty: <out_dir>/cache
+  std::string preset = "default"; ///< compression preset
+  int spp = -1;                   ///< spp of the reference and compressed images (−1: the scene's)
+  int sweep_max_spp = -1;         ///< sweep 1, 2, 4, … up to this (−1: spp / 2)
+  int threads = 0;                ///< 0: every core
+  bool progress = true;
+};
+
+/// Run the whole job; returns report.json's content. Throws facet::Error on bad input.
+nlohmann::json run_scene(const RunOptions& options);
+
+}  // namespace facet::render
