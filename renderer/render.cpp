@@ -1,6 +1,8 @@
 // Rendering a scene over tiles in parallel (see render.h).
 #include "renderer/render.h"
 
+#include <algorithm>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -38,6 +40,10 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   Progress progress(opt.label, uint64_t(w) * h * spp, "samples", opt.progress);
   auto start = std::chrono::steady_clock::now();
 
+  auto in_mask = [&](int material) {
+    const auto& m = opt.mask_materials;
+    return m.empty() || std::find(m.begin(), m.end(), material) != m.end();
+  };
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
@@ -66,7 +72,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
                 a.sum[k] += c[k];
                 a.sum_sq[k] += double(c[k]) * c[k];
               }
-              if (ps.hit_object) {
+              if (ps.hit_object && in_mask(ps.first_material)) {
                 a.mask += 1;
                 a.cos_view += ps.cos_view;
               }

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "renderer/image/image.h"
 #include "renderer/scene/scene.h"
@@ -24,12 +25,15 @@ struct RenderOptions {
   bool progress = true;   ///< draw a progress bar (if progress bars are enabled)
   std::string label = "render";
   int tile_size = 16;
+  /// Material indices that count as "object" in RenderResult::mask (empty: every shape).
+  std::vector<int> mask_materials;
 };
 
 struct RenderResult {
   Image image;     ///< linear sRGB, RGB, the mean over samples (NaN/Inf samples count as 0)
   Image variance;  ///< per-pixel sample variance of one sample's RGB (divide by spp for the mean's)
-  Image mask;      ///< 1 channel: fraction of samples whose camera ray hit a shape
+  Image mask;      ///< 1 channel: fraction of samples whose camera ray hit a shape (one of
+                   ///< RenderOptions::mask_materials if given)
   Image cos_view;  ///< 1 channel: mean |cos| of the view direction to the first hit's shading normal
   Image cos_light; ///< 1 channel: mean |cos| of the first NEE direction to that normal (0: none)
   int spp = 0;

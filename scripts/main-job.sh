@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
-# The main job on the bundled default scene. For now (issue 2): measure the bundled Morpho-like
-# material into an RGL file and describe it; later issues turn this into the full scene run.
+# The main job on the bundled Morpho scene (scenes/morpho.json):
+#  1. install what is missing and build facet (Release);
+#  2. measure the Morpho-like anisotropic spectral material at the `database` preset into
+#     out/morpho.bsdf (virtual acquisition, ~111 MB; skipped if the file exists);
+#  3. `facet run`: fit it with the default compression preset (cached in out/run/cache by
+#     content hash), render measured and compressed, compare, sweep spp, write the report.
+# Usage: scripts/main-job.sh [OUT_DIR]   (default: out/run)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh"
-out="${1:-$root/out}"
-mkdir -p "$out"
-"$root/build/bin/facet" measure --model morpho --preset database -o "$out/morpho.bsdf"
-"$root/build/bin/facet" info "$out/morpho.bsdf"
-echo "facet: outputs in $out"
+facet="$root/build/bin/facet"
+out="${1:-$root/out/run}"
+mkdir -p "$root/out"
+if [ ! -s "$root/out/morpho.bsdf" ]; then
+  "$facet" measure --model morpho --preset database -o "$root/out/morpho.bsdf"
+fi
+"$facet" info "$root/out/morpho.bsdf"
+"$facet" run "$root/scenes/morpho.json" -o "$out"
+echo "facet: main job done; open $out/report.md (images, heatmap, plots in $out)"

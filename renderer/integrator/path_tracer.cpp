@@ -71,6 +71,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     Vec3 wi_world = -d;
     if (depth == 0) {
       out.hit_object = true;
+      out.first_material = shape.material;
       out.cos_view = std::abs(dot(wi_world, sp.frame.n));
     }
     if (shape.light >= 0) {

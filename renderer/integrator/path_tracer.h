@@ -18,6 +18,7 @@ namespace facet::render {
 struct PathSample {
   SampledSpectrum radiance{};
   bool hit_object = false;   ///< the camera ray hit a shape (not the background)
+  int first_material = -1;   ///< material index of the camera ray's hit (−1: none / emitter)
   float cos_view = 0;        ///< |cos| between the view direction and the shading normal
   float cos_light = 0;       ///< |cos| of the first NEE direction to the shading normal
   bool has_cos_light = false;

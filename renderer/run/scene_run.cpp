@@ -94,7 +94,10 @@ json run_scene(const RunOptions& opt) {
   ro.spp = spp;
   ro.progress = opt.progress;
   ro.label = "reference";
-  RenderResult rr = render(reference, ro);
+  // The object mask of the comparison: pixels whose camera ray hits a measured material.
+  for (size_t i = 0; i < reference.materials.size(); ++i)
+    if (reference.materials[i].kind == MaterialKind::Measured) ro.mask_materials.push_back(int(i));
+  RenderResult rr = render::render(reference, ro);
   write_render_outputs(rr, reference, out + "/reference");
   report["reference_render"] = render_json(rr);
   if (measured.empty()) {
@@ -108,13 +111,13 @@ json run_scene(const RunOptions& opt) {
   so.mode = MaterialMode::Compressed;
   Scene compressed = load_scene(opt.scene, so);
   ro.label = "compressed";
-  RenderResult rc = render(compressed, ro);
+  RenderResult rc = render::render(compressed, ro);
   write_render_outputs(rc, compressed, out + "/compressed");
   report["compressed_render"] = render_json(rc);
 
   PixelMasks masks;
   masks.object = object_mask(rr);
-  masks.object_name = "object mask of the reference render";
+  masks.object_name = "pixels of the reference render showing a measured material";
   masks.grazing = grazing_from_cosines(rr.cos_view, rr.cos_light, "reference render cosines");
   CompareOptions copt;
   copt.reference_name = out + "/reference.exr";
@@ -144,12 +147,12 @@ json run_scene(const RunOptions& opt) {
   PlotSeries s_ref{"measured", {}, {}}, s_cmp{"compressed", {}, {}};
   for (int s = 1; s <= sweep_max; s *= 2) {
     for (int which = 0; which < 2; ++which) {
-      Scene& scene = which == 0 ? reference : compressed;
-      scene.integrator.seed = seed + 1000003ull * uint64_t(s);
+      const Scene& scene = which == 0 ? reference : compressed;
       RenderOptions so2 = ro;
+      so2.seed = int64_t(seed + 1000003ull * uint64_t(s));  // independent of the reference's samples
       so2.spp = s;
       so2.progress = false;
-      RenderResult r = render(scene, so2);
+      RenderResult r = render::render(scene, so2);
       CompareOptions co = sweep_opt;
       co.compressed_name = str(which == 0 ? "measured" : "compressed", " sweep render at ", s, " spp");
       CompareResult c = compare_images(rr.image, r.image, co, sweep_masks);
@@ -160,7 +163,6 @@ json run_scene(const RunOptions& opt) {
                        {"median_relative_error", c.all.median}, {"rmse", c.all.rmse}});
     }
   }
-  reference.integrator.seed = compressed.integrator.seed = seed;
   report["sweep"] = sweep;
   write_error_vs_time_plot(out + "/error_vs_time.png", {s_ref, s_cmp},
                            "mean relative error vs the " + std::to_string(spp) +
