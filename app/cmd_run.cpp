@@ -17,7 +17,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--preset", opt.preset, "compression preset: default or paper")->capture_default_str();
   cmd->add_option("--spp", opt.spp, "samples per pixel of the two compared renders (default: the scene's)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp/2)")
+  cmd->add_option("--truth-spp", opt.truth_spp, "spp of the high-spp measured render the sweep is measured against (default: 4 x spp)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", opt.threads, "threads (0: every core)")->check(CLI::NonNegativeNumber);
   cmd->callback([] {

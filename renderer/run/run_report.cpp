@@ -76,10 +76,11 @@ std::string run_report_markdown(const json& r) {
   }
 
   md += "## Renders\n\n| render | spp | time | samples/s | rays/s | NaN samples |\n|---|---|---|---|---|---|\n";
-  for (const char* key : {"reference_render", "compressed_render"}) {
+  for (const char* key : {"reference_render", "compressed_render", "high_spp_reference_render"}) {
     if (!r.contains(key)) continue;
     const json& x = r[key];
-    md += str("| ", key == std::string("reference_render") ? "measured (reference)" : "compressed", " | ",
+    md += str("| ", key == std::string("reference_render") ? "measured (reference)"
+              : key == std::string("compressed_render") ? "compressed" : "measured, high spp (sweep reference)", " | ",
               x.value("spp", 0), " | ", fmt("%.2f s", num(x, "seconds")), " | ",
               fmt("%.3g", num(x, "samples_per_second")), " | ", fmt("%.3g", num(x, "rays_per_second")),
               " | ", x.value("nan_samples", 0), " |\n");
@@ -92,12 +93,17 @@ std::string run_report_markdown(const json& r) {
     md += r.value("comparison_method", std::string()) + "\n\n";
     md += "![relative-error heatmap](heatmap.png)\n\n";
   }
+  if (r.contains("comparison_against_high_spp_markdown")) {
+    md += str("The compressed render against the ", r["high_spp_reference_render"].value("spp", 0),
+              "-spp measured render (less of the difference is the reference's own noise):\n\n");
+    md += r["comparison_against_high_spp_markdown"].get<std::string>() + "\n";
+  }
   if (r.contains("sweep")) {
     md += "## Error against run time\n\n";
     md += "Each material rendered at 1, 2, 4, … spp with a different seed, its mean relative error "
-          "measured against the reference image above (which has its own noise: the measured "
-          "curve levels off where the two noise levels meet; the compressed curve levels off at "
-          "the compression error).\n\n";
+          "measured against the high-spp measured render: the measured curve falls with spp "
+          "(Monte-Carlo noise, ∝ 1/√spp, down to the high-spp render's own noise), the compressed "
+          "curve levels off at the compression error.\n\n";
     md += "![error against time](error_vs_time.png)\n\n";
     md += "| material | spp | time | mean rel. error | median | RMSE |\n|---|---|---|---|---|---|\n";
     for (const json& s : r["sweep"])

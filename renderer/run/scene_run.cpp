@@ -137,8 +137,26 @@ json run_scene(const RunOptions& opt) {
   report["heatmap_scale"] = {{"lo", scale.lo}, {"hi", scale.hi}, {"log", scale.log}, {"rule", scale.rule}};
 
   // 5. Error against run time: both materials at 1, 2, 4, … spp with another seed, each
-  // against the reference image (same mask and absolute floor as the comparison above).
-  int sweep_max = opt.sweep_max_spp > 0 ? opt.sweep_max_spp : std::max(1, spp / 2);
+  // against a high-spp render of the measured material (same mask and absolute floor as the
+  // comparison above).
+  int truth_spp = opt.truth_spp > 0 ? opt.truth_spp : 4 * spp;
+  RenderOptions to = ro;
+  to.spp = truth_spp;
+  to.seed = int64_t(seed + 7777777ull);
+  to.label = "high-spp measured";
+  RenderResult truth = render::render(reference, to);
+  write_render_outputs(truth, reference, out + "/reference_high_spp");
+  report["high_spp_reference_render"] = render_json(truth);
+  {
+    CompareOptions tco = copt;
+    tco.reference_name = out + "/reference_high_spp.exr";
+    tco.floor_absolute = cmp.floor;
+    PixelMasks tm = masks;
+    CompareResult c = compare_images(truth.image, rc.image, tco, tm);
+    report["comparison_against_high_spp"] = c;
+    report["comparison_against_high_spp_markdown"] = markdown_table(c);
+  }
+  int sweep_max = opt.sweep_max_spp > 0 ? opt.sweep_max_spp : spp;
   CompareOptions sweep_opt = copt;
   sweep_opt.floor_absolute = cmp.floor;
   PixelMasks sweep_masks;
@@ -155,7 +173,7 @@ json run_scene(const RunOptions& opt) {
       RenderResult r = render::render(scene, so2);
       CompareOptions co = sweep_opt;
       co.compressed_name = str(which == 0 ? "measured" : "compressed", " sweep render at ", s, " spp");
-      CompareResult c = compare_images(rr.image, r.image, co, sweep_masks);
+      CompareResult c = compare_images(truth.image, r.image, co, sweep_masks);
       (which == 0 ? s_ref : s_cmp).x.push_back(r.seconds);
       (which == 0 ? s_ref : s_cmp).y.push_back(std::max(c.all.mean, 1e-6));
       sweep.push_back({{"material", which == 0 ? "measured" : "compressed"}, {"spp", s},
@@ -165,7 +183,7 @@ json run_scene(const RunOptions& opt) {
   }
   report["sweep"] = sweep;
   write_error_vs_time_plot(out + "/error_vs_time.png", {s_ref, s_cmp},
-                           "mean relative error vs the " + std::to_string(spp) +
+                           "mean relative error vs a " + std::to_string(truth_spp) +
                                "-spp measured render, against render time",
                            "mean relative error");
 

@@ -17,7 +17,9 @@ struct RunOptions {
   std::string cache_dir;          ///< fits cached by content hash; empty: <out_dir>/cache
   std::string preset = "default"; ///< compression preset
   int spp = -1;                   ///< spp of the reference and compressed images (−1: the scene's)
-  int sweep_max_spp = -1;         ///< sweep 1, 2, 4, … up to this (−1: spp / 2)
+  int truth_spp = -1;             ///< the high-spp measured render the sweep is measured
+                                  ///< against (−1: 4 × spp)
+  int sweep_max_spp = -1;         ///< sweep 1, 2, 4, … up to this (−1: spp)
   int threads = 0;                ///< 0: every core
   bool progress = true;
 };
