@@ -15,15 +15,16 @@
 //    LDLT with a 1e-9 relative diagonal damping), projected to >= 0, then accepted only if E
 //    does not increase; otherwise the step is halved up to 12 times and, failing that, G is
 //    left unchanged. The last G node (θ = π/2) is fixed at 0 (see factored_model.h).
-//  - Beyond the paper (option joint_step, on in the default preset, off in `paper`): each sweep
+//  - Beyond the paper (option joint_step; off in both presets, see presets.cpp): each sweep
 //    ends with one joint Levenberg-Marquardt step on D, F, G and ρd together, accepted only if
 //    E decreases. Block coordinate descent alone crawls along valleys where blocks trade off
 //    (ρd against a flat part of D, F against G); the joint step follows them. Its normal
 //    equations have a diagonal D block (one D entry per sample), eliminated by the Schur
 //    complement, so a step costs about one pass over the samples plus an (n_F + n_G)² solve.
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
-//    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
-//    step is skipped if a scale is not positive and finite). Neighbouring bands' tables then
+//    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the
+//    scales go into ρs (the product, hence E, is unchanged; the step is skipped if a scale is
+//    not positive and finite). Neighbouring bands' tables then
 //    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
 //  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,
 //    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data
@@ -58,7 +59,8 @@ struct FitterOptions {
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
-  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours)
+  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours;
+                              ///< the presets turn it off, presets.cpp says why)
   int als_every = 1;          ///< with joint_step: the alternating blocks run every N-th sweep
   WeightParams weights;
   bool progress = true;

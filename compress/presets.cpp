@@ -38,10 +38,14 @@ Preset make_preset(const std::string& name) {
     p.max_rank = 16;
     p.rank_tol = 2e-3;
     p.refit_after_basis = true;
+    // Plain alternating least squares, like the paper: the joint Levenberg-Marquardt step
+    // (fitter.h) lowers E on the grid but, measured on the analytic Morpho model (12 bands),
+    // raised the off-grid error (nrmse 0.322 vs 0.311, rel p50 0.096 vs 0.060): it follows the
+    // F–G trade-off at grazing into tables of extreme dynamic range. Warm-started bands are
+    // converged for practical purposes after ~12 sweeps (12 vs 40: rel p50 0.064 vs 0.060).
     p.fitter.warm_start = true;
-    p.fitter.joint_step = true;
-    p.fitter.als_every = 3;
-    p.fitter.max_sweeps = 40;
+    p.fitter.joint_step = false;
+    p.fitter.max_sweeps = 12;
     p.fitter.rel_tol = 1e-5;
     p.summary = "default: grid 64(sqrt)x24x32x16, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
   } else {

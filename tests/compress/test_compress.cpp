@@ -77,3 +77,17 @@ TEST_CASE("facade errors name the problem") {
   CHECK_THROWS_WITH(load_fbrdf("/nonexistent/x.fbrdf"), Catch::Contains("/nonexistent/x.fbrdf"));
   CHECK_FALSE(is_fbrdf("/nonexistent/x.fbrdf"));
 }
+
+TEST_CASE("compressed_from_file reports unreadable inputs by name") {
+  std::string dir = test::scratch_dir("compress_from_file");
+  std::string junk = dir + "/junk.bsdf";
+  {
+    std::ofstream out(junk, std::ios::binary);
+    out << "definitely not a BRDF file";
+  }
+  CompressOptions o;
+  o.cache_dir = dir + "/cache";
+  o.progress = false;
+  CHECK_THROWS_WITH(compressed_from_file(junk, o), Catch::Contains(junk));
+  CHECK_THROWS_WITH(compressed_from_file(dir + "/missing.bsdf", o), Catch::Contains("missing.bsdf"));
+}
