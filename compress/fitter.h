@@ -24,22 +24,26 @@
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
 //    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the
 //    scales go into ρs (the product, hence E, is unchanged; the step is skipped if a scale is
-//    not positive and finite). Neighbouring bands' tables then
-//    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
+//    not positive and finite). Neighbouring bands' tables then have comparable scales, which
+//    the spectral basis (spectral_basis.h) relies on.
 //  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,
-//    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data
-//    rarely go below; a constant band is then fitted exactly at once); the first D update then
-//    sets D to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
-//  - Stopping: when the relative decrease of E over one sweep, (E_prev − E)/E_prev, falls under
-//    `rel_tol`, or by less than `abs_tol`·Σ w ρ*² (a change of the relative squared error
-//    too small to matter: 1e-7 by default), or E/Σ w ρ*² < 1e-14 (exact to the float precision of the data), or after
+//    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data rarely go
+//    below; a constant band is then fitted exactly at once); the first D update then sets D
+//    to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
+//  - Stopping: when a sweep lowers E by less than `rel_tol`·E, or by less than
+//    `abs_tol`·Σ w ρ*² (a change of the relative squared error too small to matter; 1e-7 by
+//    default), or E/Σ w ρ*² < 1e-14 (exact to the float precision of the data), or after
 //    `max_sweeps`.
 //  - Invalid samples (masked in resample.h: below the horizon, grazing, NaN, Inf, negative,
 //    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
 //    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
 //    so evaluation has no holes; they do not change E.
-//  - Arithmetic: tables and sums in double, per-sample caches in float; the sums run in a
-//    fixed order, so a band's fit is deterministic whatever the thread count.
+//  - Known weakness: near grazing F(θd) and G(θi)·G(θo) are nearly interchangeable (large θd
+//    comes with large θi, θo), so the data fix their product better than either; a fit that
+//    drives E very low can end with F huge and G tiny there, which interpolates badly off the
+//    grid. Plain ALS from our initialisation stays clear of it in practice (presets.cpp).
+//  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
+//    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
 
 #include <vector>
