@@ -132,7 +132,8 @@ std::string run_one(const Args& a, const std::string& preset) {
 }
 
 // The stiff/extreme-case table: each case fitted on a 32x16x32x16 grid (default-preset
-// fitter, f32, no basis) at 450/550/650 nm.
+// fitter run to convergence: up to 200 sweeps; f32, no basis) at 450/550/650 nm, plain ALS and
+// with the joint step.
 int run_cases() {
   using test::TestGgx;
   using test::EditedBrdf;
@@ -171,9 +172,16 @@ int run_cases() {
   std::printf("%-22s %7s %6s %10s %9s %9s %9s %8s %8s %8s %8s %s\n", "case", "sweeps", "conv", "E/E_data",
               "nrmse", "log-rmse", "rel p50", "NaN", "neg", "huge", "finite", "tables>=0");
   compress::GridSpec grid = compress::make_grid(32, 16, 32, 16, 16, true);
+  for (bool joint : {false, true}) {
+  compress::FitterOptions fo = compress::make_preset("default").fitter;
+  fo.max_sweeps = 200;
+  fo.progress = false;
+  fo.joint_step = joint;
+  std::printf("-- %s\n", joint ? "with the joint Levenberg-Marquardt step (fitter.h)" : "plain ALS (as the presets)");
   for (const auto& c : cases) {
     compress::FitOptions o;
     o.grid = &grid;
+    o.fitter = &fo;
     o.precision = 0;
     o.max_rank = 0;
     o.progress = false;
@@ -202,6 +210,7 @@ int run_cases() {
     std::printf("%-22s %7d %4d/3 %10.3g %9.4g %9.4g %9.4g %8llu %8llu %8llu %8s %s\n", c.name.c_str(), sweeps, conv,
                 erel, e.nrmse, e.log_rmse, e.rel_p50, (unsigned long long)m.nan, (unsigned long long)m.negative,
                 (unsigned long long)m.huge, finite ? "yes" : "NO", nonneg ? "yes" : "NO");
+  }
   }
   std::printf("(masked nodes per case: below horizon and grazing as in the report; NaN counts include\n"
               " the values outside the kept domain for the partial-domain cases)\n");

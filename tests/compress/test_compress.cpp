@@ -91,3 +91,24 @@ TEST_CASE("compressed_from_file reports unreadable inputs by name") {
   CHECK_THROWS_WITH(compressed_from_file(junk, o), Catch::Contains(junk));
   CHECK_THROWS_WITH(compressed_from_file(dir + "/missing.bsdf", o), Catch::Contains("missing.bsdf"));
 }
+
+TEST_CASE("both presets on their full grids: default no worse than paper on a GGX lobe", "[slow]") {
+  // One band of an anisotropic GGX on the presets' own grids (paper: 45x10x45x90). The
+  // default preset's claim — an error no worse than the paper's — checked on the validation
+  // pairs, which both fits share.
+  test::TestGgx g;
+  g.ax = 0.08f;
+  g.ay = 0.3f;
+  FitOptions o;
+  o.progress = false;
+  o.validation_pairs = 8000;
+  o.wavelengths = {550.f};
+  o.preset = "paper";
+  FitResult p = fit_brdf(g, o);
+  o.preset = "default";
+  FitResult d = fit_brdf(g, o);
+  INFO("paper nrmse " << p.report.errors.overall.nrmse << " log-rmse " << p.report.errors.overall.log_rmse
+                      << "; default " << d.report.errors.overall.nrmse << " " << d.report.errors.overall.log_rmse);
+  CHECK(d.report.errors.overall.log_rmse <= p.report.errors.overall.log_rmse);
+  CHECK(d.report.errors.overall.rel_p50 <= p.report.errors.overall.rel_p50);
+}
