@@ -15,30 +15,35 @@
 //    LDLT with a 1e-9 relative diagonal damping), projected to >= 0, then accepted only if E
 //    does not increase; otherwise the step is halved up to 12 times and, failing that, G is
 //    left unchanged. The last G node (θ = π/2) is fixed at 0 (see factored_model.h).
-//  - Beyond the paper (option joint_step, on in the default preset, off in `paper`): each sweep
+//  - Beyond the paper (option joint_step; off in both presets, see presets.cpp): each sweep
 //    ends with one joint Levenberg-Marquardt step on D, F, G and ρd together, accepted only if
 //    E decreases. Block coordinate descent alone crawls along valleys where blocks trade off
 //    (ρd against a flat part of D, F against G); the joint step follows them. Its normal
 //    equations have a diagonal D block (one D entry per sample), eliminated by the Schur
 //    complement, so a step costs about one pass over the samples plus an (n_F + n_G)² solve.
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
-//    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the scales go into ρs (the product, hence E, is unchanged; the
-//    step is skipped if a scale is not positive and finite). Neighbouring bands' tables then
-//    have comparable scales, which the spectral basis (spectral_basis.h) relies on.
+//    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the
+//    scales go into ρs (the product, hence E, is unchanged; the step is skipped if a scale is
+//    not positive and finite). Neighbouring bands' tables then have comparable scales, which
+//    the spectral basis (spectral_basis.h) relies on.
 //  - Initialisation (cold): F ≡ 1, G(θ) = cos θ (so G(θi)G(θo)/(cos θi cos θo) = 1), ρs = 1,
-//    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data
-//    rarely go below; a constant band is then fitted exactly at once); the first D update then
-//    sets D to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
-//  - Stopping: when the relative decrease of E over one sweep, (E_prev − E)/E_prev, falls under
-//    `rel_tol`, or by less than `abs_tol`·Σ w ρ*² (a change of the relative squared error
-//    too small to matter: 1e-7 by default), or E/Σ w ρ*² < 1e-14 (exact to the float precision of the data), or after
+//    D = 0, ρd = the 10th percentile of the band's valid values (a floor the data rarely go
+//    below; a constant band is then fitted exactly at once); the first D update then sets D
+//    to the weighted mean of ρ* − ρd in each cell. Warm start: the previous band's fit.
+//  - Stopping: when a sweep lowers E by less than `rel_tol`·E, or by less than
+//    `abs_tol`·Σ w ρ*² (a change of the relative squared error too small to matter; 1e-7 by
+//    default), or E/Σ w ρ*² < 1e-14 (exact to the float precision of the data), or after
 //    `max_sweeps`.
 //  - Invalid samples (masked in resample.h: below the horizon, grazing, NaN, Inf, negative,
 //    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
 //    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
 //    so evaluation has no holes; they do not change E.
-//  - Arithmetic: tables and sums in double, per-sample caches in float; the sums run in a
-//    fixed order, so a band's fit is deterministic whatever the thread count.
+//  - Known weakness: near grazing F(θd) and G(θi)·G(θo) are nearly interchangeable (large θd
+//    comes with large θi, θo), so the data fix their product better than either; a fit that
+//    drives E very low can end with F huge and G tiny there, which interpolates badly off the
+//    grid. Plain ALS from our initialisation stays clear of it in practice (presets.cpp).
+//  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
+//    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
 
 #include <vector>
@@ -58,7 +63,8 @@ struct FitterOptions {
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
-  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours)
+  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours;
+                              ///< the presets turn it off, presets.cpp says why)
   int als_every = 1;          ///< with joint_step: the alternating blocks run every N-th sweep
   WeightParams weights;
   bool progress = true;
