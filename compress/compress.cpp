@@ -13,6 +13,7 @@
 #include "brdf/measured_file.h"
 #include "brdf/util/error.h"
 #include "compress/half.h"
+#include "compress/fit_cache.h"
 #include "compress/metrics.h"
 #include "compress/resample.h"
 
@@ -173,53 +174,8 @@ void save_fit(const FitResult& fit, const std::string& path) {
   write_fbrdf(path, fit.model, fit.precision, &fit.basis, fit.report.stored_summary());
 }
 
-namespace {
-uint64_t hash_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, ": cannot open file");
-  std::vector<char> buf(1 << 20);
-  uint64_t h = 0xcbf29ce484222325ull;
-  while (in) {
-    in.read(buf.data(), std::streamsize(buf.size()));
-    h = fnv1a64(buf.data(), size_t(in.gcount()), h);
-  }
-  return h;
-}
-}  // namespace
-
 BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {
-  std::string cache_path;
-  if (!o.cache_dir.empty()) {
-    std::string key = str(o.preset, "|", o.lambda_min, "|", o.lambda_max, "|fbrdf", kFbrdfVersion);
-    uint64_t h = fnv1a64(key.data(), key.size(), hash_file(path));
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)h);
-    std::filesystem::create_directories(o.cache_dir);
-    cache_path = o.cache_dir + "/" + std::filesystem::path(path).stem().string() + "." + o.preset + "." + hex + ".fbrdf";
-    if (std::filesystem::exists(cache_path)) {
-      try {
-        return load_fbrdf(cache_path);
-      } catch (const Error&) {
-        // A corrupt or stale cache entry is refitted and replaced.
-      }
-    }
-  }
-  LoadOptions lo;
-  lo.lambda_min = o.lambda_min;
-  lo.lambda_max = o.lambda_max;
-  BrdfPtr measured = load_measured(path, lo);
-  FitOptions fo;
-  fo.preset = o.preset;
-  fo.lambda_min = o.lambda_min;
-  fo.lambda_max = o.lambda_max;
-  fo.threads = o.threads;
-  fo.progress = o.progress;
-  fo.input_name = path;
-  std::error_code ec;
-  fo.input_bytes = std::filesystem::file_size(path, ec);
-  FitResult fit = fit_brdf(*measured, fo);
-  if (!cache_path.empty()) save_fit(fit, cache_path);
-  return fit.brdf;
+  return fit_cached(path, o).brdf;
 }
 
 BrdfPtr load_fbrdf(const std::string& path) {

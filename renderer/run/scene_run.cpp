@@ -53,6 +53,8 @@ json run_scene(const RunOptions& opt) {
   so.mode = MaterialMode::Reference;
   so.threads = opt.threads;
   if (opt.spp > 0) so.spp = opt.spp;
+  if (opt.width > 0) so.width = opt.width;
+  if (opt.height > 0) so.height = opt.height;
   so.compress.preset = opt.preset;
   so.compress.cache_dir = cache;
   so.compress.threads = opt.threads;

@@ -21,6 +21,7 @@ struct RunOptions {
                                   ///< against (−1: 4 × spp)
   int sweep_max_spp = -1;         ///< sweep 1, 2, 4, … up to this (−1: spp)
   int threads = 0;                ///< 0: every core
+  int width = -1, height = -1;    ///< film resolution override (−1: the scene's)
   bool progress = true;
 };
 

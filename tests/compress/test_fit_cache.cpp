@@ -1,0 +1,72 @@
+// The content-hash fit cache behind `facet run` and `compressed` scene materials: a second
+// request with the same file, preset and band range loads the cached .fbrdf instead of
+// fitting; a changed file or preset misses; a corrupt entry is refitted and replaced.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/model_registry.h"
+#include "brdf/rgl/acquisition.h"
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/util/error.h"
+#include "compress/fit_cache.h"
+#include "support/test_paths.h"
+
+using namespace facet;
+namespace fs = std::filesystem;
+
+namespace {
+std::string measure_small(const std::string& path, float albedo) {
+  BrdfPtr model = make_model("lambertian", ModelParams::parse({str("albedo=", albedo)}, "test"));
+  AcquisitionSettings s = acquisition_preset("small", false, true);
+  s.progress = false;
+  write_rgl_file(path, acquire_rgl(*model, s));
+  return path;
+}
+}  // namespace
+
+TEST_CASE("fit cache: hit on unchanged input, miss on changed content or preset, refit on corruption") {
+  std::string dir = test::scratch_dir("fit_cache");
+  std::string file = measure_small(dir + "/a.bsdf", 0.5f);
+  compress::CompressOptions o;
+  o.cache_dir = dir + "/cache";
+  o.progress = false;
+  o.lambda_min = 450;
+  o.lambda_max = 650;
+
+  compress::CachedFit first = compress::fit_cached(file, o);
+  REQUIRE_FALSE(first.reused);
+  REQUIRE(fs::exists(first.cache_path));
+  REQUIRE(fs::exists(first.cache_path + ".json"));
+  CHECK(first.report.contains("per_band"));
+
+  compress::CachedFit second = compress::fit_cached(file, o);
+  CHECK(second.reused);
+  CHECK(second.cache_path == first.cache_path);
+  // Same model either way: the cached file is what the first fit wrote.
+  Vec3 wi = normalize(Vec3{0.3f, 0.1f, 0.9f}), wo = normalize(Vec3{-0.2f, 0.4f, 0.8f});
+  CHECK(eval_at(*second.brdf, wi, wo, 550.f) == Approx(eval_at(*first.brdf, wi, wo, 550.f)).epsilon(1e-6));
+
+  // The band range is part of the key.
+  compress::CompressOptions narrow = o;
+  narrow.lambda_max = 600;
+  CHECK(compress::fit_cache_path(file, narrow) != first.cache_path);
+
+  // New content under the same name: another key, a new fit.
+  measure_small(file, 0.25f);
+  compress::CachedFit changed = compress::fit_cached(file, o);
+  CHECK_FALSE(changed.reused);
+  CHECK(changed.cache_path != first.cache_path);
+  // Acquisition and fit are both scale-equivariant (the NDF is normalised, wC uses ρ/median),
+  // so halving the albedo halves the compressed value: up to f16 rounding of the ~5 table
+  // entries in the product (2^-11 each, ≲ 3e-3 together).
+  CHECK(eval_at(*changed.brdf, wi, wo, 550.f) ==
+        Approx(0.5 * eval_at(*first.brdf, wi, wo, 550.f)).epsilon(3e-3));
+
+  // A corrupt cache entry is not trusted: it is refitted and replaced.
+  { std::ofstream(changed.cache_path, std::ios::binary | std::ios::trunc) << "FBRDF\0\0\0garbage"; }
+  compress::CachedFit repaired = compress::fit_cached(file, o);
+  CHECK_FALSE(repaired.reused);
+  CHECK(compress::fit_cached(file, o).reused);
+}

@@ -1,0 +1,76 @@
+// `facet run` end to end on tiny scenes: every output is written, the report carries the
+// figures, a second run reuses the cached fit, and a scene without measured materials never
+// touches compress/ (no cache folder, no fit).
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/model_registry.h"
+#include "brdf/rgl/acquisition.h"
+#include "brdf/rgl/rgl_tables.h"
+#include "renderer/run/scene_run.h"
+#include "support/test_paths.h"
+
+using namespace facet;
+namespace fs = std::filesystem;
+
+namespace {
+void write_scene(const std::string& path, const std::string& material_json) {
+  std::ofstream(path) << R"({
+  "camera": {"position": [0, 0.6, 3], "look_at": [0, 0, 0], "fov": 30},
+  "film": {"width": 24, "height": 24, "lambda_min": 400, "lambda_max": 700},
+  "integrator": {"spp": 4, "max_depth": 3, "seed": 5},
+  "materials": {"m": )" + material_json + R"(, "ground": {"type": "diffuse", "reflectance": 0.3}},
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "m", "tangent": [1, 0, 0]},
+             {"type": "rectangle", "center": [0, -0.8, 0], "u": [4, 0, 0], "v": [0, 0, -4], "material": "ground"}],
+  "environment": {"type": "studio"}
+})";
+}
+}  // namespace
+
+TEST_CASE("facet run: measured scene end to end, then from the cache") {
+  std::string dir = test::scratch_dir("run_measured");
+  BrdfPtr model = make_model("ggx_conductor", ModelParams::parse({"alpha=0.4", "metal=gold"}, "test"));
+  AcquisitionSettings s = acquisition_preset("small", false, true);
+  s.progress = false;
+  write_rgl_file(dir + "/gold.bsdf", acquire_rgl(*model, s));
+  write_scene(dir + "/scene.json", R"({"type": "measured", "file": "gold.bsdf"})");
+
+  render::RunOptions opt;
+  opt.scene = dir + "/scene.json";
+  opt.out_dir = dir + "/out";
+  opt.progress = false;
+  opt.truth_spp = 8;
+  nlohmann::json r = render::run_scene(opt);
+  for (const char* f : {"reference.exr", "reference.png", "compressed.exr", "compressed.png",
+                        "reference_high_spp.exr", "heatmap.png", "side_by_side.png",
+                        "error_vs_time.png", "report.md", "report.json"})
+    CHECK(fs::exists(opt.out_dir + "/" + f));
+  REQUIRE(r["fits"].size() == 1);
+  CHECK_FALSE(r["fits"][0]["reused_from_cache"].get<bool>());
+  CHECK(r["fits"][0]["report"]["compression_ratio"].get<double>() > 1.0);
+  // The sweep covers 1, 2, 4 spp for both materials.
+  CHECK(r["sweep"].size() == 6);
+  const auto& all = r["comparison"]["object"];
+  CHECK(all["count"].get<int>() > 0);
+  CHECK(all["mean"].get<double>() >= 0.0);
+
+  nlohmann::json again = render::run_scene(opt);
+  CHECK(again["fits"][0]["reused_from_cache"].get<bool>());
+}
+
+TEST_CASE("facet run: a scene without measured materials never touches compress/") {
+  std::string dir = test::scratch_dir("run_analytic");
+  write_scene(dir + "/scene.json", R"({"type": "diffuse", "reflectance": 0.7})");
+  render::RunOptions opt;
+  opt.scene = dir + "/scene.json";
+  opt.out_dir = dir + "/out";
+  opt.progress = false;
+  nlohmann::json r = render::run_scene(opt);
+  CHECK(r["fits"].empty());
+  CHECK(r.contains("note"));
+  CHECK(fs::exists(opt.out_dir + "/reference.exr"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/compressed.exr"));
+}
