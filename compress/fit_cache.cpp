@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "brdf/measured_file.h"
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 
 namespace facet::compress {
@@ -25,16 +26,6 @@ uint64_t hash_file(const std::string& path) {
     h = fnv1a64(buf.data(), size_t(in.gcount()), h);
   }
   return h;
-}
-
-void write_text_atomic(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) fail(path, ": cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -85,7 +76,7 @@ CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr 
   if (!out.cache_path.empty()) {
     fs::create_directories(o.cache_dir);
     save_fit(fit, out.cache_path);
-    write_text_atomic(out.cache_path + ".json", out.report.dump(1) + "\n");
+    write_text_file_atomic(out.cache_path + ".json", out.report.dump(1) + "\n");
   }
   return out;
 }

@@ -16,6 +16,7 @@
 #include "brdf/angles.h"
 #include "brdf/sampling.h"
 #include "brdf/spectrum.h"
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 
 namespace facet {
@@ -201,29 +202,11 @@ void write_merl(const std::string& path, std::span<const float> values) {
              cell_name(i));
       raw[c * MerlBrdf::kCells + i] = v < 0 ? -1.0 : double(v) / MerlBrdf::kScale[c];
     }
-  std::filesystem::path target(path);
-  std::filesystem::path tmp = target;
-  tmp += str(".tmp.", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, ": cannot create temporary file ", tmp.string());
-    int32_t dims[3] = {MerlBrdf::kThetaH, MerlBrdf::kThetaD, MerlBrdf::kPhiD};
-    out.write(reinterpret_cast<const char*>(dims), sizeof dims);
-    out.write(reinterpret_cast<const char*>(raw.data()), std::streamsize(raw.size() * sizeof(double)));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      fail(path, ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    fail(path, ": cannot move the written file into place");
-  }
+  AtomicFile out(path);
+  int32_t dims[3] = {MerlBrdf::kThetaH, MerlBrdf::kThetaD, MerlBrdf::kPhiD};
+  out.write(dims, sizeof dims);
+  out.write(raw.data(), raw.size() * sizeof(double));
+  out.commit();
 }
 
 void write_merl_from_model(const Brdf& model, const std::string& path) {

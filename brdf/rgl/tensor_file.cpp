@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 
 namespace facet {
@@ -281,30 +282,17 @@ void write_tensor_file(const std::string& path, const std::vector<TensorWriteFie
     pos += bytes[i];
   }
 
-  std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  std::FILE* out = std::fopen(tmp.c_str(), "wb");
-  if (!out) fail(path, ": cannot create '", tmp, "' (", std::strerror(errno), ")");
-  bool ok = std::fwrite(header.data(), 1, header.size(), out) == header.size();
+  AtomicFile out(path);
+  out.write(header.data(), header.size());
   uint64_t written = header.size();
   static const char zeros[8] = {};
-  for (size_t i = 0; ok && i < fields.size(); ++i) {
-    ok = std::fwrite(zeros, 1, offsets[i] - written, out) == offsets[i] - written;
+  for (size_t i = 0; i < fields.size(); ++i) {
+    out.write(zeros, offsets[i] - written);
     written = offsets[i];
-    if (ok && bytes[i] > 0) ok = std::fwrite(fields[i].data, 1, bytes[i], out) == bytes[i];
+    if (bytes[i] > 0) out.write(fields[i].data, bytes[i]);
     written += bytes[i];
   }
-  ok = (std::fflush(out) == 0) && ok;
-  int write_errno = errno;
-  ok = (std::fclose(out) == 0) && ok;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    fail(path, ": write failed (", std::strerror(write_errno), ")");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    int e = errno;
-    std::remove(tmp.c_str());
-    fail(path, ": cannot rename the temporary file into place (", std::strerror(e), ")");
-  }
+  out.commit();
 }
 
 float half_to_float(uint16_t h) {

@@ -23,37 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string temp_sibling(const std::string& path) {
-  fs::path p(path);
-  // ".<stem>.tmp<pid><ext>": hidden, per process, the extension kept last.
-  std::string name = ".";
-  name += p.stem().string();
-  name += ".tmp";
-  name += std::to_string(getpid());
-  name += p.extension().string();
-  return (p.parent_path() / name).string();
-}
-
-void write_atomic(const std::string& path, const char* data, size_t size) {
-  std::string tmp = temp_sibling(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, ": cannot open for writing: ", std::strerror(errno));
-    out.write(data, std::streamsize(size));
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      fail(path, ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    fail(path, ": cannot move the written file into place: ", ec.message());
-  }
-}
-
 std::string tail_of_file(const std::string& path, size_t max_chars) {
   std::ifstream in(path, std::ios::binary);
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -77,13 +46,6 @@ ScratchDir::~ScratchDir() {
   fs::remove_all(path_, ec);
 }
 
-void write_text_file_atomic(const std::string& path, const std::string& content) {
-  write_atomic(path, content.data(), content.size());
-}
-
-void write_binary_file_atomic(const std::string& path, const std::vector<unsigned char>& bytes) {
-  write_atomic(path, reinterpret_cast<const char*>(bytes.data()), bytes.size());
-}
 
 std::string gnuplot_path(const std::string& path) {
   if (path.find_first_of("'\n\r") != std::string::npos)

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <string>
+
+#include "brdf/util/atomic_file.h"
 #include <utility>
 #include <vector>
 
@@ -25,10 +27,6 @@ class ScratchDir {
   std::string path_;
 };
 
-/// Write `content` to `path` through a temporary file in the same folder and a rename.
-void write_text_file_atomic(const std::string& path, const std::string& content);
-/// Same for binary bytes.
-void write_binary_file_atomic(const std::string& path, const std::vector<unsigned char>& bytes);
 
 /// A gnuplot single-quoted string literal for a file path. Throws facet::Error for paths
 /// holding a quote or a line break, which scripts cannot carry safely.

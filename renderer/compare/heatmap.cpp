@@ -126,7 +126,7 @@ void write_figure(const std::string& png_path, const FigureLayout& L, int w, int
                   const std::vector<std::string>& panel_titles, const std::string& caption_text) {
   ScratchDir dir("facet-figure");
   for (size_t k = 0; k < panels.size(); ++k)
-    write_binary_file_atomic(dir.path() + "/panel" + std::to_string(k) + ".rgb", panels[k]);
+    write_file_atomic(dir.path() + "/panel" + std::to_string(k) + ".rgb", panels[k].data(), panels[k].size());
   std::string script = dir.path() + "/figure.gp";
   write_text_file_atomic(script, figure_script(L, w, h, scale, title, panel_titles, caption_text));
   run_gnuplot_to_png(script, png_path, "cd " + gnuplot_path(dir.path()));

@@ -8,23 +8,16 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 
 namespace facet::render {
 
 namespace {
 
-std::string temp_name(const std::string& path) {
-  namespace fs = std::filesystem;
-  fs::path p(path);
-  // Keep the extension last so OpenImageIO picks the right writer.
-  return (p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(getpid()) +
-                             p.extension().string())).string();
-}
-
 void write_with_oiio(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
                      const void* data) {
-  std::string tmp = temp_name(path);
+  std::string tmp = temp_sibling(path);
   auto out = OIIO::ImageOutput::create(tmp);
   if (!out) fail(path, ": cannot create an image writer: ", OIIO::geterror());
   if (!out->open(tmp, spec)) fail(path, ": cannot open for writing: ", out->geterror());
