@@ -8,7 +8,7 @@
 # Usage: scripts/main-job.sh [OUT_DIR]   (default: out/run)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-"$root/scripts/build.sh"
+FACET_TARGET=facet "$root/scripts/build.sh"
 facet="$root/build/bin/facet"
 out="${1:-$root/out/run}"
 mkdir -p "$root/out"
