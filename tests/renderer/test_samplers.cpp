@@ -36,6 +36,9 @@ TEST_CASE("chi-square: analytic material samplers from the model registry") {
       test::Chi2Options o;
       o.num_tests = tests;
       o.samples = 300000;
+      // The default α = 0.1 lobe at 83° spans only a few cells: the pdf integral per cell needs a
+      // fine Simpson grid (at the default 12 it is off by ~1 %, which 3·10⁵ samples resolve).
+      o.integration_res = 48;
       auto r = test::chi2_test_brdf(*m, wi, o);
       INFO(info.name << " wi = (" << wi.x << ", " << wi.y << ", " << wi.z << "): " << r.message);
       CHECK(r.passed);
