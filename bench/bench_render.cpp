@@ -1,8 +1,15 @@
 // Renderer throughput (issue 4's benchmark): the path tracer's rays per second on a diffuse
-// scene next to the raw Embree throughput of incoherent rays on the same BVH (origins on the
-// surfaces, uniformly random directions), measured in the same run and bracketing the render
-// (raw, render, raw) so that load on the machine affects both alike; then samples per second
-// with the first shape's material replaced by each material given on the command line.
+// scene next to the raw Embree throughput of the same scene's rays, measured in the same run:
+//   - "replay": a recording of the renderer's own rays (camera, bounce and shadow rays, traced
+//     by the same path tracer over the whole image at a few samples per pixel, in the
+//     renderer's tile/pixel/sample order), replayed through bare rtcIntersect1/rtcOccluded1
+//     calls — the like-for-like figure that the ≥ 60 % target refers to;
+//   - "random": origins on the surfaces, uniformly random directions (rtcIntersect1) — in an
+//     open scene most of them leave without a hit and cost Embree little;
+//   - camera rays alone (coherent primary rays).
+// The raw figures bracket the render (raw, render, raw) so that load on the machine affects
+// both alike. Then samples per second with the first shape's material replaced by each
+// material given on the command line.
 //
 // Run from the repository root:
 //   build/bin/bench_render [--scene scenes/default.json] [--spp 32] [--threads 0] [--rays 2000000]
@@ -27,6 +34,8 @@
 #include "brdf/util/error.h"
 #include "compress/compress.h"
 #include "renderer/film/camera.h"
+#include "renderer/film/spectral_film.h"
+#include "renderer/integrator/path_tracer.h"
 #include "renderer/integrator/rng.h"
 #include "renderer/lights/distribution.h"
 #include "renderer/render.h"
@@ -36,13 +45,9 @@ using namespace facet::render;
 
 namespace {
 
-struct Ray {
-  Vec3 o, d;
-};
-
 // Incoherent rays: a point on a random triangle (by area) of any shape, offset off the
 // surface, and a uniformly random direction on the side it was offset to.
-std::vector<Ray> make_rays(const Scene& scene, size_t n) {
+std::vector<TracedRay> make_random_rays(const Scene& scene, size_t n) {
   std::vector<std::pair<int, uint32_t>> tris;
   std::vector<double> areas;
   for (size_t s = 0; s < scene.shapes.size(); ++s)
@@ -51,7 +56,7 @@ std::vector<Ray> make_rays(const Scene& scene, size_t n) {
       areas.push_back(scene.shapes[s].mesh.triangle_area(t));
     }
   Distribution1D dist(areas);
-  std::vector<Ray> rays(n);
+  std::vector<TracedRay> rays(n);
   Pcg32 rng(12345, 1);
   for (auto& r : rays) {
     auto [s, t] = tris[dist.sample_discrete(rng.uniform())];
@@ -62,37 +67,103 @@ std::vector<Ray> make_rays(const Scene& scene, size_t n) {
     Vec3 n = dot(d, sp.ng) >= 0 ? sp.ng : -sp.ng;
     r.o = sp.p + n * (1e-4f * (1 + std::max({std::abs(sp.p.x), std::abs(sp.p.y), std::abs(sp.p.z)})));
     r.d = d;
+    r.tfar = std::numeric_limits<float>::infinity();
+    r.shadow = false;
   }
   return rays;
 }
 
 // Camera rays through every pixel (jittered), repeated to n: the renderer's primary rays.
-std::vector<Ray> make_camera_rays(const Scene& scene, size_t n) {
+std::vector<TracedRay> make_camera_rays(const Scene& scene, size_t n) {
   PinholeCamera cam(scene.camera, scene.film.width, scene.film.height);
-  std::vector<Ray> rays(n);
+  std::vector<TracedRay> rays(n);
   Pcg32 rng(777, 3);
   for (size_t i = 0; i < n; ++i) {
     size_t p = i % (size_t(scene.film.width) * scene.film.height);
     float x = float(p % scene.film.width) + rng.uniform(), y = float(p / scene.film.width) + rng.uniform();
-    rays[i] = {cam.origin(), cam.direction(x, y)};
+    rays[i] = {cam.origin(), cam.direction(x, y), std::numeric_limits<float>::infinity(), false};
   }
   return rays;
 }
 
-double raw_rays_per_second(const Scene& scene, const std::vector<Ray>& rays, int threads, double* hit_fraction) {
+// The renderer's own rays: the path tracer run with a ray log over the whole image, tile by
+// tile, pixel by pixel, `spp` samples each — the order render() traces them in (per thread) —
+// with the same per-sample seeding. `spp` is chosen from a pilot so that about n rays result.
+std::vector<TracedRay> record_renderer_rays(const Scene& scene, size_t n, int tile_size) {
+  const int w = scene.film.width, h = scene.film.height;
+  PinholeCamera camera(scene.camera, w, h);
+  WavelengthSampler wavelengths(scene.film.lambda_min, scene.film.lambda_max);
+  PathTracer tracer(scene);
+  auto sample = [&](int x, int y, int s) {
+    uint64_t pixel = uint64_t(y) * w + x;
+    Pcg32 rng = Pcg32::for_sample(scene.integrator.seed, pixel, uint64_t(s));
+    SampledSpectrum lambda, pdf;
+    wavelengths.sample(rng.uniform(), lambda, pdf);
+    Vec2 j = rng.uniform2();
+    return tracer.trace(camera.origin(), camera.direction(float(x) + j.x, float(y) + j.y), lambda, rng).rays;
+  };
+  uint64_t pilot_rays = 0, pilot_samples = 0;  // every 7th pixel, one sample
+  for (uint64_t p = 0; p < uint64_t(w) * h; p += 7, ++pilot_samples) pilot_rays += sample(int(p % w), int(p / w), 0);
+  double per_pixel = std::max(1.0, double(pilot_rays) / double(std::max<uint64_t>(1, pilot_samples)));
+  int spp = std::max(1, int(std::lround(double(n) / (per_pixel * w * h))));
+  std::vector<TracedRay> log;
+  log.reserve(size_t(1.1 * per_pixel * w * h * spp) + 1024);
+  tracer.set_ray_log(&log);
+  const int ts = std::max(1, tile_size), tiles_x = (w + ts - 1) / ts, tiles_y = (h + ts - 1) / ts;
+  for (int tile = 0; tile < tiles_x * tiles_y; ++tile) {
+    int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
+    for (int y = y0; y < std::min(h, y0 + ts); ++y)
+      for (int x = x0; x < std::min(w, x0 + ts); ++x)
+        for (int s = 0; s < spp; ++s) sample(x, y, s);
+  }
+  tracer.set_ray_log(nullptr);
+  return log;
+}
+
+// Bare Embree: one rtcIntersect1 or rtcOccluded1 per ray, every field set as the renderer
+// sets it, in parallel over consecutive blocks of 4096 rays.
+double raw_rays_per_second(const Scene& scene, const std::vector<TracedRay>& rays, int threads,
+                           double* hit_fraction) {
+  RTCScene handle = scene.embree->handle();
   std::atomic<uint64_t> hits{0};
   auto start = std::chrono::steady_clock::now();
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
       uint64_t h = 0;
-      for (size_t i = r.begin(); i != r.end(); ++i) h += scene.embree->intersect(rays[i].o, rays[i].d).hit;
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const TracedRay& t = rays[i];
+        RTCRayHit rh;
+        RTCRay& ray = rh.ray;
+        ray.org_x = t.o.x;
+        ray.org_y = t.o.y;
+        ray.org_z = t.o.z;
+        ray.dir_x = t.d.x;
+        ray.dir_y = t.d.y;
+        ray.dir_z = t.d.z;
+        ray.tnear = 0.f;
+        ray.tfar = t.tfar;
+        ray.time = 0.f;
+        ray.mask = 0xFFFFFFFFu;
+        ray.id = 0;
+        ray.flags = 0;
+        if (t.shadow) {
+          rtcOccluded1(handle, &ctx, &ray);
+          h += ray.tfar < 0.f;
+        } else {
+          rh.hit.geomID = rh.hit.primID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(handle, &ctx, &rh);
+          h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        }
+      }
       hits += h;
     });
   });
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (hit_fraction) *hit_fraction = double(hits) / rays.size();
-  return rays.size() / s;
+  if (hit_fraction) *hit_fraction = double(hits) / double(rays.size());
+  return double(rays.size()) / s;
 }
 
 struct Variant {
@@ -135,23 +206,34 @@ int main(int argc, char** argv) {
     Scene scene = load_scene(scene_path, so);
     std::printf("scene %s: %zu triangles, %dx%d, %d spp, %d threads\n", scene.path.c_str(), scene.triangle_count(),
                 scene.film.width, scene.film.height, spp, threads);
-    auto rays = make_rays(scene, nrays);
     RenderOptions ro;
     ro.progress = false;
-    raw_rays_per_second(scene, rays, threads, nullptr);  // warm-up
-    double hit = 0;
-    double raw1 = raw_rays_per_second(scene, rays, threads, &hit);
+    auto replay = record_renderer_rays(scene, nrays, ro.tile_size);
+    size_t shadow = 0;
+    for (const auto& r : replay) shadow += r.shadow;
+    auto random = make_random_rays(scene, nrays);
+    raw_rays_per_second(scene, replay, threads, nullptr);  // warm-up
+    double replay_hit = 0, random_hit = 0;
+    double replay1 = raw_rays_per_second(scene, replay, threads, &replay_hit);
+    double random1 = raw_rays_per_second(scene, random, threads, &random_hit);
     RenderResult r = render::render(scene, ro);
-    double raw2 = raw_rays_per_second(scene, rays, threads, nullptr);
-    double raw = 0.5 * (raw1 + raw2);
-    std::printf("raw Embree rtcIntersect1, incoherent: %.2f M rays/s (%.2f and %.2f; %.0f%% hit)\n", raw * 1e-6,
-                raw1 * 1e-6, raw2 * 1e-6, 100 * hit);
+    double random2 = raw_rays_per_second(scene, random, threads, nullptr);
+    double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
+    double raw_replay = 0.5 * (replay1 + replay2), raw_random = 0.5 * (random1 + random2);
     double cam_hit = 0;
     double cam = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, &cam_hit);
-    std::printf("raw Embree rtcIntersect1, camera rays: %.2f M rays/s (%.0f%% hit)\n", cam * 1e-6, 100 * cam_hit);
-    std::printf("renderer (diffuse scene):            %.2f M rays/s = %.0f%% of raw; %.3f M samples/s; %.2f rays/sample; %.2f s\n",
-                r.rays_per_second * 1e-6, 100 * r.rays_per_second / raw, r.samples_per_second * 1e-6,
-                double(r.rays) / r.samples, r.seconds);
+    std::printf("raw Embree, the renderer's rays replayed:  %6.2f M rays/s (%.2f and %.2f; %zu rays, %.0f%% shadow "
+                "rays, %.0f%% hit or occluded)\n",
+                raw_replay * 1e-6, replay1 * 1e-6, replay2 * 1e-6, replay.size(), 100.0 * shadow / replay.size(),
+                100 * replay_hit);
+    std::printf("raw Embree, random directions on surfaces: %6.2f M rays/s (%.2f and %.2f; %.0f%% hit)\n",
+                raw_random * 1e-6, random1 * 1e-6, random2 * 1e-6, 100 * random_hit);
+    std::printf("raw Embree, camera rays:                   %6.2f M rays/s (%.0f%% hit)\n", cam * 1e-6, 100 * cam_hit);
+    std::printf("renderer (diffuse scene):                  %6.2f M rays/s; %.3f M samples/s; %.2f rays/sample; %.2f s\n",
+                r.rays_per_second * 1e-6, r.samples_per_second * 1e-6, double(r.rays) / r.samples, r.seconds);
+    std::printf("renderer / raw replayed rays:  %.0f%%   (issue 4's target: >= 60%%)\n",
+                100 * r.rays_per_second / raw_replay);
+    std::printf("renderer / raw random rays:    %.0f%%\n", 100 * r.rays_per_second / raw_random);
 
     std::vector<Variant> variants;
     LoadOptions lo;

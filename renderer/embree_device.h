@@ -42,6 +42,9 @@ class EmbreeScene {
   /// True if anything blocks o + t·d for t ∈ (tnear, tfar).
   bool occluded(const Vec3& o, const Vec3& d, float tnear, float tfar) const;
 
+  /// The committed scene, for callers that issue Embree queries themselves (bench_render).
+  RTCScene handle() const { return scene_; }
+
   /// Throw facet::Error if Embree reported an error since the last check.
   void check() const;
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "brdf/sampling.h"
 
@@ -51,6 +52,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
   const auto& settings = scene_.integrator;
 
   for (int depth = 0;; ++depth) {
+    if (log_) log_->push_back({o, d, std::numeric_limits<float>::infinity(), false});
     RayHit hit = scene_.embree->intersect(o, d);
     ++out.rays;
     if (!hit.hit) {
@@ -141,6 +143,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
             Vec3 po = offset_origin(sp.p, ng, wl);
             float tfar = std::isinf(dist) ? dist : dist * (1.f - 1e-4f);
             ++out.rays;
+            if (log_) log_->push_back({po, wl, tfar, true});
             if (!scene_.embree->occluded(po, wl, 0.f, tfar)) {
               float w = power_heuristic(pdf_light, brdf.pdf(wi, wo));
               float c = wo.z * w / pdf_light;

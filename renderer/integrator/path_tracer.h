@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "renderer/integrator/rng.h"
 #include "renderer/scene/scene.h"
@@ -25,10 +26,21 @@ struct PathSample {
   uint32_t rays = 0;         ///< rays traced (closest-hit and shadow)
 };
 
+/// One ray as the path tracer hands it to Embree (bench_render replays them through bare
+/// Embree calls): closest-hit (rtcIntersect1, t ∈ (0, ∞)) or shadow (rtcOccluded1, t ∈ (0, tfar)).
+struct TracedRay {
+  Vec3 o, d;
+  float tfar;
+  bool shadow;
+};
+
 class PathTracer {
  public:
   explicit PathTracer(const Scene& scene);
   PathSample trace(const Vec3& origin, const Vec3& dir, const SampledSpectrum& lambda, Pcg32& rng) const;
+  /// Append every ray traced from now on to `log` (nullptr: stop). For one thread only: the
+  /// log is not synchronised.
+  void set_ray_log(std::vector<TracedRay>* log) { log_ = log; }
 
  private:
   struct LightChoice {
@@ -40,6 +52,7 @@ class PathTracer {
 
   const Scene& scene_;
   int num_lights_ = 0;
+  std::vector<TracedRay>* log_ = nullptr;
 };
 
 }  // namespace facet::render

@@ -61,7 +61,8 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
 Vec2 LatLongEnvironment::to_uv(const Vec3& d) const {
   float theta = std::acos(std::clamp(d.y, -1.f, 1.f));
   float phi = std::atan2(-d.z, d.x) - rotate_;
-  phi = std::fmod(phi, 2 * kPi);
+  // fmod returns its argument exactly when |phi| < 2π (always so without a rotation): skip it.
+  if (!(std::abs(phi) < 2 * kPi)) phi = std::fmod(phi, 2 * kPi);
   if (phi < 0) phi += 2 * kPi;
   return {phi / (2 * kPi), theta / kPi};
 }
@@ -113,12 +114,16 @@ EnvSample LatLongEnvironment::sample(Vec2 u) const {
 EnvSample LatLongEnvironment::sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const {
   float pdf_uv;
   Vec2 uv = dist_.sample(u, &pdf_uv);
-  float st = std::sin(uv.y * kPi);
+  float theta = uv.y * kPi;
+  float st = std::sin(theta);
   if (!(pdf_uv > 0) || !(st > 0)) return {};
   int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
   int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
   texel_radiance(x, y, lambda, out);
-  return {from_uv(uv), pdf_uv / (2 * kPi * kPi * st)};
+  // from_uv(uv), reusing sin θ (the same float expression, so the same bits).
+  float phi = uv.x * 2 * kPi + rotate_;
+  Vec3 dir{st * std::cos(phi), std::cos(theta), -st * std::sin(phi)};
+  return {dir, pdf_uv / (2 * kPi * kPi * st)};
 }
 
 float LatLongEnvironment::pdf(const Vec3& dir) const {

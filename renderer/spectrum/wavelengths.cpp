@@ -6,6 +6,13 @@
 #include "brdf/util/error.h"
 
 namespace facet::render {
+namespace {
+
+// std::fmin(std::fmax(l, lo), hi) for lo ≤ hi (neither NaN), NaN l giving lo like fmax does,
+// without the two libm calls the compiler emits for fmin/fmax.
+inline float clamp_range(float l, float lo, float hi) { return l > hi ? hi : (l >= lo ? l : lo); }
+
+}  // namespace
 
 WavelengthSampler::WavelengthSampler(float lambda_min, float lambda_max)
     : min_(lambda_min), max_(lambda_max) {
@@ -19,7 +26,7 @@ float WavelengthSampler::sample_one(float u) const {
   if (visible_) {
     // Inverse CDF of pdf(λ) = 0.0039398042 / cosh²(0.0072 (λ − 538)) on [360, 830].
     float l = 538.f - 138.888889f * std::atanh(0.85691062f - 1.82750197f * u);
-    return std::fmin(std::fmax(l, min_), max_);
+    return clamp_range(l, min_, max_);
   }
   return min_ + u * (max_ - min_);
 }
@@ -43,7 +50,7 @@ void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum
       // the density needs no transcendental function.
       float v = 0.85691062f - 1.82750197f * uk;
       float l = 538.f - 138.888889f * 0.5f * std::log((1.f + v) / (1.f - v));
-      lambda[k] = std::fmin(std::fmax(l, min_), max_);
+      lambda[k] = clamp_range(l, min_, max_);
       pdf_out[k] = 0.0039398042f * (1.f - v * v);
     } else {
       lambda[k] = min_ + uk * (max_ - min_);
