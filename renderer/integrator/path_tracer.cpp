@@ -2,6 +2,7 @@
 #include "renderer/integrator/path_tracer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -27,6 +28,8 @@ bool is_black(const SampledSpectrum& s) {
 
 PathTracer::PathTracer(const Scene& scene) : scene_(scene) {
   num_lights_ = int(scene.area_lights.size()) + (scene.environment ? 1 : 0);
+  for (size_t m = 0; m < scene.materials.size() && m < size_t(kDiffuseCache); ++m)
+    diffuse_.push_back(dynamic_cast<const DiffuseBrdf*>(scene.materials[m].brdf.get()));
 }
 
 // Lights are chosen uniformly: simple, and exact for the densities MIS needs.
@@ -50,6 +53,22 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
   Vec3 o = origin, d = direction;
   float prev_pdf = 0.f;  // solid-angle density of the BRDF sample that made this ray
   const auto& settings = scene_.integrator;
+  // The BRDF value for wi and wo both above the surface (as at every call below). Diffuse
+  // materials: computed once per path with the floats DiffuseBrdf::eval computes.
+  uint32_t diffuse_done = 0;  // bit m: diffuse_f[m] holds material m's ρ(λ)/π
+  std::array<SampledSpectrum, kDiffuseCache> diffuse_f;
+  auto eval_brdf = [&](const Brdf& brdf, int material, const Vec3& wi, const Vec3& wo, SampledSpectrum& out) {
+    const DiffuseBrdf* diffuse = material < int(diffuse_.size()) ? diffuse_[material] : nullptr;
+    if (!diffuse) {
+      brdf.eval(wi, wo, lambda, out);
+      return;
+    }
+    if (!(diffuse_done & (1u << material))) {
+      for (int k = 0; k < kWavelengths; ++k) diffuse_f[material][k] = diffuse->reflectance(lambda[k]) * kInvPi;
+      diffuse_done |= 1u << material;
+    }
+    out = diffuse_f[material];
+  };
 
   for (int depth = 0;; ++depth) {
     if (log_) log_->push_back({o, d, std::numeric_limits<float>::infinity(), false});
@@ -138,7 +157,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
           out.has_cos_light = true;
         }
         if (wo.z > 0 && dot(wl, ng) > 0 && !is_black(le)) {
-          brdf.eval(wi, wo, lambda, f);
+          eval_brdf(brdf, shape.material, wi, wo, f);
           if (!is_black(f)) {
             Vec3 po = offset_origin(sp.p, ng, wl);
             float tfar = std::isinf(dist) ? dist : dist * (1.f - 1e-4f);
@@ -159,7 +178,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     if (!(bs.pdf > 0) || !std::isfinite(bs.pdf) || bs.wo.z <= 0) break;
     Vec3 wo_world = frame.to_world(bs.wo);
     if (dot(wo_world, ng) <= 0) break;  // below the geometric surface: shading-normal leak
-    brdf.eval(wi, bs.wo, lambda, f);
+    eval_brdf(brdf, shape.material, wi, bs.wo, f);
     float c = bs.wo.z / bs.pdf;
     float max_beta = 0.f;
     for (int k = 0; k < kWavelengths; ++k) {

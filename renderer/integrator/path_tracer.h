@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "renderer/integrator/rng.h"
+#include "renderer/materials/diffuse.h"
 #include "renderer/scene/scene.h"
 #include "renderer/spectrum/wavelengths.h"
 
@@ -52,6 +53,11 @@ class PathTracer {
 
   const Scene& scene_;
   int num_lights_ = 0;
+  /// Per material (the first kDiffuseCache): the scene's diffuse material, or nullptr. Its
+  /// value ρ(λ)/π does not depend on the directions above the surface, so trace() evaluates
+  /// it once per path and material instead of at every NEE and bounce.
+  static constexpr int kDiffuseCache = 32;
+  std::vector<const DiffuseBrdf*> diffuse_;
   std::vector<TracedRay>* log_ = nullptr;
 };
 

@@ -39,11 +39,6 @@ double product_integral(const float* a, const float* b) {
 
 }  // namespace
 
-Xyz cmf(float lambda) {
-  Lerp l = locate(lambda);
-  return {at(kXBar, l), at(kYBar, l), at(kZBar, l)};
-}
-
 float d65(float lambda) { return at(kD65, locate(lambda)); }
 
 double y_integral() {

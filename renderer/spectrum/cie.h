@@ -17,8 +17,17 @@ struct Xyz {
   float x = 0, y = 0, z = 0;
 };
 
-/// (x̄, ȳ, z̄)(λ), linear between the 5 nm samples, zero outside [360, 830].
-Xyz cmf(float lambda);
+/// (x̄, ȳ, z̄)(λ), linear between the 5 nm samples, zero outside [360, 830]. Inline: the film
+/// evaluates it for every wavelength of every sample.
+inline Xyz cmf(float lambda) {
+  if (!(lambda >= kLambdaMin && lambda <= kLambdaMax)) return {};  // also NaN
+  float x = (lambda - kLambdaMin) / kStep;
+  int i = static_cast<int>(x);
+  if (i >= kSamples - 1) i = kSamples - 2;
+  float t = x - static_cast<float>(i);
+  return {(1 - t) * kXBar[i] + t * kXBar[i + 1], (1 - t) * kYBar[i] + t * kYBar[i + 1],
+          (1 - t) * kZBar[i] + t * kZBar[i + 1]};
+}
 /// D65 relative spectral power (100 at 560 nm), linear between samples, zero outside.
 float d65(float lambda);
 
