@@ -10,6 +10,8 @@
 #include "brdf/util/error.h"
 #include "brdf/sampling.h"
 #include "render_test_util.h"
+#include "renderer/film/camera.h"
+#include "renderer/integrator/path_tracer.h"
 
 using namespace facet;
 using namespace facet::render;
@@ -171,4 +173,44 @@ TEST_CASE("the bundled default scene: 16 spp against 512 spp (block Z-test)", "[
   INFO("max |Z| " << z.max_abs_z << " (threshold " << z.threshold << ")");
   CHECK(z.passed());
   CHECK(lo.nan_samples + hi.nan_samples == 0);
+}
+
+// bench_render replays the log as the renderer's own rays: it must hold every ray the path
+// tracer counts, in order, starting with the camera ray, and stop when detached.
+TEST_CASE("the path tracer's ray log holds every ray it traces") {
+  std::string dir = test::scratch_dir("ray_log");
+  Scene s = load_scene(bunny_scene(dir, "s.json", 0.8f, 16), test::overrides(1));
+  PathTracer tracer(s);
+  PinholeCamera camera(s.camera, s.film.width, s.film.height);
+  WavelengthSampler wavelengths(s.film.lambda_min, s.film.lambda_max);
+  std::vector<TracedRay> log;
+  tracer.set_ray_log(&log);
+  uint64_t rays = 0;
+  size_t shadow = 0, bounce = 0;
+  for (int p = 0; p < 256; ++p) {
+    Pcg32 rng = Pcg32::for_sample(1, uint64_t(p), 0);
+    SampledSpectrum lambda, pdf;
+    wavelengths.sample(rng.uniform(), lambda, pdf);
+    size_t first = log.size();
+    Vec3 d = camera.direction(float(p % 16) + 0.5f, float(p / 16) + 0.5f);
+    PathSample ps = tracer.trace(camera.origin(), d, lambda, rng);
+    rays += ps.rays;
+    REQUIRE(log.size() == first + ps.rays);
+    CHECK(!log[first].shadow);
+    CHECK(log[first].o.x == camera.origin().x);
+    CHECK(log[first].d.z == d.z);
+    for (size_t i = first + 1; i < log.size(); ++i) {
+      (log[i].shadow ? shadow : bounce) += 1;
+      CHECK((log[i].shadow ? log[i].tfar > 0 : std::isinf(log[i].tfar)));
+    }
+  }
+  CHECK(log.size() == rays);
+  CHECK(shadow > 0);  // the bunny and ground see the studio and the disk light: NEE happens
+  CHECK(bounce > 0);
+  tracer.set_ray_log(nullptr);
+  Pcg32 rng(3, 4);
+  SampledSpectrum lambda, pdf;
+  wavelengths.sample(0.5f, lambda, pdf);
+  tracer.trace(camera.origin(), camera.direction(8, 8), lambda, rng);
+  CHECK(log.size() == rays);
 }
