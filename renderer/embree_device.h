@@ -59,4 +59,56 @@ class EmbreeScene {
   mutable std::atomic<bool> has_error_{false};
 };
 
+// The queries are inline: the path tracer issues one or two per vertex.
+inline RayHit EmbreeScene::intersect(const Vec3& o, const Vec3& d, float tnear, float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = o.x;
+  rh.ray.org_y = o.y;
+  rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x;
+  rh.ray.dir_y = d.y;
+  rh.ray.dir_z = d.z;
+  rh.ray.tnear = tnear;
+  rh.ray.tfar = tfar;
+  rh.ray.time = 0.f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  // Embree reads only geomID and instID of the hit (Ng, u, v, primID are written on a hit).
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &ctx, &rh);
+  RayHit r;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return r;
+  r.hit = true;
+  r.t = rh.ray.tfar;
+  r.u = rh.hit.u;
+  r.v = rh.hit.v;
+  r.geom_id = rh.hit.geomID;
+  r.prim_id = rh.hit.primID;
+  return r;
+}
+
+inline bool EmbreeScene::occluded(const Vec3& o, const Vec3& d, float tnear, float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay ray;
+  ray.org_x = o.x;
+  ray.org_y = o.y;
+  ray.org_z = o.z;
+  ray.dir_x = d.x;
+  ray.dir_y = d.y;
+  ray.dir_z = d.z;
+  ray.tnear = tnear;
+  ray.tfar = tfar;
+  ray.time = 0.f;
+  ray.mask = 0xFFFFFFFFu;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene_, &ctx, &ray);
+  return ray.tfar < 0.f;  // Embree sets tfar = −∞ on a hit
+}
+
 }  // namespace facet::render
