@@ -7,8 +7,10 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "renderer/integrator/rng.h"
+#include "renderer/materials/diffuse.h"
 #include "renderer/scene/scene.h"
 #include "renderer/spectrum/wavelengths.h"
 
@@ -25,10 +27,21 @@ struct PathSample {
   uint32_t rays = 0;         ///< rays traced (closest-hit and shadow)
 };
 
+/// One ray as the path tracer hands it to Embree (bench_render replays them through bare
+/// Embree calls): closest-hit (rtcIntersect1, t ∈ (0, ∞)) or shadow (rtcOccluded1, t ∈ (0, tfar)).
+struct TracedRay {
+  Vec3 o, d;
+  float tfar;
+  bool shadow;
+};
+
 class PathTracer {
  public:
   explicit PathTracer(const Scene& scene);
   PathSample trace(const Vec3& origin, const Vec3& dir, const SampledSpectrum& lambda, Pcg32& rng) const;
+  /// Append every ray traced from now on to `log` (nullptr: stop). For one thread only: the
+  /// log is not synchronised.
+  void set_ray_log(std::vector<TracedRay>* log) { log_ = log; }
 
  private:
   struct LightChoice {
@@ -40,6 +53,12 @@ class PathTracer {
 
   const Scene& scene_;
   int num_lights_ = 0;
+  /// Per material (the first kDiffuseCache): the scene's diffuse material, or nullptr. Its
+  /// value ρ(λ)/π does not depend on the directions above the surface, so trace() evaluates
+  /// it once per path and material instead of at every NEE and bounce.
+  static constexpr int kDiffuseCache = 32;
+  std::vector<const DiffuseBrdf*> diffuse_;
+  std::vector<TracedRay>* log_ = nullptr;
 };
 
 }  // namespace facet::render
