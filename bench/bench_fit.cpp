@@ -13,7 +13,8 @@
 // Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
 //          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --joint 0|1 --rank K --warm 0|1
-//          --wi-exp Q (wI^Q)
+//          --wi-exp Q (wI^Q) --mono 0|1 (non-increasing G) --rescale 0|1|2 (2: ρs only) --wc-p P
+//          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
 // αy = 0.3, lobe width ∝ (λ/550)^-0.5, a blue Schlick F0 peak at 470 nm over a dark diffuse
@@ -36,7 +37,10 @@
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
 #include "brdf/util/progress.h"
+#include "brdf/angles.h"
 #include "compress/compress.h"
+#include "compress/metrics.h"
+#include "compress/resample.h"
 #include "tests/compress/test_models.h"
 
 using namespace facet;
@@ -52,8 +56,10 @@ struct Args {
   float lmin = 0, lmax = 1e30f;
   std::vector<int> grid;
   int bands = 195;
-  int sqrt_th = -1, sweeps = -1, joint = -1, rank = -1, warm = -1;
-  double tol = -1, wi_exp = -1;
+  int sqrt_th = -1, sweeps = -1, joint = -1, rank = -1, warm = -1, mono = -1, rescale = -1;
+  double tol = -1, wi_exp = -1, wc_p = -1;
+  bool diag = false;
+  std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -81,6 +87,94 @@ std::shared_ptr<test::TestGgx> synthetic(int nb) {
   g->native = l;
   g->prepare_bands();
   return g;
+}
+
+
+// --diag: where the residuals of a fit are. Relative error |fm − fr|/(fr + eps) of fr over the
+// validation pairs, its median binned by max(θi, θo), θh and θd, for a few bands; and the same
+// at the fit-grid nodes themselves (on-grid) against off-grid pairs, which separates what the
+// model cannot represent from what the interpolation between nodes loses.
+void print_diag(const Brdf& ref, const compress::FitResult& r) {
+  const auto& lam = r.model.wavelengths;
+  std::vector<size_t> picks;
+  for (float want : {400.f, 450.f, 500.f, 600.f, 750.f}) {
+    size_t best = 0;
+    for (size_t b = 0; b < lam.size(); ++b)
+      if (std::abs(lam[b] - want) < std::abs(lam[best] - want)) best = b;
+    picks.push_back(best);
+  }
+  auto rnb = ref.bands();
+  auto errs = [&](const std::vector<Vec3>& wi, const std::vector<Vec3>& wo, size_t b, std::vector<float>& rel,
+                  std::vector<float>& frv) {
+    std::vector<float> a(rnb.size()), m(lam.size());
+    rel.clear();
+    frv.clear();
+    double mean = 0;
+    std::vector<float> fr(wi.size()), fm(wi.size());
+    size_t rb = 0;
+    for (size_t k = 0; k < rnb.size(); ++k) if (rnb[k] == lam[b]) rb = k;
+    for (size_t p = 0; p < wi.size(); ++p) {
+      ref.eval_bands(wi[p], wo[p], a);
+      r.brdf->eval_bands(wi[p], wo[p], m);
+      fr[p] = a[rb];
+      fm[p] = m[b];
+      mean += fr[p];
+    }
+    mean /= double(std::max<size_t>(1, wi.size()));
+    double eps = std::max(1e-3 * mean, 1e-12);
+    for (size_t p = 0; p < wi.size(); ++p) {
+      rel.push_back(float(std::abs(fm[p] - fr[p]) / (std::abs(fr[p]) + eps)));
+      frv.push_back(fm[p] - fr[p]);
+    }
+  };
+  auto median = [](std::vector<float> v) {
+    if (v.empty()) return 0.f;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  compress::ValidationSet vs = compress::make_validation_set(ref, 16384);
+  compress::SampleSet ss = compress::make_sample_set(r.model.grid);
+  // A subsample of the grid nodes (every 7th) for the on-grid error.
+  std::vector<Vec3> gwi, gwo;
+  for (size_t j = 0; j < ss.size(); j += 7) {
+    gwi.push_back(ss.wi[j]);
+    gwo.push_back(ss.wo[j]);
+  }
+  for (size_t b : picks) {
+    std::vector<float> rel, d, grel, gd;
+    errs(vs.wi, vs.wo, b, rel, d);
+    errs(gwi, gwo, b, grel, gd);
+    std::printf("diag band %.0f nm: rel p50 off-grid (validation) %.3f, on-grid nodes %.3f\n", lam[b], median(rel),
+                median(grel));
+    auto binned = [&](const char* name, auto key, int nbins, double lo, double hi, const std::vector<Vec3>& wi,
+                      const std::vector<Vec3>& wo, const std::vector<float>& e, const std::vector<float>& sd) {
+      std::vector<std::vector<float>> bins(nbins);
+      std::vector<double> bias(nbins, 0.0);
+      for (size_t p = 0; p < wi.size(); ++p) {
+        double x = key(wi[p], wo[p]);
+        int k = std::clamp(int((x - lo) / (hi - lo) * nbins), 0, nbins - 1);
+        bins[k].push_back(e[p]);
+        bias[k] += sd[p] > 0 ? 1 : -1;
+      }
+      std::printf("  %-10s", name);
+      for (int k = 0; k < nbins; ++k)
+        std::printf(" %5.0f:%5.3f(%+.2f,n%zu)", lo + (hi - lo) * (k + 0.5) / nbins, median(bins[k]),
+                    bins[k].empty() ? 0.0 : bias[k] / bins[k].size(), bins[k].size());
+      std::printf("\n");
+    };
+    const double deg = 180.0 / kPiD;
+    auto th_max = [&](const Vec3& i, const Vec3& o) { return std::max(theta_of(i), theta_of(o)) * deg; };
+    auto th_h = [&](const Vec3& i, const Vec3& o) { return dirs_to_half_diff(i, o).theta_h * deg; };
+    auto th_d = [&](const Vec3& i, const Vec3& o) { return dirs_to_half_diff(i, o).theta_d * deg; };
+    auto ph_d = [&](const Vec3& i, const Vec3& o) { return dirs_to_half_diff(i, o).phi_d * deg; };
+    binned("max th_io", th_max, 9, 0, 90, vs.wi, vs.wo, rel, d);
+    binned("  on-grid", th_max, 9, 0, 90, gwi, gwo, grel, gd);
+    binned("theta_h", th_h, 9, 0, 90, vs.wi, vs.wo, rel, d);
+    binned("  on-grid", th_h, 9, 0, 90, gwi, gwo, grel, gd);
+    binned("theta_d", th_d, 9, 0, 90, vs.wi, vs.wo, rel, d);
+    binned("  on-grid", th_d, 9, 0, 90, gwi, gwo, grel, gd);
+    binned("phi_d", ph_d, 6, 0, 180, vs.wi, vs.wo, rel, d);
+  }
 }
 
 // Run one preset; returns the report as JSON text (in the child).
@@ -122,11 +216,16 @@ std::string run_one(const Args& a, const std::string& preset) {
     if (a.joint >= 0) fo.joint_step = a.joint == 1;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
     if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
+    if (a.mono >= 0) fo.monotone_g = a.mono == 1;
+    if (a.rescale >= 0) fo.rescale_linear = a.rescale;
+    if (a.wc_p >= 0) fo.weights.p = a.wc_p;
     if (a.rank >= 0) o.max_rank = a.rank;
     o.grid = &grid;
     o.fitter = &fo;
   }
   compress::FitResult r = compress::fit_brdf(*brdf, o);
+  if (a.diag) print_diag(*brdf, r);
+  std::fflush(stdout);
   auto j = r.report.to_json(false);
   return j.dump();
 }
@@ -217,6 +316,49 @@ int run_cases() {
   return 0;
 }
 
+
+// --vs-model NAME: how far the measured file is from the analytic model it was measured from
+// (relative error of fr on the validation pairs, median binned by max(θi, θo)), at 450, 550
+// and 650 nm: the part of the fit error that is the file's own (interpolation of the RGL
+// tables, fr = stored/cosθo near the horizon).
+int run_vs_model(const Args& a) {
+  LoadOptions lo;
+  BrdfPtr file = load_measured(a.file, lo);
+  BrdfPtr model = make_model(a.vs_model, ModelParams::parse(a.params, "--param"));
+  compress::ValidationSet vs = compress::make_validation_set(*file, 16384);
+  std::vector<float> lam = {400.f, 450.f, 500.f, 600.f};
+  const double deg = 180.0 / kPiD;
+  std::vector<std::vector<float>> bins(9);
+  std::vector<float> all;
+  std::vector<float> f(lam.size()), m(lam.size());
+  double meanf = 0;
+  for (size_t p = 0; p < vs.size(); ++p) {
+    file->eval(vs.wi[p], vs.wo[p], lam, f);
+    meanf += f[1];
+  }
+  meanf /= double(vs.size());
+  for (size_t p = 0; p < vs.size(); ++p) {
+    file->eval(vs.wi[p], vs.wo[p], lam, f);
+    model->eval(vs.wi[p], vs.wo[p], lam, m);
+    double th = std::max(theta_of(vs.wi[p]), theta_of(vs.wo[p])) * deg;
+    int k = std::clamp(int(th / 10), 0, 8);
+    for (size_t b = 0; b < lam.size(); ++b) {
+      float r = float(std::abs(f[b] - m[b]) / (std::abs(m[b]) + 1e-3 * meanf));
+      bins[k].push_back(r);
+      all.push_back(r);
+    }
+  }
+  auto median = [](std::vector<float> v) {
+    if (v.empty()) return 0.f;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("file vs model %s: rel p50 %.3f (400/450/500/600 nm)\n  max th_io", a.vs_model.c_str(), median(all));
+  for (int k = 0; k < 9; ++k) std::printf("  %d:%.3f", k * 10 + 5, median(bins[k]));
+  std::printf("\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -232,6 +374,11 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (s == "--synthetic") a.synthetic = true;
+    else if (s == "--diag") a.diag = true;
+    else if (s == "--mono") a.mono = std::stoi(next());
+    else if (s == "--rescale") a.rescale = std::stoi(next());
+    else if (s == "--wc-p") a.wc_p = std::stod(next());
+    else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();
     else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());
@@ -253,6 +400,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (!a.vs_model.empty() && !a.file.empty()) return run_vs_model(a);
   if (a.file.empty() && !a.synthetic && a.model.empty()) {
     std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [options]\n");
     return 2;

@@ -79,7 +79,7 @@ struct State {
   }
 
   // Gauss-Newton step on G with backtracking; returns the new E (or E_cur if rejected).
-  double update_g(int& rejected) {
+  double update_g(int& rejected, bool monotone) {
     int ng = int(G.size());
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(ng, ng);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(ng);
@@ -125,6 +125,8 @@ struct State {
     double step = 1.0;
     for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
       for (int p = 0; p < nf; ++p) trial[free[p]] = std::max(0.0, G[free[p]] + step * delta(p));
+      if (monotone)  // a running minimum: the largest non-increasing table under the step
+        for (int k = 1; k < ng; ++k) trial[k] = std::min(trial[k], trial[k - 1]);
       compute_gg(trial, gg_trial);
       double E_new = energy(gg_trial);
       if (E_new <= E_cur) {
@@ -257,6 +259,45 @@ struct State {
     if (den > 0) rd = std::max(0.0, num / den);
   }
 
+  // ρd, ρs by non-negative least squares with weights wV·wI (no wC): 2x2 normal equations,
+  // and if the solution leaves the positive quadrant the better of the two one-scalar fits.
+  void rescale_linear(bool rs_only) {
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        if (w[j] == 0) continue;
+        double wj = s.wvi[j], q = D[c] * F[s.f_node[j]] * gg[j];
+        a11 += wj;
+        a12 += wj * q;
+        a22 += wj * q * q;
+        b1 += wj * y[j];
+        b2 += wj * q * y[j];
+      }
+    }
+    double det = a11 * a22 - a12 * a12;
+    if (!(a11 > 0) || !(a22 > 0)) return;
+    if (rs_only) {
+      double ns = std::max(0.0, (b2 - rd * a12) / a22);
+      if (std::isfinite(ns)) rs = ns;
+      return;
+    }
+    double nd = 0, ns = 0;
+    if (det > 1e-12 * a11 * a22) {
+      nd = (a22 * b1 - a12 * b2) / det;
+      ns = (a11 * b2 - a12 * b1) / det;
+    }
+    if (!(nd >= 0 && ns >= 0)) {
+      // One scalar at zero: compare the two boundary minimisers by their error.
+      double sd = std::max(0.0, b1 / a11), ss = std::max(0.0, b2 / a22);
+      double ed = -2 * sd * b1 + sd * sd * a11, es = -2 * ss * b2 + ss * ss * a22;
+      if (ed < es) { nd = sd; ns = 0; } else { nd = 0; ns = ss; }
+    }
+    if (std::isfinite(nd) && std::isfinite(ns)) {
+      rd = nd;
+      rs = ns;
+    }
+  }
+
   void normalise() {
     double sd = d_cos_integral(D, s.grid), sf = *std::max_element(F.begin(), F.end()), sg = G[0];
     if (!(sd > 0) || !(sf > 0) || !(sg > 0) || !std::isfinite(sd * sf * sg * sg)) return;
@@ -373,7 +414,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
       }
       st.update_f();
       record(1);
-      st.update_g(out.g_rejected);
+      st.update_g(out.g_rejected, opt.monotone_g);
       record(2);
       st.update_rs();
       record(3);
@@ -401,6 +442,10 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     }
   }
   if (E <= exact) out.converged = true;
+  if (opt.rescale_linear) {
+    st.rescale_linear(opt.rescale_linear == 2);
+    E = st.energy(st.gg);
+  }
   st.fill_holes();
   out.E = E;
   out.tables.rho_d = float(st.rd);

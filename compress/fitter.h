@@ -42,6 +42,14 @@
 //    comes with large θi, θo), so the data fix their product better than either; a fit that
 //    drives E very low can end with F huge and G tiny there, which interpolates badly off the
 //    grid. Plain ALS from our initialisation stays clear of it in practice (presets.cpp).
+//  - Beyond the paper (option rescale_linear; on in the default preset, presets.cpp): the
+//    compressive weight wC makes the tables follow the shape of the data across its dynamic
+//    range, but it also biases the fitted scale low where the model cannot follow the data
+//    (bright values get less say). After the sweeps, ρd and ρs are refitted, with D, F, G held,
+//    by the 2x2 non-negative least squares of the cosine-weighted values (w = wV·wI, no wC),
+//    so the model's absolute level (what a renderer sees) matches the data's. This changes the
+//    objective, so E (with wC) can rise in this last step; it is not one of the monotone block
+//    updates and is not in the block trace; BandFit::E is the E of the returned tables.
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
 //    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
@@ -66,6 +74,10 @@ struct FitterOptions {
   bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours;
                               ///< the presets turn it off, presets.cpp says why)
   int als_every = 1;          ///< with joint_step: the alternating blocks run every N-th sweep
+  int rescale_linear = 0;  ///< after the sweeps, refit with w = wV·wI only (see above): 0 no,
+                          ///< 1 ρd and ρs, 2 ρs only
+  bool monotone_g = false;    ///< keep G non-increasing in θ (shadowing grows toward the
+                              ///< horizon): each G step is projected onto that cone; ours
   WeightParams weights;
   bool progress = true;
 };
