@@ -59,8 +59,13 @@ Preset make_preset(const std::string& name) {
     // model they were measured from (bench_fit FILE --vs-model morpho), and the factored model
     // cannot follow that part: where it cannot, p = 1.4 lets it sit low on the bright values
     // (the compressed render was darker in the sheen); p = 1.0 gives them more say.
+    // Also measured there and not taken: 30 sweeps instead of 8 (rel p50 0.259, nrmse 0.366:
+    // lower E on the grid, worse off it), 3-4 sweeps (same as 8), φd 24 or θd 48 (no change),
+    // wI exponent 0.5 / 0.7 (no change), rank 0 (0.213, 5x larger file), a non-increasing G
+    // (fitter.h monotone_g: no change), the linear rescale of ρd, ρs (fitter.h: nrmse 0.280 but
+    // rel p50 0.28-0.30).
     p.fitter.weights.p = 1.0;
-    p.summary = "default: grid 48(sqrt)x24x32x12, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
+    p.summary = "default: grid 48(sqrt)x24x32x12, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts, wC exponent p = 1";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }

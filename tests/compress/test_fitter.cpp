@@ -219,3 +219,56 @@ TEST_CASE("extreme data: zero band, NaN, negative, huge, partial domains") {
     }
   }
 }
+
+TEST_CASE("options beyond the presets: monotone G and the linear rescale of rho_d, rho_s") {
+  test::TestGgx g;
+  g.ax = 0.12f;
+  g.ay = 0.35f;
+  auto data = resample(g, small_grid(), std::vector<float>{550.f}, false);
+  SECTION("monotone_g keeps G non-increasing and E non-increasing") {
+    FitterOptions o = quiet(15, 0.0);
+    o.abs_tol = 0;
+    o.record_blocks = true;
+    o.monotone_g = true;
+    BandFit f = fit_band(data.samples, data.band(0), o);
+    // The same rounding bound as in the monotonicity test above (1e-9 relative).
+    for (size_t k = 1; k < f.block_trace.size(); ++k)
+      CHECK(f.block_trace[k] <= f.block_trace[k - 1] * (1 + 1e-9));
+    for (size_t k = 1; k < f.tables.G.size(); ++k) CHECK(f.tables.G[k] <= f.tables.G[k - 1]);
+    check_tables(f.tables);
+  }
+  SECTION("rescale_linear minimises the wC-free error over rho_d, rho_s") {
+    FitterOptions o = quiet(10, 0.0);
+    o.rescale_linear = 1;
+    BandFit f = fit_band(data.samples, data.band(0), o);
+    check_tables(f.tables);
+    // The returned (ρd, ρs) minimise Σ wV·wI (ρM − ρ*)² with D, F, G held: moving either by
+    // ±1 % cannot lower it (a convex quadratic at its minimiser, or at a zero bound).
+    const SampleSet& s = data.samples;
+    FactoredModel m;
+    m.grid = s.grid;
+    m.wavelengths = {550.f};
+    m.bands = {f.tables};
+    auto err = [&](float rd, float rs) {
+      BandTables t = f.tables;
+      t.rho_d = rd;
+      t.rho_s = rs;
+      double e = 0;
+      for (size_t j = 0; j < s.size(); ++j) {
+        float y = data.band(0)[j];
+        if (std::isnan(y)) continue;
+        Lookup l;
+        if (!make_lookup(s.grid, s.wi[j], s.wo[j], l)) continue;
+        double r = eval_tables(t, s.grid, l) - y;
+        e += double(s.wvi[j]) * r * r;
+      }
+      return e;
+    };
+    double e0 = err(f.tables.rho_d, f.tables.rho_s);
+    // Float evaluation of ~1e4 terms: 1e-6 relative slack.
+    for (float k : {0.99f, 1.01f}) {
+      CHECK(err(f.tables.rho_d * k, f.tables.rho_s) >= e0 * (1 - 1e-6));
+      CHECK(err(f.tables.rho_d, f.tables.rho_s * k) >= e0 * (1 - 1e-6));
+    }
+  }
+}
