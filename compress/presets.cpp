@@ -51,21 +51,24 @@ Preset make_preset(const std::string& name) {
     p.fitter.joint_step = false;
     p.fitter.max_sweeps = 8;
     p.fitter.rel_tol = 1e-5;
-    // Compressive weight exponent p = 1.0 instead of the paper's 1.4 (fitter on the 111 MB
+    // Compressive weight exponent: METHOD.md's p = 1.4 (issue 3: the weights exactly as the
+    // paper). Measured alternatives (fitter on the 111 MB
     // `database` Morpho file, 144 bands 360-830 nm; p = 1.4 / 1.2 / 1.0 / 0.7): nrmse_cos
     // 0.298 / 0.289 / 0.281 / 0.268, log-RMSE 0.0481 / 0.0466 / 0.0450 / 0.0424, > 80° nrmse
     // 0.962 / 0.952 / 0.937 / 0.895, relative error p50 0.216 / 0.217 / 0.221 / 0.229,
     // p99 1.24 / 1.33 / 1.45 / 1.76. The file's data are ~11 % (p50) away from the smooth
     // model they were measured from (bench_fit FILE --vs-model morpho), and the factored model
     // cannot follow that part: where it cannot, p = 1.4 lets it sit low on the bright values
-    // (the compressed render was darker in the sheen); p = 1.0 gives them more say.
+    // (the compressed render was darker in the sheen); p = 1.0 gives them more say (rendered
+    // object error mean 22.4 % vs 24.2 %) but makes the tails worse (p99 1.45 vs 1.24, and
+    // p90/p99 then lose to the paper preset), so it stays an option (FitterOptions::weights.p,
+    // bench_fit --wc-p), not the default.
     // Also measured there and not taken: 30 sweeps instead of 8 (rel p50 0.259, nrmse 0.366:
     // lower E on the grid, worse off it), 3-4 sweeps (same as 8), φd 24 or θd 48 (no change),
     // wI exponent 0.5 / 0.7 (no change), rank 0 (0.213, 5x larger file), a non-increasing G
     // (fitter.h monotone_g: no change), the linear rescale of ρd, ρs (fitter.h: nrmse 0.280 but
     // rel p50 0.28-0.30).
-    p.fitter.weights.p = 1.0;
-    p.summary = "default: grid 48(sqrt)x24x32x12, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts, wC exponent p = 1";
+    p.summary = "default: grid 48(sqrt)x24x32x12, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }
