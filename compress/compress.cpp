@@ -96,6 +96,9 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
         fo.max_sweeps = preset.refit_sweeps;
         std::vector<BandFit> refits = fit_bands(data, fo, &tables);
         for (size_t b = 0; b < nb; ++b) {
+          // One trace per band: the re-fit's clock continues where the first fit's ended.
+          double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
+          for (auto& p : refits[b].trace) p.seconds += t_end;
           refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
           tables[b] = refits[b].tables;
           tables[b].D = reconstruct_d(res.basis, b);
