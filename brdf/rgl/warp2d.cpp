@@ -137,9 +137,7 @@ std::pair<Vec2, float> Warp2D<D>::sample(Vec2 u, const float* param) const {
   uint32_t col = find_interval(width_, [&](uint32_t x) { return conditional(x) < u.x; });
   u.x -= conditional(col);
   size_t off = row_off + col;
-  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
-        v01 = data_at(data_.data(), off + width_, n, pp),
-        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  auto [v00, v10, v01, v11] = corners(off, n, pp);
   float c0 = (1.f - u.y) * v00 + u.y * v01, c1 = (1.f - u.y) * v10 + u.y * v11;
   u.x = invert_linear(u.x, c0, c1);
   Vec2 pos{(float(col) + u.x) * patch_x_, (float(row) + u.y) * patch_y_};
@@ -156,9 +154,7 @@ std::pair<Vec2, float> Warp2D<D>::invert(Vec2 pos, const float* param) const {
   x -= float(ix);
   y -= float(iy);
   size_t off = size_t(iy) * width_ + ix;
-  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
-        v01 = data_at(data_.data(), off + width_, n, pp),
-        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  auto [v00, v10, v01, v11] = corners(off, n, pp);
   float c0 = (1.f - y) * v00 + y * v01, c1 = (1.f - y) * v10 + y * v11;
   float pdf = (1.f - x) * c0 + x * c1;
 
@@ -188,9 +184,7 @@ float Warp2D<D>::eval(Vec2 pos, const float* param) const {
   uint32_t ix = cell(x, width_), iy = cell(y, height_);
   float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
   size_t off = size_t(iy) * width_ + ix;
-  float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
-        v01 = data_at(data_.data(), off + width_, n, pp),
-        v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+  auto [v00, v10, v01, v11] = corners(off, n, pp);
   float v = w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11);
   return marginal_cdf_.empty() ? v : v * (inv_patch_x_ * inv_patch_y_);
 }
@@ -223,9 +217,7 @@ void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const fl
       pp.w0[D - 1] = 1.f - t;
       pp.slice += param_step_[D - 1] * i;
     }
-    float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
-          v01 = data_at(data_.data(), off + width_, n, pp),
-          v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+    auto [v00, v10, v01, v11] = corners(off, n, pp);
     out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
   }
 }
@@ -254,9 +246,7 @@ void Warp2D<D>::eval_last_nodes(Vec2 pos, const float* param_first, std::span<fl
       pp.w0[D - 1] = 1.f - t;
       pp.slice += param_step_[D - 1] * i;
     }
-    float v00 = data_at(data_.data(), off, n, pp), v10 = data_at(data_.data(), off + 1, n, pp),
-          v01 = data_at(data_.data(), off + width_, n, pp),
-          v11 = data_at(data_.data(), off + width_ + 1, n, pp);
+    auto [v00, v10, v01, v11] = corners(off, n, pp);
     out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
   }
 }

@@ -93,6 +93,12 @@ class Warp2D {
   float data_at(const float* base, size_t index, size_t slice_len, const ParamPos& pp) const {
     return lookup<D>(base + index, slice_len, pp);
   }
+  /// data_ at the four nodes of the cell whose first node is `off`: (v00, v10, v01, v11).
+  std::array<float, 4> corners(size_t off, size_t slice_len, const ParamPos& pp) const {
+    const float* d = data_.data();
+    return {data_at(d, off, slice_len, pp), data_at(d, off + 1, slice_len, pp),
+            data_at(d, off + width_, slice_len, pp), data_at(d, off + width_ + 1, slice_len, pp)};
+  }
 
   uint32_t width_ = 0, height_ = 0;
   float inv_patch_x_ = 0, inv_patch_y_ = 0, patch_x_ = 0, patch_y_ = 0;
