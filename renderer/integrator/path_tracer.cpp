@@ -57,6 +57,8 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
   // materials: computed once per path with the floats DiffuseBrdf::eval computes.
   uint32_t diffuse_done = 0;  // bit m: diffuse_f[m] holds material m's ρ(λ)/π
   std::array<SampledSpectrum, kDiffuseCache> diffuse_f;
+  EnvSpectra env_spectra;
+  if (scene_.environment) scene_.environment->bind(lambda, env_spectra);
   auto eval_brdf = [&](const Brdf& brdf, int material, const Vec3& wi, const Vec3& wo, SampledSpectrum& out) {
     const DiffuseBrdf* diffuse = material < int(diffuse_.size()) ? diffuse_[material] : nullptr;
     if (!diffuse) {
@@ -78,9 +80,9 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
       if (scene_.environment) {
         float w = 1.f;
         if (depth == 0) {
-          scene_.environment->eval(d, lambda, tmp);
+          scene_.environment->eval(d, env_spectra, tmp);
         } else {
-          float pdf_env = scene_.environment->eval_pdf(d, lambda, tmp);
+          float pdf_env = scene_.environment->eval_pdf(d, env_spectra, tmp);
           w = power_heuristic(prev_pdf, light_probability(-1) * pdf_env);
         }
         for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * tmp[k] * w;
@@ -144,7 +146,11 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
           }
         }
       } else {
-        EnvSample es = scene_.environment->sample_eval(u, lambda, le);
+        EnvRandom eu;
+        eu.texel_bits = rng.next64();
+        eu.coin = rng.uniform();
+        eu.pos = u;
+        EnvSample es = scene_.environment->sample_eval(eu, env_spectra, le);
         if (es.pdf > 0) {
           wl = es.dir;
           pdf_light = lc.prob * es.pdf;

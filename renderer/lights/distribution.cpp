@@ -69,32 +69,38 @@ size_t Distribution1D::sample_discrete(float u, float* prob, float* u_remapped) 
   return sample_cdf(cdf_.data(), guide_.data(), size(), u, prob, u_remapped);
 }
 
-Distribution2D::Distribution2D(const std::vector<double>& w, int width, int height)
-    : width_(width), height_(height) {
-  std::vector<double> row_sums(height, 0.0), row(width);
-  row_cdf_.resize(size_t(height) * (width + 1));
-  row_guide_.resize(size_t(height) * width);
-  for (int y = 0; y < height; ++y) {
-    std::copy(w.begin() + size_t(y) * width, w.begin() + size_t(y + 1) * width, row.begin());
-    row_sums[y] = sanitize(row.data(), width);
-    build_cdf(row.data(), width, &row_cdf_[size_t(y) * (width + 1)], &row_guide_[size_t(y) * width]);
+AliasTable::AliasTable(const std::vector<double>& weights) {
+  const size_t n = std::max<size_t>(1, weights.size());
+  std::vector<double> w(n, 0.0);
+  std::copy(weights.begin(), weights.end(), w.begin());
+  double total = sanitize(w.data(), n);
+  if (!(total > 0)) total = double(n);  // sanitize made them uniform
+  prob_.resize(n);
+  bins_.resize(n);
+  // Vose: scaled weights n·p_i; bins below 1 ("small") are topped up from bins above 1.
+  std::vector<double> q(n);
+  std::vector<uint32_t> small, large;
+  for (size_t i = 0; i < n; ++i) {
+    prob_[i] = float(w[i] / total);
+    q[i] = w[i] / total * double(n);
+    (q[i] < 1.0 ? small : large).push_back(uint32_t(i));
   }
-  marginal_ = Distribution1D(row_sums);
-}
-
-Vec2 Distribution2D::sample(Vec2 u, float* pdf) const {
-  float py, px, uy, ux;
-  size_t y = marginal_.sample_discrete(u.y, &py, &uy);
-  size_t x = sample_cdf(&row_cdf_[y * (width_ + 1)], &row_guide_[y * width_], width_, u.x, &px, &ux);
-  if (pdf) *pdf = py * px * float(width_) * float(height_);
-  return {(float(x) + ux) / float(width_), (float(y) + uy) / float(height_)};
-}
-
-float Distribution2D::pdf(Vec2 p) const {
-  int x = std::clamp(int(p.x * width_), 0, width_ - 1);
-  int y = std::clamp(int(p.y * height_), 0, height_ - 1);
-  const float* cdf = &row_cdf_[size_t(y) * (width_ + 1)];
-  return marginal_.probability(y) * (cdf[x + 1] - cdf[x]) * float(width_) * float(height_);
+  while (!small.empty() && !large.empty()) {
+    uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    bins_[s] = {float(q[s]), l};
+    q[l] -= 1.0 - q[s];
+    if (q[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // What is left is 1 up to rounding: kept whole. A zero-weight bin is never kept (keep = 0
+  // makes u_coin < keep false), so it is never returned.
+  for (uint32_t i : large) bins_[i] = {1.f, i};
+  for (uint32_t i : small) bins_[i] = {w[i] > 0 ? 1.f : 0.f, i};
+  for (size_t i = 0; i < n; ++i)
+    if (!(w[i] > 0)) bins_[i].keep = 0.f;
 }
 
 }  // namespace facet::render

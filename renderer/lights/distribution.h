@@ -1,6 +1,6 @@
-// Piecewise-constant distributions for importance sampling (pbrt-v4 PiecewiseConstant1D/2D):
-// a 1-D one over [0,1) for choosing triangles by area and image rows, and a 2-D one over an
-// image (rows by marginal, then the column within the row). Zero weights get zero density.
+// Discrete distributions for importance sampling: a piecewise-constant one over [0,1) (pbrt-v4
+// PiecewiseConstant1D) for choosing triangles by area, and an alias table for choosing a
+// texel of an environment map. Zero weights get zero probability.
 // Discrete sampling inverts the CDF with a guide table (Chen & Asau 1974, the "cutpoint
 // method"): the bin of u·n gives a starting index, so a search takes O(1) steps on average.
 #pragma once
@@ -33,22 +33,32 @@ class Distribution1D {
   double total_ = 0;
 };
 
-class Distribution2D {
+/// Walker's alias method (Vose 1991, "A linear algorithm for generating random numbers with
+/// a given distribution"): a discrete distribution sampled in O(1) with one table lookup and
+/// one comparison, whatever its size — the lat-long environment's choice of texel.
+class AliasTable {
  public:
-  Distribution2D() = default;
-  /// weights row-major, width × height.
-  Distribution2D(const std::vector<double>& weights, int width, int height);
-  /// A point in [0,1)² and its density with respect to area in [0,1)².
-  Vec2 sample(Vec2 u, float* pdf) const;
-  float pdf(Vec2 p) const;
+  AliasTable() = default;
+  /// Weights ≥ 0 (non-finite ones count as 0; all zero: uniform).
+  explicit AliasTable(const std::vector<double>& weights);
+  /// Index i with probability p_i from 64 uniform random bits (which pick a bin: a float's 24
+  /// bits would favour some bins of a table whose size is not a power of two by up to
+  /// size/2²⁴) and an independent uniform u_coin in [0, 1).
+  uint32_t sample(uint64_t bits, float u_coin) const {
+    uint32_t i = uint32_t((static_cast<unsigned __int128>(bits) * bins_.size()) >> 64);
+    const Bin& b = bins_[i];
+    return u_coin < b.keep ? i : b.alias;
+  }
+  float probability(size_t i) const { return prob_[i]; }
+  size_t size() const { return bins_.size(); }
 
  private:
-  int width_ = 0, height_ = 0;
-  Distribution1D marginal_;
-  // The rows' CDFs and guide tables in two contiguous arrays (height × (width + 1) and
-  // height × width): one row's data lie together, with no pointer to chase.
-  std::vector<float> row_cdf_;
-  std::vector<uint32_t> row_guide_;
+  struct Bin {
+    float keep = 1;      ///< probability of keeping this bin's own index
+    uint32_t alias = 0;  ///< the index taken otherwise
+  };
+  std::vector<Bin> bins_;
+  std::vector<float> prob_;
 };
 
 }  // namespace facet::render

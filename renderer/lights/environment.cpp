@@ -9,17 +9,54 @@
 #include "brdf/util/error.h"
 
 namespace facet::render {
+namespace {
 
-void ConstantEnvironment::eval(const Vec3&, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-  for (int k = 0; k < kWavelengths; ++k) out[k] = radiance_(lambda[k]);
+
+// atan2 and acos to ~1e-5 rad — enough to land within one texel of the right one, which
+// LatLongEnvironment::texel_of then settles exactly against its edge tables. (libm's atan2f
+// costs ~30 ns, a third of a ray cast on the default scene.)
+// atan on [0, 1]: odd minimax polynomial, |error| < 1e-5 rad.
+float atan01(float t) {
+  float t2 = t * t;
+  return t * (0.99997726f + t2 * (-0.33262347f + t2 * (0.19354346f + t2 * (-0.11643287f + t2 * (0.05265332f + t2 * -0.01172120f)))));
+}
+float fast_atan2(float y, float x) {
+  float ax = std::abs(x), ay = std::abs(y);
+  float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  float a = hi > 0 ? atan01(lo / hi) : 0.f;
+  if (ay > ax) a = 0.5f * kPi - a;
+  if (x < 0) a = kPi - a;
+  return y < 0 ? -a : a;
+}
+// acos after Abramowitz & Stegun 4.4.45 (|error| < 7e-5 rad), reflected for x < 0.
+float fast_acos(float x) {
+  float ax = std::min(1.f, std::abs(x));
+  float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f + ax * -0.0187293f)));
+  return x < 0 ? kPi - r : r;
 }
 
-EnvSample ConstantEnvironment::sample(Vec2 u) const { return {sample_uniform_sphere(u), kUniformSpherePdf}; }
+}  // namespace
+
+void ConstantEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) const {
+  for (int k = 0; k < kWavelengths; ++k) s.basis[0][k] = radiance_(lambda[k]);
+}
+
+EnvSample ConstantEnvironment::sample(const EnvRandom& u) const {
+  return {sample_uniform_sphere(u.pos), kUniformSpherePdf};
+}
 
 float ConstantEnvironment::pdf(const Vec3&) const { return kUniformSpherePdf; }
 
 LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_deg, const std::string& source)
-    : image_(std::move(image)), scale_(scale), rotate_(rotate_deg * kPi / 180.f) {
+    : image_(std::move(image)), width_(image_.width), height_(image_.height), scale_(scale) {
+  if (image_.width < 1 || image_.height < 1 || image_.channels < 3)
+    fail("environment map ", source, ": expected an RGB image, got ", image_.width, "×", image_.height, "×",
+         image_.channels);
+  if (!(scale >= 0 && std::isfinite(scale))) fail("environment map ", source, ": scale must be ≥ 0");
+  if (!std::isfinite(rotate_deg)) fail("environment map ", source, ": rotation must be finite");
+  double rot = std::fmod(double(rotate_deg) * kPiD / 180.0, 2 * kPiD);
+  if (rot < 0) rot += 2 * kPiD;
+  rotate_ = float(rot);
   Spectrum d65 = Spectrum::d65(1.f);
   basis_.resize(701);
   d65_.resize(701);
@@ -29,119 +66,118 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     d65_[i] = d65(300.f + i);
     for (int c = 0; c < 3; ++c) basis_[i][c] = d65_[i] * b[c];
   }
-  if (image_.width < 1 || image_.height < 1 || image_.channels < 3)
-    fail("environment map ", source, ": expected an RGB image, got ", image_.width, "×", image_.height, "×",
-         image_.channels);
-  if (!(scale >= 0 && std::isfinite(scale))) fail("environment map ", source, ": scale must be ≥ 0");
-  std::vector<double> w(image_.pixel_count());
-  for (int y = 0; y < image_.height; ++y) {
-    double sin_theta = std::sin(kPiD * (y + 0.5) / image_.height);
-    for (int x = 0; x < image_.width; ++x) {
+  // Edge tables: rows at θ = π·y/H, columns at φ = 2π·x/W + rotation.
+  row_cos_.resize(height_ + 1);
+  for (int y = 0; y <= height_; ++y) row_cos_[y] = float(std::cos(kPiD * y / height_));
+  row_cos_[0] = 1.f;
+  row_cos_[height_] = -1.f;
+  col_cos_.resize(width_ + 1);
+  col_sin_.resize(width_ + 1);
+  for (int x = 0; x <= width_; ++x) {
+    double phi = 2 * kPiD * x / width_ + rot;
+    col_cos_[x] = float(std::cos(phi));
+    col_sin_[x] = float(std::sin(phi));
+  }
+  const size_t n = image_.pixel_count();
+  std::vector<double> weight(n), solid_angle(n);
+  texels_.resize(n);
+  gray_ = true;
+  for (int y = 0; y < height_; ++y) {
+    double omega = (std::cos(kPiD * y / height_) - std::cos(kPiD * (y + 1) / height_)) * 2 * kPiD / width_;
+    for (int x = 0; x < width_; ++x) {
       const float* p = image_.at(x, y);
       for (int c = 0; c < 3; ++c)
         if (!(p[c] >= 0.f && std::isfinite(p[c])))
           fail("environment map ", source, ": pixel (", x, ", ", y, ") has a negative or non-finite value");
-      w[size_t(y) * image_.width + x] = luminance(p) * sin_theta;
+      size_t i = size_t(y) * width_ + x;
+      Texel& t = texels_[i];
+      for (int c = 0; c < 3; ++c) t.rgb[c] = scale * p[c];
+      gray_ = gray_ && p[0] == p[1] && p[1] == p[2];
+      solid_angle[i] = omega;
+      weight[i] = double(luminance(p)) * omega;
     }
   }
-  dist_ = Distribution2D(w, image_.width, image_.height);
-  // A gray map (the studio) needs one value per texel, and rgb_basis sums to one, so its
-  // spectrum is value × D65: a third of the memory and no basis mixing.
-  bool gray = true;
-  for (size_t p = 0; p < image_.pixel_count() && gray; ++p) {
-    const float* c = &image_.pixels[p * image_.channels];
-    gray = c[0] == c[1] && c[1] == c[2];
-  }
-  if (gray) {
-    gray_.resize(image_.pixel_count());
-    for (size_t p = 0; p < gray_.size(); ++p) gray_[p] = image_.pixels[p * image_.channels];
-  }
+  alias_ = AliasTable(weight);
+  for (size_t i = 0; i < n; ++i) texels_[i].pdf = float(double(alias_.probability(i)) / solid_angle[i]);
 }
 
-Vec2 LatLongEnvironment::to_uv(const Vec3& d) const {
-  float theta = std::acos(std::clamp(d.y, -1.f, 1.f));
-  float phi = std::atan2(-d.z, d.x) - rotate_;
-  // fmod returns its argument exactly when |phi| < 2π (always so without a rotation): skip it.
-  if (!(std::abs(phi) < 2 * kPi)) phi = std::fmod(phi, 2 * kPi);
-  if (phi < 0) phi += 2 * kPi;
-  return {phi / (2 * kPi), theta / kPi};
-}
-
-Vec3 LatLongEnvironment::from_uv(Vec2 uv) const {
-  float phi = uv.x * 2 * kPi + rotate_, theta = uv.y * kPi;
-  float st = std::sin(theta);
-  return {st * std::cos(phi), std::cos(theta), -st * std::sin(phi)};
-}
-
-void LatLongEnvironment::texel_radiance(int x, int y, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-  if (!gray_.empty()) {
-    float v = scale_ * gray_[size_t(y) * image_.width + x];
-    for (int k = 0; k < kWavelengths; ++k) {
-      float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);
-      int i = int(l);
-      float t = l - float(i);
-      out[k] = v * ((1 - t) * d65_[i] + t * d65_[i + 1]);
-    }
-    return;
-  }
-  const float* p = image_.at(x, y);
+void LatLongEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) const {
   for (int k = 0; k < kWavelengths; ++k) {
     float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);
     int i = int(l);
     float t = l - float(i);
-    const auto &b0 = basis_[i], &b1 = basis_[i + 1];
-    float v0 = p[0] * b0[0] + p[1] * b0[1] + p[2] * b0[2];
-    float v1 = p[0] * b1[0] + p[1] * b1[1] + p[2] * b1[2];
-    out[k] = scale_ * ((1 - t) * v0 + t * v1);
+    if (gray_) {
+      // A gray texel's spectrum is value × D65 (rgb_basis sums to one).
+      s.basis[0][k] = (1 - t) * d65_[i] + t * d65_[i + 1];
+    } else {
+      for (int c = 0; c < 3; ++c) s.basis[c][k] = (1 - t) * basis_[i][c] + t * basis_[i + 1][c];
+    }
   }
 }
 
-void LatLongEnvironment::eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-  Vec2 uv = to_uv(dir);
-  int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
-  int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
-  texel_radiance(x, y, lambda, out);
+void LatLongEnvironment::texel_radiance(const Texel& t, const EnvSpectra& s, SampledSpectrum& out) const {
+  if (gray_) {
+    for (int k = 0; k < kWavelengths; ++k) out[k] = t.rgb[0] * s.basis[0][k];
+    return;
+  }
+  for (int k = 0; k < kWavelengths; ++k)
+    out[k] = t.rgb[0] * s.basis[0][k] + t.rgb[1] * s.basis[1][k] + t.rgb[2] * s.basis[2][k];
 }
 
-EnvSample LatLongEnvironment::sample(Vec2 u) const {
-  float pdf_uv;
-  Vec2 uv = dist_.sample(u, &pdf_uv);
-  float st = std::sin(uv.y * kPi);
-  if (!(pdf_uv > 0) || !(st > 0)) return {};
-  return {from_uv(uv), pdf_uv / (2 * kPi * kPi * st)};
+uint32_t LatLongEnvironment::texel_of(const Vec3& d) const {
+  float z = std::clamp(d.y, -1.f, 1.f);
+  int y = std::clamp(int(fast_acos(z) * (float(height_) / kPi)), 0, height_ - 1);
+  // Row y holds row_cos_[y + 1] ≤ cos θ ≤ row_cos_[y].
+  while (y > 0 && z > row_cos_[y]) --y;
+  while (y < height_ - 1 && z < row_cos_[y + 1]) ++y;
+  float phi = fast_atan2(-d.z, d.x) - rotate_;  // ∈ (−3π, π]
+  if (phi < 0) phi += 2 * kPi;
+  if (phi < 0) phi += 2 * kPi;
+  int x = std::clamp(int(phi * (float(width_) / (2 * kPi))), 0, width_ - 1);
+  if (width_ >= 4) {
+    // Column x spans the edges x and x + 1; (d.x, −d.z) before edge x: its cross product
+    // with the edge direction is negative. The estimate is off by at most one column.
+    auto side = [&](int e) { return col_cos_[e] * -d.z - col_sin_[e] * d.x; };
+    if (side(x) < 0) x = x > 0 ? x - 1 : width_ - 1;
+    else if (side(x + 1) >= 0) x = x + 1 < width_ ? x + 1 : 0;
+  }
+  return uint32_t(y) * uint32_t(width_) + uint32_t(x);
 }
 
-EnvSample LatLongEnvironment::sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-  float pdf_uv;
-  Vec2 uv = dist_.sample(u, &pdf_uv);
-  float theta = uv.y * kPi;
-  float st = std::sin(theta);
-  if (!(pdf_uv > 0) || !(st > 0)) return {};
-  int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
-  int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
-  texel_radiance(x, y, lambda, out);
-  // from_uv(uv), reusing sin θ (the same float expression, so the same bits).
-  float phi = uv.x * 2 * kPi + rotate_;
-  Vec3 dir{st * std::cos(phi), std::cos(theta), -st * std::sin(phi)};
-  return {dir, pdf_uv / (2 * kPi * kPi * st)};
+Vec3 LatLongEnvironment::direction_in(uint32_t texel, Vec2 u) const {
+  uint32_t y = texel / uint32_t(width_), x = texel - y * uint32_t(width_);
+  float z0 = row_cos_[y], z1 = row_cos_[y + 1];
+  float z = std::clamp(z0 + (z1 - z0) * u.y, z1, z0);
+  float st = std::sqrt(std::max(0.f, 1.f - z * z));
+  float phi = rotate_ + (float(x) + u.x) * (2 * kPi / float(width_));
+  return {st * std::cos(phi), z, -st * std::sin(phi)};
 }
 
-float LatLongEnvironment::pdf(const Vec3& dir) const {
-  Vec2 uv = to_uv(dir);
-  float st = std::sin(uv.y * kPi);
-  if (!(st > 0)) return 0.f;
-  return dist_.pdf(uv) / (2 * kPi * kPi * st);
+void LatLongEnvironment::eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
+  texel_radiance(texels_[texel_of(dir)], s, out);
 }
 
-float LatLongEnvironment::eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-  Vec2 uv = to_uv(dir);
-  int x = std::clamp(int(uv.x * image_.width), 0, image_.width - 1);
-  int y = std::clamp(int(uv.y * image_.height), 0, image_.height - 1);
-  texel_radiance(x, y, lambda, out);
-  // sin θ from the direction itself (|d| = 1): no trigonometry.
-  float st = std::sqrt(std::max(0.f, 1.f - dir.y * dir.y));
-  if (!(st > 0)) return 0.f;
-  return dist_.pdf(uv) / (2 * kPi * kPi * st);
+EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
+  uint32_t i = alias_.sample(u.texel_bits, u.coin);
+  float pdf = texels_[i].pdf;
+  if (!(pdf > 0) || !std::isfinite(pdf)) return {};
+  return {direction_in(i, u.pos), pdf};
+}
+
+EnvSample LatLongEnvironment::sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const {
+  uint32_t i = alias_.sample(u.texel_bits, u.coin);
+  const Texel& t = texels_[i];
+  if (!(t.pdf > 0) || !std::isfinite(t.pdf)) return {};
+  texel_radiance(t, s, out);
+  return {direction_in(i, u.pos), t.pdf};
+}
+
+float LatLongEnvironment::pdf(const Vec3& dir) const { return texels_[texel_of(dir)].pdf; }
+
+float LatLongEnvironment::eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
+  const Texel& t = texels_[texel_of(dir)];
+  texel_radiance(t, s, out);
+  return t.pdf;
 }
 
 std::unique_ptr<Environment> load_latlong_environment(const std::string& path, float scale, float rotate_deg) {

@@ -1,7 +1,7 @@
 // Environment lights: radiance arriving from infinitely far away along a direction. Constant
 // (a spectrum, sampled uniformly over the sphere), and a lat-long RGB map — read from an image
 // file through read_image, or the procedural studio (studio.h) — importance-sampled by
-// luminance·sin θ. Map texels are RGB turned into spectra by the smooth, linear basis of
+// luminance × solid angle. Map texels are RGB turned into spectra by the smooth, linear basis of
 // brdf/spectrum.h (rgb_basis, which keeps gray exactly flat) times D65 normalised to Y = 1,
 // so a white texel of value v is D65 of luminance v.
 // Directions: world space, y up. A map's column is φ = atan2(−z, x) ∈ [0, 2π) (plus the
@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 #include <string>
@@ -26,61 +27,103 @@ struct EnvSample {
   float pdf = 0;  ///< solid-angle density; 0: failed
 };
 
+/// The random numbers of one environment sample: 64 bits and a coin to choose a texel (a
+/// lat-long map's alias table; unused by the constant environment), and a point in [0,1)²
+/// for the direction within it.
+struct EnvRandom {
+  uint64_t texel_bits = 0;
+  float coin = 0;
+  Vec2 pos;
+};
+
+/// An environment's spectra at one path's four wavelengths (Environment::bind): every
+/// radiance it returns on that path is a mix of these with its own weights — so the lookup
+/// of D65 and the RGB basis curves is done once per path, not at every vertex.
+struct EnvSpectra {
+  std::array<SampledSpectrum, 3> basis{};
+};
+
 class Environment {
  public:
   virtual ~Environment() = default;
+  /// The spectra eval() and its companions combine, at these wavelengths.
+  virtual void bind(const SampledSpectrum& lambda, EnvSpectra& s) const = 0;
   /// Radiance arriving from direction `dir` (unit, pointing away from the scene).
-  virtual void eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const = 0;
-  virtual EnvSample sample(Vec2 u) const = 0;
+  virtual void eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const = 0;
+  virtual EnvSample sample(const EnvRandom& u) const = 0;
   virtual float pdf(const Vec3& dir) const = 0;
   /// sample() and eval() of the sampled direction in one go (maps skip a direction → texel
   /// conversion).
-  virtual EnvSample sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-    EnvSample s = sample(u);
-    if (s.pdf > 0) eval(s.dir, lambda, out);
-    return s;
+  virtual EnvSample sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const {
+    EnvSample r = sample(u);
+    if (r.pdf > 0) eval(r.dir, s, out);
+    return r;
   }
   /// eval() and pdf() of one direction in one go; returns the pdf.
-  virtual float eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const {
-    eval(dir, lambda, out);
+  virtual float eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
+    eval(dir, s, out);
     return pdf(dir);
+  }
+  /// bind() then eval(), for one-off queries (tests, tools).
+  SampledSpectrum radiance(const Vec3& dir, const SampledSpectrum& lambda) const {
+    EnvSpectra s;
+    bind(lambda, s);
+    SampledSpectrum out;
+    eval(dir, s, out);
+    return out;
   }
 };
 
 class ConstantEnvironment final : public Environment {
  public:
   explicit ConstantEnvironment(Spectrum radiance) : radiance_(std::move(radiance)) {}
-  void eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
-  EnvSample sample(Vec2 u) const override;
+  void bind(const SampledSpectrum& lambda, EnvSpectra& s) const override;
+  void eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const override { out = s.basis[0]; }
+  EnvSample sample(const EnvRandom& u) const override;
   float pdf(const Vec3& dir) const override;
 
  private:
   Spectrum radiance_;
 };
 
+/// A lat-long map. A texel is chosen with probability ∝ its luminance × its solid angle (an
+/// alias table), and the direction uniformly in its solid angle (cos θ uniform between the
+/// row's edges, φ uniform across the column), so the density is piecewise constant in solid
+/// angle: one table lookup, no division by sin θ, and exactly zero on black texels.
 class LatLongEnvironment final : public Environment {
  public:
   /// image: linear RGB (≥ 0, finite; errors name `source`); scale multiplies it;
   /// rotate_deg turns it about the y axis.
   LatLongEnvironment(Image image, float scale, float rotate_deg, const std::string& source);
-  void eval(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
-  EnvSample sample(Vec2 u) const override;
+  void bind(const SampledSpectrum& lambda, EnvSpectra& s) const override;
+  void eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const override;
+  EnvSample sample(const EnvRandom& u) const override;
   float pdf(const Vec3& dir) const override;
-  EnvSample sample_eval(Vec2 u, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
-  float eval_pdf(const Vec3& dir, const SampledSpectrum& lambda, SampledSpectrum& out) const override;
+  EnvSample sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const override;
+  float eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const override;
   const Image& image() const { return image_; }
+  /// The texel (column, row) a direction falls in, consistent with sample(): the row and
+  /// column edges are compared against the same tables the sampler draws between.
+  uint32_t texel_of(const Vec3& dir) const;
 
  private:
-  Vec2 to_uv(const Vec3& dir) const;
-  void texel_radiance(int x, int y, const SampledSpectrum& lambda, SampledSpectrum& out) const;
-  Vec3 from_uv(Vec2 uv) const;
+  struct Texel {
+    float pdf;      ///< solid-angle density of sample() in this texel
+    float rgb[3];   ///< scale × the image's RGB
+  };
+  void texel_radiance(const Texel& t, const EnvSpectra& s, SampledSpectrum& out) const;
+  Vec3 direction_in(uint32_t texel, Vec2 u) const;
   Image image_;
+  int width_, height_;
   float scale_, rotate_;
-  Distribution2D dist_;
+  bool gray_ = false;            ///< every texel has r = g = b: its spectrum is value × D65
+  std::vector<Texel> texels_;    ///< row-major
+  AliasTable alias_;
+  std::vector<float> row_cos_;   ///< cos θ at the row edges: height + 1 values, 1 → −1
+  std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the column edges (width + 1, rotated)
   // D65 (Y = 1) times each rgb_basis curve, tabulated at 1 nm over [300, 1000] nm.
   std::vector<std::array<float, 3>> basis_;
   std::vector<float> d65_;   ///< D65 (Y = 1) at 1 nm over [300, 1000] nm
-  std::vector<float> gray_;  ///< the texel values when every texel is gray (r = g = b)
 };
 
 /// Lat-long map from a file (EXR, HDR, PNG, ... through OpenImageIO).
