@@ -1,6 +1,7 @@
 // Hero-wavelength sampling (see wavelengths.h).
 #include "renderer/spectrum/wavelengths.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "brdf/util/error.h"
@@ -14,19 +15,35 @@ inline float clamp_range(float l, float lo, float hi) { return l > hi ? hi : (l 
 
 }  // namespace
 
+namespace {
+// Inverse CDF of pdf(λ) = 0.0039398042 / cosh²(0.0072 (λ − 538)) on [360, 830], in double.
+double visible_inverse_cdf(double u) { return 538.0 - 138.888889 * std::atanh(0.85691062 - 1.82750197 * u); }
+}  // namespace
+
 WavelengthSampler::WavelengthSampler(float lambda_min, float lambda_max)
     : min_(lambda_min), max_(lambda_max) {
   if (!(lambda_min >= 300.f && lambda_max <= 1000.f && lambda_min < lambda_max))
     fail("sensor wavelength range must satisfy 300 ≤ min < max ≤ 1000 nm, got [", lambda_min, ", ",
          lambda_max, "]");
   visible_ = lambda_min == 360.f && lambda_max == 830.f;
+  if (visible_) {
+    lambda_.resize(kSegments + 1);
+    for (int i = 0; i <= kSegments; ++i)
+      lambda_[i] = clamp_range(float(visible_inverse_cdf(double(i) / kSegments)), min_, max_);
+    lambda_[0] = min_;
+    lambda_[kSegments] = max_;
+    seg_pdf_.resize(kSegments);
+    for (int i = 0; i < kSegments; ++i)
+      seg_pdf_[i] = float(1.0 / kSegments / (double(lambda_[i + 1]) - double(lambda_[i])));
+  }
 }
 
 float WavelengthSampler::sample_one(float u) const {
   if (visible_) {
-    // Inverse CDF of pdf(λ) = 0.0039398042 / cosh²(0.0072 (λ − 538)) on [360, 830].
-    float l = 538.f - 138.888889f * std::atanh(0.85691062f - 1.82750197f * u);
-    return clamp_range(l, min_, max_);
+    float t = u * float(kSegments);
+    int i = std::min(kSegments - 1, std::max(0, int(t)));
+    float l = lambda_[i] + (t - float(i)) * (lambda_[i + 1] - lambda_[i]);
+    return clamp_range(l, lambda_[i], lambda_[i + 1]);
   }
   return min_ + u * (max_ - min_);
 }
@@ -34,8 +51,10 @@ float WavelengthSampler::sample_one(float u) const {
 float WavelengthSampler::pdf(float lambda) const {
   if (!(lambda >= min_ && lambda <= max_)) return 0.f;
   if (visible_) {
-    float c = std::cosh(0.0072f * (lambda - 538.f));
-    return 0.0039398042f / (c * c);
+    // The segment holding λ (the last one whose start is ≤ λ).
+    size_t i = size_t(std::upper_bound(lambda_.begin(), lambda_.end(), lambda) - lambda_.begin());
+    i = std::min<size_t>(std::max<size_t>(i, 1), kSegments) - 1;
+    return seg_pdf_[i];
   }
   return 1.f / (max_ - min_);
 }
@@ -45,13 +64,11 @@ void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum
     float uk = u + float(k) / kWavelengths;
     if (uk >= 1.f) uk -= 1.f;
     if (visible_) {
-      // With v = 0.85691062 − 1.82750197·u, λ = 538 − 138.888889·atanh(v) and, as
-      // 0.0072 × 138.888889 = 1, cosh²(0.0072 (λ − 538)) = cosh²(atanh v) = 1 / (1 − v²):
-      // the density needs no transcendental function.
-      float v = 0.85691062f - 1.82750197f * uk;
-      float l = 538.f - 138.888889f * 0.5f * std::log((1.f + v) / (1.f - v));
-      lambda[k] = clamp_range(l, min_, max_);
-      pdf_out[k] = 0.0039398042f * (1.f - v * v);
+      float t = uk * float(kSegments);
+      int i = std::min(kSegments - 1, int(t));
+      float l = lambda_[i] + (t - float(i)) * (lambda_[i + 1] - lambda_[i]);
+      lambda[k] = clamp_range(l, lambda_[i], lambda_[i + 1]);
+      pdf_out[k] = seg_pdf_[i];
     } else {
       lambda[k] = min_ + uk * (max_ - min_);
       pdf_out[k] = 1.f / (max_ - min_);

@@ -1,11 +1,15 @@
 // Hero-wavelength sampling (REFERENCES.md §6, after pbrt-v4 SampleVisibleWavelengths): four
 // wavelengths per path, stratified from one random number (u_k = u + k/4 mod 1), over the
 // film's sensor range. Over the full visible range [360, 830] nm the importance function
-// pdf(λ) ∝ 1/cosh²(0.0072·(λ − 538)) is used; over any other range, uniform sampling. Either
-// way pdf() is the exact density on the range, so Σ f(λ_k)/pdf(λ_k)/4 is unbiased for ∫f.
+// pdf(λ) ∝ 1/cosh²(0.0072·(λ − 538)) is used, through its inverse CDF tabulated at 1024
+// points and interpolated linearly — so the density actually sampled is piecewise constant
+// (equal to the analytic one at each segment's middle to 0.02 %, within 3 % anywhere), costs no logarithm, and is what pdf() returns; over any
+// other range, uniform sampling. Either way pdf() is the exact density of the samples, so
+// Σ f(λ_k)/pdf(λ_k)/4 is unbiased for ∫f.
 #pragma once
 
 #include <array>
+#include <vector>
 
 namespace facet::render {
 
@@ -28,6 +32,9 @@ class WavelengthSampler {
  private:
   float min_, max_;
   bool visible_;
+  static constexpr int kSegments = 1024;
+  std::vector<float> lambda_;  ///< λ at u = i / kSegments (kSegments + 1 values)
+  std::vector<float> seg_pdf_; ///< the density on segment i: (1 / kSegments) / its width
 };
 
 }  // namespace facet::render

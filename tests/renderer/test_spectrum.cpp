@@ -85,6 +85,32 @@ TEST_CASE("the hero-wavelength sampler is unbiased") {
     double total = 0;
     for (double l = 360.005; l < 830; l += 0.01) total += ws.pdf(float(l)) * 0.01;
     CHECK(total == Approx(1.0).epsilon(1e-4));
+    // The tabulated density follows the analytic one. The widest segment (at 830 nm, where
+    // pdf = 2.3e-4/nm) is (1/1024)/2.3e-4 ≈ 4.2 nm wide, and |d ln pdf/dλ| ≤ 0.0144 nm⁻¹
+    // there: the density changes by ≤ 6 % across a segment, so the segment's constant is
+    // within 3.5 % of the analytic value anywhere in it, and — the mean of a smooth density
+    // over a segment of width w differs from its middle value by ~ (w·d ln pdf/dλ)²/24 —
+    // within 0.1 % at its middle (u at the middle of a segment samples its middle).
+    auto analytic = [](double l) {
+      double c = std::cosh(0.0072 * (l - 538));
+      return 0.0039398042 / (c * c);
+    };
+    for (double l = 361; l < 830; l += 7) CHECK(ws.pdf(float(l)) == Approx(analytic(l)).epsilon(0.035));
+    for (int i = 0; i < 1024; i += 31) {
+      float l = ws.sample_one((i + 0.5f) / 1024);
+      CHECK(ws.pdf(l) == Approx(analytic(l)).epsilon(1e-3));
+    }
+    // Every sample's density is pdf() at its wavelength.
+    std::mt19937 g(7);
+    for (int i = 0; i < 1000; ++i) {
+      SampledSpectrum l, p;
+      ws.sample(std::uniform_real_distribution<float>(0.f, 1.f)(g), l, p);
+      for (int k = 0; k < kWavelengths; ++k) {
+        CHECK(l[k] >= 360.f);
+        CHECK(l[k] <= 830.f);
+        CHECK(p[k] == ws.pdf(l[k]));
+      }
+    }
     // ∫ȳ dλ against the tabulated value: |error| < 5 standard errors (a 5.7e-7 chance of a
     // false failure for a normal estimate), plus the float rounding of the sampler.
     auto [mean, se] = integrate(ws, [](float l) { return cie::cmf(l).y; }, 200000);
