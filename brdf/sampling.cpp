@@ -4,16 +4,15 @@
 namespace facet {
 
 Vec2 sample_concentric_disk(Vec2 u) {
+  // Shirley–Chiu: the square's point (ox, oy) lies in the wedge of its larger coordinate.
+  // Both wedges' radius and angle are formed and one is selected without a branch (the
+  // comparison is a coin flip, which a branch would mispredict half of the time).
   float ox = 2.f * u.x - 1.f, oy = 2.f * u.y - 1.f;
-  if (ox == 0 && oy == 0) return {0, 0};
-  float r, theta;
-  if (std::abs(ox) > std::abs(oy)) {
-    r = ox;
-    theta = 0.25f * kPi * (oy / ox);
-  } else {
-    r = oy;
-    theta = 0.5f * kPi - 0.25f * kPi * (ox / oy);
-  }
+  bool x_wedge = std::abs(ox) > std::abs(oy);
+  float r = x_wedge ? ox : oy;
+  float num = x_wedge ? oy : ox;
+  float ratio = r != 0.f ? num / r : 0.f;
+  float theta = x_wedge ? 0.25f * kPi * ratio : 0.5f * kPi - 0.25f * kPi * ratio;
   return {r * std::cos(theta), r * std::sin(theta)};
 }
 

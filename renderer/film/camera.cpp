@@ -12,11 +12,13 @@ PinholeCamera::PinholeCamera(const Camera& c, int width, int height)
   up_ = cross(right_, forward_);
   tan_half_ = std::tan(0.5f * c.fov_deg * kPi / 180.f);
   aspect_ = float(width) / float(height);
+  sx_scale_ = 2.f * tan_half_ * aspect_ / float(width);
+  sy_scale_ = 2.f * tan_half_ / float(height);
 }
 
 Vec3 PinholeCamera::direction(float px, float py) const {
-  float sx = (2.f * px / width_ - 1.f) * tan_half_ * aspect_;
-  float sy = (1.f - 2.f * py / height_) * tan_half_;
+  float sx = px * sx_scale_ - tan_half_ * aspect_;
+  float sy = tan_half_ - py * sy_scale_;
   return normalize(forward_ + right_ * sx + up_ * sy);
 }
 

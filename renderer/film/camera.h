@@ -17,6 +17,7 @@ class PinholeCamera {
   Vec3 origin_, forward_, right_, up_;
   float tan_half_, aspect_;
   int width_, height_;
+  float sx_scale_, sy_scale_;  ///< film position → image-plane offset: 2·tan(fov/2)·aspect/width, 2·tan(fov/2)/height
 };
 
 }  // namespace facet::render

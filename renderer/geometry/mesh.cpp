@@ -49,8 +49,9 @@ SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v
   sp.ng = normalize(cross(e1, e2));
   Vec3 ns = sp.ng;
   if (!m.normals.empty()) {
-    Vec3 n = normalize(m.normals[i0] * w + m.normals[i1] * u + m.normals[i2] * v);
-    if (length(n) > 0) ns = n;
+    Vec3 n = m.normals[i0] * w + m.normals[i1] * u + m.normals[i2] * v;
+    float len2 = dot(n, n);
+    if (len2 > 0 && std::isfinite(len2)) ns = n * (1.f / std::sqrt(len2));
     if (dot(ns, sp.ng) < 0) sp.ng = -sp.ng;
   }
   Vec3 hint{};

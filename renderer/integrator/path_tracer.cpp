@@ -147,8 +147,10 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
         }
       } else {
         EnvRandom eu;
-        eu.texel_bits = rng.next64();
-        eu.coin = rng.uniform();
+        eu.row_bits = rng.next();
+        eu.col_bits = rng.next();
+        eu.row_coin = rng.uniform();
+        eu.col_coin = rng.uniform();
         eu.pos = u;
         EnvSample es = scene_.environment->sample_eval(eu, env_spectra, le);
         if (es.pdf > 0) {

@@ -39,10 +39,6 @@ class Pcg32 {
     uint32_t rot = uint32_t(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((32 - rot) & 31));
   }
-  uint64_t next64() {
-    uint64_t hi = next();
-    return hi << 32 | next();
-  }
   /// Uniform in [0, 1): 24 random bits.
   float uniform() { return float(next() >> 8) * 0x1p-24f; }
   Vec2 uniform2() {

@@ -69,38 +69,48 @@ size_t Distribution1D::sample_discrete(float u, float* prob, float* u_remapped) 
   return sample_cdf(cdf_.data(), guide_.data(), size(), u, prob, u_remapped);
 }
 
-AliasTable::AliasTable(const std::vector<double>& weights) {
-  const size_t n = std::max<size_t>(1, weights.size());
-  std::vector<double> w(n, 0.0);
-  std::copy(weights.begin(), weights.end(), w.begin());
+double AliasTable::build(const double* weights, size_t n, Bin* bins, float* prob) {
+  std::vector<double> w(weights, weights + n);
   double total = sanitize(w.data(), n);
-  if (!(total > 0)) total = double(n);  // sanitize made them uniform
-  prob_.resize(n);
-  bins_.resize(n);
+  double sum = total > 0 ? total : double(n);  // sanitize made them uniform
   // Vose: scaled weights n·p_i; bins below 1 ("small") are topped up from bins above 1.
   std::vector<double> q(n);
   std::vector<uint32_t> small, large;
   for (size_t i = 0; i < n; ++i) {
-    prob_[i] = float(w[i] / total);
-    q[i] = w[i] / total * double(n);
+    prob[i] = float(w[i] / sum);
+    q[i] = w[i] / sum * double(n);
     (q[i] < 1.0 ? small : large).push_back(uint32_t(i));
   }
   while (!small.empty() && !large.empty()) {
     uint32_t s = small.back(), l = large.back();
     small.pop_back();
-    bins_[s] = {float(q[s]), l};
+    bins[s] = {float(q[s]), l};
     q[l] -= 1.0 - q[s];
     if (q[l] < 1.0) {
       large.pop_back();
       small.push_back(l);
     }
   }
-  // What is left is 1 up to rounding: kept whole. A zero-weight bin is never kept (keep = 0
-  // makes u_coin < keep false), so it is never returned.
-  for (uint32_t i : large) bins_[i] = {1.f, i};
-  for (uint32_t i : small) bins_[i] = {w[i] > 0 ? 1.f : 0.f, i};
+  // What is left is 1 up to rounding: kept whole.
+  for (uint32_t i : large) bins[i] = {1.f, i};
+  for (uint32_t i : small) bins[i] = {1.f, i};
+  // A zero-weight bin is never kept (u_coin < 0 is false), so it is never returned. Rounding
+  // cannot leave one among the remainder above (its deficit of 1 would need a large bin to
+  // fill), but should it, its alias goes to the heaviest bin rather than to itself.
+  size_t heaviest = size_t(std::max_element(w.begin(), w.end()) - w.begin());
   for (size_t i = 0; i < n; ++i)
-    if (!(w[i] > 0)) bins_[i].keep = 0.f;
+    if (!(w[i] > 0)) {
+      bins[i].keep = 0.f;
+      if (bins[i].alias == i) bins[i].alias = uint32_t(heaviest);
+    }
+  return total;
+}
+
+AliasTable::AliasTable(const std::vector<double>& weights) {
+  std::vector<double> w = weights.empty() ? std::vector<double>{0.0} : weights;
+  bins_.resize(w.size());
+  prob_.resize(w.size());
+  build(w.data(), w.size(), bins_.data(), prob_.data());
 }
 
 }  // namespace facet::render

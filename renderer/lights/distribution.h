@@ -35,28 +35,31 @@ class Distribution1D {
 
 /// Walker's alias method (Vose 1991, "A linear algorithm for generating random numbers with
 /// a given distribution"): a discrete distribution sampled in O(1) with one table lookup and
-/// one comparison, whatever its size — the lat-long environment's choice of texel.
+/// one comparison, whatever its size. The lat-long environment keeps one for its rows and one
+/// per row for the columns (AliasTable::build into its own array).
 class AliasTable {
  public:
-  AliasTable() = default;
-  /// Weights ≥ 0 (non-finite ones count as 0; all zero: uniform).
-  explicit AliasTable(const std::vector<double>& weights);
-  /// Index i with probability p_i from 64 uniform random bits (which pick a bin: a float's 24
-  /// bits would favour some bins of a table whose size is not a power of two by up to
-  /// size/2²⁴) and an independent uniform u_coin in [0, 1).
-  uint32_t sample(uint64_t bits, float u_coin) const {
-    uint32_t i = uint32_t((static_cast<unsigned __int128>(bits) * bins_.size()) >> 64);
-    const Bin& b = bins_[i];
-    return u_coin < b.keep ? i : b.alias;
-  }
-  float probability(size_t i) const { return prob_[i]; }
-  size_t size() const { return bins_.size(); }
-
- private:
   struct Bin {
     float keep = 1;      ///< probability of keeping this bin's own index
     uint32_t alias = 0;  ///< the index taken otherwise
   };
+  AliasTable() = default;
+  /// Weights ≥ 0 (non-finite ones count as 0; all zero: uniform).
+  explicit AliasTable(const std::vector<double>& weights);
+  /// Index i with probability p_i from 32 uniform random bits, which pick a bin (no bin of n
+  /// is favoured by more than n/2³² relative), and an independent uniform u_coin in [0, 1).
+  uint32_t sample(uint32_t bits, float u_coin) const { return sample(bins_.data(), uint32_t(bins_.size()), bits, u_coin); }
+  static uint32_t sample(const Bin* bins, uint32_t n, uint32_t bits, float u_coin) {
+    uint32_t i = uint32_t((uint64_t(bits) * n) >> 32);
+    return u_coin < bins[i].keep ? i : bins[i].alias;
+  }
+  /// The table of n ≥ 1 weights into bins[0, n) and their probabilities into prob[0, n);
+  /// returns the sum of the (sanitised) weights, 0 if all were zero (then uniform).
+  static double build(const double* weights, size_t n, Bin* bins, float* prob);
+  float probability(size_t i) const { return prob_[i]; }
+  size_t size() const { return bins_.size(); }
+
+ private:
   std::vector<Bin> bins_;
   std::vector<float> prob_;
 };

@@ -79,26 +79,43 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     col_sin_[x] = float(std::sin(phi));
   }
   const size_t n = image_.pixel_count();
-  std::vector<double> weight(n), solid_angle(n);
-  texels_.resize(n);
   gray_ = true;
+  for (size_t i = 0; i < n && gray_; ++i) {
+    const float* p = &image_.pixels[i * image_.channels];
+    gray_ = p[0] == p[1] && p[1] == p[2];
+  }
+  std::vector<double> weight(n), row_weight(height_);
+  value_.resize(gray_ ? n : 3 * n);
   for (int y = 0; y < height_; ++y) {
-    double omega = (std::cos(kPiD * y / height_) - std::cos(kPiD * (y + 1) / height_)) * 2 * kPiD / width_;
     for (int x = 0; x < width_; ++x) {
       const float* p = image_.at(x, y);
       for (int c = 0; c < 3; ++c)
         if (!(p[c] >= 0.f && std::isfinite(p[c])))
           fail("environment map ", source, ": pixel (", x, ", ", y, ") has a negative or non-finite value");
       size_t i = size_t(y) * width_ + x;
-      Texel& t = texels_[i];
-      for (int c = 0; c < 3; ++c) t.rgb[c] = scale * p[c];
-      gray_ = gray_ && p[0] == p[1] && p[1] == p[2];
-      solid_angle[i] = omega;
-      weight[i] = double(luminance(p)) * omega;
+      if (gray_) value_[i] = scale * p[0];
+      else
+        for (int c = 0; c < 3; ++c) value_[3 * i + c] = scale * p[c];
+      // The texels of a row share one solid angle: the row's weights are the luminances.
+      weight[i] = double(luminance(p));
+      row_weight[y] += weight[i];
     }
   }
-  alias_ = AliasTable(weight);
-  for (size_t i = 0; i < n; ++i) texels_[i].pdf = float(double(alias_.probability(i)) / solid_angle[i]);
+  std::vector<double> row_omega(height_);
+  for (int y = 0; y < height_; ++y) {
+    row_omega[y] = (std::cos(kPiD * y / height_) - std::cos(kPiD * (y + 1) / height_)) * 2 * kPiD / width_;
+    row_weight[y] *= row_omega[y];
+  }
+  rows_ = AliasTable(row_weight);
+  columns_.resize(n);
+  pdf_.resize(n);
+  std::vector<float> col_prob(width_);
+  for (int y = 0; y < height_; ++y) {
+    size_t r = size_t(y) * width_;
+    AliasTable::build(&weight[r], width_, &columns_[r], col_prob.data());
+    for (int x = 0; x < width_; ++x)
+      pdf_[r + x] = float(double(rows_.probability(y)) * col_prob[x] / row_omega[y]);
+  }
 }
 
 void LatLongEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) const {
@@ -115,13 +132,19 @@ void LatLongEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) cons
   }
 }
 
-void LatLongEnvironment::texel_radiance(const Texel& t, const EnvSpectra& s, SampledSpectrum& out) const {
+void LatLongEnvironment::texel_radiance(uint32_t texel, const EnvSpectra& s, SampledSpectrum& out) const {
   if (gray_) {
-    for (int k = 0; k < kWavelengths; ++k) out[k] = t.rgb[0] * s.basis[0][k];
+    float v = value_[texel];
+    for (int k = 0; k < kWavelengths; ++k) out[k] = v * s.basis[0][k];
     return;
   }
-  for (int k = 0; k < kWavelengths; ++k)
-    out[k] = t.rgb[0] * s.basis[0][k] + t.rgb[1] * s.basis[1][k] + t.rgb[2] * s.basis[2][k];
+  const float* c = &value_[3 * size_t(texel)];
+  for (int k = 0; k < kWavelengths; ++k) out[k] = c[0] * s.basis[0][k] + c[1] * s.basis[1][k] + c[2] * s.basis[2][k];
+}
+
+LatLongEnvironment::Choice LatLongEnvironment::choose_texel(const EnvRandom& u) const {
+  uint32_t y = rows_.sample(u.row_bits, u.row_coin);
+  return {AliasTable::sample(&columns_[size_t(y) * uint32_t(width_)], uint32_t(width_), u.col_bits, u.col_coin), y};
 }
 
 uint32_t LatLongEnvironment::texel_of(const Vec3& d) const {
@@ -144,8 +167,8 @@ uint32_t LatLongEnvironment::texel_of(const Vec3& d) const {
   return uint32_t(y) * uint32_t(width_) + uint32_t(x);
 }
 
-Vec3 LatLongEnvironment::direction_in(uint32_t texel, Vec2 u) const {
-  uint32_t y = texel / uint32_t(width_), x = texel - y * uint32_t(width_);
+Vec3 LatLongEnvironment::direction_in(Choice c, Vec2 u) const {
+  uint32_t x = c.x, y = c.y;
   float z0 = row_cos_[y], z1 = row_cos_[y + 1];
   float z = std::clamp(z0 + (z1 - z0) * u.y, z1, z0);
   float st = std::sqrt(std::max(0.f, 1.f - z * z));
@@ -154,30 +177,32 @@ Vec3 LatLongEnvironment::direction_in(uint32_t texel, Vec2 u) const {
 }
 
 void LatLongEnvironment::eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
-  texel_radiance(texels_[texel_of(dir)], s, out);
+  texel_radiance(texel_of(dir), s, out);
 }
 
 EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
-  uint32_t i = alias_.sample(u.texel_bits, u.coin);
-  float pdf = texels_[i].pdf;
+  Choice c = choose_texel(u);
+  uint32_t i = c.y * uint32_t(width_) + c.x;
+  float pdf = pdf_[i];
   if (!(pdf > 0) || !std::isfinite(pdf)) return {};
-  return {direction_in(i, u.pos), pdf};
+  return {direction_in(c, u.pos), pdf};
 }
 
 EnvSample LatLongEnvironment::sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const {
-  uint32_t i = alias_.sample(u.texel_bits, u.coin);
-  const Texel& t = texels_[i];
-  if (!(t.pdf > 0) || !std::isfinite(t.pdf)) return {};
-  texel_radiance(t, s, out);
-  return {direction_in(i, u.pos), t.pdf};
+  Choice c = choose_texel(u);
+  uint32_t i = c.y * uint32_t(width_) + c.x;
+  float pdf = pdf_[i];
+  if (!(pdf > 0) || !std::isfinite(pdf)) return {};
+  texel_radiance(i, s, out);
+  return {direction_in(c, u.pos), pdf};
 }
 
-float LatLongEnvironment::pdf(const Vec3& dir) const { return texels_[texel_of(dir)].pdf; }
+float LatLongEnvironment::pdf(const Vec3& dir) const { return pdf_[texel_of(dir)]; }
 
 float LatLongEnvironment::eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
-  const Texel& t = texels_[texel_of(dir)];
-  texel_radiance(t, s, out);
-  return t.pdf;
+  uint32_t i = texel_of(dir);
+  texel_radiance(i, s, out);
+  return pdf_[i];
 }
 
 std::unique_ptr<Environment> load_latlong_environment(const std::string& path, float scale, float rotate_deg) {

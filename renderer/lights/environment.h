@@ -27,12 +27,12 @@ struct EnvSample {
   float pdf = 0;  ///< solid-angle density; 0: failed
 };
 
-/// The random numbers of one environment sample: 64 bits and a coin to choose a texel (a
-/// lat-long map's alias table; unused by the constant environment), and a point in [0,1)²
-/// for the direction within it.
+/// The random numbers of one environment sample: 32 bits and a coin each to choose a row and
+/// a column (a lat-long map's alias tables; unused by the constant environment), and a point
+/// in [0,1)² for the direction within the texel.
 struct EnvRandom {
-  uint64_t texel_bits = 0;
-  float coin = 0;
+  uint32_t row_bits = 0, col_bits = 0;
+  float row_coin = 0, col_coin = 0;
   Vec2 pos;
 };
 
@@ -86,10 +86,12 @@ class ConstantEnvironment final : public Environment {
   Spectrum radiance_;
 };
 
-/// A lat-long map. A texel is chosen with probability ∝ its luminance × its solid angle (an
-/// alias table), and the direction uniformly in its solid angle (cos θ uniform between the
-/// row's edges, φ uniform across the column), so the density is piecewise constant in solid
-/// angle: one table lookup, no division by sin θ, and exactly zero on black texels.
+/// A lat-long map. A texel is chosen with probability ∝ its luminance × its solid angle (a row
+/// by an alias table over the rows, then a column by the row's own alias table: O(1), and
+/// the bright rows' tables stay in cache), and the direction uniformly in its solid angle
+/// (cos θ uniform between the row's edges, φ uniform across the column), so the density is
+/// piecewise constant in solid angle: one table lookup, no division by sin θ, and exactly
+/// zero on black texels.
 class LatLongEnvironment final : public Environment {
  public:
   /// image: linear RGB (≥ 0, finite; errors name `source`); scale multiplies it;
@@ -107,18 +109,20 @@ class LatLongEnvironment final : public Environment {
   uint32_t texel_of(const Vec3& dir) const;
 
  private:
-  struct Texel {
-    float pdf;      ///< solid-angle density of sample() in this texel
-    float rgb[3];   ///< scale × the image's RGB
+  void texel_radiance(uint32_t texel, const EnvSpectra& s, SampledSpectrum& out) const;
+  struct Choice {
+    uint32_t x, y;
   };
-  void texel_radiance(const Texel& t, const EnvSpectra& s, SampledSpectrum& out) const;
-  Vec3 direction_in(uint32_t texel, Vec2 u) const;
+  Choice choose_texel(const EnvRandom& u) const;
+  Vec3 direction_in(Choice c, Vec2 u) const;
   Image image_;
   int width_, height_;
   float scale_, rotate_;
   bool gray_ = false;            ///< every texel has r = g = b: its spectrum is value × D65
-  std::vector<Texel> texels_;    ///< row-major
-  AliasTable alias_;
+  std::vector<float> pdf_;       ///< per texel (row-major): the solid-angle density of sample()
+  std::vector<float> value_;     ///< per texel: scale × its value (gray) or RGB (3 floats)
+  AliasTable rows_;
+  std::vector<AliasTable::Bin> columns_;  ///< each row's alias table over its columns
   std::vector<float> row_cos_;   ///< cos θ at the row edges: height + 1 values, 1 → −1
   std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the column edges (width + 1, rotated)
   // D65 (Y = 1) times each rgb_basis curve, tabulated at 1 nm over [300, 1000] nm.

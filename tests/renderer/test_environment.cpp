@@ -55,7 +55,7 @@ TEST_CASE("lat-long maps: direction convention, rotation, gray vs RGB") {
   const int n = 20000;
   int bright = 0;
   for (int i = 0; i < n; ++i) {
-    EnvRandom u{rng.next64(), rng.uniform(), rng.uniform2()};
+    EnvRandom u{rng.next(), rng.next(), rng.uniform(), rng.uniform(), rng.uniform2()};
     SampledSpectrum e, e2;
     EnvSample s = eg.sample_eval(u, spectra, e);
     REQUIRE(s.pdf > 0);
@@ -81,7 +81,7 @@ TEST_CASE("lat-long texel lookup agrees with the sampler at every texel edge") {
     Pcg32 rng(11, uint64_t(w));
     int wrong = 0, tried = 0, skipped = 0;
     for (int i = 0; i < 20000; ++i) {
-      uint32_t texel = uint32_t(rng.next64() % uint64_t(w * h));
+      uint32_t texel = rng.next() % uint32_t(w * h);
       uint32_t tx = texel % uint32_t(w), ty = texel / uint32_t(w);
       // Points at u ∈ {0.01, 0.5, 0.99}² of the texel, in double precision, then rounded to
       // the float direction the renderer would hold. Near the poles cos θ changes by less

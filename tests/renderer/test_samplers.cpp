@@ -69,7 +69,7 @@ TEST_CASE("chi-square: environment map importance sampling") {
     Pcg32 rng(9, idx);  // the texel choice's random numbers; u places the point in the texel
     auto r = test::chi2_test(
         [&](Vec2 u) {
-          EnvSample s = env.sample(EnvRandom{rng.next64(), rng.uniform(), u});
+          EnvSample s = env.sample(EnvRandom{rng.next(), rng.next(), rng.uniform(), rng.uniform(), u});
           return BrdfSample{s.dir, s.pdf};
         },
         [&](const Vec3& w) { return env.pdf(w); }, o);
@@ -83,7 +83,7 @@ TEST_CASE("chi-square: constant environment and an area light seen from a point"
   ConstantEnvironment env(Spectrum::constant(1.f));
   test::Chi2Options o1;
   o1.num_tests = 2;
-  auto r1 = test::chi2_test([&](Vec2 u) { EnvSample s = env.sample(EnvRandom{0, 0, u}); return BrdfSample{s.dir, s.pdf}; },
+  auto r1 = test::chi2_test([&](Vec2 u) { EnvSample s = env.sample(EnvRandom{0, 0, 0, 0, u}); return BrdfSample{s.dir, s.pdf}; },
                             [&](const Vec3& w) { return env.pdf(w); }, o1);
   INFO(r1.message);
   CHECK(r1.passed);
