@@ -8,17 +8,18 @@
 //     open scene most of them leave without a hit and cost Embree little;
 //   - camera rays alone (coherent primary rays).
 // The raw figures bracket the render (raw, render, raw) so that load on the machine affects
-// both alike. Then samples per second with the first shape's material replaced by each
+// both alike, in --repeat rounds of which the median is reported. Then samples per second with the first shape's material replaced by each
 // material given on the command line.
 //
 // Run from the repository root:
-//   build/bin/bench_render [--scene scenes/default.json] [--spp 32] [--threads 0] [--rays 2000000]
+//   build/bin/bench_render [--scene scenes/default.json] [--spp 32] [--threads 0] [--rays 2000000] [--repeat 3]
 //                [--measured FILE.bsdf|.binary]... [--analytic "TYPE key=value ..."]...
 //                [--fbrdf FILE.fbrdf]...
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -175,7 +176,7 @@ struct Variant {
 
 int main(int argc, char** argv) {
   std::string scene_path = "scenes/default.json";  // run from the repository root
-  int spp = 32, threads = 0;
+  int spp = 32, threads = 0, repeat = 3;
   size_t nrays = 2'000'000;
   std::vector<std::pair<std::string, std::string>> materials;  // (kind, argument)
   for (int i = 1; i < argc; ++i) {
@@ -191,9 +192,10 @@ int main(int argc, char** argv) {
     else if (a == "--spp") spp = std::stoi(next());
     else if (a == "--threads") threads = std::stoi(next());
     else if (a == "--rays") nrays = size_t(std::stoll(next()));
+    else if (a == "--repeat") repeat = std::max(1, std::stoi(next()));
     else if (a == "--measured" || a == "--analytic" || a == "--fbrdf") materials.push_back({a.substr(2), next()});
     else {
-      std::fprintf(stderr, "usage: bench_render [--scene S] [--spp N] [--threads N] [--rays N] "
+      std::fprintf(stderr, "usage: bench_render [--scene S] [--spp N] [--threads N] [--rays N] [--repeat N] "
                            "[--measured F] [--analytic \"TYPE k=v ...\"] [--fbrdf F]\n");
       return 2;
     }
@@ -214,20 +216,37 @@ int main(int argc, char** argv) {
     auto random = make_random_rays(scene, nrays);
     raw_rays_per_second(scene, replay, threads, nullptr);  // warm-up
     double replay_hit = 0, random_hit = 0;
-    double replay1 = raw_rays_per_second(scene, replay, threads, &replay_hit);
-    double random1 = raw_rays_per_second(scene, random, threads, &random_hit);
-    RenderResult r = render::render(scene, ro);
-    double random2 = raw_rays_per_second(scene, random, threads, nullptr);
-    double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
-    double raw_replay = 0.5 * (replay1 + replay2), raw_random = 0.5 * (random1 + random2);
+    // Rounds of (raw replay, raw random, render, raw random, raw replay): each round's ratio
+    // uses the raw figures that bracket its render, and the median round is reported, so
+    // that a burst of load from other jobs moves one round, not the figure.
+    struct Round {
+      double replay, random, render_rays, ratio;
+      RenderResult r;
+    };
+    std::vector<Round> rounds;
+    for (int k = 0; k < repeat; ++k) {
+      double replay1 = raw_rays_per_second(scene, replay, threads, &replay_hit);
+      double random1 = raw_rays_per_second(scene, random, threads, &random_hit);
+      RenderResult rr = render::render(scene, ro);
+      double random2 = raw_rays_per_second(scene, random, threads, nullptr);
+      double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
+      double rep = 0.5 * (replay1 + replay2), ran = 0.5 * (random1 + random2);
+      rounds.push_back({rep, ran, rr.rays_per_second, rr.rays_per_second / rep, rr});
+      std::printf("  round %d: raw replay %.2f M rays/s, renderer %.2f M rays/s: %.0f%%\n", k + 1, rep * 1e-6,
+                  rr.rays_per_second * 1e-6, 100 * rr.rays_per_second / rep);
+    }
+    std::sort(rounds.begin(), rounds.end(), [](const Round& a, const Round& b) { return a.ratio < b.ratio; });
+    const Round& med = rounds[rounds.size() / 2];
+    const RenderResult& r = med.r;
+    double raw_replay = med.replay, raw_random = med.random;
     double cam_hit = 0;
     double cam = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, &cam_hit);
-    std::printf("raw Embree, the renderer's rays replayed:  %6.2f M rays/s (%.2f and %.2f; %zu rays, %.0f%% shadow "
-                "rays, %.0f%% hit or occluded)\n",
-                raw_replay * 1e-6, replay1 * 1e-6, replay2 * 1e-6, replay.size(), 100.0 * shadow / replay.size(),
-                100 * replay_hit);
-    std::printf("raw Embree, random directions on surfaces: %6.2f M rays/s (%.2f and %.2f; %.0f%% hit)\n",
-                raw_random * 1e-6, random1 * 1e-6, random2 * 1e-6, 100 * random_hit);
+    std::printf("median of %d rounds:\n", repeat);
+    std::printf("raw Embree, the renderer's rays replayed:  %6.2f M rays/s (%zu rays, %.0f%% shadow rays, %.0f%% hit or "
+                "occluded)\n",
+                raw_replay * 1e-6, replay.size(), 100.0 * shadow / replay.size(), 100 * replay_hit);
+    std::printf("raw Embree, random directions on surfaces: %6.2f M rays/s (%.0f%% hit)\n", raw_random * 1e-6,
+                100 * random_hit);
     std::printf("raw Embree, camera rays:                   %6.2f M rays/s (%.0f%% hit)\n", cam * 1e-6, 100 * cam_hit);
     std::printf("renderer (diffuse scene):                  %6.2f M rays/s; %.3f M samples/s; %.2f rays/sample; %.2f s\n",
                 r.rays_per_second * 1e-6, r.samples_per_second * 1e-6, double(r.rays) / r.samples, r.seconds);

@@ -20,19 +20,22 @@ float atan01(float t) {
   float t2 = t * t;
   return t * (0.99997726f + t2 * (-0.33262347f + t2 * (0.19354346f + t2 * (-0.11643287f + t2 * (0.05265332f + t2 * -0.01172120f)))));
 }
+// The octant and sign fix-ups are arithmetic, not branches: for a random direction each is
+// a coin flip that a branch would mispredict half of the time.
 float fast_atan2(float y, float x) {
   float ax = std::abs(x), ay = std::abs(y);
   float hi = std::max(ax, ay), lo = std::min(ax, ay);
-  float a = hi > 0 ? atan01(lo / hi) : 0.f;
-  if (ay > ax) a = 0.5f * kPi - a;
-  if (x < 0) a = kPi - a;
-  return y < 0 ? -a : a;
+  float a = atan01(lo / std::max(hi, 1e-30f));
+  float steep = float(ay > ax), left = float(x < 0);
+  a += steep * (0.5f * kPi - 2 * a);  // ay > ax: π/2 − a
+  a += left * (kPi - 2 * a);          // x < 0: π − a
+  return std::copysign(a, y);
 }
 // acos after Abramowitz & Stegun 4.4.45 (|error| < 7e-5 rad), reflected for x < 0.
 float fast_acos(float x) {
   float ax = std::min(1.f, std::abs(x));
   float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f + ax * -0.0187293f)));
-  return x < 0 ? kPi - r : r;
+  return r + float(x < 0) * (kPi - 2 * r);
 }
 
 }  // namespace
@@ -154,8 +157,8 @@ uint32_t LatLongEnvironment::texel_of(const Vec3& d) const {
   while (y > 0 && z > row_cos_[y]) --y;
   while (y < height_ - 1 && z < row_cos_[y + 1]) ++y;
   float phi = fast_atan2(-d.z, d.x) - rotate_;  // ∈ (−3π, π]
-  if (phi < 0) phi += 2 * kPi;
-  if (phi < 0) phi += 2 * kPi;
+  phi += float(phi < 0) * (2 * kPi);
+  phi += float(phi < 0) * (2 * kPi);
   int x = std::clamp(int(phi * (float(width_) / (2 * kPi))), 0, width_ - 1);
   if (width_ >= 4) {
     // Column x spans the edges x and x + 1; (d.x, −d.z) before edge x: its cross product

@@ -61,8 +61,9 @@ float WavelengthSampler::pdf(float lambda) const {
 
 void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum& pdf_out) const {
   for (int k = 0; k < kWavelengths; ++k) {
+    // u + k/4 wrapped into [0, 1) without a branch (its outcome is a coin flip per sample).
     float uk = u + float(k) / kWavelengths;
-    if (uk >= 1.f) uk -= 1.f;
+    uk -= float(uk >= 1.f);
     if (visible_) {
       float t = uk * float(kSegments);
       int i = std::min(kSegments - 1, int(t));
