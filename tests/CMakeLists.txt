@@ -7,11 +7,18 @@ target_include_directories(facet_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(facet_test_main PRIVATE
   FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FACET_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-foreach(layer brdf compress renderer)
+foreach(layer brdf compress renderer app)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   if(_tests)
     add_executable(facet_tests_${layer} ${_tests})
-    target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
+    if(layer STREQUAL "app")
+      # The command line: runs the built `facet` (fixtures through the renderer's libraries).
+      target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_renderer)
+      target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
+      add_dependencies(facet_tests_app facet)
+    else()
+      target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
+    endif()
     catch_discover_tests(facet_tests_${layer} TEST_SPEC "~[slow]" TEST_PREFIX "${layer}: "
       PROPERTIES TIMEOUT 600)
     add_test(NAME "${layer}: slow tests" COMMAND facet_tests_${layer} "[slow]")
