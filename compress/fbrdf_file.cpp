@@ -1,13 +1,12 @@
 // Reader and writer of .fbrdf files (see fbrdf_file.h).
 #include "compress/fbrdf_file.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 #include "compress/half.h"
 
@@ -171,24 +170,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
     for (const auto& t : m.bands) w.vec(t.D, p);
   }
   w.put(fnv1a64(w.buf.data(), w.buf.size()));
-  std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, ": cannot open temporary file ", tmp, " for writing");
-    out.write(w.buf.data(), std::streamsize(w.buf.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      fail(path, ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    fail(path, ": cannot rename temporary file into place: ", ec.message());
-  }
+  write_file_atomic(path, w.buf.data(), w.buf.size());
 }
 
 FbrdfContents read_fbrdf(const std::string& path) {

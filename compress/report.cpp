@@ -5,8 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 
 namespace facet::compress {
@@ -135,15 +135,7 @@ void FitReport::write(const std::string& dir) const {
   std::filesystem::create_directories(dir, ec);
   if (ec) fail(dir, ": cannot create report directory (", ec.message(), ")");
   auto put = [&](const std::string& name, const std::string& content) {
-    std::string path = dir + "/" + name, tmp = path + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::trunc);
-      if (!out) fail(tmp, ": cannot open for writing");
-      out << content;
-      if (!out) fail(tmp, ": write failed");
-    }
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) fail(path, ": cannot rename into place (", ec.message(), ")");
+    write_text_file_atomic(dir + "/" + name, content);
   };
   put("fit_report.json", to_json(true).dump(2) + "\n");
   std::string csv =

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "brdf/util/error.h"
 #include "compress/compress.h"
@@ -78,7 +79,8 @@ TEST_CASE("fbrdf f32 round trip is exact") {
   std::string d = describe_fbrdf(path);
   CHECK(d.find("3 (400 - 500 nm)") != std::string::npos);
   CHECK(d.find("preset      paper") != std::string::npos);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
+  // Written through a temporary renamed into place: nothing but the file is left in the folder.
+  CHECK(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()) == 1);
 }
 
 TEST_CASE("fbrdf f16 with a basis round-trips to half precision") {
