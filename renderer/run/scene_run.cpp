@@ -1,7 +1,8 @@
 // The main job, `facet run` (see scene_run.h). Order of work:
 //  1. load the scene with its measured materials (only the bands the film's sensor range needs);
 //  2. fit each measured material or reuse its cached fit (compress::fit_cached);
-//  3. load the scene again with every measured material swapped for its fit (cache hit);
+//  3. load the scene again with every measured material swapped for its fit (the BRDFs of
+//     step 2, handed over in SceneOptions::fitted: no second hash of the file, no reload);
 //  4. render reference and compressed at the same spp and seed; compare them;
 //  5. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
 //     its error against the reference image (the "high-spp render of the measured material");
@@ -88,6 +89,7 @@ json run_scene(const RunOptions& opt) {
     json f = {{"measured_file", path}, {"fbrdf", fit.cache_path}, {"reused_from_cache", fit.reused},
               {"report", fit.report}};
     fits.push_back(f);
+    so.fitted[path] = fit.brdf;  // step 3 takes it as it is: the file is hashed once
   }
   report["fits"] = fits;
 

@@ -73,7 +73,8 @@ Material load_material(const std::string& name, const json& j, const Where& w, c
       m.file = require_file(j, w, base_dir);
       if (options.mode == MaterialMode::Compressed) {
         m.kind = MaterialKind::Compressed;
-        m.brdf = compress::compressed_from_file(m.file, copt);
+        auto fitted = options.fitted.find(m.file);
+        m.brdf = fitted != options.fitted.end() ? fitted->second : compress::compressed_from_file(m.file, copt);
       } else {
         m.kind = MaterialKind::Measured;
         m.brdf = load_measured(m.file, lopt);

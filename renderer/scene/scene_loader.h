@@ -4,6 +4,7 @@
 // it. Errors are facet::Error naming the file and the key.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,11 @@ struct SceneOptions {
   /// Used in Compressed mode and for `compressed` materials (whose "preset" key, if given,
   /// wins). lambda_min/max are always replaced by the film's sensor range.
   compress::CompressOptions compress;
+  /// Compressed mode: fits already made, by measured file (the resolved path, as in
+  /// Material::file). A `measured` material whose file is here takes this BRDF as it is, with
+  /// no fit and no cache look-up (which would hash the whole file again): `facet run` fits
+  /// first, then loads the compressed scene.
+  std::map<std::string, BrdfPtr> fitted;
   std::optional<int> spp, threads, width, height;
   std::optional<uint64_t> seed;
   std::optional<std::string> output;  ///< output path without extension

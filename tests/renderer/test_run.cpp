@@ -1,6 +1,7 @@
 // `facet run` end to end on tiny scenes: every output is written, the report carries the
 // figures, a second run reuses the cached fit, and a scene without measured materials never
-// touches compress/ (no cache folder, no fit).
+// touches compress/ (no cache folder, no fit), and the compressed scene takes the fits handed
+// over to it instead of hashing the measured file again.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_tables.h"
 #include "renderer/run/scene_run.h"
+#include "renderer/scene/scene_loader.h"
 #include "support/test_paths.h"
 
 using namespace facet;
@@ -73,4 +75,29 @@ TEST_CASE("facet run: a scene without measured materials never touches compress/
   CHECK(fs::exists(opt.out_dir + "/reference.exr"));
   CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
   CHECK_FALSE(fs::exists(opt.out_dir + "/compressed.exr"));
+}
+
+TEST_CASE("a compressed scene takes the fits handed over in SceneOptions::fitted as they are") {
+  // `facet run` fits first and hands its BRDFs to the compressed scene load, so the measured
+  // file is hashed once. The file here is no BRDF at all: reading, hashing or fitting it would
+  // fail or write to the cache; taking the handed-over BRDF does neither.
+  std::string dir = test::scratch_dir("run_fitted");
+  std::ofstream(dir + "/wing.bsdf") << "not a measured file";
+  write_scene(dir + "/scene.json", R"({"type": "measured", "file": "wing.bsdf"})");
+  BrdfPtr stand_in = make_model("lambertian", ModelParams::parse({"albedo=0.25"}, "test"));
+  render::SceneOptions so;
+  so.mode = render::MaterialMode::Compressed;
+  so.compress.cache_dir = dir + "/cache";
+  so.fitted[dir + "/wing.bsdf"] = stand_in;
+  render::Scene s = render::load_scene(dir + "/scene.json", so);
+  const render::Material* m = nullptr;
+  for (const auto& x : s.materials)
+    if (x.name == "m") m = &x;
+  REQUIRE(m);
+  CHECK(m->kind == render::MaterialKind::Compressed);
+  CHECK(m->brdf == stand_in);
+  CHECK_FALSE(fs::exists(dir + "/cache"));
+  // Without the hand-over the same load fits the file, which fails naming it.
+  so.fitted.clear();
+  CHECK_THROWS_WITH(render::load_scene(dir + "/scene.json", so), Catch::Contains("wing.bsdf"));
 }
