@@ -5,18 +5,20 @@
 
 namespace facet::render {
 
+namespace {
+const float kInvYIntegral = float(1.0 / cie::y_integral());
+}  // namespace
+
 Rgb sample_to_srgb(const SampledSpectrum& radiance, const SampledSpectrum& lambda, const SampledSpectrum& pdf) {
-  static const float inv_y = float(1.0 / cie::y_integral());
   float x = 0, y = 0, z = 0;
   for (int k = 0; k < kWavelengths; ++k) {
-    if (!(pdf[k] > 0)) continue;
+    float w = pdf[k] > 0 ? radiance[k] / pdf[k] : 0.f;  // a zero-density wavelength adds nothing
     cie::Xyz c = cie::cmf(lambda[k]);
-    float w = radiance[k] / pdf[k];
     x += c.x * w;
     y += c.y * w;
     z += c.z * w;
   }
-  float s = inv_y / kWavelengths;
+  float s = kInvYIntegral / kWavelengths;
   return xyz_to_linear_srgb(x * s, y * s, z * s);
 }
 

@@ -7,6 +7,7 @@
 #include "brdf/sampling.h"
 #include "brdf/spectrum.h"
 #include "brdf/util/error.h"
+#include "brdf/util/fast_trig.h"
 
 namespace facet::render {
 namespace {
@@ -175,8 +176,17 @@ Vec3 LatLongEnvironment::direction_in(Choice c, Vec2 u) const {
   float z0 = row_cos_[y], z1 = row_cos_[y + 1];
   float z = std::clamp(z0 + (z1 - z0) * u.y, z1, z0);
   float st = std::sqrt(std::max(0.f, 1.f - z * z));
-  float phi = rotate_ + (float(x) + u.x) * (2 * kPi / float(width_));
-  return {st * std::cos(phi), z, -st * std::sin(phi)};
+  // φ = (column edge) + δ with δ = u.x · 2π/W: the edge's cosine and sine from the tables
+  // texel_of() tests against, δ's from the small-angle polynomial (|δ| ≤ π/4 for W ≥ 8).
+  float delta = u.x * (2 * kPi / float(width_)), cd, sd;
+  if (width_ >= 8) {
+    sincos_quarter(delta, sd, cd);
+  } else {
+    sd = std::sin(delta);
+    cd = std::cos(delta);
+  }
+  float cp = col_cos_[x] * cd - col_sin_[x] * sd, sp = col_sin_[x] * cd + col_cos_[x] * sd;
+  return {st * cp, z, -st * sp};
 }
 
 void LatLongEnvironment::eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
