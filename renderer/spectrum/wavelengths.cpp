@@ -27,14 +27,16 @@ WavelengthSampler::WavelengthSampler(float lambda_min, float lambda_max)
          lambda_max, "]");
   visible_ = lambda_min == 360.f && lambda_max == 830.f;
   if (visible_) {
-    lambda_.resize(kSegments + 1);
+    std::vector<float> edge(kSegments + 1);
     for (int i = 0; i <= kSegments; ++i)
-      lambda_[i] = clamp_range(float(visible_inverse_cdf(double(i) / kSegments)), min_, max_);
-    lambda_[0] = min_;
-    lambda_[kSegments] = max_;
-    seg_pdf_.resize(kSegments);
-    for (int i = 0; i < kSegments; ++i)
-      seg_pdf_[i] = float(1.0 / kSegments / (double(lambda_[i + 1]) - double(lambda_[i])));
+      edge[i] = clamp_range(float(visible_inverse_cdf(double(i) / kSegments)), min_, max_);
+    edge[0] = min_;
+    edge[kSegments] = max_;
+    segments_.resize(kSegments);
+    for (int i = 0; i < kSegments; ++i) {
+      float width = edge[i + 1] - edge[i];
+      segments_[i] = {edge[i], width, float(1.0 / kSegments / double(width))};
+    }
   }
 }
 
@@ -42,8 +44,8 @@ float WavelengthSampler::sample_one(float u) const {
   if (visible_) {
     float t = u * float(kSegments);
     int i = std::min(kSegments - 1, std::max(0, int(t)));
-    float l = lambda_[i] + (t - float(i)) * (lambda_[i + 1] - lambda_[i]);
-    return clamp_range(l, lambda_[i], lambda_[i + 1]);
+    const Segment& s = segments_[i];
+    return std::min(s.start + (t - float(i)) * s.width, s.start + s.width);
   }
   return min_ + u * (max_ - min_);
 }
@@ -51,10 +53,10 @@ float WavelengthSampler::sample_one(float u) const {
 float WavelengthSampler::pdf(float lambda) const {
   if (!(lambda >= min_ && lambda <= max_)) return 0.f;
   if (visible_) {
-    // The segment holding λ (the last one whose start is ≤ λ).
-    size_t i = size_t(std::upper_bound(lambda_.begin(), lambda_.end(), lambda) - lambda_.begin());
-    i = std::min<size_t>(std::max<size_t>(i, 1), kSegments) - 1;
-    return seg_pdf_[i];
+    // The last segment whose start is ≤ λ.
+    auto it = std::upper_bound(segments_.begin(), segments_.end(), lambda,
+                               [](float l, const Segment& s) { return l < s.start; });
+    return (it == segments_.begin() ? segments_.front() : *(it - 1)).pdf;
   }
   return 1.f / (max_ - min_);
 }
@@ -67,9 +69,9 @@ void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum
     if (visible_) {
       float t = uk * float(kSegments);
       int i = std::min(kSegments - 1, int(t));
-      float l = lambda_[i] + (t - float(i)) * (lambda_[i + 1] - lambda_[i]);
-      lambda[k] = clamp_range(l, lambda_[i], lambda_[i + 1]);
-      pdf_out[k] = seg_pdf_[i];
+      const Segment& s = segments_[i];
+      lambda[k] = std::min(s.start + (t - float(i)) * s.width, s.start + s.width);
+      pdf_out[k] = s.pdf;
     } else {
       lambda[k] = min_ + uk * (max_ - min_);
       pdf_out[k] = 1.f / (max_ - min_);

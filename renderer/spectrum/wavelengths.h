@@ -33,8 +33,12 @@ class WavelengthSampler {
   float min_, max_;
   bool visible_;
   static constexpr int kSegments = 1024;
-  std::vector<float> lambda_;  ///< λ at u = i / kSegments (kSegments + 1 values)
-  std::vector<float> seg_pdf_; ///< the density on segment i: (1 / kSegments) / its width
+  struct Segment {
+    float start;  ///< λ at u = i / kSegments
+    float width;  ///< to the next segment's start
+    float pdf;    ///< the density on the segment: (1 / kSegments) / width
+  };
+  std::vector<Segment> segments_;  ///< one per 1/kSegments of u: a sample reads one entry
 };
 
 }  // namespace facet::render
