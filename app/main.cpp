@@ -3,6 +3,7 @@
 // become one line on stderr and exit status 1.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "app/commands.h"
 #include "brdf/util/error.h"
@@ -21,6 +22,23 @@ int main(int argc, char** argv) {
   facet::app::add_compare_command(app);
   facet::app::add_run_command(app);
   app.parse_complete_callback([&] { facet::set_progress_enabled(!quiet); });
+  // An unknown command word: name it and the known ones (CLI11 alone would only say that a
+  // subcommand is required).
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (!a.empty() && a[0] == '-') continue;
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      found = found || sub->get_name() == a;
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "facet: error: unknown command '%s' (commands: %s; see facet --help)\n", a.c_str(), known.c_str());
+      return 2;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

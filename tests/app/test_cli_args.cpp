@@ -1,4 +1,4 @@
-// Command-line misuse through the executable — no subcommand, an invalid option value, an
+// Command-line misuse through the executable — no subcommand or an unknown one, an invalid option value, an
 // unknown model or parameter, an output the command cannot write — fails with a message that
 // names the option, model or file and leaves nothing behind; and `facet run` on a scene
 // without measured materials renders the reference only.
@@ -25,6 +25,7 @@ TEST_CASE("facet: misuse of the command line is reported, nothing is written", "
   };
   const std::vector<Case> cases{
       {{}, {"subcommand is required"}},
+      {{"frobnicate", "x.bsdf"}, {"unknown command 'frobnicate'", "render"}},
       {{"compare", "--floor", "-1", "a.exr", "b.exr"}, {"--floor", "expected a positive number"}},
       {{"measure", "--model", "lambertian", "-o", "x.txt"}, {"x.txt", "unknown output format '.txt'"}},
       {{"measure", "--model", "nosuch", "-o", "x.bsdf"}, {"unknown model 'nosuch'", "lambertian"}},
