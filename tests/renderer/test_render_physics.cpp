@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include "render_test_util.h"
+#include "renderer/lights/studio.h"
 #include "renderer/spectrum/color.h"
 
 using namespace facet;
@@ -109,4 +110,36 @@ TEST_CASE("a closed-form render with the wrong answer is rejected (the test has 
   RenderResult r = render::render(load_scene(scene), test::quiet());
   auto z = test::z_test_pooled(r.image, r.variance, r.spp, constant_spectrum_rgb(1.f), 1e-3);
   CHECK_FALSE(z.passed());
+}
+
+TEST_CASE("a white plane under the studio map renders its irradiance / π (texel quadrature)") {
+  // A one-sided white Lambertian plane facing up, alone under the studio map, seen from above:
+  // every pixel shows L = (1/π) ∫_{upper hemisphere} L_env(ω) cos θ dω — one bounce, nothing to
+  // occlude. Exercises the map's NEE (alias-table texel choice, directions in the texel's solid
+  // angle), the BSDF-sampled escapes' map lookup, and the MIS weights between them. The map is
+  // piecewise constant and gray (value v × D65 of luminance 1), so the integral is a sum over
+  // the texels of v · Δφ · (sin²θ₁ − sin²θ₀)/2 for the rows above the horizon (θ ≤ π/2: rows
+  // 0..63 of 128); a rotation about y does not change it.
+  std::string dir = test::scratch_dir("studio_plane");
+  std::string scene = test::write_scene(dir, "plane.json", R"({
+    "camera": {"position": [0, 1, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 10},
+    "film": {"width": 16, "height": 16},
+    "integrator": {"spp": 256, "max_depth": 4, "seed": 9},
+    "materials": {"white": {"type": "diffuse", "reflectance": 1.0}},
+    "shapes": [{"type": "rectangle", "center": [0, 0, 0], "u": [50, 0, 0], "v": [0, 0, -50], "material": "white"}],
+    "environment": {"type": "studio", "scale": 1.0, "rotate": 30}
+  })");
+  RenderResult r = render::render(load_scene(scene), test::quiet());
+  Image map = make_studio_map();
+  double irradiance = 0;
+  for (int y = 0; y < map.height / 2; ++y) {
+    double t0 = kPiD * y / map.height, t1 = kPiD * (y + 1) / map.height;
+    double weight = 2 * kPiD / map.width * 0.5 * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0));
+    for (int x = 0; x < map.width; ++x) irradiance += map.at(x, y)[0] * weight;
+  }
+  auto xyz = spectrum_to_xyz([d = Spectrum::d65(1.f)](float l) { return d(l); });
+  Rgb white = xyz_to_linear_srgb(float(xyz[0]), float(xyz[1]), float(xyz[2]));
+  Rgb expected{};
+  for (int k = 0; k < 3; ++k) expected[k] = float(irradiance / kPiD) * white[k];
+  check_against_constant(r, expected);
 }
