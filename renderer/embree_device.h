@@ -22,6 +22,7 @@ struct RayHit {
   bool hit = false;
   float t = 0, u = 0, v = 0;
   uint32_t geom_id = 0, prim_id = 0;
+  Vec3 ng;  ///< geometric normal, unnormalised: (p1 − p0) × (p2 − p0)
 };
 
 class EmbreeScene {
@@ -88,6 +89,7 @@ inline RayHit EmbreeScene::intersect(const Vec3& o, const Vec3& d, float tnear, 
   r.v = rh.hit.v;
   r.geom_id = rh.hit.geomID;
   r.prim_id = rh.hit.primID;
+  r.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   return r;
 }
 

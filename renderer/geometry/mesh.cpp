@@ -38,15 +38,13 @@ void TriangleMesh::compute_smooth_normals() {
   for (auto& n : normals) n = normalize(n);
 }
 
-SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v,
-                           const TangentSpec& tangent) {
+namespace {
+
+// The shading frame of a surface point whose p and geometric normal are set: the interpolated
+// vertex normal (ng turned to its side) and the tangent the spec asks for.
+void shade(const TriangleMesh& m, uint32_t tri, float u, float v, const TangentSpec& tangent, SurfacePoint& sp) {
   uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1], i2 = m.indices[3 * tri + 2];
-  const Vec3 &p0 = m.positions[i0], &p1 = m.positions[i1], &p2 = m.positions[i2];
   float w = 1.f - u - v;
-  SurfacePoint sp;
-  sp.p = p0 * w + p1 * u + p2 * v;
-  Vec3 e1 = p1 - p0, e2 = p2 - p0;
-  sp.ng = normalize(cross(e1, e2));
   Vec3 ns = sp.ng;
   if (!m.normals.empty()) {
     Vec3 n = m.normals[i0] * w + m.normals[i1] * u + m.normals[i2] * v;
@@ -66,6 +64,7 @@ SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v
     have_hint = true;
   } else if (want_uv && !m.uvs.empty()) {
     // dp/du from the UV parameterisation of the triangle.
+    Vec3 e1 = m.positions[i1] - m.positions[i0], e2 = m.positions[i2] - m.positions[i0];
     Vec2 d1 = m.uvs[i1] - m.uvs[i0], d2 = m.uvs[i2] - m.uvs[i0];
     float det = d1.x * d2.y - d1.y * d2.x;
     if (std::abs(det) > 1e-12f) {
@@ -74,6 +73,32 @@ SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v
     }
   }
   sp.frame = have_hint ? Frame::from_normal_tangent(ns, hint) : Frame::from_normal(ns);
+}
+
+}  // namespace
+
+SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v,
+                           const TangentSpec& tangent) {
+  uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1], i2 = m.indices[3 * tri + 2];
+  const Vec3 &p0 = m.positions[i0], &p1 = m.positions[i1], &p2 = m.positions[i2];
+  float w = 1.f - u - v;
+  SurfacePoint sp;
+  sp.p = p0 * w + p1 * u + p2 * v;
+  sp.ng = normalize(cross(p1 - p0, p2 - p0));
+  shade(m, tri, u, v, tangent, sp);
+  return sp;
+}
+
+SurfacePoint surface_point_at_hit(const TriangleMesh& m, uint32_t tri, float u, float v, const TangentSpec& tangent,
+                                  const Vec3& p, const Vec3& ng) {
+  SurfacePoint sp;
+  sp.p = p;
+  float len2 = dot(ng, ng);
+  // A degenerate triangle cannot be hit by Embree; should its normal still be zero, the
+  // vertices give it.
+  if (!(len2 > 0) || !std::isfinite(len2)) return surface_point(m, tri, u, v, tangent);
+  sp.ng = ng * (1.f / std::sqrt(len2));
+  shade(m, tri, u, v, tangent, sp);
   return sp;
 }
 

@@ -46,6 +46,11 @@ struct SurfacePoint {
 };
 SurfacePoint surface_point(const TriangleMesh& mesh, uint32_t tri, float u, float v,
                            const TangentSpec& tangent);
+/// The same at a ray hit, from the hit's position p = o + t·d and the ray query's geometric
+/// normal ng (any length; Embree's Ng = (p1 − p0) × (p2 − p0), as surface_point's): the
+/// triangle's vertex positions are not read (they are a cache miss per hit on a large mesh).
+SurfacePoint surface_point_at_hit(const TriangleMesh& mesh, uint32_t tri, float u, float v,
+                                  const TangentSpec& tangent, const Vec3& p, const Vec3& ng);
 
 /// Load a Wavefront OBJ (all of its objects, triangulated) and transform it. Throws
 /// facet::Error naming the file if it is missing or malformed or holds no triangles.

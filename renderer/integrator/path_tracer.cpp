@@ -90,7 +90,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
       break;
     }
     const Shape& shape = scene_.shapes[hit.geom_id];
-    SurfacePoint sp = surface_point(shape.mesh, hit.prim_id, hit.u, hit.v, shape.tangent);
+    SurfacePoint sp = surface_point_at_hit(shape.mesh, hit.prim_id, hit.u, hit.v, shape.tangent, o + d * hit.t, hit.ng);
     Vec3 wi_world = -d;
     if (depth == 0) {
       out.hit_object = true;

@@ -111,3 +111,35 @@ TEST_CASE("Embree scene: hits, misses, occlusion") {
   CHECK_FALSE(scene.occluded({0, 1, 0}, {0, 1, 0}, 0.f, 1.4f));
   CHECK_THROWS_AS(scene.add_mesh(make_sphere({}, 1.f)), Error);  // after commit
 }
+
+TEST_CASE("surface points at Embree hits agree with the ones from the vertices") {
+  // The path tracer builds hit points from the ray (p = o + t·d) and Embree's Ng instead of
+  // the triangle's vertices: the same point to float rounding of the two constructions
+  // (|p| ≤ 2, t ≤ 4: a few 1e-7), the same geometric normal direction and side, the same
+  // shading frame — for the bundled bunny (smooth normals, no UVs) and a UV sphere (tangent
+  // from the UVs).
+  TriangleMesh bunny = load_obj(test::source_dir() + "/scenes/meshes/bunny.obj", {});
+  TriangleMesh sphere = make_sphere({0, 0, 0}, 1.f, 64);
+  for (const TriangleMesh* m : {&bunny, &sphere}) {
+    EmbreeScene scene;
+    scene.add_mesh(*m);
+    scene.commit();
+    int hits = 0;
+    for (int i = 0; i < 2000; ++i) {
+      float a = 0.37f * i, b = 0.11f * i;
+      Vec3 o{2.f * std::cos(a), 0.5f + 1.5f * std::sin(b), 2.f * std::sin(a)};
+      Vec3 target{0.3f * std::sin(1.3f * i), 0.5f + 0.3f * std::cos(0.7f * i), 0.2f * std::sin(0.9f * i)};
+      Vec3 d = normalize(target - o);
+      RayHit h = scene.intersect(o, d);
+      if (!h.hit) continue;
+      ++hits;
+      SurfacePoint v = surface_point(*m, h.prim_id, h.u, h.v, {});
+      SurfacePoint r = surface_point_at_hit(*m, h.prim_id, h.u, h.v, {}, o + d * h.t, h.ng);
+      CHECK(length(r.p - v.p) < 2e-6f);
+      CHECK(dot(r.ng, v.ng) > 0.99999f);
+      CHECK(dot(r.frame.n, v.frame.n) > 0.99999f);
+      CHECK(dot(r.frame.s, v.frame.s) > 0.9999f);
+    }
+    CHECK(hits > 500);
+  }
+}
