@@ -89,7 +89,8 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     gray_ = p[0] == p[1] && p[1] == p[2];
   }
   std::vector<double> weight(n), row_weight(height_);
-  value_.resize(gray_ ? n : 3 * n);
+  stride_ = gray_ ? 2 : 4;
+  texels_.assign(stride_ * n, 0.f);
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
       const float* p = image_.at(x, y);
@@ -97,9 +98,7 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
         if (!(p[c] >= 0.f && std::isfinite(p[c])))
           fail("environment map ", source, ": pixel (", x, ", ", y, ") has a negative or non-finite value");
       size_t i = size_t(y) * width_ + x;
-      if (gray_) value_[i] = scale * p[0];
-      else
-        for (int c = 0; c < 3; ++c) value_[3 * i + c] = scale * p[c];
+      for (int c = 0; c < (gray_ ? 1 : 3); ++c) texels_[stride_ * i + 1 + c] = scale * p[c];
       // The texels of a row share one solid angle: the row's weights are the luminances.
       weight[i] = double(luminance(p));
       row_weight[y] += weight[i];
@@ -112,13 +111,12 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
   }
   rows_ = AliasTable(row_weight);
   columns_.resize(n);
-  pdf_.resize(n);
   std::vector<float> col_prob(width_);
   for (int y = 0; y < height_; ++y) {
     size_t r = size_t(y) * width_;
     AliasTable::build(&weight[r], width_, &columns_[r], col_prob.data());
     for (int x = 0; x < width_; ++x)
-      pdf_[r + x] = float(double(rows_.probability(y)) * col_prob[x] / row_omega[y]);
+      texels_[stride_ * (r + x)] = float(double(rows_.probability(y)) * col_prob[x] / row_omega[y]);
   }
 }
 
@@ -138,11 +136,11 @@ void LatLongEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) cons
 
 void LatLongEnvironment::texel_radiance(uint32_t texel, const EnvSpectra& s, SampledSpectrum& out) const {
   if (gray_) {
-    float v = value_[texel];
+    float v = texels_[2 * size_t(texel) + 1];
     for (int k = 0; k < kWavelengths; ++k) out[k] = v * s.basis[0][k];
     return;
   }
-  const float* c = &value_[3 * size_t(texel)];
+  const float* c = &texels_[4 * size_t(texel) + 1];
   for (int k = 0; k < kWavelengths; ++k) out[k] = c[0] * s.basis[0][k] + c[1] * s.basis[1][k] + c[2] * s.basis[2][k];
 }
 
@@ -196,7 +194,7 @@ void LatLongEnvironment::eval(const Vec3& dir, const EnvSpectra& s, SampledSpect
 EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
   Choice c = choose_texel(u);
   uint32_t i = c.y * uint32_t(width_) + c.x;
-  float pdf = pdf_[i];
+  float pdf = texel_pdf(i);
   if (!(pdf > 0) || !std::isfinite(pdf)) return {};
   return {direction_in(c, u.pos), pdf};
 }
@@ -204,18 +202,18 @@ EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
 EnvSample LatLongEnvironment::sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const {
   Choice c = choose_texel(u);
   uint32_t i = c.y * uint32_t(width_) + c.x;
-  float pdf = pdf_[i];
+  float pdf = texel_pdf(i);
   if (!(pdf > 0) || !std::isfinite(pdf)) return {};
   texel_radiance(i, s, out);
   return {direction_in(c, u.pos), pdf};
 }
 
-float LatLongEnvironment::pdf(const Vec3& dir) const { return pdf_[texel_of(dir)]; }
+float LatLongEnvironment::pdf(const Vec3& dir) const { return texel_pdf(texel_of(dir)); }
 
 float LatLongEnvironment::eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const {
   uint32_t i = texel_of(dir);
   texel_radiance(i, s, out);
-  return pdf_[i];
+  return texel_pdf(i);
 }
 
 std::unique_ptr<Environment> load_latlong_environment(const std::string& path, float scale, float rotate_deg) {

@@ -119,8 +119,11 @@ class LatLongEnvironment final : public Environment {
   int width_, height_;
   float scale_, rotate_;
   bool gray_ = false;            ///< every texel has r = g = b: its spectrum is value × D65
-  std::vector<float> pdf_;       ///< per texel (row-major): the solid-angle density of sample()
-  std::vector<float> value_;     ///< per texel: scale × its value (gray) or RGB (3 floats)
+  /// Per texel (row-major), one record of stride_ floats read together: the solid-angle
+  /// density of sample(), then scale × its value (gray: stride 2) or RGB (stride 4).
+  std::vector<float> texels_;
+  size_t stride_ = 2;
+  float texel_pdf(uint32_t texel) const { return texels_[stride_ * texel]; }
   AliasTable rows_;
   std::vector<AliasTable::Bin> columns_;  ///< each row's alias table over its columns
   std::vector<float> row_cos_;   ///< cos θ at the row edges: height + 1 values, 1 → −1
