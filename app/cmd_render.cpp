@@ -1,5 +1,7 @@
-// `facet render SCENE.json [-o OUT] [--spp N] [--threads N] [--seed N]`: render a scene file
-// with the spectral path tracer and write OUT.exr (linear, with metadata) and OUT.png (sRGB).
+// `facet render SCENE.json [-o OUT] [--spp N] [--first-sample N] [--threads N] [--seed N]`:
+// render a scene file with the spectral path tracer and write OUT.exr (linear, with metadata
+// and the per-sample variance) and OUT.png (sRGB). --first-sample renders one part of a larger
+// render (sample indices [N, N + spp)); `facet merge` joins the parts.
 // A thin wrapper over renderer/render.h.
 #include <cstdio>
 
@@ -13,13 +15,17 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "render a scene file (spectral path tracer) to EXR + PNG");
   struct Args {
     std::string scene, output;
-    int spp = 0, threads = -1, width = 0, height = 0;
+    int spp = 0, threads = -1, width = 0, height = 0, first_sample = 0;
     long long seed = -1;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scene", args->scene, "scene file (JSON, see scenes/README.md)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "output path without extension (default: the scene's film.output)");
   cmd->add_option("--spp", args->spp, "samples per pixel (default: the scene's)")->check(CLI::Range(1, 1 << 24));
+  cmd->add_option("--first-sample", args->first_sample,
+                  "first sample index: render samples [N, N + spp) of a render split into parts "
+                  "(same seed; join them with facet merge)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "threads (0: every core; default: the scene's)")->check(CLI::Range(0, 4096));
   cmd->add_option("--seed", args->seed, "random seed (default: the scene's)")->check(CLI::Range(0LL, (1LL << 62)));
   cmd->add_option("--width", args->width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
@@ -39,6 +45,7 @@ void add_render_command(CLI::App& app) {
       std::fprintf(stderr, "  material %s: %s\n", m.name.c_str(), m.brdf->describe().c_str());
     render::RenderOptions ro;
     ro.progress = progress_enabled();
+    ro.first_sample = args->first_sample;
     render::RenderResult r = render::render(scene, ro);
     render::write_render_outputs(r, scene, scene.film.output);
     std::printf("%s\n", render::summary_line(r).c_str());

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   facet::app::add_eval_command(app);
   facet::app::add_fit_command(app);
   facet::app::add_render_command(app);
+  facet::app::add_merge_command(app);
   facet::app::add_compare_command(app);
   facet::app::add_run_command(app);
   app.parse_complete_callback([&] { facet::set_progress_enabled(!quiet); });

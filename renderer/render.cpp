@@ -10,12 +10,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
+#include <cstdio>
+#include <limits>
 
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
 #include "renderer/film/camera.h"
 #include "renderer/film/spectral_film.h"
+#include "renderer/image/render_files.h"
 #include "renderer/integrator/path_tracer.h"
 
 namespace facet::render {
@@ -28,6 +30,9 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   if (w < 1 || h < 1 || spp < 1) fail("render: resolution and spp must be ≥ 1");
   if (!scene.embree) fail("render: the scene has no Embree BVH (build it with load_scene)");
   const uint64_t seed = opt.seed >= 0 ? uint64_t(opt.seed) : scene.integrator.seed;
+  const int first_sample = opt.first_sample;
+  if (first_sample < 0 || first_sample > std::numeric_limits<int>::max() - spp)
+    fail("render: first sample ", first_sample, " + ", spp, " spp is outside [0, 2^31)");
 
   PinholeCamera camera(scene.camera, w, h);
   WavelengthSampler wavelengths(scene.film.lambda_min, scene.film.lambda_max);
@@ -56,7 +61,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
             uint64_t pixel = uint64_t(y) * w + x;
             PixelAccumulator& a = acc[pixel];
             for (int s = 0; s < spp; ++s) {
-              Pcg32 rng = Pcg32::for_sample(seed, pixel, uint64_t(s));
+              Pcg32 rng = Pcg32::for_sample(seed, pixel, uint64_t(first_sample) + uint64_t(s));
               SampledSpectrum lambda, pdf;
               wavelengths.sample(rng.uniform(), lambda, pdf);
               Vec2 j = rng.uniform2();
@@ -111,6 +116,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
     res.cos_light.pixels[p] = a.cos_light_count ? float(a.cos_light / a.cos_light_count) : 0.f;
   }
   res.spp = spp;
+  res.first_sample = first_sample;
   res.samples = uint64_t(w) * h * spp;
   res.rays = rays;
   res.nan_samples = nans;
@@ -123,27 +129,25 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
 }
 
 void write_render_outputs(const RenderResult& r, const Scene& scene, const std::string& stem) {
-  namespace fs = std::filesystem;
-  fs::path parent = fs::path(stem).parent_path();
-  if (!parent.empty()) {
-    std::error_code ec;
-    fs::create_directories(parent, ec);
-    if (ec) fail("cannot create output folder ", parent.string(), ": ", ec.message());
-  }
   ImageMetadata meta;
   meta["facet:spp"] = std::to_string(r.spp);
+  meta["facet:first_sample"] = std::to_string(r.first_sample);
+  meta["facet:sample_ranges"] = format_sample_ranges({{r.first_sample, int64_t(r.first_sample) + r.spp}});
   meta["facet:time_s"] = str(r.seconds);
   meta["facet:scene"] = scene.path;
   meta["facet:seed"] = std::to_string(r.seed);
   meta["facet:nan_samples"] = std::to_string(r.nan_samples);
+  meta["facet:rays"] = std::to_string(r.rays);
   meta["facet:rays_per_s"] = str(r.rays_per_second);
   meta["facet:lambda_range_nm"] = str(scene.film.lambda_min, "-", scene.film.lambda_max);
+  char exposure[32];  // 9 significant digits: the float read back is the same float
+  std::snprintf(exposure, sizeof exposure, "%.9g", double(scene.film.exposure));
+  meta["facet:exposure"] = exposure;
   meta["facet:threads"] = std::to_string(r.threads);
   std::string materials;
   for (const auto& m : scene.materials) materials += (materials.empty() ? "" : "; ") + m.name + "=" + m.brdf->describe();
   meta["facet:materials"] = materials;
-  write_exr(stem + ".exr", r.image, meta, false);
-  write_png_srgb(stem + ".png", r.image, scene.film.exposure);
+  write_render_files(stem, r.image, r.variance, meta, scene.film.exposure);
 }
 
 Image grazing_mask(const RenderResult& r, float degrees) {

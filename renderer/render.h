@@ -22,6 +22,10 @@ struct RenderOptions {
   int threads = -1;       ///< −1: the scene's setting (0 = every core)
   int spp = -1;           ///< −1: the scene's setting
   int64_t seed = -1;      ///< −1: the scene's setting (e.g. independent renders in an spp sweep)
+  /// Trace sample indices [first_sample, first_sample + spp): a sample's random numbers depend
+  /// only on (seed, pixel, sample index), so renders of disjoint ranges with one seed are
+  /// independent parts of one render, merged exactly by `facet merge` (image/render_files.h).
+  int first_sample = 0;
   bool progress = true;   ///< draw a progress bar (if progress bars are enabled)
   std::string label = "render";
   int tile_size = 16;
@@ -37,6 +41,7 @@ struct RenderResult {
   Image cos_view;  ///< 1 channel: mean |cos| of the view direction to the first hit's shading normal
   Image cos_light; ///< 1 channel: mean |cos| of the first NEE direction to that normal (0: none)
   int spp = 0;
+  int first_sample = 0;  ///< the samples traced are [first_sample, first_sample + spp)
   uint64_t samples = 0, rays = 0, nan_samples = 0;
   double seconds = 0, rays_per_second = 0, samples_per_second = 0;
   int threads = 0;
@@ -45,8 +50,9 @@ struct RenderResult {
 
 RenderResult render(const Scene& scene, const RenderOptions& options = {});
 
-/// Write `stem`.exr (linear, float, metadata: spp, time, scene, seed, NaN count, sensor
-/// range) and `stem`.png (sRGB, the film's exposure). Folders are created.
+/// Write `stem`.exr (linear, float; the mean and a "variance" layer; metadata: spp, sample
+/// range, time, scene, seed, NaN count, sensor range, exposure — image/render_files.h) and
+/// `stem`.png (sRGB, the film's exposure). Folders are created.
 void write_render_outputs(const RenderResult& result, const Scene& scene, const std::string& stem);
 
 /// 1-channel image: 1 where the pixel shows an object (mask > 0.5) seen or lit near grazing —

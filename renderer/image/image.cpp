@@ -1,9 +1,11 @@
-// Image files through OpenImageIO (see image.h).
+// Image files through OpenImageIO (see image.h): single- and multi-layer float EXR (OpenEXR
+// channel names "R", "variance.R", ...), 8-bit PNG, and reading any format OIIO knows.
 #include "renderer/image/image.h"
 
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -88,20 +90,101 @@ void write_png_display(const std::string& path, const Image& image) {
   write_png_bytes(path, image, false, 0.f);
 }
 
-Image read_image(const std::string& path, ImageMetadata* meta) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
+namespace {
+
+void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
       int64_t(spec.width) * spec.height > (int64_t(1) << 28))
     fail(path, ": unsupported image size ", spec.width, "x", spec.height);
-  int src_channels = spec.nchannels;
-  std::vector<float> raw(size_t(spec.width) * spec.height * src_channels);
-  if (!in->read_image(0, 0, 0, src_channels, OIIO::TypeDesc::FLOAT, raw.data()))
-    fail(path, ": cannot decode image: ", in->geterror());
+}
+
+void copy_metadata(const OIIO::ImageSpec& spec, ImageMetadata* meta) {
   if (meta)
     for (const auto& p : spec.extra_attribs) (*meta)[p.name().string()] = p.get_string();
+}
+
+std::string layer_channel(const std::string& layer, char c) {
+  return layer.empty() ? std::string(1, c) : layer + "." + c;
+}
+
+/// Open an image, check its size, decode every channel as float and collect the metadata.
+std::vector<float> read_all_channels(const std::string& path, OIIO::ImageSpec& spec, ImageMetadata* meta) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
+  spec = in->spec();
+  check_size(path, spec);
+  std::vector<float> raw(size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data()))
+    fail(path, ": cannot decode image: ", in->geterror());
+  copy_metadata(spec, meta);
   in->close();
+  return raw;
+}
+
+}  // namespace
+
+ImageHeader read_image_header(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  check_size(path, spec);
+  ImageHeader h;
+  h.width = spec.width;
+  h.height = spec.height;
+  h.channels = spec.channelnames;
+  copy_metadata(spec, &h.meta);
+  in->close();
+  return h;
+}
+
+void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& layers, const ImageMetadata& meta) {
+  if (layers.empty() || !layers[0].image) fail(path, ": no image layers to write");
+  const Image& first = *layers[0].image;
+  for (const auto& l : layers) {
+    if (!l.image || l.image->channels != 3 || l.image->width != first.width || l.image->height != first.height)
+      fail(path, ": layer '", l.name, "' is not an RGB image of the first layer's size");
+    check_image(path, *l.image);
+  }
+  const int n = int(layers.size()) * 3;
+  OIIO::ImageSpec spec(first.width, first.height, n, OIIO::TypeDesc::FLOAT);
+  spec.channelnames.clear();
+  for (const auto& l : layers)
+    for (char c : {'R', 'G', 'B'}) spec.channelnames.push_back(layer_channel(l.name, c));
+  spec.attribute("compression", "zip");
+  for (const auto& [k, v] : meta) spec.attribute(k, v);
+  std::vector<float> data(first.pixel_count() * n);
+  for (size_t p = 0; p < first.pixel_count(); ++p)
+    for (size_t l = 0; l < layers.size(); ++l)
+      for (int c = 0; c < 3; ++c) data[p * n + l * 3 + c] = layers[l].image->pixels[p * 3 + c];
+  write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, data.data());
+}
+
+std::vector<Image> read_exr_layers(const std::string& path, const std::vector<std::string>& layers,
+                                   ImageMetadata* meta) {
+  OIIO::ImageSpec spec;
+  std::vector<float> raw = read_all_channels(path, spec, meta);
+  std::vector<Image> out;
+  for (const auto& layer : layers) {
+    int index[3];
+    for (int c = 0; c < 3; ++c) {
+      std::string name = layer_channel(layer, "RGB"[c]);
+      auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
+      if (it == spec.channelnames.end())
+        fail(path, ": no channel ", name, layer.empty() ? "" : str(" (layer '", layer, "')"));
+      index[c] = int(it - spec.channelnames.begin());
+    }
+    Image img(spec.width, spec.height, 3);
+    for (size_t p = 0; p < img.pixel_count(); ++p)
+      for (int c = 0; c < 3; ++c) img.pixels[p * 3 + c] = raw[p * spec.nchannels + index[c]];
+    out.push_back(std::move(img));
+  }
+  return out;
+}
+
+Image read_image(const std::string& path, ImageMetadata* meta) {
+  OIIO::ImageSpec spec;
+  std::vector<float> raw = read_all_channels(path, spec, meta);
+  int src_channels = spec.nchannels;
   bool alpha = spec.alpha_channel >= 0 && src_channels >= 4;
   Image img(spec.width, spec.height, alpha ? 4 : 3);
   for (size_t i = 0; i < img.pixel_count(); ++i) {

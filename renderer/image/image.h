@@ -33,7 +33,29 @@ void write_png_srgb(const std::string& path, const Image& image, float exposure 
 /// 8-bit PNG of values already in display space [0,1] (figures, heatmaps): no tone mapping.
 void write_png_display(const std::string& path, const Image& image);
 /// Read any image OpenImageIO reads as float RGB (or RGBA if it has alpha), with its metadata.
+/// Of a layered EXR (below) this is the unnamed layer: OpenImageIO lists R, G, B first.
 Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
+
+/// An image file's size, channel names and metadata, without decoding its pixels.
+struct ImageHeader {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  ImageMetadata meta;
+};
+ImageHeader read_image_header(const std::string& path);
+
+/// One RGB layer of a multi-layer EXR, in OpenEXR's channel naming: name "" is the plain
+/// R, G, B channels, name "variance" the channels variance.R, variance.G, variance.B.
+struct ExrLayer {
+  std::string name;
+  const Image* image = nullptr;  ///< 3 channels, every layer the same size
+};
+/// Float EXR with several RGB layers and metadata (temporary + rename, like write_exr).
+void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& layers, const ImageMetadata& meta = {});
+/// The named RGB layers of an EXR, found by channel name, in the order asked, with the file's
+/// metadata. Throws facet::Error naming the path and the first channel it lacks.
+std::vector<Image> read_exr_layers(const std::string& path, const std::vector<std::string>& layers,
+                                   ImageMetadata* meta = nullptr);
 
 /// sRGB transfer function (linear → display) for one value in [0, 1].
 float srgb_encode(float linear);

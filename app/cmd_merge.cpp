@@ -1,0 +1,34 @@
+// `facet merge A.exr B.exr ... -o OUT`: merge renders of disjoint sample ranges of one scene
+// (`facet render --first-sample N`, same seed) into one render, OUT.exr + OUT.png, as if it
+// had been rendered at once: the spp-weighted mean, the exact pooled per-sample variance and
+// the summed spp and NaN count (renderer/merge/render_merge.h). Every input is checked before
+// anything is written.
+#include <cstdio>
+
+#include "app/commands.h"
+#include "renderer/merge/render_merge.h"
+
+namespace facet::app {
+
+void add_merge_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("merge", "merge renders of disjoint sample ranges (--first-sample) into one");
+  struct Args {
+    std::vector<std::string> inputs;
+    std::string output;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("inputs", args->inputs, "render EXRs of one scene and seed (facet render or facet merge outputs)")
+      ->required()
+      ->expected(1, -1);
+  cmd->add_option("-o,--output", args->output, "output path without extension (writes OUT.exr and OUT.png)")->required();
+  cmd->callback([args] {
+    render::MergedRender m = render::merge_render_files(args->inputs);
+    render::write_merged_render(m, args->output);
+    std::printf("merged %zu renders: %d×%d, %lld spp (samples %s), %llu NaN/Inf samples dropped\n",
+                args->inputs.size(), m.mean.width, m.mean.height, (long long)m.spp,
+                m.meta.at("facet:sample_ranges").c_str(), (unsigned long long)m.nan_samples);
+    std::printf("wrote %s.exr and %s.png\n", args->output.c_str(), args->output.c_str());
+  });
+}
+
+}  // namespace facet::app

@@ -1,0 +1,86 @@
+// A render's EXR + PNG and its sample ranges (see render_files.h).
+#include "renderer/image/render_files.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+
+#include "brdf/util/error.h"
+
+namespace facet::render {
+
+std::string format_sample_ranges(std::vector<SampleRange> ranges) {
+  std::sort(ranges.begin(), ranges.end(), [](const SampleRange& a, const SampleRange& b) { return a.begin < b.begin; });
+  std::vector<SampleRange> joined;
+  for (const auto& r : ranges) {
+    if (!joined.empty() && r.begin <= joined.back().end) joined.back().end = std::max(joined.back().end, r.end);
+    else joined.push_back(r);
+  }
+  std::string s;
+  for (const auto& r : joined) s += (s.empty() ? "" : ",") + std::to_string(r.begin) + "-" + std::to_string(r.end);
+  return s;
+}
+
+namespace {
+/// A non-negative decimal integer spanning exactly [p, end), else -1.
+int64_t parse_index(const char* p, const char* end) {
+  if (p == end || *p < '0' || *p > '9') return -1;
+  errno = 0;
+  char* stop = nullptr;
+  long long v = std::strtoll(p, &stop, 10);
+  return errno == 0 && stop == end ? int64_t(v) : -1;
+}
+}  // namespace
+
+std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std::string& where) {
+  std::vector<SampleRange> out;
+  size_t pos = 0;
+  while (true) {
+    size_t comma = std::min(text.find(',', pos), text.size());
+    std::string item = text.substr(pos, comma - pos);
+    size_t dash = item.find('-');
+    int64_t a = -1, b = -1;
+    if (dash != std::string::npos) {
+      a = parse_index(item.data(), item.data() + dash);
+      b = parse_index(item.data() + dash + 1, item.data() + item.size());
+    }
+    if (a < 0 || b <= a)
+      fail(where, ": '", text, "' is not a list of sample ranges BEGIN-END with BEGIN < END (e.g. 0-8,16-24)");
+    out.push_back({a, b});
+    if (comma == text.size()) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
+void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
+                        const ImageMetadata& meta, float exposure) {
+  namespace fs = std::filesystem;
+  fs::path parent = fs::path(stem).parent_path();
+  if (!parent.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec) fail("cannot create output folder ", parent.string(), ": ", ec.message());
+  }
+  write_exr_layers(stem + ".exr", {{"", &mean}, {kVarianceLayer, &variance}}, meta);
+  write_png_srgb(stem + ".png", mean, exposure);
+}
+
+RenderFile read_render_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, ": no such file");
+  RenderFile f;
+  f.path = path;
+  std::vector<Image> layers;
+  try {
+    layers = read_exr_layers(path, {"", kVarianceLayer}, &f.meta);
+  } catch (const Error& e) {
+    throw Error(str(e.what(), " (not a render EXR written by facet render or facet merge)"));
+  }
+  f.mean = std::move(layers[0]);
+  f.variance = std::move(layers[1]);
+  return f;
+}
+
+}  // namespace facet::render

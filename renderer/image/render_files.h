@@ -1,0 +1,55 @@
+// The files of a render, as `facet render` writes them and `facet merge` reads them back:
+//   STEM.exr  float, two RGB layers — R, G, B: the mean over the samples (linear sRGB) and
+//             variance.R, variance.G, variance.B: the per-sample variance of one sample's RGB
+//             (divide by spp for the mean's) — and facet:* metadata (see below);
+//   STEM.png  8-bit sRGB of the mean at the film's exposure.
+// The mean, the variance and the sample count of every pixel are what an exact merge of
+// renders of disjoint sample ranges needs (Chan, Golub & LeVeque 1979, see render_merge.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "renderer/image/image.h"
+
+namespace facet::render {
+
+/// Metadata keys of a render's EXR (values are strings):
+///   facet:spp            samples per pixel
+///   facet:first_sample   the first sample index traced
+///   facet:sample_ranges  every sample index range traced, half-open, "0-8" or "0-8,16-24"
+///                        (a merge of non-adjacent ranges has several)
+///   facet:seed, facet:scene (absolute path), facet:lambda_range_nm ("360-830"),
+///   facet:materials, facet:exposure (PNG stops): what every part of one render shares
+///   facet:nan_samples    NaN/Inf samples dropped (counted as zero)
+///   facet:time_s, facet:rays, facet:rays_per_s, facet:threads
+///   facet:merged_parts   (merges only) how many render files went into it
+inline constexpr const char* kVarianceLayer = "variance";
+
+/// Sample index range [begin, end).
+struct SampleRange {
+  int64_t begin = 0, end = 0;
+  bool operator==(const SampleRange&) const = default;
+};
+
+/// "0-8,16-24": sorted, adjacent or touching ranges joined.
+std::string format_sample_ranges(std::vector<SampleRange> ranges);
+/// The inverse; throws facet::Error naming `where` on anything else (or an empty range).
+std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std::string& where);
+
+/// Write STEM.exr (mean + variance layers, metadata) and STEM.png (sRGB at `exposure`
+/// stops); folders are created, each file is written to a temporary and renamed into place.
+void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
+                        const ImageMetadata& meta, float exposure);
+
+/// A render's EXR read back: both layers and the metadata.
+struct RenderFile {
+  std::string path;
+  Image mean, variance;
+  ImageMetadata meta;
+};
+/// Throws facet::Error naming the path (missing file, not an image, no variance layer).
+RenderFile read_render_file(const std::string& path);
+
+}  // namespace facet::render
