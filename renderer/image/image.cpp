@@ -148,6 +148,7 @@ void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& laye
   const int n = int(layers.size()) * 3;
   OIIO::ImageSpec spec(first.width, first.height, n, OIIO::TypeDesc::FLOAT);
   spec.channelnames.clear();
+  spec.alpha_channel = -1;  // no channel is alpha (OIIO would take the 4th)
   for (const auto& l : layers)
     for (char c : {'R', 'G', 'B'}) spec.channelnames.push_back(layer_channel(l.name, c));
   spec.attribute("compression", "zip");
