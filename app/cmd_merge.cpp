@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/render_files.h"
 #include "renderer/merge/render_merge.h"
 
 namespace facet::app {
@@ -27,7 +28,7 @@ void add_merge_command(CLI::App& app) {
     std::printf("merged %zu renders: %d×%d, %lld spp (samples %s), %llu NaN/Inf samples dropped\n",
                 args->inputs.size(), m.mean.width, m.mean.height, (long long)m.spp,
                 m.meta.at("facet:sample_ranges").c_str(), (unsigned long long)m.nan_samples);
-    std::printf("wrote %s.exr and %s.png\n", args->output.c_str(), args->output.c_str());
+    std::printf("wrote %s.exr and %s.png\n", render::render_stem(args->output).c_str(), render::render_stem(args->output).c_str());
   });
 }
 

@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "brdf/util/progress.h"
+#include "renderer/image/render_files.h"
 #include "renderer/render.h"
 
 namespace facet::app {
@@ -49,7 +50,7 @@ void add_render_command(CLI::App& app) {
     render::RenderResult r = render::render(scene, ro);
     render::write_render_outputs(r, scene, scene.film.output);
     std::printf("%s\n", render::summary_line(r).c_str());
-    std::printf("wrote %s.exr and %s.png\n", scene.film.output.c_str(), scene.film.output.c_str());
+    std::printf("wrote %s.exr and %s.png\n", render::render_stem(scene.film.output).c_str(), render::render_stem(scene.film.output).c_str());
   });
 }
 

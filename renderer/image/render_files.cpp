@@ -54,9 +54,16 @@ std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std:
   return out;
 }
 
-void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
+std::string render_stem(const std::string& path) {
+  for (const char* ext : {".exr", ".png"})
+    if (path.size() > 4 && path.compare(path.size() - 4, 4, ext) == 0) return path.substr(0, path.size() - 4);
+  return path;
+}
+
+void write_render_files(const std::string& stem_in, const Image& mean, const Image& variance,
                         const ImageMetadata& meta, float exposure) {
   namespace fs = std::filesystem;
+  const std::string stem = render_stem(stem_in);
   fs::path parent = fs::path(stem).parent_path();
   if (!parent.empty()) {
     std::error_code ec;

@@ -38,6 +38,10 @@ std::string format_sample_ranges(std::vector<SampleRange> ranges);
 /// The inverse; throws facet::Error naming `where` on anything else (or an empty range).
 std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std::string& where);
 
+/// The stem of a render's outputs: `path` without a trailing .exr or .png ("-o out/x.exr"
+/// names out/x.exr and out/x.png, not out/x.exr.exr).
+std::string render_stem(const std::string& path);
+
 /// Write STEM.exr (mean + variance layers, metadata) and STEM.png (sRGB at `exposure`
 /// stops); folders are created, each file is written to a temporary and renamed into place.
 void write_render_files(const std::string& stem, const Image& mean, const Image& variance,

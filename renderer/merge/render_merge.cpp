@@ -18,7 +18,7 @@ namespace facet::render {
 namespace {
 
 /// The keys every part of one render must share.
-const char* const kSharedKeys[] = {"facet:scene", "facet:seed", "facet:lambda_range_nm", "facet:materials",
+const char* const kSharedKeys[] = {"facet:scene", "facet:scene_hash", "facet:seed", "facet:lambda_range_nm", "facet:materials",
                                    "facet:exposure"};
 
 const std::string& need(const RenderPart& p, const std::string& key) {

@@ -5,6 +5,10 @@
 // sample-range text and the layered EXR round trip.
 #include <catch2/catch.hpp>
 
+#include <fstream>
+#include <iterator>
+#include <regex>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -199,6 +203,18 @@ TEST_CASE("merge: mismatched parts fail naming the files and the key") {
     write_render_outputs(render::render(s, o), s, dir + "/b");
     fails_with({a, dir + "/b.exr"}, {"b.exr", "facet:seed", "'12'", "a.exr", "'11'"});
   }
+  SECTION("an edited scene file at the same path") {
+    // Same path, seed and resolution, but max_depth changed in the file between the jobs.
+    std::string text;
+    {
+      std::ifstream in(s.path);
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    std::ofstream(s.path) << std::regex_replace(text, std::regex("\"max_depth\": 5"), "\"max_depth\": 6");
+    Scene edited = load_scene(s.path);
+    write_render_outputs(render_range(edited, 2, 2), edited, dir + "/b");
+    fails_with({a, dir + "/b.exr"}, {"b.exr", "facet:scene_hash", "a.exr"});
+  }
   SECTION("another resolution") {
     Scene wide = load_scene(tiny_scene(dir, 24));
     write_render_outputs(render_range(wide, 2, 2), wide, dir + "/b");
@@ -259,4 +275,12 @@ TEST_CASE("layered EXR: layers by channel name, read_image sees the unnamed RGB 
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
   CHECK(files == 1);  // no temporary left behind
+}
+
+TEST_CASE("render outputs: a stem given with .exr or .png names the same two files") {
+  CHECK(render_stem("out/x.exr") == "out/x");
+  CHECK(render_stem("out/x.png") == "out/x");
+  CHECK(render_stem("out/x") == "out/x");
+  CHECK(render_stem("out/x.exr.d/y") == "out/x.exr.d/y");
+  CHECK(render_stem(".exr") == ".exr");  // no stem left: kept as given
 }
