@@ -15,11 +15,13 @@ float TriangleMesh::triangle_area(size_t tri) const {
 }
 
 void TriangleMesh::flip() {
+  corner_normals.clear();  // stale: build_corner_normals() again when final
   for (auto& n : normals) n = -n;
   for (size_t t = 0; t < triangle_count(); ++t) std::swap(indices[3 * t + 1], indices[3 * t + 2]);
 }
 
 void TriangleMesh::apply(const Transform& t) {
+  corner_normals.clear();
   for (auto& p : positions) p = t.point(p);
   for (auto& n : normals) n = normalize(t.normal(n));
   if (t.flips_handedness())
@@ -27,6 +29,7 @@ void TriangleMesh::apply(const Transform& t) {
 }
 
 void TriangleMesh::compute_smooth_normals() {
+  corner_normals.clear();
   normals.assign(positions.size(), Vec3{});
   for (size_t t = 0; t < triangle_count(); ++t) {
     uint32_t i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
@@ -43,11 +46,16 @@ namespace {
 // The shading frame of a surface point whose p and geometric normal are set: the interpolated
 // vertex normal (ng turned to its side) and the tangent the spec asks for.
 void shade(const TriangleMesh& m, uint32_t tri, float u, float v, const TangentSpec& tangent, SurfacePoint& sp) {
-  uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1], i2 = m.indices[3 * tri + 2];
   float w = 1.f - u - v;
   Vec3 ns = sp.ng;
   if (!m.normals.empty()) {
-    Vec3 n = m.normals[i0] * w + m.normals[i1] * u + m.normals[i2] * v;
+    Vec3 n;
+    if (m.corner_normals.size() == m.indices.size()) {
+      const Vec3* c = &m.corner_normals[3 * size_t(tri)];
+      n = c[0] * w + c[1] * u + c[2] * v;
+    } else {
+      n = m.normals[m.indices[3 * tri]] * w + m.normals[m.indices[3 * tri + 1]] * u + m.normals[m.indices[3 * tri + 2]] * v;
+    }
     float len2 = dot(n, n);
     if (len2 > 0 && std::isfinite(len2)) ns = n * (1.f / std::sqrt(len2));
     if (dot(ns, sp.ng) < 0) sp.ng = -sp.ng;
@@ -64,6 +72,7 @@ void shade(const TriangleMesh& m, uint32_t tri, float u, float v, const TangentS
     have_hint = true;
   } else if (want_uv && !m.uvs.empty()) {
     // dp/du from the UV parameterisation of the triangle.
+    uint32_t i0 = m.indices[3 * tri], i1 = m.indices[3 * tri + 1], i2 = m.indices[3 * tri + 2];
     Vec3 e1 = m.positions[i1] - m.positions[i0], e2 = m.positions[i2] - m.positions[i0];
     Vec2 d1 = m.uvs[i1] - m.uvs[i0], d2 = m.uvs[i2] - m.uvs[i0];
     float det = d1.x * d2.y - d1.y * d2.x;
@@ -76,6 +85,13 @@ void shade(const TriangleMesh& m, uint32_t tri, float u, float v, const TangentS
 }
 
 }  // namespace
+
+void TriangleMesh::build_corner_normals() {
+  corner_normals.clear();
+  if (normals.empty()) return;
+  corner_normals.resize(indices.size());
+  for (size_t k = 0; k < indices.size(); ++k) corner_normals[k] = normals[indices[k]];
+}
 
 SurfacePoint surface_point(const TriangleMesh& m, uint32_t tri, float u, float v,
                            const TangentSpec& tangent) {

@@ -19,6 +19,11 @@ struct TriangleMesh {
   std::vector<Vec3> normals;  ///< per vertex (unit), or empty for flat shading
   std::vector<Vec2> uvs;      ///< per vertex, or empty
   std::vector<uint32_t> indices;  ///< three per triangle, counter-clockwise seen from outside
+  /// Optional copy of `normals` laid out per triangle corner (normals[indices[3t + k]] at
+  /// 3t + k), so that a hit reads its three normals from one place instead of through the
+  /// index buffer (two dependent cache misses per hit on a large mesh). Built by
+  /// build_corner_normals() once the mesh is final (the scene loader does); empty: unused.
+  std::vector<Vec3> corner_normals;
 
   size_t triangle_count() const { return indices.size() / 3; }
   float triangle_area(size_t tri) const;
@@ -27,6 +32,8 @@ struct TriangleMesh {
   void apply(const Transform& t);
   /// Area-weighted vertex normals (for meshes that come without any).
   void compute_smooth_normals();
+  /// Fill corner_normals from normals and indices (cleared if the mesh has no normals).
+  void build_corner_normals();
 };
 
 /// How the tangent (local x axis) of a shape's shading frame is chosen.

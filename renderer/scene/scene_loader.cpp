@@ -293,6 +293,7 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
   if (has(root, "environment")) scene.environment = parse_environment(root["environment"], w["environment"], base);
 
   scene.embree = std::make_unique<EmbreeScene>();
+  for (auto& s : scene.shapes) s.mesh.build_corner_normals();  // the meshes are final now
   for (const auto& s : scene.shapes) scene.embree->add_mesh(s.mesh);
   scene.embree->commit();
   return scene;

@@ -117,9 +117,14 @@ TEST_CASE("surface points at Embree hits agree with the ones from the vertices")
   // the triangle's vertices: the same point to float rounding of the two constructions
   // (|p| ≤ 2, t ≤ 4: a few 1e-7), the same geometric normal direction and side, the same
   // shading frame — for the bundled bunny (smooth normals, no UVs) and a UV sphere (tangent
-  // from the UVs).
+  // from the UVs); and the same frame again from the per-corner normals.
   TriangleMesh bunny = load_obj(test::source_dir() + "/scenes/meshes/bunny.obj", {});
   TriangleMesh sphere = make_sphere({0, 0, 0}, 1.f, 64);
+  TriangleMesh with_corners[2] = {bunny, sphere};
+  for (auto& m : with_corners) {
+    m.build_corner_normals();
+    REQUIRE(m.corner_normals.size() == m.indices.size());
+  }
   for (const TriangleMesh* m : {&bunny, &sphere}) {
     EmbreeScene scene;
     scene.add_mesh(*m);
@@ -139,6 +144,12 @@ TEST_CASE("surface points at Embree hits agree with the ones from the vertices")
       CHECK(dot(r.ng, v.ng) > 0.99999f);
       CHECK(dot(r.frame.n, v.frame.n) > 0.99999f);
       CHECK(dot(r.frame.s, v.frame.s) > 0.9999f);
+      // The per-corner copy of the normals gives the very same frame.
+      SurfacePoint c = surface_point_at_hit(with_corners[m == &bunny ? 0 : 1], h.prim_id, h.u, h.v, {}, o + d * h.t, h.ng);
+      CHECK(c.frame.n.x == r.frame.n.x);
+      CHECK(c.frame.n.y == r.frame.n.y);
+      CHECK(c.frame.n.z == r.frame.n.z);
+      CHECK(c.frame.s.x == r.frame.s.x);
     }
     CHECK(hits > 500);
   }
