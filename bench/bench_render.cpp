@@ -11,8 +11,12 @@
 // both alike, in --repeat rounds of which the median is reported. Then samples per second with the first shape's material replaced by each
 // material given on the command line.
 //
+// Two diffuse scenes: scenes/default.json (3,676 triangles: Embree's work per ray is small, so
+// the per-path shading work weighs most) and scenes/dense.json (the same with the bunny
+// Loop-subdivided to 940,544 triangles, the size class of the paper's Buddha).
+//
 // Run from the repository root:
-//   build/bin/bench_render [--scene scenes/default.json] [--spp 32] [--threads 0] [--rays 2000000] [--repeat 3]
+//   build/bin/bench_render [--scene scenes/default.json|scenes/dense.json] [--spp 32] [--threads 0] [--rays 2000000] [--repeat 3]
 //                [--measured FILE.bsdf|.binary]... [--analytic "TYPE key=value ..."]...
 //                [--fbrdf FILE.fbrdf]...
 #include <tbb/blocked_range.h>

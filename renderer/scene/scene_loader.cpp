@@ -4,9 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "brdf/util/error.h"
+#include "renderer/geometry/subdivide.h"
 #include "renderer/lights/studio.h"
 #include "renderer/scene/json_util.h"
 #include "renderer/scene/material_loader.h"
@@ -99,14 +101,22 @@ TriangleMesh parse_geometry(const json& s, const Where& w, const std::string& ba
   Transform xf = has(s, "transform") ? parse_transform(s.at("transform"), w["transform"]) : Transform{};
   TriangleMesh mesh;
   if (type == "obj") {
-    keys({"file", "smooth"});
+    keys({"file", "smooth", "subdivide"});
     std::string file = resolve_path(base_dir, require_string(s, w, "file"));
     if (!fs::is_regular_file(file)) fail_at(w["file"], "mesh file not found: " + file);
+    bool smooth = get_bool(s, w, "smooth", true);
+    int levels = get_int(s, w, "subdivide", 0, 0, 8);
     try {
-      mesh = load_obj(file, xf, get_bool(s, w, "smooth", true));
+      mesh = load_obj(file, xf, smooth);
     } catch (const Error& e) {
       fail_at(w["file"], e.what());
     }
+    // Each level quadruples the triangles: refuse what would not fit in memory.
+    if (double(mesh.triangle_count()) * std::pow(4.0, levels) > 5e7)
+      fail_at(w["subdivide"], str(levels, " levels of ", mesh.triangle_count(), " triangles would make ",
+                                  double(mesh.triangle_count()) * std::pow(4.0, levels),
+                                  " (at most 50 million triangles)"));
+    if (levels > 0) mesh = loop_subdivide(mesh, levels, smooth);
     *label = "obj " + s.at("file").get<std::string>();
     return mesh;
   }
