@@ -11,13 +11,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <limits>
 
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
-#include "compress/fbrdf_file.h"
 #include "renderer/film/camera.h"
 #include "renderer/film/spectral_film.h"
 #include "renderer/image/render_files.h"
@@ -131,22 +128,6 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   return res;
 }
 
-namespace {
-
-// FNV-1a of the scene file's bytes, so that `facet merge` can tell an edited scene file (a
-// different max_depth, light or material) from the one the other parts rendered, not just a
-// different path. "unreadable" if the file cannot be read (then only that is compared).
-std::string scene_file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "unreadable";
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)compress::fnv1a64(bytes.data(), bytes.size()));
-  return hex;
-}
-
-}  // namespace
-
 void write_render_outputs(const RenderResult& r, const Scene& scene, const std::string& stem) {
   ImageMetadata meta;
   meta["facet:spp"] = std::to_string(r.spp);
@@ -154,15 +135,13 @@ void write_render_outputs(const RenderResult& r, const Scene& scene, const std::
   meta["facet:sample_ranges"] = format_sample_ranges({{r.first_sample, int64_t(r.first_sample) + r.spp}});
   meta["facet:time_s"] = str(r.seconds);
   meta["facet:scene"] = scene.path;
-  meta["facet:scene_hash"] = scene_file_hash(scene.path);
+  meta["facet:scene_hash"] = scene.file_hash;
   meta["facet:seed"] = std::to_string(r.seed);
   meta["facet:nan_samples"] = std::to_string(r.nan_samples);
   meta["facet:rays"] = std::to_string(r.rays);
   meta["facet:rays_per_s"] = str(r.rays_per_second);
   meta["facet:lambda_range_nm"] = str(scene.film.lambda_min, "-", scene.film.lambda_max);
-  char exposure[32];  // 9 significant digits: the float read back is the same float
-  std::snprintf(exposure, sizeof exposure, "%.9g", double(scene.film.exposure));
-  meta["facet:exposure"] = exposure;
+  meta["facet:exposure"] = exact_number_text(scene.film.exposure);
   meta["facet:threads"] = std::to_string(r.threads);
   std::string materials;
   for (const auto& m : scene.materials) materials += (materials.empty() ? "" : "; ") + m.name + "=" + m.brdf->describe();

@@ -190,10 +190,8 @@ float Warp2D<D>::eval(Vec2 pos, const float* param) const {
 }
 
 template <int D>
-void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const float> last,
-                          std::span<float> out) const
-  requires(D >= 1)
-{
+template <class Bracket>
+void Warp2D<D>::eval_last_each(Vec2 pos, const float* param_first, size_t count, float* out, Bracket bracket) const {
   std::array<float, D> param{};
   for (int d = 0; d + 1 < D; ++d) param[d] = param_first[d];
   param[D - 1] = params_[D - 1][0];
@@ -203,16 +201,14 @@ void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const fl
   uint32_t ix = cell(x, width_), iy = cell(y, height_);
   float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
   size_t off = size_t(iy) * width_ + ix;
-  const std::vector<float>& v = params_[D - 1];
-  uint32_t nv = static_cast<uint32_t>(v.size());
+  const bool several = params_[D - 1].size() > 1;
   float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
-  for (size_t k = 0; k < last.size(); ++k) {
+  for (size_t k = 0; k < count; ++k) {
     ParamPos pp = base;
-    if (nv > 1) {
-      float l = last[k];
-      uint32_t i = find_interval(nv, [&](uint32_t j) { return v[j] <= l; });
-      float t = (l - v[i]) / (v[i + 1] - v[i]);
-      t = t > 0.f ? std::min(t, 1.f) : 0.f;
+    if (several) {
+      uint32_t i;
+      float t;
+      bracket(k, i, t);
       pp.w1[D - 1] = t;
       pp.w0[D - 1] = 1.f - t;
       pp.slice += param_step_[D - 1] * i;
@@ -223,32 +219,30 @@ void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const fl
 }
 
 template <int D>
+void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const float> last,
+                          std::span<float> out) const
+  requires(D >= 1)
+{
+  const std::vector<float>& v = params_[D - 1];
+  uint32_t nv = static_cast<uint32_t>(v.size());
+  eval_last_each(pos, param_first, last.size(), out.data(), [&](size_t k, uint32_t& i, float& t) {
+    float l = last[k];
+    i = find_interval(nv, [&](uint32_t j) { return v[j] <= l; });
+    t = (l - v[i]) / (v[i + 1] - v[i]);
+    t = t > 0.f ? std::min(t, 1.f) : 0.f;
+  });
+}
+
+template <int D>
 void Warp2D<D>::eval_last_nodes(Vec2 pos, const float* param_first, std::span<float> out) const
   requires(D >= 1)
 {
-  std::array<float, D> param{};
-  for (int d = 0; d + 1 < D; ++d) param[d] = param_first[d];
-  param[D - 1] = params_[D - 1][0];
-  ParamPos base = locate(param.data());
-  const size_t n = size_t(width_) * height_;
-  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
-  uint32_t ix = cell(x, width_), iy = cell(y, height_);
-  float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
-  size_t off = size_t(iy) * width_ + ix;
   uint32_t nv = static_cast<uint32_t>(params_[D - 1].size());
-  float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
-  for (uint32_t k = 0; k < nv && k < out.size(); ++k) {
-    ParamPos pp = base;
-    if (nv > 1) {  // exactly the node: weight 1 on it (as eval() at the node's value gives)
-      uint32_t i = std::min(k, nv - 2);
-      float t = k == nv - 1 ? 1.f : 0.f;
-      pp.w1[D - 1] = t;
-      pp.w0[D - 1] = 1.f - t;
-      pp.slice += param_step_[D - 1] * i;
-    }
-    auto [v00, v10, v01, v11] = corners(off, n, pp);
-    out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
-  }
+  // Exactly the node: weight 1 on it (as eval() at the node's value gives).
+  eval_last_each(pos, param_first, std::min<size_t>(nv, out.size()), out.data(), [&](size_t k, uint32_t& i, float& t) {
+    i = std::min(uint32_t(k), nv - 2);
+    t = k == nv - 1 ? 1.f : 0.f;
+  });
 }
 
 template <int D>

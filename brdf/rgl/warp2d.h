@@ -78,6 +78,10 @@ class Warp2D {
     std::array<float, D> w0{}, w1{};  ///< interpolation weights per parameter
   };
   ParamPos locate(const float* param) const;
+  /// eval_last / eval_last_nodes: out[k] for k < count, the last parameter between its nodes
+  /// i and i + 1 at weight t as bracket(k, i, t) sets them (called only with ≥ 2 nodes).
+  template <class Bracket>
+  void eval_last_each(Vec2 pos, const float* param_first, size_t count, float* out, Bracket bracket) const;
   /// Interpolate array p (slices of slice_len values) over the parameters, at element index.
   template <int K>
   [[gnu::always_inline]] inline float lookup(const float* p, size_t slice_len,

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -52,6 +53,12 @@ std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std:
     pos = comma + 1;
   }
   return out;
+}
+
+std::string exact_number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
 }
 
 std::string render_stem(const std::string& path) {

@@ -38,6 +38,9 @@ std::string format_sample_ranges(std::vector<SampleRange> ranges);
 /// The inverse; throws facet::Error naming `where` on anything else (or an empty range).
 std::vector<SampleRange> parse_sample_ranges(const std::string& text, const std::string& where);
 
+/// A number for metadata with 9 significant digits: a float read back is the same float.
+std::string exact_number_text(double x);
+
 /// The stem of a render's outputs: `path` without a trailing .exr or .png ("-o out/x.exr"
 /// names out/x.exr and out/x.png, not out/x.exr.exr).
 std::string render_stem(const std::string& path);

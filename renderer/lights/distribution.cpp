@@ -107,10 +107,11 @@ double AliasTable::build(const double* weights, size_t n, Bin* bins, float* prob
 }
 
 AliasTable::AliasTable(const std::vector<double>& weights) {
-  std::vector<double> w = weights.empty() ? std::vector<double>{0.0} : weights;
-  bins_.resize(w.size());
-  prob_.resize(w.size());
-  build(w.data(), w.size(), bins_.data(), prob_.data());
+  const double none = 0.0;  // no weights: one bin (build() makes it uniform)
+  const size_t n = std::max<size_t>(1, weights.size());
+  bins_.resize(n);
+  prob_.resize(n);
+  build(weights.empty() ? &none : weights.data(), n, bins_.data(), prob_.data());
 }
 
 }  // namespace facet::render

@@ -51,11 +51,11 @@ EnvSample ConstantEnvironment::sample(const EnvRandom& u) const {
 
 float ConstantEnvironment::pdf(const Vec3&) const { return kUniformSpherePdf; }
 
-LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_deg, const std::string& source)
-    : image_(std::move(image)), width_(image_.width), height_(image_.height), scale_(scale) {
-  if (image_.width < 1 || image_.height < 1 || image_.channels < 3)
-    fail("environment map ", source, ": expected an RGB image, got ", image_.width, "×", image_.height, "×",
-         image_.channels);
+LatLongEnvironment::LatLongEnvironment(const Image& image, float scale, float rotate_deg, const std::string& source)
+    : width_(image.width), height_(image.height) {
+  if (image.width < 1 || image.height < 1 || image.channels < 3)
+    fail("environment map ", source, ": expected an RGB image, got ", image.width, "×", image.height, "×",
+         image.channels);
   if (!(scale >= 0 && std::isfinite(scale))) fail("environment map ", source, ": scale must be ≥ 0");
   if (!std::isfinite(rotate_deg)) fail("environment map ", source, ": rotation must be finite");
   double rot = std::fmod(double(rotate_deg) * kPiD / 180.0, 2 * kPiD);
@@ -82,10 +82,10 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
     col_cos_[x] = float(std::cos(phi));
     col_sin_[x] = float(std::sin(phi));
   }
-  const size_t n = image_.pixel_count();
+  const size_t n = image.pixel_count();
   gray_ = true;
   for (size_t i = 0; i < n && gray_; ++i) {
-    const float* p = &image_.pixels[i * image_.channels];
+    const float* p = &image.pixels[i * image.channels];
     gray_ = p[0] == p[1] && p[1] == p[2];
   }
   std::vector<double> weight(n), row_weight(height_);
@@ -93,7 +93,7 @@ LatLongEnvironment::LatLongEnvironment(Image image, float scale, float rotate_de
   texels_.assign(stride_ * n, 0.f);
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
-      const float* p = image_.at(x, y);
+      const float* p = image.at(x, y);
       for (int c = 0; c < 3; ++c)
         if (!(p[c] >= 0.f && std::isfinite(p[c])))
           fail("environment map ", source, ": pixel (", x, ", ", y, ") has a negative or non-finite value");
@@ -191,21 +191,24 @@ void LatLongEnvironment::eval(const Vec3& dir, const EnvSpectra& s, SampledSpect
   texel_radiance(texel_of(dir), s, out);
 }
 
-EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
+EnvSample LatLongEnvironment::sample_texel(const EnvRandom& u, uint32_t& texel) const {
   Choice c = choose_texel(u);
-  uint32_t i = c.y * uint32_t(width_) + c.x;
-  float pdf = texel_pdf(i);
+  texel = c.y * uint32_t(width_) + c.x;
+  float pdf = texel_pdf(texel);
   if (!(pdf > 0) || !std::isfinite(pdf)) return {};
   return {direction_in(c, u.pos), pdf};
 }
 
+EnvSample LatLongEnvironment::sample(const EnvRandom& u) const {
+  uint32_t texel;
+  return sample_texel(u, texel);
+}
+
 EnvSample LatLongEnvironment::sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const {
-  Choice c = choose_texel(u);
-  uint32_t i = c.y * uint32_t(width_) + c.x;
-  float pdf = texel_pdf(i);
-  if (!(pdf > 0) || !std::isfinite(pdf)) return {};
-  texel_radiance(i, s, out);
-  return {direction_in(c, u.pos), pdf};
+  uint32_t texel;
+  EnvSample r = sample_texel(u, texel);
+  if (r.pdf > 0) texel_radiance(texel, s, out);
+  return r;
 }
 
 float LatLongEnvironment::pdf(const Vec3& dir) const { return texel_pdf(texel_of(dir)); }
@@ -218,7 +221,7 @@ float LatLongEnvironment::eval_pdf(const Vec3& dir, const EnvSpectra& s, Sampled
 
 std::unique_ptr<Environment> load_latlong_environment(const std::string& path, float scale, float rotate_deg) {
   Image img = read_image(path);
-  return std::make_unique<LatLongEnvironment>(std::move(img), scale, rotate_deg, path);
+  return std::make_unique<LatLongEnvironment>(img, scale, rotate_deg, path);
 }
 
 }  // namespace facet::render

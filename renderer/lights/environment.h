@@ -96,14 +96,13 @@ class LatLongEnvironment final : public Environment {
  public:
   /// image: linear RGB (≥ 0, finite; errors name `source`); scale multiplies it;
   /// rotate_deg turns it about the y axis.
-  LatLongEnvironment(Image image, float scale, float rotate_deg, const std::string& source);
+  LatLongEnvironment(const Image& image, float scale, float rotate_deg, const std::string& source);
   void bind(const SampledSpectrum& lambda, EnvSpectra& s) const override;
   void eval(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const override;
   EnvSample sample(const EnvRandom& u) const override;
   float pdf(const Vec3& dir) const override;
   EnvSample sample_eval(const EnvRandom& u, const EnvSpectra& s, SampledSpectrum& out) const override;
   float eval_pdf(const Vec3& dir, const EnvSpectra& s, SampledSpectrum& out) const override;
-  const Image& image() const { return image_; }
   /// The texel (column, row) a direction falls in, consistent with sample(): the row and
   /// column edges are compared against the same tables the sampler draws between.
   uint32_t texel_of(const Vec3& dir) const;
@@ -115,9 +114,10 @@ class LatLongEnvironment final : public Environment {
   };
   Choice choose_texel(const EnvRandom& u) const;
   Vec3 direction_in(Choice c, Vec2 u) const;
-  Image image_;
+  /// sample() and the texel it chose (its record index; unset if the sample failed).
+  EnvSample sample_texel(const EnvRandom& u, uint32_t& texel) const;
   int width_, height_;
-  float scale_, rotate_;
+  float rotate_;
   bool gray_ = false;            ///< every texel has r = g = b: its spectrum is value × D65
   /// Per texel (row-major), one record of stride_ floats read together: the solid-angle
   /// density of sample(), then scale × its value (gray: stride 2) or RGB (stride 4).

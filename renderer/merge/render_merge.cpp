@@ -58,12 +58,6 @@ bool optional_count(const RenderPart& p, const std::string& key, uint64_t& x) {
 
 std::string range_text(const SampleRange& r) { return str("[", r.begin, ", ", r.end, ")"); }
 
-std::string number_text(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", x);
-  return buf;
-}
-
 }  // namespace
 
 RenderPart read_render_part(const std::string& path) {
@@ -192,9 +186,9 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
   out.meta["facet:sample_ranges"] = format_sample_ranges(out.ranges);
   out.meta["facet:nan_samples"] = std::to_string(out.nan_samples);
   out.meta["facet:merged_parts"] = std::to_string(parts.size());
-  if (have_time) out.meta["facet:time_s"] = number_text(seconds);  // the parts' render time, summed
+  if (have_time) out.meta["facet:time_s"] = exact_number_text(seconds);  // the parts' render time, summed
   if (have_rays) out.meta["facet:rays"] = std::to_string(rays);
-  if (have_time && have_rays && seconds > 0) out.meta["facet:rays_per_s"] = number_text(double(rays) / seconds);
+  if (have_time && have_rays && seconds > 0) out.meta["facet:rays_per_s"] = exact_number_text(double(rays) / seconds);
   return out;
 }
 

@@ -59,6 +59,7 @@ struct Shape {
 
 struct Scene {
   std::string path;  ///< the scene file (absolute)
+  std::string file_hash;  ///< FNV-1a of the scene file's bytes (hex), as load_scene read them
   Camera camera;
   FilmSettings film;
   IntegratorSettings integrator;

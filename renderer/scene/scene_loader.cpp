@@ -2,12 +2,15 @@
 #include "renderer/scene/scene_loader.h"
 
 #include <filesystem>
+#include <iterator>
+#include <cstdio>
 #include <fstream>
 #include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "brdf/util/error.h"
+#include "compress/fbrdf_file.h"
 #include "renderer/geometry/subdivide.h"
 #include "renderer/lights/studio.h"
 #include "renderer/scene/json_util.h"
@@ -21,11 +24,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-json read_json(const std::string& path) {
-  std::ifstream in(path);
+// The parsed scene file and, if asked, the FNV-1a hash of its bytes (hex).
+json read_json(const std::string& path, std::string* hash = nullptr) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot open scene file ", path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (hash) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)compress::fnv1a64(text.data(), text.size()));
+    *hash = hex;
+  }
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     fail(path, ": not valid JSON: ", e.what());
   }
@@ -213,11 +223,11 @@ std::vector<std::string> list_measured_materials(const std::string& path_in) {
 Scene load_scene(const std::string& path_in, const SceneOptions& options) {
   if (!fs::is_regular_file(path_in)) fail("scene file not found: ", path_in);
   std::string path = fs::absolute(path_in).lexically_normal().string();
-  json root = read_json(path);
+  Scene scene;
+  json root = read_json(path, &scene.file_hash);
   Where w{path, ""};
   check_keys(root, w, {"camera", "film", "integrator", "materials", "shapes", "environment", "description"});
   std::string base = fs::path(path).parent_path().string();
-  Scene scene;
   scene.path = path;
 
   if (has(root, "camera")) {

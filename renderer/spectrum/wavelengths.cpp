@@ -40,14 +40,21 @@ WavelengthSampler::WavelengthSampler(float lambda_min, float lambda_max)
   }
 }
 
-float WavelengthSampler::sample_one(float u) const {
+float WavelengthSampler::sample_with_pdf(float u, float& pdf) const {
   if (visible_) {
     float t = u * float(kSegments);
     int i = std::min(kSegments - 1, std::max(0, int(t)));
     const Segment& s = segments_[i];
+    pdf = s.pdf;
     return std::min(s.start + (t - float(i)) * s.width, s.start + s.width);
   }
+  pdf = 1.f / (max_ - min_);
   return min_ + u * (max_ - min_);
+}
+
+float WavelengthSampler::sample_one(float u) const {
+  float pdf;
+  return sample_with_pdf(u, pdf);
 }
 
 float WavelengthSampler::pdf(float lambda) const {
@@ -66,16 +73,7 @@ void WavelengthSampler::sample(float u, SampledSpectrum& lambda, SampledSpectrum
     // u + k/4 wrapped into [0, 1) without a branch (its outcome is a coin flip per sample).
     float uk = u + float(k) / kWavelengths;
     uk -= float(uk >= 1.f);
-    if (visible_) {
-      float t = uk * float(kSegments);
-      int i = std::min(kSegments - 1, int(t));
-      const Segment& s = segments_[i];
-      lambda[k] = std::min(s.start + (t - float(i)) * s.width, s.start + s.width);
-      pdf_out[k] = s.pdf;
-    } else {
-      lambda[k] = min_ + uk * (max_ - min_);
-      pdf_out[k] = 1.f / (max_ - min_);
-    }
+    lambda[k] = sample_with_pdf(uk, pdf_out[k]);
   }
 }
 

@@ -30,6 +30,7 @@ class WavelengthSampler {
   bool visible_importance() const { return visible_; }
 
  private:
+  float sample_with_pdf(float u, float& pdf) const;  ///< one wavelength and its density
   float min_, max_;
   bool visible_;
   static constexpr int kSegments = 1024;
