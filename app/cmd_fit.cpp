@@ -62,7 +62,7 @@ void add_fit_command(CLI::App& app) {
       lo.lambda_max = a.lambda_max;
       brdf = load_material_file(a.input, lo);
       o.input_name = a.input;
-      o.input_bytes = std::filesystem::file_size(a.input);
+      o.input_file = a.input;
     }
     compress::FitResult r = compress::fit_brdf(*brdf, o);
     compress::save_fit(r, a.output);

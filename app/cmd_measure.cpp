@@ -1,5 +1,5 @@
 // `facet measure --model NAME [--param k=v ...] [--preset database|small] [--rgb]
-//  [--isotropic|--anisotropic] [--reduction 1|2|4] -o FILE.bsdf|FILE.binary`: virtual
+//  [--isotropic|--anisotropic] [--reduction 1|2|4] [--merl-max-theta DEG] -o FILE.bsdf|FILE.binary`: virtual
 // acquisition of an analytic model into an RGL measured-BSDF file (Dupuy & Jakob 2018;
 // brdf/rgl/acquisition.h) or a MERL file (the model tabulated at the MERL bin centres,
 // brdf/merl/merl_brdf.h; isotropic RGB by definition of the format).
@@ -23,6 +23,7 @@ void add_measure_command(CLI::App& app) {
   static std::vector<std::string> params;
   static bool rgb = false, isotropic = false, anisotropic = false;
   static int reduction = 1;
+  static float merl_max_theta = 90.f;
   cmd->add_option("--model", model, "analytic model (see the list below)")->required();
   cmd->add_option("--param", params, "model parameter key=value (repeatable)");
   cmd->add_option("--preset", preset, "database (195 bands, 8 theta_i x 16 phi_i, ~111 MB) or "
@@ -34,7 +35,11 @@ void add_measure_command(CLI::App& app) {
   cmd->add_option("--reduction", reduction, "anisotropic: phi_i covers 2pi/reduction; valid "
                                             "only for models with that symmetry")
       ->check(CLI::IsMember({1, 2, 4}));
-  cmd->add_option("-o,--output", out, "output file (.bsdf)")->required();
+  cmd->add_option("--merl-max-theta", merl_max_theta,
+                  "MERL output: cells with theta_i or theta_o beyond this (degrees) are written as "
+                  "no-data, like the grazing holes of the measured files")
+      ->check(CLI::Range(1.f, 90.f));
+  cmd->add_option("-o,--output", out, "output file (.bsdf or .binary)")->required();
   std::string names;
   for (const auto& m : list_models()) names += "\n  " + m.name + ": " + m.summary;
   cmd->footer("Models:" + names);
@@ -45,12 +50,13 @@ void add_measure_command(CLI::App& app) {
     BrdfPtr brdf = make_model(model, ModelParams::parse(params, "--param"));
     if (ext == ".binary") {
       auto t0 = std::chrono::steady_clock::now();
-      write_merl_from_model(*brdf, out);
+      write_merl_from_model(*brdf, out, merl_max_theta);
       double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("wrote %s: MERL isotropic RGB 90 x 90 x 180, %.1f MB in %.1f s\n", out.c_str(),
                   std::filesystem::file_size(out) / 1e6, secs);
       return;
     }
+    if (merl_max_theta < 90.f) fail("--merl-max-theta goes with a .binary (MERL) output");
     AcquisitionSettings s = acquisition_preset(preset, rgb, isotropic);
     s.reduction = isotropic ? 1 : reduction;
     s.progress = progress_enabled();

@@ -12,8 +12,8 @@
 //                  --bands N wavelengths over 360-1000 nm (195 by default)
 // Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
-//          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --joint 0|1 --rank K --warm 0|1
-//          --wi-exp Q (wI^Q) --mono 0|1 (non-increasing G) --rescale 0|1|2 (2: ρs only) --wc-p P
+//          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1
+//          --wi-exp Q (wI^Q) --wc-p P
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
@@ -56,7 +56,7 @@ struct Args {
   float lmin = 0, lmax = 1e30f;
   std::vector<int> grid;
   int bands = 195;
-  int sqrt_th = -1, sweeps = -1, joint = -1, rank = -1, warm = -1, mono = -1, rescale = -1;
+  int sqrt_th = -1, sweeps = -1, rank = -1, warm = -1;
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
@@ -132,7 +132,7 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  compress::ValidationSet vs = compress::make_validation_set(ref, 16384);
+  compress::ValidationSet vs = compress::make_validation_set(ref, nullptr, 16384);
   compress::SampleSet ss = compress::make_sample_set(r.model.grid);
   // A subsample of the grid nodes (every 7th) for the on-grid error.
   std::vector<Vec3> gwi, gwo;
@@ -202,7 +202,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     lo.lambda_max = a.lmax;
     brdf = load_measured(a.file, lo);
     o.input_name = a.file;
-    o.input_bytes = std::filesystem::file_size(a.file);
+    o.input_file = a.file;
   }
   compress::Preset p = compress::make_preset(preset);
   compress::GridSpec grid = p.grid;
@@ -213,11 +213,8 @@ std::string run_one(const Args& a, const std::string& preset) {
                                  a.sqrt_th < 0 ? true : a.sqrt_th == 1);
     if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
     if (a.tol >= 0) fo.rel_tol = a.tol;
-    if (a.joint >= 0) fo.joint_step = a.joint == 1;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
     if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
-    if (a.mono >= 0) fo.monotone_g = a.mono == 1;
-    if (a.rescale >= 0) fo.rescale_linear = a.rescale;
     if (a.wc_p >= 0) fo.weights.p = a.wc_p;
     if (a.rank >= 0) o.max_rank = a.rank;
     o.grid = &grid;
@@ -231,8 +228,8 @@ std::string run_one(const Args& a, const std::string& preset) {
 }
 
 // The stiff/extreme-case table: each case fitted on a 32x16x32x16 grid (default-preset
-// fitter run to convergence: up to 200 sweeps; f32, no basis) at 450/550/650 nm, plain ALS and
-// with the joint step.
+// fitter run to convergence: up to 200 sweeps; f32, no basis) at 450/550/650 nm, with each
+// shipped preset's fitter options.
 int run_cases() {
   using test::TestGgx;
   using test::EditedBrdf;
@@ -271,12 +268,11 @@ int run_cases() {
   std::printf("%-22s %7s %6s %10s %9s %9s %9s %8s %8s %8s %8s %s\n", "case", "sweeps", "conv", "E/E_data",
               "nrmse", "log-rmse", "rel p50", "NaN", "neg", "huge", "finite", "tables>=0");
   compress::GridSpec grid = compress::make_grid(32, 16, 32, 16, 16, true);
-  for (bool joint : {false, true}) {
-  compress::FitterOptions fo = compress::make_preset("default").fitter;
+  for (const std::string& preset : compress::preset_names()) {
+  compress::FitterOptions fo = compress::make_preset(preset).fitter;
   fo.max_sweeps = 200;
   fo.progress = false;
-  fo.joint_step = joint;
-  std::printf("-- %s\n", joint ? "with the joint Levenberg-Marquardt step (fitter.h)" : "plain ALS (as the presets)");
+  std::printf("-- the %s preset's fitter options\n", preset.c_str());
   for (const auto& c : cases) {
     compress::FitOptions o;
     o.grid = &grid;
@@ -325,7 +321,7 @@ int run_vs_model(const Args& a) {
   LoadOptions lo;
   BrdfPtr file = load_measured(a.file, lo);
   BrdfPtr model = make_model(a.vs_model, ModelParams::parse(a.params, "--param"));
-  compress::ValidationSet vs = compress::make_validation_set(*file, 16384);
+  compress::ValidationSet vs = compress::make_validation_set(*file, nullptr, 16384);
   std::vector<float> lam = {400.f, 450.f, 500.f, 600.f};
   const double deg = 180.0 / kPiD;
   std::vector<std::vector<float>> bins(9);
@@ -375,8 +371,6 @@ int main(int argc, char** argv) {
     };
     if (s == "--synthetic") a.synthetic = true;
     else if (s == "--diag") a.diag = true;
-    else if (s == "--mono") a.mono = std::stoi(next());
-    else if (s == "--rescale") a.rescale = std::stoi(next());
     else if (s == "--wc-p") a.wc_p = std::stod(next());
     else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();
@@ -390,7 +384,6 @@ int main(int argc, char** argv) {
     else if (s == "--sqrt") a.sqrt_th = std::stoi(next());
     else if (s == "--sweeps") a.sweeps = std::stoi(next());
     else if (s == "--tol") a.tol = std::stod(next());
-    else if (s == "--joint") a.joint = std::stoi(next());
     else if (s == "--rank") a.rank = std::stoi(next());
     else if (s == "--warm") a.warm = std::stoi(next());
     else if (s == "--wi-exp") a.wi_exp = std::stod(next());

@@ -62,6 +62,10 @@ class Brdf {
   /// Solid-angle density with which sample(wi, ·) produces wo.
   virtual float pdf(const Vec3& wi, const Vec3& wo) const = 0;
 
+  /// False where the data hold no measurement for this pair (MERL's negative cells): eval
+  /// returns 0 there for rendering, and a fitter must skip the pair rather than fit that 0.
+  virtual bool has_data(const Vec3& wi, const Vec3& wo) const { return true; }
+
   /// True if the material looks the same from both sides of the surface.
   virtual bool two_sided() const { return false; }
 

@@ -1,6 +1,7 @@
 // Format detection and dispatch for measured BRDF files (see measured_file.h).
 #include "brdf/measured_file.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -8,6 +9,7 @@
 
 #include "brdf/merl/merl_brdf.h"
 #include "brdf/rgl/rgl_brdf.h"
+#include "brdf/rgl/tensor_file.h"
 #include "brdf/util/error.h"
 
 namespace facet {
@@ -40,6 +42,21 @@ BrdfPtr load_measured(const std::string& path, const LoadOptions& options) {
       fail(path, ": not a measured BRDF file (expected an RGL tensor file starting with "
                  "'tensor_file' or a MERL .binary file of 90x90x180x3 doubles)");
   }
+}
+
+uint64_t measured_bytes(const std::string& path, size_t kept) {
+  std::error_code ec;
+  uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) fail(path, ": cannot read the file size (", ec.message(), ")");
+  if (detect_measured_format(path) != MeasuredFormat::Rgl) return size;
+  TensorFile file(path);
+  const TensorField* spectra = file.find("spectra");
+  const TensorField* wl = file.find("wavelengths");
+  if (!spectra || !wl || spectra->shape.size() != 5) return size;  // RGB (or not spectral)
+  uint64_t bands = spectra->shape[2];
+  if (kept >= bands) return size;
+  uint64_t per_band = spectra->bytes / bands + wl->bytes / std::max<uint64_t>(1, wl->count());
+  return size - (bands - kept) * per_band;
 }
 
 std::string describe_measured(const std::string& path) {

@@ -26,6 +26,12 @@ MeasuredFormat detect_measured_format(const std::string& path);
 /// Load a measured file of either format; errors name the file and what was wrong.
 BrdfPtr load_measured(const std::string& path, const LoadOptions& options = {});
 
+/// The bytes of a measured file that hold the data of `kept` of its bands, for a like-for-like
+/// compression ratio: the whole file less the spectra (and wavelength entries) of the bands not
+/// kept. RGL spectral files: `kept` is the number of wavelengths loaded or fitted; RGB and MERL
+/// files hold their three channels in every sample, so a fit of all three counts the whole file.
+uint64_t measured_bytes(const std::string& path, size_t kept);
+
 /// Multi-line human-readable summary for `facet info`: format, isotropy, incidences, bands,
 /// table sizes, file size, description.
 std::string describe_measured(const std::string& path);

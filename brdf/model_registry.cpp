@@ -5,6 +5,7 @@
 #include "brdf/analytic/lambertian.h"
 #include "brdf/analytic/microfacet_brdf.h"
 #include "brdf/analytic/morpho.h"
+#include "brdf/analytic/plastic.h"
 #include "brdf/util/error.h"
 
 namespace facet {
@@ -63,6 +64,13 @@ BrdfPtr microfacet(NdfKind kind, bool is_conductor, const ModelParams& p) {
   return std::make_shared<MicrofacetBrdf>(kind, ax, ay, f, p.get_int("two_sided", 0) != 0);
 }
 
+// albedo=a (constant) or albedo=a,b,.. with wavelengths=l1,l2,.. (a spectrum).
+SpectrumTable albedo_table(const ModelParams& p) {
+  auto albedo = p.get_floats("albedo", {0.5f});
+  auto lambda = p.get_floats("wavelengths", {});
+  return albedo.size() == 1 && lambda.empty() ? SpectrumTable::constant(albedo[0]) : SpectrumTable(lambda, albedo);
+}
+
 }  // namespace
 
 std::vector<ModelInfo> list_models() {
@@ -74,6 +82,8 @@ std::vector<ModelInfo> list_models() {
       {"beckmann_conductor", "anisotropic Beckmann metal, height-correlated Smith; " + metals + kRoughness},
       {"ggx_dielectric", "reflection-only rough dielectric interface, GGX; " + glass + kRoughness},
       {"beckmann_dielectric", "reflection-only rough dielectric interface, Beckmann; " + glass + kRoughness},
+      {"plastic", "diffuse base under a smooth GGX dielectric coat; ior=1.5, albedo=0.5 (or albedo=a,b,.. with "
+                  "wavelengths=l1,l2,..), alpha=0.05 (or alpha_x=, alpha_y=), two_sided=0"},
       {"morpho", "Morpho-like iridescent blue (chitin/air multilayer on ridges over a melanin base); "
                  "layers=6, chitin_nm=80, air_nm=115, n_chitin=1.56, alpha_x=0.08, alpha_y=0.25, "
                  "lamella_width_nm=1500, ridge_ratio=0.6, base_albedo=0.04, two_sided=0"},
@@ -83,12 +93,7 @@ std::vector<ModelInfo> list_models() {
 BrdfPtr make_model(const std::string& name, const ModelParams& p) {
   BrdfPtr model;
   if (name == "lambertian") {
-    auto albedo = p.get_floats("albedo", {0.5f});
-    auto lambda = p.get_floats("wavelengths", {});
-    SpectrumTable table = albedo.size() == 1 && lambda.empty()
-                              ? SpectrumTable::constant(albedo[0])
-                              : SpectrumTable(lambda, albedo);
-    model = std::make_shared<Lambertian>(table, p.get_int("two_sided", 0) != 0);
+    model = std::make_shared<Lambertian>(albedo_table(p), p.get_int("two_sided", 0) != 0);
   } else if (name == "ggx_conductor") {
     model = microfacet(NdfKind::Ggx, true, p);
   } else if (name == "beckmann_conductor") {
@@ -97,6 +102,13 @@ BrdfPtr make_model(const std::string& name, const ModelParams& p) {
     model = microfacet(NdfKind::Ggx, false, p);
   } else if (name == "beckmann_dielectric") {
     model = microfacet(NdfKind::Beckmann, false, p);
+  } else if (name == "plastic") {
+    float a = p.get_float("alpha", 0.05f);
+    float ax = p.get_float("alpha_x", a), ay = p.get_float("alpha_y", a);
+    for (float v : {ax, ay})
+      if (!(v >= 1e-3f && v <= 4.f)) fail(p.context(), ": roughness alpha must lie in [0.001, 4], got ", v);
+    model = std::make_shared<PlasticBrdf>(p.get_float("ior", 1.5f), ax, ay, albedo_table(p),
+                                          p.get_int("two_sided", 0) != 0);
   } else if (name == "morpho") {
     model = std::make_shared<MorphoBrdf>(MorphoParams::from(p));
   } else {

@@ -4,6 +4,7 @@
 
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -74,6 +75,9 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     } else {
       lambdas = {550.f};
     }
+    // Checks the model would make only after the fit, made before it.
+    validate_bands(use_native ? brdf.band_kind() : BandKind::Spectral, lambdas,
+                   opt.input_name.empty() ? "fit" : opt.input_name);
     Resampled data = resample(brdf, preset.grid, use_native ? std::span<const float>() : std::span<const float>(lambdas),
                               opt.progress);
     if (use_native) data.kind = brdf.band_kind();
@@ -137,8 +141,17 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     rep.fitted_samples = data.samples.size();
     rep.geometry = data.samples.geometry;
     rep.threads = threads;
+    // The largest valid value of each band in the data fitted (the bound's reference).
+    std::vector<float> data_max(nb, 0.f);
+    for (size_t b = 0; b < nb; ++b) {
+      const float* v = data.band(b);
+      for (size_t j = 0; j < data.samples.size(); ++j)
+        if (v[j] > data_max[b]) data_max[b] = v[j];  // NaN (masked) compares false
+    }
+    rep.no_data_nodes = data.no_data;
     for (size_t b = 0; b < nb; ++b) {
       BandReport br;
+      br.data_max = data_max[b];
       br.wavelength = data.wavelengths[b];
       br.E = fits[b].E;
       br.E_rel = fits[b].E_data > 0 ? fits[b].E / fits[b].E_data : 0.0;
@@ -152,16 +165,39 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
       rep.values += data.masked[b];
       rep.bands.push_back(std::move(br));
     }
-    rep.input_is_file = opt.input_bytes > 0;
-    rep.input_bytes = opt.input_bytes > 0 ? opt.input_bytes : uint64_t(data.values.size()) * 4;
+    if (!opt.input_file.empty()) {
+      // Like for like: the bytes of the file that hold the bands fitted.
+      rep.input_kind = InputKind::File;
+      rep.input_file_bytes = std::filesystem::file_size(opt.input_file);
+      rep.input_bytes = measured_bytes(opt.input_file, nb);
+    } else if (opt.input_bytes > 0) {
+      rep.input_kind = InputKind::Given;
+      rep.input_bytes = rep.input_file_bytes = opt.input_bytes;
+    } else {
+      rep.input_kind = InputKind::Resampled;
+      rep.input_bytes = rep.input_file_bytes = uint64_t(data.values.size()) * 4;
+    }
     res.fits = std::move(fits);
     data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
     if (opt.validation_pairs > 0) {
-      ValidationSet vs = make_validation_set(brdf, opt.validation_pairs);
+      ValidationSet vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
       rep.validation_pairs = vs.size();
       rep.errors = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
       for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
+      // The bound, on the validation pairs and on a dense near-mirror grazing set, against the
+      // largest value of the data on the grid and wherever the reference was evaluated.
+      ValidationSet gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
+      BrdfErrors ge = brdf_errors(brdf, *res.brdf, res.model.wavelengths, gs);
+      for (size_t b = 0; b < nb; ++b) {
+        data_max[b] = std::max({data_max[b], rep.errors.reference_max[b], ge.reference_max[b]});
+        rep.bands[b].data_max = data_max[b];
+      }
+      BoundCheck a = check_bound(*res.brdf, data_max, vs);
+      BoundCheck g = check_bound(*res.brdf, data_max, gs);
+      rep.bound = a.max_ratio >= g.max_ratio ? a : g;
+      rep.bound.over = a.over + g.over;
+      rep.bound_checked = true;
     }
     rep.metrics_seconds = since(tm);
   });

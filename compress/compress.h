@@ -44,7 +44,8 @@ struct FitOptions {
   bool progress = true;
   int validation_pairs = 16384;    ///< 0: skip the BRDF-space error report
   std::string input_name;          ///< for the report
-  uint64_t input_bytes = 0;        ///< size of the input file (0: compare with resampled data)
+  std::string input_file;          ///< the measured file fitted (for the like-for-like ratio)
+  uint64_t input_bytes = 0;        ///< without input_file: the input's size (0: the resampled data)
   // Overrides.
   const GridSpec* grid = nullptr;
   const FitterOptions* fitter = nullptr;

@@ -13,14 +13,9 @@ namespace facet::compress {
 
 void FactoredModel::validate(const std::string& what) const {
   validate_grid(grid, what);
-  if (wavelengths.empty()) fail(what, ": no bands");
+  validate_bands(kind, wavelengths, what);
   if (wavelengths.size() != bands.size())
     fail(what, ": ", wavelengths.size(), " wavelengths but ", bands.size(), " band tables");
-  for (size_t i = 0; i < wavelengths.size(); ++i) {
-    if (!std::isfinite(wavelengths[i])) fail(what, ": wavelength ", i, " is not finite");
-    if (i && !(wavelengths[i] > wavelengths[i - 1]))
-      fail(what, ": wavelengths must increase (band ", i, ": ", wavelengths[i], ")");
-  }
   auto check = [&](const std::vector<float>& v, size_t n, size_t b, const char* name) {
     if (v.size() != n) fail(what, ": band ", b, " table ", name, " has ", v.size(), " entries, expected ", n);
     for (size_t k = 0; k < n; ++k)
@@ -34,6 +29,25 @@ void FactoredModel::validate(const std::string& what) const {
     check(t.D, grid.d_size(), b, "D");
     check(t.F, size_t(grid.theta_d.n), b, "F");
     check(t.G, size_t(grid.g.n), b, "G");
+  }
+}
+
+void validate_bands(BandKind kind, std::span<const float> wavelengths, const std::string& what) {
+  if (wavelengths.empty()) fail(what, ": no bands");
+  if (kind == BandKind::Rgb) {
+    // RGB channels keep the order of the data (R, G, B: 610, 550, 465 nm nominal), which is
+    // not increasing in wavelength; evaluation reads band 0 as red.
+    if (wavelengths.size() != 3 || !std::equal(wavelengths.begin(), wavelengths.end(), kRgbNominal))
+      fail(what, ": RGB data need the three channels R, G, B at ", kRgbNominal[0], ", ", kRgbNominal[1],
+           ", ", kRgbNominal[2], " nm, got ", wavelengths.size(), " bands starting at ", wavelengths[0], " nm");
+    return;
+  }
+  for (size_t i = 0; i < wavelengths.size(); ++i) {
+    if (!std::isfinite(wavelengths[i]) || !(wavelengths[i] > 0))
+      fail(what, ": wavelength ", i, " = ", wavelengths[i], " nm (expected finite and > 0)");
+    if (i && !(wavelengths[i] > wavelengths[i - 1]))
+      fail(what, ": spectral wavelengths must increase (band ", i, ": ", wavelengths[i], " nm after ",
+           wavelengths[i - 1], " nm)");
   }
 }
 

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,11 @@ struct FactoredModel {
   /// Check sizes, finiteness and non-negativity; throws naming `what`.
   void validate(const std::string& what) const;
 };
+
+/// Check a model's bands: spectral wavelengths finite, positive and increasing; RGB exactly the
+/// three channels in R, G, B order (kRgbNominal). Throws naming `what`. Called by validate()
+/// and by the fitter before any work.
+void validate_bands(BandKind kind, std::span<const float> wavelengths, const std::string& what);
 
 /// Interpolation positions of one direction pair, shared by all bands.
 struct Lookup {

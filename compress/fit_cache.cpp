@@ -68,8 +68,7 @@ CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr 
   fo.threads = o.threads;
   fo.progress = o.progress;
   fo.input_name = path;
-  std::error_code ec;
-  fo.input_bytes = fs::file_size(path, ec);
+  fo.input_file = path;
   FitResult fit = fit_brdf(*loaded, fo);
   out.brdf = fit.brdf;
   out.report = fit.report.to_json(true);

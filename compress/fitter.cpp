@@ -24,8 +24,14 @@ struct State {
   std::vector<double> D, F, G;
   double rd = 0, rs = 1;
   std::vector<uint8_t> has_d, has_f, has_g;
+  std::vector<double> g_cos;  // cos θ_k / cos θ_{k-1} of the G nodes (project_g)
 
-  explicit State(const SampleSet& set) : s(set) {}
+  explicit State(const SampleSet& set) : s(set) {
+    const Axis& a = s.grid.g;
+    g_cos.assign(size_t(a.n), 1.0);
+    for (int k = 1; k < a.n; ++k)
+      g_cos[k] = std::max(0.0, std::cos(a.node(k))) / std::max(1e-12, std::cos(a.node(k - 1)));
+  }
 
   size_t ncell() const { return s.grid.d_size(); }
 
@@ -78,8 +84,22 @@ struct State {
       if (den[m] > 0) F[m] = std::max(0.0, num[m] / den[m]);
   }
 
+  // The shape constraint on G (fitter.h): node by node from θ = 0, each G_k is clamped into
+  // [G_{k-1}·(cos θ_k / cos θ_{k-1})², G_{k-1}] (non-increasing, falling no faster than cos²).
+  // A node no valid sample touches continues its neighbour's G/cos (so the model's level at
+  // grazing beyond the data is the level at the data's edge, not a free extrapolation). A
+  // feasible table is left unchanged, so the backtracking below ends at the current G at worst.
+  void project_g(std::vector<double>& g) const {
+    int ng = int(g.size());
+    for (int k = 1; k < ng - 1; ++k) {
+      if (!has_g.empty() && !has_g[k]) g[k] = g[k - 1] * g_cos[k];  // no data: G/cos held
+      g[k] = std::clamp(g[k], g[k - 1] * g_cos[k] * g_cos[k], g[k - 1]);
+    }
+    g[ng - 1] = 0;
+  }
+
   // Gauss-Newton step on G with backtracking; returns the new E (or E_cur if rejected).
-  double update_g(int& rejected, bool monotone) {
+  double update_g(int& rejected) {
     int ng = int(G.size());
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(ng, ng);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(ng);
@@ -104,134 +124,69 @@ struct State {
         }
       }
     }
+    if (!(G[0] > 0)) return E_cur;
+    // In the ratio variables x_0 = G_0, x_k = G_k / G_{k-1} (k = 1 .. n−2) the shape constraint
+    // is a box, x_k ∈ [c_k², 1] with c_k = cos θ_k / cos θ_{k-1}: a projected Gauss-Newton step
+    // (Bertsekas 1982) on them. J: ∂G_k/∂x_j = G_k / x_j for j <= k.
+    int nx = ng - 1;
+    Eigen::VectorXd x(nx), lo(nx), hi(nx);
+    x(0) = G[0];
+    lo(0) = 0;
+    hi(0) = INFINITY;
+    for (int k = 1; k < nx; ++k) {
+      x(k) = G[k] / G[k - 1];
+      lo(k) = g_cos[k] * g_cos[k];
+      hi(k) = 1;
+    }
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nx, nx);
+    for (int k = 0; k < nx; ++k)
+      for (int j = 0; j <= k; ++j) J(k, j) = G[k] / x(j);
+    Eigen::VectorXd gx = J.transpose() * g.head(nx);
+    Eigen::MatrixXd Hx = J.transpose() * H.topLeftCorner(nx, nx) * J;
+    // Fixed: no data (x_0: its node untouched; x_k: G/cos held, see project_g), or at a bound
+    // with the gradient pointing out of the box.
     std::vector<int> free;
-    for (int k = 0; k < ng - 1; ++k)
-      if (H(k, k) > 0) free.push_back(k);
+    for (int k = 0; k < nx; ++k) {
+      if (!has_g[k] || !(Hx(k, k) > 0)) continue;
+      bool at_lo = x(k) <= lo(k) * (1 + 1e-12), at_hi = x(k) >= hi(k) * (1 - 1e-12);
+      if ((at_lo && gx(k) > 0) || (at_hi && gx(k) < 0)) continue;
+      free.push_back(k);
+    }
     if (free.empty()) return E_cur;
     int nf = int(free.size());
     Eigen::MatrixXd Hf(nf, nf);
     Eigen::VectorXd gf(nf);
     for (int p = 0; p < nf; ++p) {
-      gf(p) = g(free[p]);
-      for (int q = 0; q < nf; ++q) Hf(p, q) = H(free[p], free[q]);
+      gf(p) = gx(free[p]);
+      for (int q = 0; q < nf; ++q) Hf(p, q) = Hx(free[p], free[q]);
       Hf(p, p) *= 1 + 1e-9;
     }
-    Eigen::VectorXd delta = Hf.ldlt().solve(-gf);
-    if (!delta.allFinite()) {
-      ++rejected;
-      return E_cur;
-    }
+    Eigen::VectorXd newton = Hf.ldlt().solve(-gf);
+    Eigen::VectorXd scaled(nf);  // fallback: the gradient scaled by the diagonal
+    for (int p = 0; p < nf; ++p) scaled(p) = -gf(p) / Hf(p, p);
     std::vector<double> trial(G);
-    double step = 1.0;
-    for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
-      for (int p = 0; p < nf; ++p) trial[free[p]] = std::max(0.0, G[free[p]] + step * delta(p));
-      if (monotone)  // a running minimum: the largest non-increasing table under the step
-        for (int k = 1; k < ng; ++k) trial[k] = std::min(trial[k], trial[k - 1]);
-      compute_gg(trial, gg_trial);
-      double E_new = energy(gg_trial);
-      if (E_new <= E_cur) {
-        G.swap(trial);
-        gg.swap(gg_trial);
-        return E_new;
+    for (const Eigen::VectorXd* delta : {&newton, &scaled}) {
+      if (!delta->allFinite()) continue;
+      double step = 1.0;
+      for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
+        Eigen::VectorXd xt = x;
+        for (int p = 0; p < nf; ++p) {
+          int k = free[p];
+          xt(k) = std::clamp(x(k) + step * (*delta)(p), lo(k), hi(k));
+        }
+        trial[0] = xt(0);
+        for (int k = 1; k < nx; ++k) trial[k] = trial[k - 1] * xt(k);
+        trial[ng - 1] = 0;
+        compute_gg(trial, gg_trial);
+        double E_new = energy(gg_trial);
+        if (E_new <= E_cur) {
+          G.swap(trial);
+          gg.swap(gg_trial);
+          return E_new;
+        }
       }
     }
     ++rejected;
-    return E_cur;
-  }
-
-  // Joint Levenberg-Marquardt step on D, F, G and ρd at once (ρs held: it only moves along
-  // the scale gauge). The D block of the normal equations is diagonal (each sample touches one
-  // D entry), so D is eliminated by its Schur complement and only the small (F, G, ρd) system
-  // is solved densely. Accepted only if E decreases; μ adapts. Returns the new E.
-  double update_joint(double E_cur, double& mu) {
-    const size_t nd = ncell(), nf = F.size(), ng = G.size(), nr = nf + ng + 1;
-    std::vector<double> add(nd, 0.0), bd(nd, 0.0), ard(nr * nd, 0.0);
-    Eigen::MatrixXd arr = Eigen::MatrixXd::Zero(long(nr), long(nr));
-    Eigen::VectorXd br = Eigen::VectorXd::Zero(long(nr));
-    for (size_t c = 0; c < nd; ++c) {
-      double* col = ard.data() + c * nr;
-      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
-        if (w[j] == 0) continue;
-        int f = s.f_node[j], i0 = s.gi0[j], o0 = s.go0[j];
-        double ti = s.gti[j], to = s.gto[j];
-        double gi = (1 - ti) * G[i0] + ti * G[i0 + 1];
-        double go = (1 - to) * G[o0] + to * G[o0 + 1];
-        double aD = rs * F[f] * gg[j];
-        double r = rd + aD * D[c] - y[j];
-        double k = rs * D[c] * F[f] * s.inv_cc[j];
-        int idx[6] = {f, int(nf) + i0, int(nf) + i0 + 1, int(nf) + o0, int(nf) + o0 + 1, int(nf + ng)};
-        double J[6] = {rs * D[c] * gg[j], k * go * (1 - ti), k * go * ti, k * gi * (1 - to), k * gi * to, 1.0};
-        double wj = w[j];
-        add[c] += wj * aD * aD;
-        bd[c] += wj * aD * r;
-        for (int p = 0; p < 6; ++p) {
-          double wjp = wj * J[p];
-          col[idx[p]] += wjp * aD;
-          br(idx[p]) += wjp * r;
-          for (int q = 0; q < 6; ++q) arr(idx[p], idx[q]) += wjp * J[q];
-        }
-      }
-    }
-    // The last G node is fixed at 0; nodes without data stay as they are.
-    std::vector<uint8_t> fixed(nr, 0);
-    fixed[nf + ng - 1] = 1;
-    for (size_t p = 0; p < nr; ++p)
-      if (!(arr(long(p), long(p)) > 0)) fixed[p] = 1;
-    std::vector<double> tD(D), tF(F), tG(G);
-    double trd = rd;
-    for (int attempt = 0; attempt < 8; ++attempt) {
-      Eigen::MatrixXd S = arr;
-      Eigen::VectorXd t = br;
-      for (size_t p = 0; p < nr; ++p) S(long(p), long(p)) *= 1 + mu;
-      std::vector<double> dinv(nd, 0.0);
-      for (size_t c = 0; c < nd; ++c) {
-        if (!(add[c] > 0)) continue;
-        dinv[c] = 1.0 / (add[c] * (1 + mu));
-        const double* col = ard.data() + c * nr;
-        Eigen::Map<const Eigen::VectorXd> v(col, long(nr));
-        S.noalias() -= (v * dinv[c]) * v.transpose();
-        t.noalias() -= v * (dinv[c] * bd[c]);
-      }
-      for (size_t p = 0; p < nr; ++p)
-        if (fixed[p]) {
-          S.row(long(p)).setZero();
-          S.col(long(p)).setZero();
-          S(long(p), long(p)) = 1;
-          t(long(p)) = 0;
-        }
-      Eigen::VectorXd dr = S.ldlt().solve(-t);
-      if (!dr.allFinite()) {
-        mu *= 4;
-        continue;
-      }
-      for (size_t c = 0; c < nd; ++c) {
-        if (dinv[c] == 0) continue;
-        const double* col = ard.data() + c * nr;
-        double dot = 0;
-        for (size_t p = 0; p < nr; ++p) dot += col[p] * dr(long(p));
-        tD[c] = std::max(0.0, D[c] - dinv[c] * (bd[c] + dot));
-      }
-      for (size_t m = 0; m < nf; ++m) tF[m] = std::max(0.0, F[m] + dr(long(m)));
-      for (size_t k = 0; k < ng; ++k) tG[k] = std::max(0.0, G[k] + dr(long(nf + k)));
-      tG[ng - 1] = 0;
-      trd = std::max(0.0, rd + dr(long(nf + ng)));
-      std::swap(D, tD);
-      std::swap(F, tF);
-      std::swap(G, tG);
-      std::swap(rd, trd);
-      compute_gg(G, gg_trial);
-      double E_new = energy(gg_trial);
-      if (E_new < E_cur) {
-        gg.swap(gg_trial);
-        mu = std::max(mu / 3, 1e-12);
-        return E_new;
-      }
-      std::swap(D, tD);  // restore
-      std::swap(F, tF);
-      std::swap(G, tG);
-      std::swap(rd, trd);
-      mu *= 4;
-    }
     return E_cur;
   }
 
@@ -257,45 +212,6 @@ struct State {
       }
     }
     if (den > 0) rd = std::max(0.0, num / den);
-  }
-
-  // ρd, ρs by non-negative least squares with weights wV·wI (no wC): 2x2 normal equations,
-  // and if the solution leaves the positive quadrant the better of the two one-scalar fits.
-  void rescale_linear(bool rs_only) {
-    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
-    for (size_t c = 0; c < ncell(); ++c) {
-      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
-        if (w[j] == 0) continue;
-        double wj = s.wvi[j], q = D[c] * F[s.f_node[j]] * gg[j];
-        a11 += wj;
-        a12 += wj * q;
-        a22 += wj * q * q;
-        b1 += wj * y[j];
-        b2 += wj * q * y[j];
-      }
-    }
-    double det = a11 * a22 - a12 * a12;
-    if (!(a11 > 0) || !(a22 > 0)) return;
-    if (rs_only) {
-      double ns = std::max(0.0, (b2 - rd * a12) / a22);
-      if (std::isfinite(ns)) rs = ns;
-      return;
-    }
-    double nd = 0, ns = 0;
-    if (det > 1e-12 * a11 * a22) {
-      nd = (a22 * b1 - a12 * b2) / det;
-      ns = (a11 * b2 - a12 * b1) / det;
-    }
-    if (!(nd >= 0 && ns >= 0)) {
-      // One scalar at zero: compare the two boundary minimisers by their error.
-      double sd = std::max(0.0, b1 / a11), ss = std::max(0.0, b2 / a22);
-      double ed = -2 * sd * b1 + sd * sd * a11, es = -2 * ss * b2 + ss * ss * a22;
-      if (ed < es) { nd = sd; ns = 0; } else { nd = 0; ns = ss; }
-    }
-    if (std::isfinite(nd) && std::isfinite(ns)) {
-      rd = nd;
-      rs = ns;
-    }
   }
 
   void normalise() {
@@ -356,11 +272,16 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   const GridSpec& g = s.grid;
   st.has_d.assign(g.d_size(), 0);
   st.has_f.assign(size_t(g.theta_d.n), 0);
+  st.has_g.assign(size_t(g.g.n), 0);
   for (size_t c = 0; c < g.d_size(); ++c)
     for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
       if (st.w[j] > 0) {
         st.has_d[c] = 1;
         st.has_f[s.f_node[j]] = 1;
+        for (auto [i0, t] : {std::pair{s.gi0[j], s.gti[j]}, std::pair{s.go0[j], s.gto[j]}}) {
+          if (t < 1) st.has_g[i0] = 1;
+          if (t > 0) st.has_g[i0 + 1] = 1;
+        }
       }
   if (init && !opt.freeze_d) {
     // A warm start from a degenerate neighbour (a zero band: ρs, D, F or G all 0) could never
@@ -374,7 +295,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     st.G.assign(init->G.begin(), init->G.end());
     st.rd = init->rho_d;
     st.rs = init->rho_s;
-    st.G.back() = 0;
+    st.project_g(st.G);
   } else {
     st.D.assign(g.d_size(), 0.0);
     st.F.assign(size_t(g.theta_d.n), 1.0);
@@ -403,29 +324,20 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   // Float data carry a relative rounding of ≤ 6e-8, so E/E_data under (6e-8)² ≈ 4e-15 is
   // noise: below 1e-14 the fit is exact.
   double exact = 1e-14 * out.E_data;
-  double mu = 1e-3;
   for (int sweep = 0; sweep < opt.max_sweeps && E > exact; ++sweep) {
-    bool als = !opt.joint_step || opt.freeze_d || opt.als_every <= 1 || sweep % opt.als_every == 0;
-    double E_new = E;
-    if (als) {
-      if (!opt.freeze_d) {
-        st.update_d();
-        record(0);
-      }
-      st.update_f();
-      record(1);
-      st.update_g(out.g_rejected, opt.monotone_g);
-      record(2);
-      st.update_rs();
-      record(3);
-      st.update_rd();
-      record(4);
-      E_new = st.energy(st.gg);
+    if (!opt.freeze_d) {
+      st.update_d();
+      record(0);
     }
-    if (opt.joint_step && !opt.freeze_d) {
-      E_new = st.update_joint(E_new, mu);
-      record(6);
-    }
+    st.update_f();
+    record(1);
+    st.update_g(out.g_rejected);
+    record(2);
+    st.update_rs();
+    record(3);
+    st.update_rd();
+    record(4);
+    double E_new = st.energy(st.gg);
     if (!opt.freeze_d) {
       st.normalise();
       record(5);
@@ -442,10 +354,6 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     }
   }
   if (E <= exact) out.converged = true;
-  if (opt.rescale_linear) {
-    st.rescale_linear(opt.rescale_linear == 2);
-    E = st.energy(st.gg);
-  }
   st.fill_holes();
   out.E = E;
   out.tables.rho_d = float(st.rd);

@@ -12,15 +12,20 @@
 //    the clamped minimiser is the exact constrained minimiser, so monotonicity survives.
 //  - G appears twice (G(θi)·G(θo)) and is linearly interpolated between its nodes: the G block
 //    is a Gauss-Newton step on all free G nodes at once (normal equations, n_G × n_G, solved by
-//    LDLT with a 1e-9 relative diagonal damping), projected to >= 0, then accepted only if E
-//    does not increase; otherwise the step is halved up to 12 times and, failing that, G is
-//    left unchanged. The last G node (θ = π/2) is fixed at 0 (see factored_model.h).
-//  - Beyond the paper (option joint_step; off in both presets, see presets.cpp): each sweep
-//    ends with one joint Levenberg-Marquardt step on D, F, G and ρd together, accepted only if
-//    E decreases. Block coordinate descent alone crawls along valleys where blocks trade off
-//    (ρd against a flat part of D, F against G); the joint step follows them. Its normal
-//    equations have a diagonal D block (one D entry per sample), eliminated by the Schur
-//    complement, so a step costs about one pass over the samples plus an (n_F + n_G)² solve.
+//    LDLT with a 1e-9 relative diagonal damping), projected onto the shape constraint below,
+//    then accepted only if E does not increase; otherwise the step is halved up to 12 times
+//    and, failing that, G is left unchanged. The last G node (θ = π/2) is fixed at 0 (see
+//    factored_model.h).
+//  - The shape of G (ours): non-increasing in θ, and falling between neighbouring nodes no
+//    faster than cos²θ: G_{k-1}·(cos θ_k / cos θ_{k-1})² <= G_k <= G_{k-1}. Why: near a sharp
+//    specular peak θi ≈ θo ≈ θd, so the data fix only the product F(θd)·G(θd)², not the split.
+//    Unconstrained, the fit drifts into F huge / G tiny at grazing (measured: the paper preset on
+//    a GGX α = 0.005 conductor had G = 2e-6 next to 0.26 and F rising 5e6-fold over one node);
+//    F and G are interpolated on different axes, so off the grid such a split returns values up
+//    to 10² (synthetic files) or 10⁹ (measured ones) times the largest value in the data. Smith's
+//    G1 of any roughness falls no faster than cos θ; cos² leaves room for a second shadowing
+//    term (the Morpho ridges: with cos θ its tails were 40 % worse, with cos² 3 %), and rules
+//    out the collapse. bench_fit and tests/compress/test_fit_bounds.cpp measure the result.
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
 //    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the
 //    scales go into ρs (the product, hence E, is unchanged; the step is skipped if a scale is
@@ -38,18 +43,6 @@
 //    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
 //    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
 //    so evaluation has no holes; they do not change E.
-//  - Known weakness: near grazing F(θd) and G(θi)·G(θo) are nearly interchangeable (large θd
-//    comes with large θi, θo), so the data fix their product better than either; a fit that
-//    drives E very low can end with F huge and G tiny there, which interpolates badly off the
-//    grid. Plain ALS from our initialisation stays clear of it in practice (presets.cpp).
-//  - Beyond the paper (option rescale_linear; on in the default preset, presets.cpp): the
-//    compressive weight wC makes the tables follow the shape of the data across its dynamic
-//    range, but it also biases the fitted scale low where the model cannot follow the data
-//    (bright values get less say). After the sweeps, ρd and ρs are refitted, with D, F, G held,
-//    by the 2x2 non-negative least squares of the cosine-weighted values (w = wV·wI, no wC),
-//    so the model's absolute level (what a renderer sees) matches the data's. This changes the
-//    objective, so E (with wC) can rise in this last step; it is not one of the monotone block
-//    updates and is not in the block trace; BandFit::E is the E of the returned tables.
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
 //    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
@@ -71,13 +64,6 @@ struct FitterOptions {
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
-  bool joint_step = true;     ///< end each sweep with a joint Levenberg-Marquardt step (ours;
-                              ///< the presets turn it off, presets.cpp says why)
-  int als_every = 1;          ///< with joint_step: the alternating blocks run every N-th sweep
-  int rescale_linear = 0;  ///< after the sweeps, refit with w = wV·wI only (see above): 0 no,
-                          ///< 1 ρd and ρs, 2 ρs only
-  bool monotone_g = false;    ///< keep G non-increasing in θ (shadowing grows toward the
-                              ///< horizon): each G step is projected onto that cone; ours
   WeightParams weights;
   bool progress = true;
 };
@@ -96,7 +82,7 @@ struct BandFit {
   bool converged = false;
   std::vector<TracePoint> trace;      ///< E at start and after each sweep
   std::vector<double> block_trace;    ///< E after every block update (record_blocks)
-  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 6 joint, 5 normalise
+  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 5 normalise
   int g_rejected = 0;                 ///< G steps that found no decrease
   size_t valid = 0;                   ///< samples with w > 0
 };

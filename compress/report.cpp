@@ -3,11 +3,14 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "brdf/vec.h"
 
 namespace facet::compress {
 
@@ -29,7 +32,7 @@ nlohmann::json to_json(const ErrorStats& e) {
 }
 
 nlohmann::json to_json(const MaskCounts& m) {
-  return {{"below_horizon", m.below_horizon}, {"grazing", m.grazing}, {"nan", m.nan},
+  return {{"below_horizon", m.below_horizon}, {"grazing", m.grazing}, {"no_data", m.no_data}, {"nan", m.nan},
           {"inf", m.inf}, {"negative", m.negative}, {"huge", m.huge}};
 }
 
@@ -46,7 +49,8 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["basis_energy_fraction"] = rank_energy;
   j["basis_max_band_residual"] = rank_residual;
   j["input_bytes"] = input_bytes;
-  j["input_is_file"] = input_is_file;
+  j["input_bytes_means"] = input_kind_text();
+  j["input_file_bytes"] = input_file_bytes;
   j["output_bytes"] = output_bytes;
   j["compression_ratio"] = ratio;
   j["bands"] = bands.size();
@@ -54,20 +58,24 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["fitted_samples"] = fitted_samples;
   j["masked_nodes"] = compress::to_json(geometry);
   j["masked_values"] = compress::to_json(values);
+  j["no_data_nodes"] = no_data_nodes;
+  if (bound_checked) j["bound"] = bound_json();
   j["seconds"] = {{"resample", resample_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
                   {"metrics", metrics_seconds}, {"total", total_seconds}, {"cpu", cpu_seconds}};
   j["peak_rss_mb"] = peak_rss_mb;
   j["threads"] = threads;
   j["validation_pairs"] = validation_pairs;
   j["error"] = {{"overall", compress::to_json(errors.overall)},
+                {"peak", compress::to_json(errors.peak)},
                 {"grazing_above_80deg", compress::to_json(errors.grazing)},
-                {"rest", compress::to_json(errors.non_grazing)},
-                {"skipped_unusable_reference", errors.skipped}};
+                {"rest", compress::to_json(errors.rest)},
+                {"skipped_unusable_reference", errors.skipped},
+                {"skipped_no_data_pairs", errors.no_data}};
   json jb = json::array();
   for (const auto& b : bands) {
     json e = {{"wavelength", b.wavelength}, {"E", b.E}, {"E_rel", b.E_rel}, {"rho_bar", b.rho_bar},
               {"sweeps", b.sweeps}, {"converged", b.converged}, {"g_steps_rejected", b.g_rejected},
-              {"valid_samples", b.valid}, {"masked", compress::to_json(b.masked)},
+              {"valid_samples", b.valid}, {"data_max", b.data_max}, {"masked", compress::to_json(b.masked)},
               {"error", compress::to_json(b.error)}};
     if (with_traces) {
       json t = json::array();
@@ -83,9 +91,12 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
 std::string FitReport::stored_summary() const {
   nlohmann::json j = {{"input", input_description}, {"preset", preset}, {"bands", bands.size()},
                       {"error_overall", compress::to_json(errors.overall)},
+                      {"error_peak", compress::to_json(errors.peak)},
                       {"error_grazing", compress::to_json(errors.grazing)},
-                      {"error_rest", compress::to_json(errors.non_grazing)},
+                      {"error_rest", compress::to_json(errors.rest)},
+                      {"input_bytes", input_bytes}, {"input_bytes_means", input_kind_text()},
                       {"fit_seconds", fit_seconds + resample_seconds + basis_seconds}};
+  if (bound_checked) j["bound"] = bound_json();
   return j.dump();
 }
 
@@ -102,11 +113,15 @@ std::string FitReport::text() const {
   line("grid        %s", grid.c_str());
   line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g)", bands.size(),
        precision.c_str(), rank, rank_energy, rank_residual);
-  line("size        %llu bytes (input %s %llu bytes) -> ratio %.1fx", (unsigned long long)output_bytes,
-       input_is_file ? "file" : "resampled data", (unsigned long long)input_bytes, ratio);
-  line("samples     %llu grid nodes, %llu fitted; masked nodes: %llu below horizon, %llu grazing",
+  line("size        %llu bytes -> ratio %.1fx against %llu input bytes: %s", (unsigned long long)output_bytes,
+       ratio, (unsigned long long)input_bytes, input_kind_text().c_str());
+  if (input_file_bytes != input_bytes)
+    line("            (the whole input file is %llu bytes: ratio %.1fx)", (unsigned long long)input_file_bytes,
+         output_bytes ? double(input_file_bytes) / double(output_bytes) : 0.0);
+  line("samples     %llu grid nodes, %llu fitted; masked nodes: %llu below horizon, %llu grazing, %llu no data",
        (unsigned long long)grid_nodes, (unsigned long long)fitted_samples,
-       (unsigned long long)geometry.below_horizon, (unsigned long long)geometry.grazing);
+       (unsigned long long)geometry.below_horizon, (unsigned long long)geometry.grazing,
+       (unsigned long long)no_data_nodes);
   line("masked vals %llu NaN, %llu Inf, %llu negative, %llu huge (all bands)",
        (unsigned long long)values.nan, (unsigned long long)values.inf,
        (unsigned long long)values.negative, (unsigned long long)values.huge);
@@ -115,8 +130,17 @@ std::string FitReport::text() const {
          e.nrmse, e.rmse, e.log_rmse, e.rel_p50, e.rel_p90, e.rel_p99, (unsigned long long)e.count);
   };
   err("error", errors.overall);
+  err(" peak", errors.peak);
   err(" >80 deg", errors.grazing);
-  err(" rest", errors.non_grazing);
+  err(" rest", errors.rest);
+  if (errors.no_data) line("            (%llu validation pairs fall on no-data cells: skipped)", (unsigned long long)errors.no_data);
+  if (bound_checked) {
+    const double deg = 180.0 / kPiD;
+    line("bound       model / band's data max: at most %.3g (band %d, theta_i %.1f, theta_o %.1f deg); limit %.3g: %s",
+         bound.max_ratio, bound.band, std::acos(std::clamp(double(bound.wi.z), -1.0, 1.0)) * deg,
+         std::acos(std::clamp(double(bound.wo.z), -1.0, 1.0)) * deg, kFitBoundFactor,
+         bound.ok() ? "ok" : str("EXCEEDED at ", bound.over, " (pair, band) values").c_str());
+  }
   int sweeps = 0, conv = 0;
   for (const auto& b : bands) {
     sweeps += b.sweeps;
@@ -128,6 +152,21 @@ std::string FitReport::text() const {
        resample_seconds, fit_seconds, basis_seconds, metrics_seconds, total_seconds, cpu_seconds, threads);
   line("memory      peak %.0f MB", peak_rss_mb);
   return s;
+}
+
+std::string FitReport::input_kind_text() const {
+  switch (input_kind) {
+    case InputKind::File: return str("the input file's bytes that hold the ", bands.size(), " bands fitted");
+    case InputKind::Given: return "the size given for the input";
+    default: return "the resampled data (analytic input)";
+  }
+}
+
+nlohmann::json FitReport::bound_json() const {
+  return {{"max_model_over_data_max", bound.max_ratio}, {"band", bound.band}, {"limit", kFitBoundFactor},
+          {"values_over_limit", bound.over}, {"ok", bound.ok()},
+          {"theta_i_deg", std::acos(std::clamp(double(bound.wi.z), -1.0, 1.0)) * 180.0 / kPiD},
+          {"theta_o_deg", std::acos(std::clamp(double(bound.wo.z), -1.0, 1.0)) * 180.0 / kPiD}};
 }
 
 void FitReport::write(const std::string& dir) const {

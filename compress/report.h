@@ -13,12 +13,17 @@
 
 namespace facet::compress {
 
+/// What the input size of a ratio is: a measured file's bytes of the bands fitted, a size the
+/// caller gave (a hypothetical file), or the resampled data (analytic input).
+enum class InputKind { File, Given, Resampled };
+
 struct BandReport {
   float wavelength = 0;
   double E = 0, E_rel = 0, rho_bar = 0;
   int sweeps = 0, g_rejected = 0;
   bool converged = false;
   uint64_t valid = 0;
+  float data_max = 0;  ///< the largest valid value of the band's data (the bound's reference)
   MaskCounts masked;  ///< value reasons of this band
   ErrorStats error;
   std::vector<TracePoint> trace;
@@ -29,12 +34,16 @@ struct FitReport {
   int rank = 0;
   double rank_energy = 1;
   double rank_residual = 0;      ///< largest relative D residual of a band under the basis
-  uint64_t input_bytes = 0;      ///< the input file, or the resampled data for analytic input
-  bool input_is_file = false;
+  InputKind input_kind = InputKind::Resampled;
+  uint64_t input_bytes = 0;      ///< like for like: the bytes of the input that hold the bands fitted
+  uint64_t input_file_bytes = 0; ///< the whole input file (or input_bytes if not a file)
   uint64_t output_bytes = 0;
   double ratio = 0;
   uint64_t grid_nodes = 0, fitted_samples = 0;
   MaskCounts geometry, values;   ///< node masks (horizon, grazing) and value masks (all bands)
+  uint64_t no_data_nodes = 0;    ///< fit nodes where the input holds no measurement (masked)
+  bool bound_checked = false;
+  BoundCheck bound;              ///< the model's largest value over the data's (metrics.h)
   double resample_seconds = 0, fit_seconds = 0, basis_seconds = 0, metrics_seconds = 0,
          total_seconds = 0;
   double peak_rss_mb = 0;
@@ -48,6 +57,8 @@ struct FitReport {
   /// Short JSON (the key figures) stored inside the .fbrdf file.
   std::string stored_summary() const;
   std::string text() const;
+  std::string input_kind_text() const;
+  nlohmann::json bound_json() const;
   /// DIR/fit_report.json, DIR/fit_bands.csv (per band), DIR/fit_trace.csv (E per sweep).
   void write(const std::string& dir) const;
 };

@@ -16,6 +16,7 @@ namespace facet::compress {
 MaskCounts& MaskCounts::operator+=(const MaskCounts& o) {
   below_horizon += o.below_horizon;
   grazing += o.grazing;
+  no_data += o.no_data;
   nan += o.nan;
   inf += o.inf;
   negative += o.negative;
@@ -148,11 +149,17 @@ Resampled resample(const Brdf& brdf, const GridSpec& grid, std::span<const float
   if (nb == 0) fail("resample: no bands to fit");
   out.values.assign(nb * m, 0.f);
   std::vector<std::atomic<uint64_t>> counts(nb * 4);
+  std::atomic<uint64_t> no_data{0};
   Progress bar("Resampling", m, "samples", progress);
   const SampleSet& s = out.samples;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, m, 256), [&](const tbb::blocked_range<size_t>& r) {
     std::vector<float> v(nb);
     for (size_t j = r.begin(); j != r.end(); ++j) {
+      if (!brdf.has_data(s.wi[j], s.wo[j])) {
+        no_data.fetch_add(1, std::memory_order_relaxed);
+        for (size_t b = 0; b < nb; ++b) out.values[b * m + j] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
       if (native) brdf.eval_bands(s.wi[j], s.wo[j], v);
       else brdf.eval(s.wi[j], s.wo[j], out.wavelengths, v);
       for (size_t b = 0; b < nb; ++b) {
@@ -168,6 +175,7 @@ Resampled resample(const Brdf& brdf, const GridSpec& grid, std::span<const float
     bar.add(r.size());
   });
   bar.done();
+  out.no_data = no_data;
   out.masked.resize(nb);
   for (size_t b = 0; b < nb; ++b) {
     out.masked[b].nan = counts[b * 4 + 0];

@@ -2,8 +2,9 @@
 // the geometry of every grid node (directions, G interpolation, cosines, volume form) is
 // computed once and shared by all bands; the values of all bands are evaluated at once per
 // node (eval_bands, or eval at chosen wavelengths for analytic models without bands), on all
-// cores. Nodes below the horizon or grazing, and values that are NaN, infinite, negative or
-// absurdly large, are masked (never fitted), with counts of each reason.
+// cores. Nodes below the horizon or grazing or where the data hold no measurement (MERL's
+// no-data cells), and values that are NaN, infinite, negative or absurdly large, are masked
+// (never fitted), with counts of each reason.
 #pragma once
 
 #include <cstdint>
@@ -26,8 +27,9 @@ constexpr float kHugeValue = 1e10f;
 struct MaskCounts {
   uint64_t below_horizon = 0;  ///< wi or wo under the surface (per node, all bands)
   uint64_t grazing = 0;        ///< cos θi or cos θo < kGrazingCos (per node, all bands)
+  uint64_t no_data = 0;        ///< the data hold no measurement there (Brdf::has_data; per node)
   uint64_t nan = 0, inf = 0, negative = 0, huge = 0;  ///< per value
-  uint64_t total() const { return below_horizon + grazing + nan + inf + negative + huge; }
+  uint64_t total() const { return below_horizon + grazing + no_data + nan + inf + negative + huge; }
   MaskCounts& operator+=(const MaskCounts& o);
 };
 
@@ -57,6 +59,7 @@ struct Resampled {
   BandKind kind = BandKind::Spectral;
   std::vector<float> values;         ///< [band][sample]; masked values are NaN
   std::vector<MaskCounts> masked;    ///< per band: value reasons (nan, inf, negative, huge)
+  uint64_t no_data = 0;              ///< samples (nodes) where the data hold no measurement
   double seconds = 0;
   const float* band(size_t b) const { return values.data() + b * samples.size(); }
 };

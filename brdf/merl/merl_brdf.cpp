@@ -121,7 +121,7 @@ void MerlBrdf::cell_center(size_t cell, double& theta_h, double& theta_d, double
   phi_d = (ip + 0.5) / kPhiD * kPiD;
 }
 
-bool MerlBrdf::valid(const Vec3& wi, const Vec3& wo) const {
+bool MerlBrdf::has_data(const Vec3& wi, const Vec3& wo) const {
   long c = cell_index(wi, wo);
   return c >= 0 && cell_valid(size_t(c));
 }
@@ -209,8 +209,9 @@ void write_merl(const std::string& path, std::span<const float> values) {
   out.commit();
 }
 
-void write_merl_from_model(const Brdf& model, const std::string& path) {
+void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg) {
   std::vector<float> values(3 * MerlBrdf::kCells);
+  const float min_cos = max_theta_deg >= 90.f ? 0.f : std::cos(max_theta_deg * kPi / 180.f);
   const size_t per_h = size_t(MerlBrdf::kThetaD) * MerlBrdf::kPhiD;
   tbb::parallel_for(0, MerlBrdf::kThetaH, [&](int ih) {
     for (size_t j = 0; j < per_h; ++j) {
@@ -220,7 +221,7 @@ void write_merl_from_model(const Brdf& model, const std::string& path) {
       Vec3 wi, wo;
       half_diff_to_dirs({float(th), 0.f, float(td), float(pd)}, wi, wo);
       float rgb[3] = {-1.f, -1.f, -1.f};
-      if (wi.z > 0 && wo.z > 0) model.eval(wi, wo, std::span<const float>(kRgbNominal, 3), rgb);
+      if (wi.z > min_cos && wo.z > min_cos) model.eval(wi, wo, std::span<const float>(kRgbNominal, 3), rgb);
       for (int c = 0; c < 3; ++c) values[c * MerlBrdf::kCells + cell] = rgb[c];
     }
   });

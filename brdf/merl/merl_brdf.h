@@ -3,7 +3,7 @@
 // 180), then 90·90·180 doubles for red, then green, then blue, indexed by Rusinkiewicz angles
 // — θh in square-root spaced bins, θd and φd in linear bins, φd folded onto [0, π) by
 // reciprocity — and scaled by 1/1500, 1.15/1500, 1.66/1500 per channel. Negative values mean
-// "not measured": such a cell stays no-data (eval returns 0 there and valid() says false), so
+// "not measured": such a cell stays no-data (eval returns 0 there and has_data() says false), so
 // a fitter can skip it instead of fitting a fake zero. Lookup is nearest-cell, as in MERL's
 // reference reader (BRDFRead.cpp).
 #pragma once
@@ -41,7 +41,7 @@ class MerlBrdf final : public Brdf {
   float pdf(const Vec3& wi, const Vec3& wo) const override;
 
   /// True if the pair lies above the horizon and its cell holds data.
-  bool valid(const Vec3& wi, const Vec3& wo) const;
+  bool has_data(const Vec3& wi, const Vec3& wo) const override;
   bool cell_valid(size_t cell) const;
   size_t no_data_count() const { return no_data_; }
   /// Scaled value of a cell in channel c (negative = no data).
@@ -73,7 +73,8 @@ void write_merl(const std::string& path, std::span<const float> values);
 /// cell's centre (φh = 0: the format is isotropic) and RGB = fr at the three nominal channel
 /// wavelengths kRgbNominal (610, 550, 465 nm) — a point sample of the spectrum per channel,
 /// not an integral against colour-matching functions. Cells with a direction below the
-/// horizon are written as no-data (−1), like the holes of the measured files.
-void write_merl_from_model(const Brdf& model, const std::string& path);
+/// horizon, or with θi or θo beyond max_theta_deg, are written as no-data (−1), like the holes
+/// of the measured files (MERL's gantry did not reach grazing everywhere).
+void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg = 90.f);
 
 }  // namespace facet

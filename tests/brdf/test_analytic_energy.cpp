@@ -50,6 +50,7 @@ TEST_CASE("Directional albedo <= 1 for every model, wavelength, incidence and ro
     for (const char* a : {"alpha=0.05", "alpha=0.3", "alpha=1"})
       models.push_back({name, {a, "ior=1.7", "cauchy_b=0.01"}});
   models.push_back({"lambertian", {"albedo=1"}});
+  for (const char* a : {"alpha=0.05", "alpha=0.3", "alpha=1"}) models.push_back({"plastic", {a, "albedo=1"}});
   for (const auto& [name, kv] : models) {
     auto m = model(name, kv);
     double worst = 0;
@@ -67,6 +68,8 @@ TEST_CASE("Directional albedo <= 1 for every model, wavelength, incidence and ro
     // Not vacuous: the perfect conductor / white Lambertian come close to 1.
     if (kv.size() > 0 && (kv[0] == "metal=perfect" && kv[1] == "alpha=0.05")) CHECK(worst > 0.97);
     if (name == "lambertian") CHECK(worst == Approx(1.0).epsilon(1e-6));
+    // A white base under a smooth coat loses only the coat's single-scattering deficit.
+    if (name == "plastic" && kv[0] == "alpha=0.05") CHECK(worst > 0.9);
   }
 }
 

@@ -266,13 +266,39 @@ TEST_CASE("Finite and non-negative at theta = 89.99 deg and alpha from 0.001 to 
   }
 }
 
+TEST_CASE("Plastic: reciprocal, sampler matches its pdf, Fresnel rise at grazing") {
+  auto m = model("plastic", {"alpha=0.3", "albedo=0.5"});
+  for (float ti : {10.f, 50.f, 85.f})
+    for (float to : {20.f, 70.f, 89.f}) {
+      Vec3 wi = spherical_direction(ti * kPi / 180, 0.3f), wo = spherical_direction(to * kPi / 180, 2.5f);
+      CHECK(eval_at(*m, wi, wo, 550.f) == Approx(eval_at(*m, wo, wi, 550.f)).epsilon(1e-5));
+    }
+  for (float th : {20.f, 60.f, 85.f}) {
+    test::Chi2Options opt;
+    opt.samples = 400000;
+    opt.num_tests = 3;
+    auto r = test::chi2_test_brdf(*m, spherical_direction(th * kPi / 180, 0.5f), opt);
+    INFO("theta_i " << th << ": " << r.message);
+    CHECK(r.passed);
+  }
+  // The coat's mirror peak grows toward grazing (Fresnel), the base's share falls.
+  auto sharp = model("plastic", {"alpha=0.02", "albedo=0.5"});
+  auto mirror = [&](float deg) {
+    Vec3 wi = spherical_direction(deg * kPi / 180, 0.f), wo{-wi.x, -wi.y, wi.z};
+    return eval_at(*sharp, wi, wo, 550.f) * wi.z * wi.z;  // D·F·G2/4: the Fresnel rise shows
+  };
+  CHECK(mirror(80.f) > 3 * mirror(10.f));
+}
+
 TEST_CASE("Model registry: names, parameters, errors") {
   for (const auto& info : list_models()) {
     auto m = make_model(info.name, {});
     CHECK(m != nullptr);
     CHECK(!info.summary.empty());
   }
-  CHECK(list_models().size() == 6);
+  CHECK(list_models().size() == 7);
+  CHECK_THROWS_WITH(model("plastic", {"ior=0.9"}), Catch::Contains("ior"));
+  CHECK_THROWS_WITH(model("plastic", {"albedo=1.5"}), Catch::Contains("albedo"));
   CHECK_THROWS_WITH(model("ggx_conductor", {"metal=gold", "eta=1"}), Catch::Contains("either"));
   CHECK_THROWS_WITH(model("ggx_conductor", {"alpha=0"}), Catch::Contains("alpha"));
   CHECK_THROWS_WITH(model("ggx_dielectric", {"metal=gold"}), Catch::Contains("metal"));

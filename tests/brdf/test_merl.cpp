@@ -184,16 +184,16 @@ TEST_CASE("MERL no-data cells stay no-data") {
   half_diff_to_dirs({0.2f, 0.f, (40.5f / 90) * kPi / 2, 0.5f}, wi, wo);
   REQUIRE(wi.z > 0);
   REQUIRE(wo.z > 0);
-  CHECK_FALSE(m->valid(wi, wo));
+  CHECK_FALSE(m->has_data(wi, wo));
   float out[3] = {9, 9, 9};
   m->eval_bands(wi, wo, out);
   CHECK(out[0] == 0.f);
   CHECK(out[2] == 0.f);
   half_diff_to_dirs({0.2f, 0.f, (30.5f / 90) * kPi / 2, 0.5f}, wi, wo);
-  CHECK(m->valid(wi, wo));
+  CHECK(m->has_data(wi, wo));
   m->eval_bands(wi, wo, out);
   CHECK(out[1] == Approx(0.25f).epsilon(1e-7));
-  CHECK_FALSE(m->valid(Vec3{0, 0, 1}, Vec3{0, 0, -1}));
+  CHECK_FALSE(m->has_data(Vec3{0, 0, 1}, Vec3{0, 0, -1}));
   // Written back, the holes are still holes.
   std::vector<float> again(3 * N);
   for (int k = 0; k < 3; ++k)

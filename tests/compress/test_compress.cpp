@@ -46,7 +46,7 @@ TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model; repo
   // The fit is decent: a GGX lobe is close to (not exactly) a factored model.
   CHECK(r.report.errors.overall.log_rmse < 0.05);
   CHECK(r.report.errors.grazing.count > 0);
-  CHECK(r.report.errors.non_grazing.count > 0);
+  CHECK(r.report.errors.rest.count > 0);
   CHECK(r.report.ratio > 1);
   r.report.write(dir + "/rep");
   auto j = nlohmann::json::parse(std::ifstream(dir + "/rep/fit_report.json"));
@@ -92,7 +92,7 @@ TEST_CASE("compressed_from_file reports unreadable inputs by name") {
   CHECK_THROWS_WITH(compressed_from_file(dir + "/missing.bsdf", o), Catch::Contains("missing.bsdf"));
 }
 
-TEST_CASE("both presets on their full grids: default no worse than paper on a GGX lobe", "[slow]") {
+TEST_CASE("both presets on their full grids: default no worse than paper on a GGX lobe") {
   // One band of an anisotropic GGX on the presets' own grids (paper: 45x10x45x90). The
   // default preset's claim — an error no worse than the paper's — checked on the validation
   // pairs, which both fits share.

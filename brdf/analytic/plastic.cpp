@@ -1,0 +1,82 @@
+// The plastic-like layered BRDF (see plastic.h).
+#include "brdf/analytic/plastic.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brdf/analytic/fresnel.h"
+#include "brdf/sampling.h"
+#include "brdf/util/error.h"
+
+namespace facet {
+
+PlasticBrdf::PlasticBrdf(float ior, float alpha_x, float alpha_y, SpectrumTable albedo, bool two_sided)
+    : ior_(ior), dist_(NdfKind::Ggx, alpha_x, alpha_y), albedo_(std::move(albedo)), two_sided_(two_sided) {
+  if (!(ior > 1 && ior < 4)) fail("plastic: ior must lie in (1, 4), got ", ior);
+  if (!(alpha_x > 0 && alpha_y > 0 && std::isfinite(alpha_x) && std::isfinite(alpha_y)))
+    fail("plastic: roughness must be positive and finite, got ", alpha_x, ", ", alpha_y);
+  for (float a : albedo_.values())
+    if (!(a >= 0 && a <= 1)) fail("plastic: albedo must lie in [0, 1], got ", a);
+  // F̄int = 2∫₀¹ F(μ, 1/η) μ dμ by the midpoint rule (F is smooth except at the critical
+  // angle, where 4096 steps leave an error far below 1e-4).
+  const int n = 4096;
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    double mu = (i + 0.5) / n;
+    s += fresnel_dielectric(mu, 1.0 / ior) * mu;
+  }
+  f_int_ = 2.0 * s / n;
+}
+
+std::string PlasticBrdf::describe() const {
+  return str("plastic: Lambertian base under a GGX dielectric coat, ior=", ior_, ", alpha_x=", dist_.alpha_x(),
+             " alpha_y=", dist_.alpha_y());
+}
+
+void PlasticBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+                       std::span<float> out) const {
+  std::fill(out.begin(), out.end(), 0.f);
+  if (!(wi.z > 0 && wo.z > 0)) return;
+  Vec3 h = normalize(wi + wo);
+  double coat = 0.25 * double(dist_.D(h)) * dist_.G2_over_cos(wi, wo) * fresnel_dielectric(dot(wi, h), ior_);
+  double through = (1 - fresnel_dielectric(wi.z, ior_)) * (1 - fresnel_dielectric(wo.z, ior_)) /
+                   (kPiD * double(ior_) * ior_);
+  if (!std::isfinite(coat)) coat = 0;
+  for (size_t k = 0; k < lambda.size(); ++k) {
+    double rho = albedo_(lambda[k]);
+    out[k] = float(coat + through * rho / (1 - rho * f_int_));
+  }
+}
+
+float PlasticBrdf::coat_weight(const Vec3& wi) const {
+  double f = fresnel_dielectric(wi.z, ior_);
+  double rho = albedo_(550.f);
+  return float(std::clamp(f / (f + (1 - f) * rho + 1e-6), 0.1, 0.9));
+}
+
+BrdfSample PlasticBrdf::sample(const Vec3& wi, Vec2 u) const {
+  if (!(wi.z > 0)) return {};
+  float w = coat_weight(wi);
+  Vec3 wo;
+  if (u.x < w) {
+    Vec3 h = dist_.sample_h(wi, {std::min(u.x / w, 0.99999994f), u.y});
+    if (!(dot(wi, h) > 0)) return {};
+    wo = normalize(reflect(wi, h));
+  } else {
+    wo = sample_cosine_hemisphere({std::min((u.x - w) / (1 - w), 0.99999994f), u.y});
+  }
+  if (!(wo.z > 0)) return {};
+  float p = pdf(wi, wo);
+  if (!(p > 0) || !std::isfinite(p)) return {};
+  return {wo, p};
+}
+
+float PlasticBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
+  if (!(wi.z > 0 && wo.z > 0)) return 0.f;
+  float w = coat_weight(wi);
+  Vec3 h = normalize(wi + wo);
+  float p = w * dist_.reflect_pdf(wi, wo, h) + (1 - w) * cosine_hemisphere_pdf(wo.z);
+  return std::isfinite(p) ? p : 0.f;
+}
+
+}  // namespace facet
