@@ -13,6 +13,7 @@
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
 #include "compress/compress.h"
+#include "compress/metrics.h"
 
 namespace facet::app {
 
@@ -64,13 +65,27 @@ void add_fit_command(CLI::App& app) {
       o.input_name = a.input;
       o.input_file = a.input;
     }
+    // What can fail after minutes of fitting is checked before: the report folder can be made,
+    // the output's folder exists. The report is written before the .fbrdf, so a failure leaves
+    // an existing .fbrdf as it was.
+    if (!a.report.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(a.report, ec);
+      if (ec || !std::filesystem::is_directory(a.report))
+        fail(a.report, ": cannot create the report folder (", ec ? ec.message() : "not a folder", ")");
+    }
+    auto out_dir = std::filesystem::path(a.output).parent_path();
+    if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
+      fail(a.output, ": the output folder ", out_dir.string(), " does not exist");
     compress::FitResult r = compress::fit_brdf(*brdf, o);
+    if (!a.report.empty()) r.report.write(a.report);
     compress::save_fit(r, a.output);
     std::cout << r.report.text() << "wrote       " << a.output << "\n";
-    if (!a.report.empty()) {
-      r.report.write(a.report);
+    if (!a.report.empty())
       std::cout << "report      " << a.report << "/fit_report.json, fit_bands.csv, fit_trace.csv\n";
-    }
+    if (r.report.bound_checked && !r.report.bound.ok())
+      std::cerr << "facet: warning: the fit exceeds " << compress::kFitBoundFactor
+                << "x its data's largest value off the grid (see 'bound' above)\n";
   });
 }
 

@@ -67,6 +67,10 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     auto native = brdf.bands();
     bool use_native = false;
     if (!native.empty()) {
+      if (brdf.band_kind() == BandKind::Spectral &&
+          (opt.lambda_min > native.back() || opt.lambda_max < native.front()))
+        fail(opt.input_name.empty() ? "fit" : opt.input_name, ": the wavelength range [", opt.lambda_min, ", ",
+             opt.lambda_max, "] nm lies outside the data's bands (", native.front(), " - ", native.back(), " nm)");
       lambdas = brdf.band_kind() == BandKind::Rgb ? std::vector<float>(native.begin(), native.end())
                                                   : select_bands(native, opt.lambda_min, opt.lambda_max);
       use_native = lambdas.size() == native.size();

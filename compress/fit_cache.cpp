@@ -32,7 +32,8 @@ uint64_t hash_file(const std::string& path) {
 
 std::string fit_cache_path(const std::string& path, const CompressOptions& o) {
   if (o.cache_dir.empty()) return {};
-  std::string key = str(o.preset, "|", o.lambda_min, "|", o.lambda_max, "|fbrdf", kFbrdfVersion);
+  std::string key = str(preset_fingerprint(make_preset(o.preset)), "|", o.lambda_min, "|", o.lambda_max,
+                        "|fbrdf", kFbrdfVersion);
   uint64_t h = fnv1a64(key.data(), key.size(), hash_file(path));
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
@@ -43,17 +44,34 @@ std::string fit_cache_path(const std::string& path, const CompressOptions& o) {
 CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr loaded) {
   CachedFit out;
   out.cache_path = fit_cache_path(path, o);
-  if (!out.cache_path.empty() && fs::exists(out.cache_path)) {
-    try {
-      out.brdf = load_fbrdf(out.cache_path);
-      std::ifstream js(out.cache_path + ".json");
-      if (js) out.report = nlohmann::json::parse(js);
-      else out.report = nlohmann::json::parse(read_fbrdf(out.cache_path).summary);
-      out.reused = true;
-      return out;
-    } catch (const std::exception&) {
-      // A corrupt or stale entry: fit again and replace it.
+  if (!out.cache_path.empty()) {
+    if (fs::exists(out.cache_path)) {
+      try {
+        out.brdf = load_fbrdf(out.cache_path);
+        std::ifstream js(out.cache_path + ".json");
+        if (js) out.report = nlohmann::json::parse(js);
+        else out.report = nlohmann::json::parse(read_fbrdf(out.cache_path).summary);
+        out.reused = true;
+        return out;
+      } catch (const std::exception& e) {
+        out.refit_reason = str("the cached fit ", out.cache_path, " cannot be read (", e.what(), ")");
+      }
+    } else {
+      // The same file name and preset name under another key: the file's content, the preset's
+      // contents, the fitter or the format changed.
+      std::string stem = fs::path(path).stem().string() + "." + o.preset + ".";
+      std::error_code ec;
+      bool older = false;
+      for (const auto& f : fs::directory_iterator(o.cache_dir, ec)) {
+        std::string n = f.path().filename().string();
+        older |= n.rfind(stem, 0) == 0 && f.path().extension() == ".fbrdf";
+      }
+      out.refit_reason = older ? str("no cached fit matches ", path, " as it is now with the current '", o.preset,
+                                     "' preset, fitter and format (an older fit is in ", o.cache_dir,
+                                     ": the file, the preset or the fitter changed)")
+                               : str("no cached fit of ", path, " with preset '", o.preset, "' yet");
     }
+    if (o.progress) std::fprintf(stderr, "facet: fitting: %s\n", out.refit_reason.c_str());
   }
   if (!loaded) {
     LoadOptions lo;

@@ -1,7 +1,9 @@
 // The fit cache: a fit of a measured file is stored as CACHE/<stem>.<preset>.<hash>.fbrdf, the
-// hash covering the input file's bytes, the preset, the sensor range and the format version,
+// hash covering the input file's bytes, everything in the preset that changes a fit and the
+// fitter's version (preset_fingerprint), the sensor range and the format version,
 // with the fit's full report beside it (<same>.fbrdf.json). A later run with unchanged inputs
-// loads the file instead of fitting again; a corrupt or stale entry is refitted and replaced.
+// loads the file instead of fitting again; a corrupt or stale entry is refitted and replaced,
+// and the refit says why (on stderr with progress on, and in CachedFit::refit_reason).
 #pragma once
 
 #include <string>
@@ -16,6 +18,7 @@ struct CachedFit {
   BrdfPtr brdf;             ///< the factored model
   std::string cache_path;   ///< the .fbrdf file (empty when options.cache_dir is empty)
   bool reused = false;      ///< true: loaded from the cache, no fit was run
+  std::string refit_reason; ///< why a fit was run (no entry yet, an older preset or fitter, unreadable)
   nlohmann::json report;    ///< FitReport::to_json of the fit (from the cache's sidecar if reused)
 };
 

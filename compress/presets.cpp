@@ -16,6 +16,14 @@ GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th) {
   return g;
 }
 
+std::string preset_fingerprint(const Preset& p) {
+  const FitterOptions& f = p.fitter;
+  return str("fitter v", kFitterVersion, "|", p.name, "|", p.grid.describe(), "|prec ", int(p.precision), "|rank ",
+             p.max_rank, " ", p.rank_tol, " refit ", p.refit_after_basis, " ", p.refit_sweeps, "|sweeps ",
+             f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
+             "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent);
+}
+
 std::vector<std::string> preset_names() { return {"paper", "default"}; }
 
 Preset make_preset(const std::string& name) {

@@ -27,6 +27,11 @@ struct Preset {
 };
 
 Preset make_preset(const std::string& name);
+/// Everything in a preset that changes a fit, as text (grid, precision, basis, fitter options,
+/// weights) plus kFitterVersion: the fit cache keys on it.
+std::string preset_fingerprint(const Preset& p);
+/// Bumped whenever the fitter's algorithm changes what it returns for the same options.
+constexpr int kFitterVersion = 2;  ///< 2: G shape constraint, no-data masking
 std::vector<std::string> preset_names();
 
 /// A grid from resolutions (θh spacing uniform or square root), the paper's ranges.

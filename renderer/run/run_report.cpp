@@ -69,8 +69,22 @@ std::string run_report_markdown(const json& r) {
       std::string stem = f.value("measured_file", std::string());
       stem = stem.substr(stem.find_last_of('/') + 1);
       md += error_row(stem + ": all", e["overall"]);
+      if (e.contains("peak")) md += error_row(stem + ": specular peak", e["peak"]);
       md += error_row(stem + ": θi or θo > 80°", e["grazing_above_80deg"]);
       md += error_row(stem + ": rest", e["rest"]);
+    }
+    md += "\nInput bytes are those of the bands fitted (like for like); the bound is the fit's largest "
+          "value off the grid over the band's largest data value (flagged above its limit):\n\n";
+    for (const json& f : r["fits"]) {
+      const json& rep = f["report"];
+      if (!rep.contains("bound")) continue;
+      const json& b = rep["bound"];
+      md += "- " + f.value("measured_file", std::string()) + ": bound " + fmt("%.3g", num(b, "max_model_over_data_max")) +
+            " (limit " + fmt("%.3g", num(b, "limit")) + ", " + (b.value("ok", false) ? "ok" : "EXCEEDED") + "); " +
+            std::to_string(rep.value("no_data_nodes", 0)) + " no-data nodes masked; " +
+            (f.value("refit_reason", std::string()).empty() ? std::string("reused from the cache")
+                                                            : "fitted: " + f.value("refit_reason", std::string())) +
+            "\n";
     }
     md += "\n";
   }

@@ -87,6 +87,7 @@ json run_scene(const RunOptions& opt) {
     fs::create_directories(fit_dir);
     write_text_file_atomic(fit_dir + "/fit_report.json", fit.report.dump(2) + "\n");
     json f = {{"measured_file", path}, {"fbrdf", fit.cache_path}, {"reused_from_cache", fit.reused},
+              {"refit_reason", fit.refit_reason},
               {"report", fit.report}};
     fits.push_back(f);
     so.fitted[path] = fit.brdf;  // step 3 takes it as it is: the file is hashed once

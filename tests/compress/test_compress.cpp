@@ -14,7 +14,7 @@
 using namespace facet;
 using namespace facet::compress;
 
-TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model; report complete") {
+TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model, report complete") {
   test::TestGgx g;
   g.ax = 0.1f;
   g.ay = 0.25f;

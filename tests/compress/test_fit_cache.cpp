@@ -37,6 +37,7 @@ TEST_CASE("fit cache: hit on unchanged input, miss on changed content or preset,
 
   compress::CachedFit first = compress::fit_cached(file, o);
   REQUIRE_FALSE(first.reused);
+  CHECK_THAT(first.refit_reason, Catch::Contains("no cached fit") && Catch::Contains("yet"));
   REQUIRE(fs::exists(first.cache_path));
   REQUIRE(fs::exists(first.cache_path + ".json"));
   CHECK(first.report.contains("per_band"));
@@ -58,6 +59,7 @@ TEST_CASE("fit cache: hit on unchanged input, miss on changed content or preset,
   compress::CachedFit changed = compress::fit_cached(file, o);
   CHECK_FALSE(changed.reused);
   CHECK(changed.cache_path != first.cache_path);
+  CHECK_THAT(changed.refit_reason, Catch::Contains("an older fit is in"));
   // Acquisition and fit are both scale-equivariant (the NDF is normalised, wC uses ρ/median),
   // so halving the albedo halves the compressed value: up to f16 rounding of the ~5 table
   // entries in the product (2^-11 each, ≲ 3e-3 together).
@@ -68,5 +70,20 @@ TEST_CASE("fit cache: hit on unchanged input, miss on changed content or preset,
   { std::ofstream(changed.cache_path, std::ios::binary | std::ios::trunc) << "FBRDF\0\0\0garbage"; }
   compress::CachedFit repaired = compress::fit_cached(file, o);
   CHECK_FALSE(repaired.reused);
+  CHECK_THAT(repaired.refit_reason, Catch::Contains("cannot be read") && Catch::Contains(changed.cache_path));
   CHECK(compress::fit_cached(file, o).reused);
+}
+
+TEST_CASE("fit cache key covers the preset's contents and the fitter version") {
+  compress::Preset a = compress::make_preset("default"), b = a;
+  b.fitter.max_sweeps += 1;
+  CHECK(compress::preset_fingerprint(a) != compress::preset_fingerprint(b));
+  b = a;
+  b.fitter.weights.p = 1.0;
+  CHECK(compress::preset_fingerprint(a) != compress::preset_fingerprint(b));
+  b = a;
+  b.grid.theta_h.n += 1;
+  CHECK(compress::preset_fingerprint(a) != compress::preset_fingerprint(b));
+  CHECK_THAT(compress::preset_fingerprint(a), Catch::Contains(str("fitter v", compress::kFitterVersion)));
+  CHECK(compress::preset_fingerprint(a) != compress::preset_fingerprint(compress::make_preset("paper")));
 }

@@ -66,7 +66,7 @@ TEST_CASE("alias table: every index with its probability, zero weights never") {
   CHECK(p > 0.01);
 }
 
-TEST_CASE("alias table: all-zero weights are uniform; 32 bits reach every bin") {
+TEST_CASE("alias table: all-zero weights are uniform, 32 bits reach every bin") {
   AliasTable zero(std::vector<double>(5, 0.0));
   for (size_t i = 0; i < 5; ++i) CHECK(zero.probability(i) == Approx(0.2));
   // A bin index from the top of (bits × n) / 2³²: bits = 0 and 2³² − 1 give the first and the

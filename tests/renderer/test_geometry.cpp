@@ -73,7 +73,7 @@ TEST_CASE("shading frames: tangents from UVs, a vector, or around an axis") {
   }
 }
 
-TEST_CASE("OBJ: the bundled bunny loads; bad files are errors naming the file") {
+TEST_CASE("OBJ: the bundled bunny loads, bad files are errors naming the file") {
   TriangleMesh bunny = load_obj(test::source_dir() + "/scenes/meshes/bunny.obj", Transform::scale({2, 2, 2}));
   CHECK(bunny.triangle_count() == 3674);
   CHECK(bunny.normals.size() == bunny.positions.size());  // smooth normals computed

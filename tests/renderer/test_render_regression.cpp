@@ -139,7 +139,7 @@ class NanBrdf final : public Brdf {
 };
 }  // namespace
 
-TEST_CASE("NaN samples are counted and dropped; the image stays finite") {
+TEST_CASE("NaN samples are counted and dropped, the image stays finite") {
   std::string dir = test::scratch_dir("nan");
   std::string path = test::write_scene(dir, "s.json", R"({
     "camera": {"position": [0, 0, 4], "look_at": [0, 0, 0], "fov": 30},

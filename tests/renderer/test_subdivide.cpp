@@ -93,7 +93,7 @@ TEST_CASE("Loop subdivision of a closed mesh: counts, closed, outward, rounder")
   CHECK(radius_spread(prev) < 0.05);
 }
 
-TEST_CASE("Loop subdivision of a planar mesh with a boundary stays planar; UVs are carried") {
+TEST_CASE("Loop subdivision of a planar mesh with a boundary stays planar, UVs are carried") {
   TriangleMesh quad = make_rectangle({0, 0, 0.5f}, {1, 0, 0}, {0, 1, 0});  // z = 0.5, with UVs
   REQUIRE(quad.uvs.size() == quad.positions.size());
   TriangleMesh m = loop_subdivide(quad, 3, false);
