@@ -184,24 +184,33 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     res.fits = std::move(fits);
     data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
+    ValidationSet vs, gs;
     if (opt.validation_pairs > 0) {
-      ValidationSet vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
-      rep.validation_pairs = vs.size();
-      rep.errors = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
-      for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
-      // The bound, on the validation pairs and on a dense near-mirror grazing set, against the
-      // largest value of the data on the grid and wherever the reference was evaluated.
-      ValidationSet gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
+      // The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
+      // near-mirror grazing set, against the largest value of the data on the grid and wherever
+      // the reference was evaluated inside the fit's domain.
+      vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
+      gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
+      BrdfErrors ve = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
       BrdfErrors ge = brdf_errors(brdf, *res.brdf, res.model.wavelengths, gs);
-      for (size_t b = 0; b < nb; ++b) {
-        data_max[b] = std::max({data_max[b], rep.errors.reference_max[b], ge.reference_max[b]});
-        rep.bands[b].data_max = data_max[b];
-      }
+      for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], ve.reference_max[b], ge.reference_max[b]});
       BoundCheck a = check_bound(*res.brdf, data_max, vs);
       BoundCheck g = check_bound(*res.brdf, data_max, gs);
       rep.bound = a.max_ratio >= g.max_ratio ? a : g;
       rep.bound.over = a.over + g.over;
       rep.bound_checked = true;
+    }
+    // The file clamps the model at the bound: a safety net for the extrapolation at grazing
+    // pairs that carry no weight in the fit (the report says how often it engaged above).
+    for (size_t b = 0; b < nb; ++b) {
+      rep.bands[b].data_max = data_max[b];
+      if (data_max[b] > 0) res.model.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
+    }
+    res.brdf = std::make_shared<FactoredBrdf>(res.model);
+    if (opt.validation_pairs > 0) {
+      rep.validation_pairs = vs.size();
+      rep.errors = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
+      for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
     }
     rep.metrics_seconds = since(tm);
   });

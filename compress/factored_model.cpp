@@ -8,6 +8,7 @@
 #include "brdf/sampling.h"
 #include "brdf/spectrum.h"
 #include "brdf/util/error.h"
+#include "compress/resample.h"
 
 namespace facet::compress {
 
@@ -26,6 +27,7 @@ void FactoredModel::validate(const std::string& what) const {
     const auto& t = bands[b];
     if (!std::isfinite(t.rho_d) || t.rho_d < 0) fail(what, ": band ", b, " rho_d = ", t.rho_d);
     if (!std::isfinite(t.rho_s) || t.rho_s < 0) fail(what, ": band ", b, " rho_s = ", t.rho_s);
+    if (!(t.fr_max > 0)) fail(what, ": band ", b, " clamp = ", t.fr_max, " (expected > 0 or +inf)");
     check(t.D, grid.d_size(), b, "D");
     check(t.F, size_t(grid.theta_d.n), b, "F");
     check(t.G, size_t(grid.g.n), b, "G");
@@ -51,8 +53,18 @@ void validate_bands(BandKind kind, std::span<const float> wavelengths, const std
   }
 }
 
-bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l) {
-  if (!(wi.z > 0) || !(wo.z > 0)) return false;
+namespace {
+// A direction below the fit's grazing limit, raised to it (same azimuth).
+Vec3 raise_to_fit_domain(const Vec3& w) {
+  if (w.z >= kGrazingCos) return w;
+  float r = std::sqrt(w.x * w.x + w.y * w.y), s = std::sqrt(1 - kGrazingCos * kGrazingCos);
+  return r > 0 ? Vec3{w.x * s / r, w.y * s / r, kGrazingCos} : Vec3{s, 0.f, kGrazingCos};
+}
+}  // namespace
+
+bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup& l) {
+  if (!(wi_in.z > 0) || !(wo_in.z > 0)) return false;
+  Vec3 wi = raise_to_fit_domain(wi_in), wo = raise_to_fit_domain(wo_in);
   HalfDiff a = dirs_to_half_diff(wi, wo);
   l.th = g.theta_h.lerp(a.theta_h);
   l.ph = g.phi_h.lerp(a.phi_h);
@@ -77,7 +89,7 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
   float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) *
                lerp1(t.G, l.gi) * lerp1(t.G, l.go) * l.inv_cc;
-  return t.rho_d + spec;
+  return std::min(t.rho_d + spec, t.fr_max);
 }
 
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h) {

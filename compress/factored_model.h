@@ -7,6 +7,10 @@
 // nodes, linear; G on its own axis with nodes at both ends of [0, π/2], linear, its last node
 // (the horizon) fixed at 0 so that G(θ)/cos θ stays finite at grazing. At a fit-grid node D and
 // F take exactly their table entry, so the fit's parameterisation is the evaluator's.
+// Beyond the fit's domain (cos θ < kGrazingCos, θ > 89.43°: resample.h masks those nodes) a
+// direction is raised to its edge before the lookup: the model does not extrapolate where it saw
+// no data (measured: a very rough GGX fitted without this rose to 8x its data's largest value
+// at θ = 89.8°, where D and F met at entries that no data pair had combined).
 // Sampling: a half vector h from a piecewise 2-D distribution over (θh, φh ∈ [0, 2π)) cells
 // proportional to the band-averaged ρs·D (the max over each cell's corners and centre) times
 // the cell's ∫ cos θ sin θ; inside a cell sin²θ and φ are uniform, so the density of h is
@@ -14,8 +18,11 @@
 // weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
 // 4·mean ρs·∫D cos·F(0)·G(0)², the normal-incidence albedos of the two terms), so the whole
 // hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
+// Each band may carry a clamp (BandTables::fr_max, the fit sets it to kFitBoundFactor times the
+// band's largest data value): the model never returns more.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -28,6 +35,9 @@ namespace facet::compress {
 
 struct BandTables {
   float rho_d = 0, rho_s = 0;
+  /// The largest value the model returns (a clamp; compress.h sets it to kFitBoundFactor times
+  /// the band's largest data value): +inf for none.
+  float fr_max = std::numeric_limits<float>::infinity();
   std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g.n
 };
 

@@ -128,7 +128,7 @@ Axis get_axis(Reader& r, const char* name) {
 
 uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary) {
   uint64_t nb = m.bands.size(), nd = m.grid.d_size();
-  uint64_t n = kHeaderFixed + 4 + m.source.size() + 4 + summary.size() + 4 * nb + 8 * nb;
+  uint64_t n = kHeaderFixed + 4 + m.source.size() + 4 + summary.size() + 4 * nb + 12 * nb;  // wavelengths; ρd, ρs, clamp
   n += nb * (vec_bytes(uint64_t(m.grid.theta_d.n), p) + vec_bytes(uint64_t(m.grid.g.n), p));
   if (basis && basis->rank > 0) n += uint64_t(basis->rank) * vec_bytes(nd, p) + 4 * nb * basis->rank;
   else n += nb * vec_bytes(nd, p);
@@ -157,6 +157,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   for (float l : m.wavelengths) w.put(l);
   for (const auto& t : m.bands) w.put(t.rho_d);
   for (const auto& t : m.bands) w.put(t.rho_s);
+  for (const auto& t : m.bands) w.put(t.fr_max);
   for (const auto& t : m.bands) {
     w.vec(t.F, p);
     w.vec(t.G, p);
@@ -190,7 +191,8 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (std::memcmp(data.data(), kFbrdfMagic, 8) != 0) fail(path, ": bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   uint32_t version = r.get<uint32_t>("version");
-  if (version != kFbrdfVersion) fail(path, ": version ", version, " (this reader knows version ", kFbrdfVersion, ")");
+  if (version != 1 && version != kFbrdfVersion)
+    fail(path, ": version ", version, " (this reader knows versions 1 to ", kFbrdfVersion, ")");
   uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > kMaxBands) fail(path, ": band count ", nb, " (expected 1..", kMaxBands, ")");
   uint8_t kind = r.get<uint8_t>("band kind"), two = r.get<uint8_t>("two-sided flag");
@@ -219,7 +221,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
   c.summary = r.text("fit summary");
   // Everything that follows has a size fixed by the header: check it before allocating.
   uint64_t nd = m.grid.d_size();
-  uint64_t rest = 4ull * nb + 8ull * nb +
+  uint64_t rest = 4ull * nb + (version >= 2 ? 12ull : 8ull) * nb +
                   nb * (vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) + vec_bytes(uint64_t(m.grid.g.n), c.precision)) +
                   (rank ? rank * vec_bytes(nd, c.precision) + 4ull * nb * rank : nb * vec_bytes(nd, c.precision)) + 8;
   if (uint64_t(data.size() - r.pos) != rest)
@@ -234,6 +236,12 @@ FbrdfContents read_fbrdf(const std::string& path) {
   m.bands.resize(nb);
   for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_d = r.finite("rho_d");
   for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_s = r.finite("rho_s");
+  if (version >= 2)
+    for (uint32_t b = 0; b < nb; ++b) {
+      float v = r.get<float>("clamp");
+      if (!(v > 0)) fail(path, ": band ", b, " clamp = ", v, " (expected > 0 or +inf)");
+      m.bands[b].fr_max = v;
+    }
   for (uint32_t b = 0; b < nb; ++b) {
     m.bands[b].F = r.vec(size_t(m.grid.theta_d.n), c.precision, str("band ", b, " F"));
     m.bands[b].G = r.vec(size_t(m.grid.g.n), c.precision, str("band ", b, " G"));

@@ -168,9 +168,10 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
       }
     mean = n ? mean / double(n) : 0.0;
     double eps = std::max(1e-3 * mean, 1e-12);
-    float rmax = 0;
+    float rmax = 0;  // inside the fit's domain (resample.h: both cosines >= kGrazingCos)
     for (size_t p = 0; p < np; ++p)
-      if (has[p] && usable(ref[p * nb + b])) rmax = std::max(rmax, ref[p * nb + b]);
+      if (has[p] && usable(ref[p * nb + b]) && set.wi[p].z >= kGrazingCos && set.wo[p].z >= kGrazingCos)
+        rmax = std::max(rmax, ref[p * nb + b]);
     e.reference_max.push_back(rmax);
     Acc band;
     for (size_t p = 0; p < np; ++p) {
@@ -210,7 +211,7 @@ BoundCheck check_bound(const Brdf& model, std::span<const float> data_max, const
     for (size_t b = 0; b < nb; ++b) {
       if (!(data_max[b] > 0)) continue;
       double q = fit[p * nb + b] / double(data_max[b]);
-      if (!(q <= kFitBoundFactor)) ++c.over;  // NaN counts as over
+      if (!(q <= kFitBoundFactor * (1 + 1e-6))) ++c.over;  // NaN counts as over; 1e-6: the f32 clamp
       if (!(q <= c.max_ratio)) {
         c.max_ratio = std::isnan(q) ? INFINITY : q;
         c.band = int(b);

@@ -22,8 +22,9 @@
 // skipped here too, and counted.
 // Bound: the model at each validation pair, over the largest valid value of the band in the
 // data it was fitted to — the resampled grid values and the reference at every pair checked
-// (a measured file is its data wherever it is evaluated; the fit grid stops at θ = 89.43°, where
-// some materials still rise) — the largest such ratio is the fit's overshoot (kFitBoundFactor).
+// inside the fit's domain (θ <= 89.43°, resample.h: a measured file is its data wherever it is
+// evaluated, between the grid's nodes too) — the largest such ratio, over pairs up to
+// θ = 89.9°, is the fit's overshoot (kFitBoundFactor).
 #pragma once
 
 #include <cstdint>
@@ -41,8 +42,10 @@ namespace facet::compress {
 /// its neighbouring entries; where D, F and G all rise toward the same corner (a peak between
 /// nodes) the product can exceed the largest node value, but by the factors' own variation
 /// over one cell, which a grid that resolves the data keeps well under 2 (measured on sharp
-/// conductors, dielectrics and plastics with α down to 0.005: at most 0.5). A fit above it has
-/// split F and G in a way the data do not support, and the report flags it.
+/// conductors, dielectrics and plastics with α down to 0.005, MERL files with and without
+/// grazing holes: at most 1.0, at the edge of the data). A fit above it has split F and G in a
+/// way the data do not support, or extrapolates where no data pair carried weight; the report
+/// flags it, and the fit clamps the stored model at this factor (BandTables::fr_max).
 constexpr double kFitBoundFactor = 2.0;
 
 enum class Stratum : uint8_t { Uniform = 0, Sampler = 1, Peak = 2, Grazing = 3 };
@@ -67,6 +70,7 @@ struct BrdfErrors {
   uint64_t skipped = 0;   ///< (pair, band) values where the reference was unusable
   uint64_t no_data = 0;   ///< pairs where the reference holds no measurement (skipped)
   std::vector<float> reference_max;  ///< per band: the largest usable reference value seen
+                                     ///< inside the fit's domain (cos θ >= kGrazingCos)
 };
 
 /// Errors of `model` against `reference` at the given wavelengths (reference evaluated with
@@ -80,7 +84,7 @@ struct BoundCheck {
   int band = -1;               ///< where it is
   Vec3 wi, wo;
   uint64_t over = 0;           ///< (pair, band) values above kFitBoundFactor · data_max
-  bool ok() const { return max_ratio <= kFitBoundFactor; }
+  bool ok() const { return max_ratio <= kFitBoundFactor * (1 + 1e-6); }  ///< 1e-6: the f32 clamp
 };
 BoundCheck check_bound(const Brdf& model, std::span<const float> data_max, const ValidationSet& set);
 

@@ -139,7 +139,8 @@ std::string FitReport::text() const {
     line("bound       model / band's data max: at most %.3g (band %d, theta_i %.1f, theta_o %.1f deg); limit %.3g: %s",
          bound.max_ratio, bound.band, std::acos(std::clamp(double(bound.wi.z), -1.0, 1.0)) * deg,
          std::acos(std::clamp(double(bound.wo.z), -1.0, 1.0)) * deg, kFitBoundFactor,
-         bound.ok() ? "ok" : str("EXCEEDED at ", bound.over, " (pair, band) values").c_str());
+         bound.ok() ? "ok"
+                    : str("EXCEEDED at ", bound.over, " (pair, band) values; the file clamps the model there").c_str());
   }
   int sweeps = 0, conv = 0;
   for (const auto& b : bands) {

@@ -60,6 +60,7 @@ std::string error_of(const std::string& path) {
 TEST_CASE("fbrdf f32 round trip is exact") {
   std::string dir = test::scratch_dir("fbrdf_f32");
   FactoredModel m = small_model();
+  m.bands[1].fr_max = 0.25f;  // a clamped band beside unclamped (+inf) ones
   std::string path = dir + "/m.fbrdf";
   write_fbrdf(path, m, Precision::F32, nullptr, "{\"preset\":\"paper\"}");
   REQUIRE(is_fbrdf(path));
@@ -74,8 +75,19 @@ TEST_CASE("fbrdf f32 round trip is exact") {
     CHECK(c.model.bands[b].G == m.bands[b].G);
     CHECK(c.model.bands[b].rho_d == m.bands[b].rho_d);
     CHECK(c.model.bands[b].rho_s == m.bands[b].rho_s);
+    CHECK(c.model.bands[b].fr_max == m.bands[b].fr_max);
   }
   CHECK(c.model.grid.theta_h.spacing == Spacing::Sqrt);
+  // The clamp is what the model returns at most, band by band.
+  FactoredBrdf clamped(c.model), free(small_model());
+  Vec3 wi = normalize(Vec3{0.2f, 0.1f, 0.97f}), wo = normalize(Vec3{-0.2f, -0.1f, 0.97f});
+  float a[3], b[3];
+  clamped.eval_bands(wi, wo, a);
+  free.eval_bands(wi, wo, b);
+  REQUIRE(b[1] > 0.25f);  // the test point is above the clamp
+  CHECK(a[1] == 0.25f);
+  CHECK(a[0] == b[0]);
+  CHECK(a[2] == b[2]);
   std::string d = describe_fbrdf(path);
   CHECK(d.find("3 (400 - 500 nm)") != std::string::npos);
   CHECK(d.find("preset      paper") != std::string::npos);
