@@ -56,7 +56,17 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   CHECK(r["sweep"].size() == 6);
   const auto& all = r["comparison"]["object"];
   CHECK(all["count"].get<int>() > 0);
-  CHECK(all["mean"].get<double>() >= 0.0);
+  // The fit: an isotropic GGX α = 0.4 is the model's own form but for the height-correlated G2
+  // (a few % at these angles) and the small RGL file's interpolation: BRDF-space error under
+  // 10 % away from grazing and at the peak (measured 2.6 % and 2.8 %). (Beyond 89.4° the fit
+  // reaches 3.3x its data's maximum: the file's clamp holds it at 2x; the report says so.)
+  const auto& fr = r["fits"][0]["report"];
+  CHECK(fr["error"]["rest"]["nrmse_cos"].get<double>() < 0.1);
+  CHECK(fr["error"]["peak"]["nrmse_cos"].get<double>() < 0.1);
+  CHECK(fr.contains("bound"));
+  // (The images' error at these spp is Monte-Carlo noise, and the factored model's sampler is
+  // the noisier of the two here, so an image threshold needs the noise apart from the bias:
+  // issue 10's instrument.)
 
   nlohmann::json again = render::run_scene(opt);
   CHECK(again["fits"][0]["reused_from_cache"].get<bool>());
