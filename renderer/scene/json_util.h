@@ -23,18 +23,34 @@ struct Where {
 [[noreturn]] void fail_at(const Where& w, const std::string& message);
 std::string type_name(const json& j);
 
+/// Parse a scene file's text. Errors name the file, the line and column, and the key path the
+/// parser was in ("scene.json: key 'camera.position[2]': the number 1e400 is too large ...");
+/// a key given twice in one object is an error too (JSON would keep the last silently).
+json parse_json(const std::string& text, const std::string& file);
+
+/// The largest magnitude of a position or length in a scene (scene units): beyond it, products
+/// of coordinates (areas, cross products) leave float's range. Scene numbers are checked
+/// against stated ranges like this one, each error naming the key and the value.
+inline constexpr float kMaxCoordinate = 1e6f;
+
 void check_keys(const json& obj, const Where& w, std::initializer_list<const char*> allowed);
 const json& require(const json& obj, const Where& w, const std::string& key);
 bool has(const json& obj, const std::string& key);
 
-float get_float(const json& obj, const Where& w, const std::string& key, float fallback);
-float require_float(const json& obj, const Where& w, const std::string& key);
+/// A number: finite, representable as a float, and in [lo, hi] (errors name the key and value).
+float to_float(const json& j, const Where& w, float lo = -3.4e38f, float hi = 3.4e38f);
+float get_float(const json& obj, const Where& w, const std::string& key, float fallback,
+                float lo = -3.4e38f, float hi = 3.4e38f);
+float require_float(const json& obj, const Where& w, const std::string& key, float lo = -3.4e38f,
+                    float hi = 3.4e38f);
 int get_int(const json& obj, const Where& w, const std::string& key, int fallback, int min_value, int max_value);
 bool get_bool(const json& obj, const Where& w, const std::string& key, bool fallback);
 std::string get_string(const json& obj, const Where& w, const std::string& key, const std::string& fallback);
 std::string require_string(const json& obj, const Where& w, const std::string& key);
-Vec3 as_vec3(const json& j, const Where& w);
-Vec3 get_vec3(const json& obj, const Where& w, const std::string& key, const Vec3& fallback);
-Vec3 require_vec3(const json& obj, const Where& w, const std::string& key);
+/// [x, y, z], each component within ±limit.
+Vec3 as_vec3(const json& j, const Where& w, float limit = kMaxCoordinate);
+Vec3 get_vec3(const json& obj, const Where& w, const std::string& key, const Vec3& fallback,
+              float limit = kMaxCoordinate);
+Vec3 require_vec3(const json& obj, const Where& w, const std::string& key, float limit = kMaxCoordinate);
 
 }  // namespace facet::render::json_util

@@ -1,6 +1,7 @@
 // Scene materials (see material_loader.h).
 #include "renderer/scene/material_loader.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "brdf/measured_file.h"
@@ -25,6 +26,9 @@ std::string resolve_path(const std::string& base_dir, const std::string& path) {
 static std::string require_file(const json& j, const Where& w, const std::string& base_dir) {
   std::string file = resolve_path(base_dir, require_string(j, w, "file"));
   if (!fs::is_regular_file(file)) fail_at(w["file"], "file not found: " + file);
+  std::error_code ec;
+  if (fs::equivalent(file, w.file, ec))
+    fail_at(w["file"], "names the scene file itself; expected a material file (.bsdf, .binary or .fbrdf)");
   return file;
 }
 
@@ -38,16 +42,57 @@ std::optional<std::string> measured_material_file(const json& j, const Where& w,
 static std::string param_text(const json& v, const Where& w) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
-  if (v.is_number()) return v.dump();
+  if (v.is_number()) {
+    to_float(v, w);  // finite and within float's range
+    return v.dump();
+  }
   if (v.is_array()) {
     std::string s;
     for (size_t i = 0; i < v.size(); ++i) {
-      if (!v[i].is_number()) fail_at(w[i], "expected a number, got " + type_name(v[i]));
+      to_float(v[i], w[i]);
       s += (i ? "," : "") + v[i].dump();
     }
     return s;
   }
   fail_at(w, "expected a number, string, boolean or array of numbers, got " + type_name(v));
+}
+
+void check_material(const json& j, const Where& w, const std::string& base_dir) {
+  if (!j.is_object()) fail_at(w, "expected a material object, got " + type_name(j));
+  std::string type = require_string(j, w, "type");
+  try {
+    if (type == "diffuse") {
+      check_keys(j, w, {"type", "reflectance", "two_sided"});
+      if (has(j, "reflectance")) parse_spectrum(j.at("reflectance"), w["reflectance"], SpectrumUse::Reflectance);
+      get_bool(j, w, "two_sided", false);
+    } else if (type == "measured" || type == "fbrdf") {
+      check_keys(j, w, {"type", "file"});
+      require_file(j, w, base_dir);
+    } else if (type == "compressed") {
+      check_keys(j, w, {"type", "file", "preset"});
+      require_file(j, w, base_dir);
+      std::string preset = get_string(j, w, "preset", "default");
+      auto names = compress::preset_names();
+      if (std::find(names.begin(), names.end(), preset) == names.end()) {
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        fail_at(w["preset"], "unknown preset '" + preset + "'; expected one of: " + list);
+      }
+    } else {
+      auto models = list_models();
+      if (std::none_of(models.begin(), models.end(), [&](const ModelInfo& m) { return m.name == type; })) {
+        std::string list = "diffuse, measured, fbrdf, compressed";
+        for (const auto& m : models) list += ", " + m.name;
+        fail_at(w["type"], "unknown material type '" + type + "'; expected one of: " + list);
+      }
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "type") param_text(it.value(), w[it.key()]);
+    }
+  } catch (const Error& e) {
+    std::string msg = e.what();
+    if (msg.rfind(w.file + ": ", 0) != 0) fail_at(w, msg);
+    throw;
+  }
 }
 
 Material load_material(const std::string& name, const json& j, const Where& w, const std::string& base_dir,
@@ -99,8 +144,9 @@ Material load_material(const std::string& name, const json& j, const Where& w, c
       m.brdf = make_model(m.type, params);
     }
   } catch (const Error& e) {
+    // Errors of the material's own file name that file: say which key of the scene led there.
     std::string msg = e.what();
-    if (msg.find(w.file) == std::string::npos) fail_at(w, msg);
+    if (msg.rfind(w.file + ": ", 0) != 0) fail_at(w, msg);
     throw;
   }
   if (!m.brdf) fail_at(w, "material could not be built");

@@ -15,6 +15,11 @@ namespace facet::render {
 Material load_material(const std::string& name, const json_util::json& j, const json_util::Where& w,
                        const std::string& base_dir, const FilmSettings& film, const SceneOptions& options);
 
+/// Check a material's JSON without loading anything: the type is known, the keys are the
+/// type's, numbers fit, files exist and are not the scene file itself, a preset exists. Scene
+/// loading checks every material this way before it loads the first (a fit can take minutes).
+void check_material(const json_util::json& j, const json_util::Where& w, const std::string& base_dir);
+
 /// The absolute path of a material's measured file, if it is a measured or compressed one.
 std::optional<std::string> measured_material_file(const json_util::json& j, const json_util::Where& w,
                                                   const std::string& base_dir);

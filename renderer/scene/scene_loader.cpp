@@ -12,6 +12,7 @@
 #include "brdf/util/error.h"
 #include "compress/fbrdf_file.h"
 #include "renderer/geometry/subdivide.h"
+#include "renderer/image/render_files.h"
 #include "renderer/lights/studio.h"
 #include "renderer/scene/json_util.h"
 #include "renderer/scene/material_loader.h"
@@ -34,31 +35,37 @@ json read_json(const std::string& path, std::string* hash = nullptr) {
     std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)compress::fnv1a64(text.data(), text.size()));
     *hash = hex;
   }
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    fail(path, ": not valid JSON: ", e.what());
-  }
+  return parse_json(text, path);
 }
+
+// Stated ranges (scenes/README.md "Numbers"); positions and lengths: ±kMaxCoordinate.
+constexpr float kMinScale = 1e-6f, kMaxScale = 1e6f;  // |scale factor|
+constexpr float kMaxDegrees = 36000.f;                // |rotation angle|
+constexpr float kMaxEnvScale = 1e6f, kMaxExposure = 64.f;
 
 Transform parse_transform(const json& j, const Where& w) {
   check_keys(j, w, {"scale", "rotate", "translate"});
   Transform t;
   if (has(j, "scale")) {
     const json& s = j.at("scale");
-    Vec3 v = s.is_number() ? Vec3{s.get<float>(), s.get<float>(), s.get<float>()} : as_vec3(s, w["scale"]);
-    if (v.x == 0 || v.y == 0 || v.z == 0) fail_at(w["scale"], "scale factors must be non-zero");
+    Vec3 v = s.is_number() ? Vec3{1, 1, 1} * to_float(s, w["scale"], -kMaxScale, kMaxScale)
+                           : as_vec3(s, w["scale"], kMaxScale);
+    for (int k = 0; k < 3; ++k)
+      if (!(std::fabs(v[k]) >= kMinScale))
+        fail_at(s.is_number() ? w["scale"] : w["scale"][size_t(k)],
+                str("scale factors must be non-zero, at least ", kMinScale, " in magnitude, got ",
+                    (s.is_number() ? s : s[k]).dump()));
     t = Transform::scale(v);
   }
   if (has(j, "rotate")) {
     const json& r = j.at("rotate");
     auto one = [&](const json& a, const Where& wa) {
-      if (!a.is_array() || a.size() != 4 || !a[0].is_number() || !a[1].is_number() || !a[2].is_number() ||
-          !a[3].is_number())
+      if (!a.is_array() || a.size() != 4)
         fail_at(wa, "expected [axis_x, axis_y, axis_z, degrees] or a list of them");
-      Vec3 axis{a[0].get<float>(), a[1].get<float>(), a[2].get<float>()};
-      if (length(axis) == 0) fail_at(wa, "rotation axis must be non-zero");
-      t = Transform::rotate(axis, a[3].get<float>()) * t;
+      Vec3 axis{to_float(a[0], wa[0], -kMaxCoordinate, kMaxCoordinate), to_float(a[1], wa[1], -kMaxCoordinate, kMaxCoordinate),
+                to_float(a[2], wa[2], -kMaxCoordinate, kMaxCoordinate)};
+      if (!(length(axis) > 0)) fail_at(wa, "rotation axis must be non-zero");
+      t = Transform::rotate(axis, to_float(a[3], wa[3], -kMaxDegrees, kMaxDegrees)) * t;
     };
     if (r.is_array() && !r.empty() && r[0].is_array()) {
       for (size_t i = 0; i < r.size(); ++i) one(r[i], w["rotate"][i]);
@@ -68,6 +75,23 @@ Transform parse_transform(const json& j, const Where& w) {
   }
   if (has(j, "translate")) t = Transform::translate(as_vec3(j.at("translate"), w["translate"])) * t;
   return t;
+}
+
+// After its transform, every vertex of a shape must be finite and within ±kMaxCoordinate, and
+// every normal finite: a scale times a large mesh can leave float's range.
+void check_mesh(const TriangleMesh& m, const Where& w) {
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const Vec3& p = m.positions[i];
+    for (int k = 0; k < 3; ++k)
+      if (!(std::fabs(p[k]) <= kMaxCoordinate))
+        fail_at(w, str("vertex ", i, " is at (", p.x, ", ", p.y, ", ", p.z, ") after the transform, outside ±",
+                       kMaxCoordinate, " (the largest coordinate a scene may use)"));
+  }
+  for (size_t i = 0; i < m.normals.size(); ++i) {
+    const Vec3& n = m.normals[i];
+    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
+      fail_at(w, str("normal ", i, " is not finite after the transform"));
+  }
 }
 
 TangentSpec parse_tangent(const json& obj, const Where& w) {
@@ -82,11 +106,11 @@ TangentSpec parse_tangent(const json& obj, const Where& w) {
     check_keys(j, w["tangent"], {"around"});
     t.kind = TangentSpec::Kind::Around;
     t.vector = normalize(require_vec3(j, w["tangent"], "around"));
-    if (length(t.vector) == 0) fail_at(w["tangent"]["around"], "must be non-zero");
+    if (!(length(t.vector) > 0)) fail_at(w["tangent"]["around"], "must be non-zero");
   } else {
     t.kind = TangentSpec::Kind::Vector;
     t.vector = as_vec3(j, w["tangent"]);
-    if (length(t.vector) == 0) fail_at(w["tangent"], "must be non-zero");
+    if (!(length(t.vector) > 0)) fail_at(w["tangent"], "must be non-zero");
   }
   return t;
 }
@@ -132,20 +156,20 @@ TriangleMesh parse_geometry(const json& s, const Where& w, const std::string& ba
   }
   if (type == "sphere") {
     keys({"center", "radius"});
-    float r = require_float(s, w, "radius");
+    float r = require_float(s, w, "radius", 0.f, kMaxCoordinate);
     if (!(r > 0)) fail_at(w["radius"], "must be > 0");
     mesh = make_sphere(get_vec3(s, w, "center", {}), r);
   } else if (type == "rectangle") {
     keys({"center", "u", "v"});
     Vec3 u = require_vec3(s, w, "u"), v = require_vec3(s, w, "v");
-    if (length(cross(u, v)) == 0) fail_at(w, "'u' and 'v' must be non-zero and not parallel");
+    if (!(length(cross(u, v)) > 0)) fail_at(w, "'u' and 'v' must be non-zero and not parallel");
     mesh = make_rectangle(get_vec3(s, w, "center", {}), u, v);
   } else if (type == "disk") {
     keys({"center", "normal", "radius"});
-    float r = require_float(s, w, "radius");
+    float r = require_float(s, w, "radius", 0.f, kMaxCoordinate);
     if (!(r > 0)) fail_at(w["radius"], "must be > 0");
     Vec3 n = get_vec3(s, w, "normal", {0, 1, 0});
-    if (length(n) == 0) fail_at(w["normal"], "must be non-zero");
+    if (!(length(n) > 0)) fail_at(w["normal"], "must be non-zero");
     mesh = make_disk(get_vec3(s, w, "center", {}), n, r);
   } else {
     fail_at(w["type"], "unknown shape type '" + type + "'; expected obj, sphere, rectangle or disk");
@@ -164,19 +188,21 @@ std::unique_ptr<Environment> parse_environment(const json& j, const Where& w, co
   if (type == "studio") {
     check_keys(j, w, {"type", "scale", "rotate", "key", "rim", "ambient"});
     StudioOptions so;
-    so.key = get_float(j, w, "key", so.key);
-    so.rim = get_float(j, w, "rim", so.rim);
-    so.ambient = get_float(j, w, "ambient", so.ambient);
-    if (!(so.key >= 0 && so.rim >= 0 && so.ambient >= 0)) fail_at(w, "key, rim and ambient must be ≥ 0");
-    return std::make_unique<LatLongEnvironment>(make_studio_map(so), get_float(j, w, "scale", 1.f),
-                                                get_float(j, w, "rotate", 0.f), w.file + " (studio)");
+    so.key = get_float(j, w, "key", so.key, 0.f, kMaxEnvScale);
+    so.rim = get_float(j, w, "rim", so.rim, 0.f, kMaxEnvScale);
+    so.ambient = get_float(j, w, "ambient", so.ambient, 0.f, kMaxEnvScale);
+    return std::make_unique<LatLongEnvironment>(make_studio_map(so), get_float(j, w, "scale", 1.f, 0.f, kMaxEnvScale),
+                                                get_float(j, w, "rotate", 0.f, -kMaxDegrees, kMaxDegrees),
+                                                w.file + " (studio)");
   }
   if (type == "latlong") {
     check_keys(j, w, {"type", "file", "scale", "rotate"});
     std::string file = resolve_path(base_dir, require_string(j, w, "file"));
     if (!fs::is_regular_file(file)) fail_at(w["file"], "environment map not found: " + file);
+    float scale = get_float(j, w, "scale", 1.f, 0.f, kMaxEnvScale);
+    float rotate = get_float(j, w, "rotate", 0.f, -kMaxDegrees, kMaxDegrees);
     try {
-      return load_latlong_environment(file, get_float(j, w, "scale", 1.f), get_float(j, w, "rotate", 0.f));
+      return load_latlong_environment(file, scale, rotate);
     } catch (const Error& e) {
       fail_at(w["file"], e.what());
     }
@@ -230,6 +256,9 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
   std::string base = fs::path(path).parent_path().string();
   scene.path = path;
 
+  // 1. Everything is checked before any material is loaded (a measured material in compressed
+  // mode is a fit, which can take minutes): camera, film, integrator, output, shapes, lights,
+  // environment and every referenced material's keys and files.
   if (has(root, "camera")) {
     const json& c = root["camera"];
     Where wc = w["camera"];
@@ -240,7 +269,7 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     scene.camera.fov_deg = get_float(c, wc, "fov", scene.camera.fov_deg);
     if (!(scene.camera.fov_deg > 0 && scene.camera.fov_deg < 180)) fail_at(wc["fov"], "must be in (0, 180) degrees");
     Vec3 d = scene.camera.look_at - scene.camera.position;
-    if (length(d) == 0 || length(cross(d, scene.camera.up)) == 0)
+    if (!(length(d) > 0) || !(length(cross(normalize(d), normalize(scene.camera.up))) > 1e-6f))
       fail_at(wc, "'look_at' must differ from 'position' and not lie along 'up'");
   }
   std::string output = fs::path(path).stem().string();
@@ -250,12 +279,17 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     check_keys(f, wf, {"width", "height", "output", "lambda_min", "lambda_max", "exposure"});
     scene.film.width = get_int(f, wf, "width", scene.film.width, 1, 16384);
     scene.film.height = get_int(f, wf, "height", scene.film.height, 1, 16384);
-    if (has(f, "output")) output = resolve_path(base, get_string(f, wf, "output", ""));
+    if (has(f, "output")) {
+      std::string o = get_string(f, wf, "output", "");
+      if (o.empty()) fail_at(wf["output"], "must not be empty");
+      output = resolve_path(base, o);
+    }
     scene.film.lambda_min = get_float(f, wf, "lambda_min", scene.film.lambda_min);
     scene.film.lambda_max = get_float(f, wf, "lambda_max", scene.film.lambda_max);
     if (!(scene.film.lambda_min >= 300 && scene.film.lambda_max <= 1000 && scene.film.lambda_min < scene.film.lambda_max))
-      fail_at(wf, "sensor range must satisfy 300 ≤ lambda_min < lambda_max ≤ 1000 nm");
-    scene.film.exposure = get_float(f, wf, "exposure", 0.f);
+      fail_at(wf, str("sensor range must satisfy 300 ≤ lambda_min < lambda_max ≤ 1000 nm, got ", scene.film.lambda_min,
+                      "–", scene.film.lambda_max));
+    scene.film.exposure = get_float(f, wf, "exposure", 0.f, -kMaxExposure, kMaxExposure);
   }
   scene.film.output = options.output ? *options.output : output;
   if (has(root, "integrator")) {
@@ -267,7 +301,7 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     s.max_depth = get_int(g, wg, "max_depth", s.max_depth, 1, 1024);
     s.rr_depth = get_int(g, wg, "rr_depth", s.rr_depth, 1, 1 << 30);
     s.seed = uint64_t(get_int(g, wg, "seed", int(s.seed), 0, 1 << 30));
-    s.threads = get_int(g, wg, "threads", s.threads, 0, 4096);
+    s.threads = get_int(g, wg, "threads", s.threads, 0, 4096);  // more than the machine has: capped by render()
   }
   if (options.spp) scene.integrator.spp = *options.spp;
   if (options.seed) scene.integrator.seed = *options.seed;
@@ -276,13 +310,17 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
   if (options.height) scene.film.height = *options.height;
   if (scene.integrator.spp < 1 || scene.film.width < 1 || scene.film.height < 1)
     fail(path, ": spp and resolution must be ≥ 1");
+  if (int64_t(scene.film.width) * scene.film.height > kMaxImagePixels)
+    fail(path, ": film ", scene.film.width, "×", scene.film.height, " is ",
+         int64_t(scene.film.width) * scene.film.height, " pixels; at most ", kMaxImagePixels,
+         " (what facet compare and facet merge read back)");
+  if (options.check_output) check_render_outputs(scene.film.output, options.output ? "-o" : path + ": key 'film.output'");
 
-  // Materials: only those the shapes reference.
+  std::vector<std::string> material_names = referenced_materials(root, w);
   std::map<std::string, int> material_index;
-  for (const auto& name : referenced_materials(root, w)) {
-    material_index[name] = int(scene.materials.size());
-    scene.materials.push_back(load_material(name, root["materials"][name], w["materials"][name], base,
-                                            scene.film, options));
+  for (const auto& name : material_names) {
+    check_material(root["materials"][name], w["materials"][name], base);
+    material_index[name] = int(material_index.size());
   }
 
   const json& shapes = root["shapes"];
@@ -295,6 +333,7 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     std::string label;
     shape.mesh = parse_geometry(s, ws, base, &label);
     shape.name = str("shapes[", i, "] (", label, ")");
+    check_mesh(shape.mesh, ws);
     if (get_bool(s, ws, "flip_normals", false)) shape.mesh.flip();
     shape.tangent = parse_tangent(s, ws);
     if (has(s, "material")) shape.material = material_index.at(s.at("material").get<std::string>());
@@ -311,6 +350,11 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     scene.area_lights.emplace_back(&scene.shapes[i].mesh, e, get_bool(s, ws, "two_sided_emission", false));
   }
   if (has(root, "environment")) scene.environment = parse_environment(root["environment"], w["environment"], base);
+
+  // 2. The materials, now that the rest of the scene is known to be good.
+  for (const auto& name : material_names)
+    scene.materials.push_back(load_material(name, root["materials"][name], w["materials"][name], base,
+                                            scene.film, options));
 
   scene.embree = std::make_unique<EmbreeScene>();
   for (auto& s : scene.shapes) s.mesh.build_corner_normals();  // the meshes are final now

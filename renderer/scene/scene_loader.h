@@ -1,7 +1,9 @@
 // Loading a JSON scene file (format: scenes/README.md) into a Scene, with the overrides the
 // command line and `facet run` need: spp, seed, threads, resolution, output, and the swap of
 // every measured material for its compressed counterpart. Paths in the file are relative to
-// it. Errors are facet::Error naming the file and the key.
+// it. Errors are facet::Error naming the file and the key. The whole file is checked — every
+// number against its stated range (scenes/README.md "Numbers"), the shapes and their mesh
+// files, the lights, the output — before the first material is loaded.
 #pragma once
 
 #include <map>
@@ -32,6 +34,9 @@ struct SceneOptions {
   std::optional<int> spp, threads, width, height;
   std::optional<uint64_t> seed;
   std::optional<std::string> output;  ///< output path without extension
+  /// Check that the output can be written (render_files.h check_render_outputs) before
+  /// anything is loaded; `facet run`, which writes elsewhere, turns it off.
+  bool check_output = true;
 };
 
 Scene load_scene(const std::string& path, const SceneOptions& options = {});

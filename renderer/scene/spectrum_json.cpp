@@ -7,10 +7,27 @@ namespace facet::render {
 
 using namespace json_util;
 
+// Stated ranges of spectrum values (scenes/README.md "Numbers").
+constexpr float kMaxValue = 1e6f;           // radiance, reflectance, scale
+constexpr float kMinKelvin = 100.f, kMaxKelvin = 1e5f;
+constexpr float kMinTableNm = 100.f, kMaxTableNm = 1e4f;
+
 static Rgb parse_rgb(const json& j, const Where& w) {
-  Vec3 v = as_vec3(j, w);
+  Vec3 v = as_vec3(j, w, kMaxValue);
+  for (int c = 0; c < 3; ++c)
+    if (!(v[c] >= 0)) fail_at(w[size_t(c)], str("expected a value ≥ 0, got ", j[c].dump()));
   return {v.x, v.y, v.z};
 }
+
+// A reflectance colour must be one (each channel in [0, 1]).
+static Rgb reflectance_rgb(const json& j, const Where& w) {
+  Rgb rgb = parse_rgb(j, w);
+  for (int c = 0; c < 3; ++c)
+    if (rgb[c] > 1.f) fail_at(w[size_t(c)], str("a reflectance colour must be within [0, 1], got ", j[c].dump()));
+  return rgb;
+}
+
+static float scale_of(const json& j, const Where& w) { return get_float(j, w, "scale", 1.f, 0.f, kMaxValue); }
 
 static Spectrum checked(Spectrum s, const Where& w, SpectrumUse use) {
   if (use == SpectrumUse::Reflectance && s.max_value() > 1.f + 1e-6f)
@@ -20,44 +37,38 @@ static Spectrum checked(Spectrum s, const Where& w, SpectrumUse use) {
 
 Spectrum parse_spectrum(const json& j, const Where& w, SpectrumUse use) {
   try {
-    if (j.is_number()) {
-      float v = j.get<float>();
-      if (!(v >= 0)) fail_at(w, "expected a value ≥ 0");
-      return checked(Spectrum::constant(v), w, use);
-    }
+    if (j.is_number()) return checked(Spectrum::constant(to_float(j, w, 0.f, kMaxValue)), w, use);
     if (j.is_string()) {
       if (j.get<std::string>() == "d65") return checked(Spectrum::d65(1.f), w, use);
       fail_at(w, "unknown spectrum '" + j.get<std::string>() + "'; expected \"d65\", a number, [r, g, b] or an object");
     }
     if (j.is_array()) {
-      Rgb rgb = parse_rgb(j, w);
-      return use == SpectrumUse::Reflectance ? Spectrum::rgb_reflectance(rgb) : Spectrum::rgb_illuminant(rgb);
+      if (use == SpectrumUse::Reflectance) return Spectrum::rgb_reflectance(reflectance_rgb(j, w));
+      return Spectrum::rgb_illuminant(parse_rgb(j, w));
     }
     if (!j.is_object()) fail_at(w, "expected a spectrum (number, \"d65\", [r, g, b] or object), got " + type_name(j));
     std::string type = require_string(j, w, "type");
     if (type == "constant") {
       check_keys(j, w, {"type", "value"});
-      float v = require_float(j, w, "value");
-      if (!(v >= 0)) fail_at(w["value"], "expected a value ≥ 0");
-      return checked(Spectrum::constant(v), w, use);
+      return checked(Spectrum::constant(require_float(j, w, "value", 0.f, kMaxValue)), w, use);
     }
     if (type == "d65") {
       check_keys(j, w, {"type", "scale"});
-      return checked(Spectrum::d65(get_float(j, w, "scale", 1.f)), w, use);
+      return checked(Spectrum::d65(scale_of(j, w)), w, use);
     }
     if (type == "blackbody") {
       check_keys(j, w, {"type", "temperature", "scale"});
-      return checked(Spectrum::blackbody(require_float(j, w, "temperature"), get_float(j, w, "scale", 1.f)), w, use);
+      return checked(Spectrum::blackbody(require_float(j, w, "temperature", kMinKelvin, kMaxKelvin), scale_of(j, w)), w,
+                     use);
     }
     if (type == "rgb") {
       check_keys(j, w, {"type", "rgb", "scale"});
-      Rgb rgb = parse_rgb(require(j, w, "rgb"), w["rgb"]);
-      float scale = get_float(j, w, "scale", 1.f);
+      float scale = scale_of(j, w);
       if (use == SpectrumUse::Reflectance) {
         if (scale != 1.f) fail_at(w["scale"], "not allowed for a reflectance; scale the colour instead");
-        return Spectrum::rgb_reflectance(rgb);
+        return Spectrum::rgb_reflectance(reflectance_rgb(require(j, w, "rgb"), w["rgb"]));
       }
-      return Spectrum::rgb_illuminant(rgb, scale);
+      return Spectrum::rgb_illuminant(parse_rgb(require(j, w, "rgb"), w["rgb"]), scale);
     }
     if (type == "table") {
       check_keys(j, w, {"type", "wavelengths", "values", "scale"});
@@ -67,17 +78,17 @@ Spectrum parse_spectrum(const json& j, const Where& w, SpectrumUse use) {
         fail_at(w, "'wavelengths' and 'values' must be arrays of the same non-zero length");
       std::vector<float> lv, vv;
       for (size_t i = 0; i < l.size(); ++i) {
-        if (!l[i].is_number() || !v[i].is_number()) fail_at(w, "table entries must be numbers");
-        lv.push_back(l[i].get<float>());
-        vv.push_back(v[i].get<float>());
-        if (!(vv.back() >= 0)) fail_at(w["values"][i], "expected a value ≥ 0");
+        lv.push_back(to_float(l[i], w["wavelengths"][i], kMinTableNm, kMaxTableNm));
+        vv.push_back(to_float(v[i], w["values"][i], 0.f, kMaxValue));
+        if (i > 0 && !(lv[i] > lv[i - 1]))
+          fail_at(w["wavelengths"][i], str("wavelengths must increase: ", l[i].dump(), " follows ", l[i - 1].dump()));
       }
-      return checked(Spectrum::table(SpectrumTable(lv, vv), get_float(j, w, "scale", 1.f)), w, use);
+      return checked(Spectrum::table(SpectrumTable(lv, vv), scale_of(j, w)), w, use);
     }
     fail_at(w["type"], "unknown spectrum type '" + type + "'; expected constant, d65, blackbody, rgb or table");
   } catch (const Error& e) {
     std::string msg = e.what();
-    if (msg.find(w.file) == std::string::npos) fail_at(w, msg);
+    if (msg.rfind(w.file + ": ", 0) != 0) fail_at(w, msg);  // not located in the scene file yet
     throw;
   }
 }
