@@ -1,6 +1,8 @@
 // `facet compare A.exr B.exr -o heat.png`: relative-error heatmap and statistics of a render B
 // (compressed material) against a reference render A (measured material); see
-// renderer/compare/image_compare.h for the definitions (floor, mask, PSNR peak).
+// renderer/compare/image_compare.h for the definitions (floor, mask, PSNR peak). A and B must
+// have R, G and B; no output may be an input, and a failure leaves every existing file as it
+// was (renderer/image/output_files.h).
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -12,6 +14,7 @@
 #include "renderer/compare/heatmap.h"
 #include "renderer/compare/image_compare.h"
 #include "renderer/image/image.h"
+#include "renderer/image/output_files.h"
 
 namespace facet::app {
 
@@ -46,7 +49,7 @@ void add_compare_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--cosines", a.cosines,
                   "image with the view cosine in R and the light cosine in G at each pixel's first "
-                  "hit: adds statistics near grazing (|cos| < cos 80°) vs the rest")
+                  "hit (0 in G: no light sample): adds statistics near grazing (|cos| < cos 80°) vs the rest")
       ->check(CLI::ExistingFile);
   cmd->add_option("--floor", a.floor, "dark-pixel floor as a fraction of the mean object luminance")
       ->capture_default_str()
@@ -66,8 +69,20 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--exposure", a.exposure, "exposure (stops) for A and B in the side-by-side figure")->capture_default_str();
   cmd->callback([] {
     using namespace render;
-    Image ref = read_image(a.reference);
-    Image cmp = read_image(a.compressed);
+    // Every output is checked before anything is read or written: not a folder, its folder
+    // there and writable, not one of the inputs, not named twice. All of them are written to
+    // temporaries and moved into place together at the end.
+    OutputFiles out;
+    out.add_input(a.reference, "A");
+    out.add_input(a.compressed, "B");
+    if (!a.mask.empty()) out.add_input(a.mask, "--mask");
+    if (!a.cosines.empty()) out.add_input(a.cosines, "--cosines");
+    std::string heatmap_tmp = a.heatmap.empty() ? "" : out.add(a.heatmap, "-o");
+    std::string side_tmp = a.side_by_side.empty() ? "" : out.add(a.side_by_side, "--side-by-side");
+    std::string json_tmp = a.json.empty() ? "" : out.add(a.json, "--json");
+
+    Image ref = read_image(a.reference, nullptr, 3);
+    Image cmp = read_image(a.compressed, nullptr, 3);
     CompareOptions opt;
     opt.floor_fraction = a.floor;
     opt.floor_absolute = a.abs_floor;
@@ -80,28 +95,25 @@ void add_compare_command(CLI::App& app) {
       masks.object_name = a.mask;
     }
     if (!a.cosines.empty()) {
-      masks.grazing = grazing_from_cosine_image(read_image(a.cosines), a.cosines);
+      masks.grazing = grazing_from_cosine_image(read_image(a.cosines, nullptr, 2), a.cosines);
       masks.grazing_name = a.cosines;
     }
     CompareResult r = compare_images(ref, cmp, opt, masks);
     HeatmapScale scale = a.max_error > 0.0
                              ? (a.log ? log_scale(a.max_error, a.decades) : linear_scale(a.max_error))
                              : auto_scale(r.all.p99, a.log, a.decades);
-    std::cout << markdown_table(r) << "\n" << describe_method(r);
-    if (!a.heatmap.empty()) {
-      write_heatmap_png(a.heatmap, r, scale);
-      std::cout << "heatmap: " << a.heatmap << " (" << scale.rule << ")\n";
-    }
-    if (!a.side_by_side.empty()) {
-      write_side_by_side_png(a.side_by_side, ref, cmp, r, scale, a.exposure);
-      std::cout << "side by side: " << a.side_by_side << "\n";
-    }
-    if (!a.json.empty()) {
+    if (!heatmap_tmp.empty()) write_heatmap_png(heatmap_tmp, r, scale);
+    if (!side_tmp.empty()) write_side_by_side_png(side_tmp, ref, cmp, r, scale, a.exposure);
+    if (!json_tmp.empty()) {
       nlohmann::json j = r;
       j["heatmap_scale"] = {{"log", scale.log}, {"lo", scale.lo}, {"hi", scale.hi}, {"rule", scale.rule}};
-      write_text_file_atomic(a.json, j.dump(2) + "\n");
-      std::cout << "statistics: " << a.json << "\n";
+      write_text_file_atomic(json_tmp, j.dump(2) + "\n");
     }
+    out.commit();
+    std::cout << markdown_table(r) << "\n" << describe_method(r);
+    if (!a.heatmap.empty()) std::cout << "heatmap: " << a.heatmap << " (" << scale.rule << ")\n";
+    if (!a.side_by_side.empty()) std::cout << "side by side: " << a.side_by_side << "\n";
+    if (!a.json.empty()) std::cout << "statistics: " << a.json << "\n";
   });
 }
 

@@ -6,6 +6,8 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "brdf/util/error.h"
+#include "renderer/image/output_files.h"
 #include "renderer/image/render_files.h"
 #include "renderer/merge/render_merge.h"
 
@@ -23,6 +25,13 @@ void add_merge_command(CLI::App& app) {
       ->expected(1, -1);
   cmd->add_option("-o,--output", args->output, "output path without extension (writes OUT.exr and OUT.png)")->required();
   cmd->callback([args] {
+    // The outputs first: writable, and neither of them one of the parts.
+    const std::string stem = render::render_stem(args->output);
+    render::check_render_outputs(stem, "-o");
+    for (const auto& in : args->inputs)
+      for (const char* ext : {".exr", ".png"})
+        if (render::same_file(stem + ext, in))
+          throw Error(str("-o: ", stem, ext, " is also an input; refusing to overwrite it"));
     render::MergedRender m = render::merge_render_files(args->inputs);
     render::write_merged_render(m, args->output);
     std::printf("merged %zu renders: %d×%d, %lld spp (samples %s), %llu NaN/Inf samples dropped\n",

@@ -93,9 +93,20 @@ void write_png_display(const std::string& path, const Image& image) {
 namespace {
 
 void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      int64_t(spec.width) * spec.height > (int64_t(1) << 28))
-    fail(path, ": unsupported image size ", spec.width, "x", spec.height);
+  const int64_t w = spec.width, h = spec.height, n = spec.nchannels;
+  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
+    fail(path, ": image size ", w, "x", h, " is outside what facet reads (1 to ", kMaxImageSide,
+         " pixels a side, at most ", kMaxImagePixels, " pixels)");
+  if (spec.depth > 1) fail(path, ": a volume image (depth ", spec.depth, "); expected a flat image");
+  if (n <= 0 || n > kMaxImageChannels)
+    fail(path, ": ", n, " channels; expected 1 to ", kMaxImageChannels);
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  const uint64_t pixel_bytes = uint64_t(w * h) * std::max<uint64_t>(1, spec.pixel_bytes(true));
+  if (!ec && file_bytes * uint64_t(kMaxCompressionRatio) < pixel_bytes)
+    fail(path, ": the header claims ", w, "x", h, " pixels of ", n, " channels (", pixel_bytes,
+         " bytes) in a file of ", file_bytes, " bytes, more than ", kMaxCompressionRatio,
+         ":1 compression: a corrupt or forged header");
 }
 
 void copy_metadata(const OIIO::ImageSpec& spec, ImageMetadata* meta) {
@@ -182,7 +193,16 @@ std::vector<Image> read_exr_layers(const std::string& path, const std::vector<st
   return out;
 }
 
-Image read_image(const std::string& path, ImageMetadata* meta) {
+Image read_image(const std::string& path, ImageMetadata* meta, int min_channels) {
+  if (min_channels > 1) {
+    ImageHeader h = read_image_header(path);
+    if (int(h.channels.size()) < min_channels) {
+      std::string names;
+      for (const auto& c : h.channels) names += (names.empty() ? "" : ", ") + c;
+      fail(path, ": ", h.channels.size(), h.channels.size() == 1 ? " channel (" : " channels (", names,
+           "); expected at least ", min_channels, min_channels == 3 ? " (R, G, B)" : "");
+    }
+  }
   OIIO::ImageSpec spec;
   std::vector<float> raw = read_all_channels(path, spec, meta);
   int src_channels = spec.nchannels;

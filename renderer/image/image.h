@@ -3,6 +3,7 @@
 // file in the same folder and is renamed into place, so no half-written image is ever left.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -32,9 +33,21 @@ void write_exr(const std::string& path, const Image& image, const ImageMetadata&
 void write_png_srgb(const std::string& path, const Image& image, float exposure = 0.f);
 /// 8-bit PNG of values already in display space [0,1] (figures, heatmaps): no tone mapping.
 void write_png_display(const std::string& path, const Image& image);
+/// What facet reads, checked in the header before a pixel is decoded (a forged header must not
+/// make a reader allocate or loop for minutes): at most kMaxImageSide pixels a side and
+/// kMaxImagePixels in all, 1 to kMaxImageChannels channels, a flat (not volume) image, and a
+/// file at least 1/kMaxCompressionRatio of its pixel bytes (no real compression — zip,
+/// PIZ, B44, DWA, PNG's deflate — comes near it). Errors name the file and the number.
+inline constexpr int64_t kMaxImageSide = 65536;
+inline constexpr int64_t kMaxImagePixels = int64_t(1) << 26;  // 67 M: 8192 × 8192
+inline constexpr int kMaxImageChannels = 64;
+inline constexpr int64_t kMaxCompressionRatio = 2048;
+
 /// Read any image OpenImageIO reads as float RGB (or RGBA if it has alpha), with its metadata.
 /// Of a layered EXR (below) this is the unnamed layer: OpenImageIO lists R, G, B first.
-Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
+/// An image of fewer than `min_channels` channels is refused (naming the file and its
+/// channels); otherwise 1 or 2 channels are repeated into RGB.
+Image read_image(const std::string& path, ImageMetadata* meta = nullptr, int min_channels = 1);
 
 /// An image file's size, channel names and metadata, without decoding its pixels.
 struct ImageHeader {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "brdf/util/error.h"
+#include "renderer/image/output_files.h"
 
 namespace facet::render {
 
@@ -67,18 +68,22 @@ std::string render_stem(const std::string& path) {
   return path;
 }
 
-void write_render_files(const std::string& stem_in, const Image& mean, const Image& variance,
-                        const ImageMetadata& meta, float exposure) {
-  namespace fs = std::filesystem;
+void check_render_outputs(const std::string& stem_in, const std::string& what) {
   const std::string stem = render_stem(stem_in);
-  fs::path parent = fs::path(stem).parent_path();
-  if (!parent.empty()) {
-    std::error_code ec;
-    fs::create_directories(parent, ec);
-    if (ec) fail("cannot create output folder ", parent.string(), ": ", ec.message());
-  }
-  write_exr_layers(stem + ".exr", {{"", &mean}, {kVarianceLayer, &variance}}, meta);
-  write_png_srgb(stem + ".png", mean, exposure);
+  check_output_path(stem + ".exr", what, true);
+  check_output_path(stem + ".png", what, true);
+}
+
+void write_render_files(const std::string& stem_in, const Image& mean, const Image& variance,
+                        const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs) {
+  const std::string stem = render_stem(stem_in);
+  OutputFiles out;
+  for (const auto& in : inputs) out.add_input(in, "an input");
+  std::string exr = out.add(stem + ".exr", "the render's EXR", true);
+  std::string png = out.add(stem + ".png", "the render's PNG", true);
+  write_exr_layers(exr, {{"", &mean}, {kVarianceLayer, &variance}}, meta);
+  write_png_srgb(png, mean, exposure);
+  out.commit();
 }
 
 RenderFile read_render_file(const std::string& path) {

@@ -45,10 +45,17 @@ std::string exact_number_text(double x);
 /// names out/x.exr and out/x.png, not out/x.exr.exr).
 std::string render_stem(const std::string& path);
 
+/// Throws facet::Error naming `what` and the path unless STEM.exr and STEM.png can be written
+/// (neither is a folder; the folder exists or can be created, and is writable): the check a
+/// render makes before it starts.
+void check_render_outputs(const std::string& stem, const std::string& what);
+
 /// Write STEM.exr (mean + variance layers, metadata) and STEM.png (sRGB at `exposure`
-/// stops); folders are created, each file is written to a temporary and renamed into place.
+/// stops); folders are created. Both are written to temporaries first and renamed into place
+/// only when both were written, so a failure leaves an existing STEM.exr and STEM.png as they
+/// were. `inputs` (e.g. the parts of a merge) may not be overwritten.
 void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
-                        const ImageMetadata& meta, float exposure);
+                        const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs = {});
 
 /// A render's EXR read back: both layers and the metadata.
 struct RenderFile {

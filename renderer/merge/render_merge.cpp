@@ -159,6 +159,7 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
   }
 
   MergedRender out;
+  out.parts = paths;
   out.mean = Image(w, h, 3);
   out.variance = Image(w, h, 3);
   for (size_t i = 0; i < values; ++i) {
@@ -193,7 +194,7 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
 }
 
 void write_merged_render(const MergedRender& m, const std::string& stem) {
-  write_render_files(stem, m.mean, m.variance, m.meta, m.exposure);
+  write_render_files(stem, m.mean, m.variance, m.meta, m.exposure, m.parts);
 }
 
 }  // namespace facet::render

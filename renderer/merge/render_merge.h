@@ -54,6 +54,7 @@ struct MergedRender {
   int64_t spp = 0;
   uint64_t nan_samples = 0;
   std::vector<SampleRange> ranges;
+  std::vector<std::string> parts;  ///< the files merged (an output may not overwrite one)
 };
 
 /// Read and check every part's header, then pool their pixels one part at a time (in order of
