@@ -2,7 +2,9 @@
 // render a scene file with the spectral path tracer and write OUT.exr (linear, with metadata
 // and the per-sample variance) and OUT.png (sRGB). --first-sample renders one part of a larger
 // render (sample indices [N, N + spp)); `facet merge` joins the parts.
-// A thin wrapper over renderer/render.h.
+// A thin wrapper over renderer/render.h. The whole scene and the output (-o or film.output:
+// OUT.exr and OUT.png writable, neither a folder) are checked before anything is loaded, and
+// the two files replace existing ones only once both are written.
 #include <cstdio>
 
 #include "app/commands.h"
@@ -27,14 +29,15 @@ void add_render_command(CLI::App& app) {
                   "first sample index: render samples [N, N + spp) of a render split into parts "
                   "(same seed; join them with facet merge)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", args->threads, "threads (0: every core; default: the scene's)")->check(CLI::Range(0, 4096));
+  cmd->add_option("--threads", args->threads, "threads (0: every core; more than the machine has: capped; default: the scene's)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", args->seed, "random seed (default: the scene's)")->check(CLI::Range(0LL, (1LL << 62)));
   cmd->add_option("--width", args->width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
   cmd->add_option("--height", args->height, "image height (default: the scene's)")->check(CLI::Range(1, 16384));
   cmd->callback([args] {
     render::SceneOptions so;
     if (args->spp > 0) so.spp = args->spp;
-    if (args->threads >= 0) so.threads = args->threads;
+    if (args->threads >= 0) so.threads = capped_threads(args->threads);
     if (args->seed >= 0) so.seed = uint64_t(args->seed);
     if (args->width > 0) so.width = args->width;
     if (args->height > 0) so.height = args->height;

@@ -4,6 +4,7 @@
 
 #include "app/commands.h"
 #include "brdf/util/progress.h"
+#include "compress/presets.h"
 #include "renderer/run/scene_run.h"
 
 namespace facet::app {
@@ -14,15 +15,19 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("scene", opt.scene, "scene file (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", opt.out_dir, "output folder")->capture_default_str();
   cmd->add_option("--cache", opt.cache_dir, "fit cache folder (default: OUT/cache)");
-  cmd->add_option("--preset", opt.preset, "compression preset: default or paper")->capture_default_str();
+  cmd->add_option("--preset", opt.preset, "compression preset: default or paper")
+      ->capture_default_str()
+      ->check(CLI::IsMember(compress::preset_names()));
   cmd->add_option("--spp", opt.spp, "samples per pixel of the two compared renders (default: the scene's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--truth-spp", opt.truth_spp, "spp of the high-spp measured render the sweep is measured against (default: 4 x spp)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", opt.threads, "threads (0: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", opt.threads, "threads (0: every core; more than the machine has: capped)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([] {
+    opt.threads = capped_threads(opt.threads);
     opt.progress = progress_enabled();
     auto report = render::run_scene(opt);
     std::printf("facet run: report %s/report.md, images %s/{reference,compressed}.{exr,png}, "

@@ -15,4 +15,8 @@ void add_merge_command(CLI::App& app);    // merge renders of disjoint sample ra
 void add_compare_command(CLI::App& app);  // relative-error heatmap of two images
 void add_run_command(CLI::App& app);      // the main job: fit, render both, compare, report
 
+/// A --threads value as the command will use it: 0 stays 0 (every core); more than the
+/// machine's cores is capped at them, with a note on stderr naming the option and the value.
+int capped_threads(int requested, const char* option = "--threads");
+
 }  // namespace facet::app

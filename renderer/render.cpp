@@ -22,11 +22,15 @@
 
 namespace facet::render {
 
+int thread_count(int requested) {
+  const int cores = std::max(1, tbb::this_task_arena::max_concurrency());
+  return requested <= 0 || requested > cores ? cores : requested;
+}
+
 RenderResult render(const Scene& scene, const RenderOptions& opt) {
   const int w = scene.film.width, h = scene.film.height;
   const int spp = opt.spp > 0 ? opt.spp : scene.integrator.spp;
-  int threads = opt.threads >= 0 ? opt.threads : scene.integrator.threads;
-  if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
+  const int threads = thread_count(opt.threads >= 0 ? opt.threads : scene.integrator.threads);
   if (w < 1 || h < 1 || spp < 1) fail("render: resolution and spp must be ≥ 1");
   if (!scene.embree) fail("render: the scene has no Embree BVH (build it with load_scene)");
   const uint64_t seed = opt.seed >= 0 ? uint64_t(opt.seed) : scene.integrator.seed;
@@ -147,17 +151,6 @@ void write_render_outputs(const RenderResult& r, const Scene& scene, const std::
   for (const auto& m : scene.materials) materials += (materials.empty() ? "" : "; ") + m.name + "=" + m.brdf->describe();
   meta["facet:materials"] = materials;
   write_render_files(stem, r.image, r.variance, meta, scene.film.exposure);
-}
-
-Image grazing_mask(const RenderResult& r, float degrees) {
-  float c = std::cos(degrees * kPi / 180.f);
-  Image m(r.mask.width, r.mask.height, 1);
-  for (size_t p = 0; p < m.pixels.size(); ++p) {
-    bool object = r.mask.pixels[p] > 0.5f;
-    bool grazing = r.cos_view.pixels[p] < c || (r.cos_light.pixels[p] > 0.f && r.cos_light.pixels[p] < c);
-    m.pixels[p] = object && grazing ? 1.f : 0.f;
-  }
-  return m;
 }
 
 std::string summary_line(const RenderResult& r) {

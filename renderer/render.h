@@ -48,6 +48,11 @@ struct RenderResult {
   uint64_t seed = 0;
 };
 
+/// Threads a render (or fit) uses for a request: 0 (or less) means every core, and more than
+/// the machine's cores is capped at them (the scheduler cannot run more at once, and a huge
+/// thread pool only costs memory).
+int thread_count(int requested);
+
 RenderResult render(const Scene& scene, const RenderOptions& options = {});
 
 /// Write `stem`.exr (linear, float; the mean and a "variance" layer; metadata: spp, sample
@@ -55,10 +60,6 @@ RenderResult render(const Scene& scene, const RenderOptions& options = {});
 /// `stem`.png (sRGB, the film's exposure). Folders are created.
 void write_render_outputs(const RenderResult& result, const Scene& scene, const std::string& stem);
 
-/// 1-channel image: 1 where the pixel shows an object (mask > 0.5) seen or lit near grazing —
-/// the mean view cosine or the mean NEE light cosine below cos(degrees) — else 0. The error
-/// statistics of `facet run` split on it (degrees = 80: the paper's weak spot).
-Image grazing_mask(const RenderResult& result, float degrees = 80.f);
 
 /// One line: "256×256, 64 spp, 2 threads: 3.1 s, 12.3 M rays/s, 1.3 M samples/s, 0 NaN".
 std::string summary_line(const RenderResult& result);

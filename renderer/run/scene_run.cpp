@@ -20,6 +20,7 @@
 #include "renderer/compare/heatmap.h"
 #include "renderer/compare/image_compare.h"
 #include "renderer/compare/plot.h"
+#include "renderer/image/output_files.h"
 #include "renderer/render.h"
 #include "renderer/run/run_report.h"
 
@@ -47,18 +48,24 @@ json render_json(const RenderResult& r) {
 json run_scene(const RunOptions& opt) {
   auto t_start = std::chrono::steady_clock::now();
   const std::string out = opt.out_dir;
-  fs::create_directories(out);
+  check_output_path((fs::path(out) / "report.md").string(), "-o", true);
+  {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) fail("-o: cannot create the output folder ", out, ": ", ec.message());
+  }
   const std::string cache = opt.cache_dir.empty() ? (fs::path(out) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;
   so.mode = MaterialMode::Reference;
-  so.threads = opt.threads;
+  so.check_output = false;  // the run writes into `out`, checked above, not to film.output
+  so.threads = opt.threads > 0 ? thread_count(opt.threads) : 0;
   if (opt.spp > 0) so.spp = opt.spp;
   if (opt.width > 0) so.width = opt.width;
   if (opt.height > 0) so.height = opt.height;
   so.compress.preset = opt.preset;
   so.compress.cache_dir = cache;
-  so.compress.threads = opt.threads;
+  so.compress.threads = *so.threads;
   so.compress.progress = opt.progress;
   Scene reference = load_scene(opt.scene, so);
   const int spp = reference.integrator.spp;
@@ -94,7 +101,7 @@ json run_scene(const RunOptions& opt) {
   report["fits"] = fits;
 
   RenderOptions ro;
-  ro.threads = opt.threads;
+  ro.threads = *so.threads;
   ro.spp = spp;
   ro.progress = opt.progress;
   ro.label = "reference";
