@@ -59,7 +59,7 @@ void to_json(nlohmann::json& j, const CompareResult& r) {
   j["psnr_peak"] = {{"luminance", r.psnr_peak}, {"rule", r.psnr_peak_rule}};
   j["object"] = r.all;
   if (r.near_grazing && r.rest) {
-    j["grazing_rule"] = "|cos| < cos 80° for the view or the light direction at the first hit";
+    j["grazing_rule"] = "|cos| < cos 80° for the view or the light direction at the first hit (the light only where the pixel has a light sample)";
     j["near_grazing"] = *r.near_grazing;
     j["rest"] = *r.rest;
   }

@@ -68,7 +68,8 @@ std::vector<uint8_t> grazing_from_cosines(const std::vector<float>& cv, const st
     if (!std::isfinite(cv[i]) || !std::isfinite(cl[i]))
       fail(name, ": cosine of pixel ", i, " is NaN or infinite; write a finite value (e.g. 0) "
            "where a pixel has no hit");
-    out[i] = std::fabs(cv[i]) < cos_limit || std::fabs(cl[i]) < cos_limit;
+    const bool has_light = cl[i] != 0.f;  // 0: no light sample (see image_compare.h)
+    out[i] = std::fabs(cv[i]) < cos_limit || (has_light && std::fabs(cl[i]) < cos_limit);
   }
   return out;
 }

@@ -75,9 +75,12 @@ CompareResult compare_images(const Image& reference, const Image& compressed,
 std::vector<uint8_t> mask_from_image(const Image& mask, const std::string& name);
 
 /// Grazing flags from per-pixel cosines of the view and the light direction to the shading
-/// normal at the first hit: grazing where |cos_view| < cos_limit or |cos_light| < cos_limit
-/// (|.|: two-sided materials may be hit from below). Pixels without a hit should carry any
-/// finite value; they lie outside the mask. Throws on a size mismatch or a NaN, naming `name`.
+/// normal at the first hit — the one definition of "near grazing" in facet (the report's split,
+/// `facet compare --cosines`): grazing where |cos_view| < cos_limit, or where the pixel has a
+/// light cosine and |cos_light| < cos_limit. A light cosine of exactly 0 means "no light
+/// sample above the horizon" (RenderResult::cos_light writes 0 there): the pixel is then
+/// judged by its view cosine alone. Pixels without a hit should carry any finite value; they
+/// lie outside the mask. Throws on a size mismatch or a NaN, naming `name`.
 std::vector<uint8_t> grazing_from_cosines(const std::vector<float>& cos_view,
                                           const std::vector<float>& cos_light,
                                           const std::string& name = "cosines",
