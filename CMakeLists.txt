@@ -13,10 +13,24 @@ endif()
 option(FACET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FACET_BUILD_TESTS "Build the Catch2 tests" ON)
 option(FACET_BUILD_BENCH "Build the benchmarks" ON)
+option(FACET_FUZZ "Build only the libFuzzer targets of fuzz/ (clang; ASan + UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(FACET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FACET_FUZZ)
+  # A build folder of its own (scripts/fuzz.sh): the parsers' libraries instrumented for
+  # coverage and sanitizers, and the fuzz targets; no tests, benchmarks or app.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FACET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(FACET_BUILD_TESTS OFF)
+  set(FACET_BUILD_BENCH OFF)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -25,6 +39,10 @@ include(cmake/Dependencies.cmake)
 # Layers, lowest first; each folder is one library and only links the ones below it.
 add_subdirectory(brdf)
 add_subdirectory(compress)
+if(FACET_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(renderer)
 add_subdirectory(app)
 

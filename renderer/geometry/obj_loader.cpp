@@ -10,7 +10,11 @@
 // the scene file.
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
+#include <cfloat>
 #include <climits>
+#include <cstdlib>
+#include <string_view>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +38,8 @@ struct ObjLines {
 
 const char* const kKindName[3] = {"vertex", "texture-coordinate", "normal"};
 const char* const kKindPlural[3] = {"vertices", "texture coordinates", "normals"};
+const char* const kKindSingular[3] = {"vertex", "texture coordinate", "normal"};
+std::string count_of(size_t n, int kind) { return str(n, " ", n == 1 ? kKindSingular[kind] : kKindPlural[kind]); }
 
 // One index of a face corner ("12", "-3"): the text from p to end, which is not empty.
 void check_index(const std::string& path, uint32_t line, int kind, const char* p, const char* end,
@@ -50,10 +56,34 @@ void check_index(const std::string& path, uint32_t line, int kind, const char* p
   }
   if (v == 0) fail(where(), kKindName[kind], " index 0 (OBJ indices start at 1; negative ones count back)");
   if (!neg && size_t(v) > total)
-    fail(where(), kKindName[kind], " index ", v, " is out of range: the file has ", total, " ", kKindPlural[kind]);
+    fail(where(), kKindName[kind], " index ", v, " is out of range: the file has ", count_of(total, kind));
   if (neg && size_t(v) > before)
-    fail(where(), kKindName[kind], " index -", v, " is out of range: only ", before, " ", kKindPlural[kind],
+    fail(where(), kKindName[kind], " index -", v, " is out of range: only ", count_of(before, kind),
          " come before this line");
+}
+
+// The numbers of a v, vt or vn statement (text [p, eol)): each a finite number within float's
+// range (tinyobjloader reads "nan" or "1.5x" as 0 or 1.5 without a word), and enough of them.
+void check_numbers(const std::string& path, uint32_t line, std::string_view word, const std::string& text,
+                   size_t p, size_t eol) {
+  const int need = word == "vt" ? 1 : 3;
+  int count = 0;
+  while (p < eol) {
+    while (p < eol && space(text[p])) ++p;
+    size_t q = p;
+    while (q < eol && !space(text[q])) ++q;
+    if (p == q || text[p] == '#') break;
+    std::string token(text, p, q - p);
+    char* end = nullptr;
+    double v = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size() || !std::isfinite(v) || std::fabs(v) > FLT_MAX)
+      fail("OBJ file ", path, " line ", line, ": '", token, "' in a ", word,
+           " statement is not a finite number within float's range");
+    ++count;
+    p = q;
+  }
+  if (count < need)
+    fail("OBJ file ", path, " line ", line, ": a ", word, " statement needs at least ", need, " numbers, got ", count);
 }
 
 // Count v/vt/vn statements, then check every index of every face ("f" lines).
@@ -76,10 +106,10 @@ ObjLines check_obj_text(const std::string& path, const std::string& text) {
     size_t q = p;
     while (q < eol && !space(text[q])) ++q;
     std::string_view word(text.data() + p, q - p);
-    if (word == "v") lines.v.push_back(number);
-    else if (word == "vt") lines.vt.push_back(number);
-    else if (word == "vn") lines.vn.push_back(number);
-    else if (word == "f") faces.push_back({number, q, eol, {lines.v.size(), lines.vt.size(), lines.vn.size()}});
+    if (word == "v" || word == "vt" || word == "vn") {
+      check_numbers(path, number, word, text, q, eol);
+      (word == "v" ? lines.v : word == "vt" ? lines.vt : lines.vn).push_back(number);
+    } else if (word == "f") faces.push_back({number, q, eol, {lines.v.size(), lines.vt.size(), lines.vn.size()}});
     pos = eol + 1;
   }
   const size_t total[3] = {lines.v.size(), lines.vt.size(), lines.vn.size()};
@@ -168,8 +198,10 @@ TriangleMesh load_obj(const std::string& path, const Transform& transform, bool 
           m.positions.push_back({p[0], p[1], p[2]});
           if (use_normals) {
             const float* n = &attrib.normals[3 * size_t(idx.normal_index)];
-            Vec3 nrm{n[0], n[1], n[2]};
-            if (!finite(n, 3) || !(length(nrm) > 0) || !std::isfinite(length(nrm)))
+            // Scaled by its largest component first, so that a huge but finite normal is a direction.
+            float big = std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])});
+            Vec3 nrm = Vec3{n[0], n[1], n[2]} / (big > 0 && std::isfinite(big) ? big : 1.f);
+            if (!finite(n, 3) || !(length(nrm) > 0))
               fail("OBJ file ", path, " line ", line_of(lines.vn, idx.normal_index), ": normal ",
                    idx.normal_index + 1, " (", n[0], " ", n[1], " ", n[2], ") is not a finite non-zero vector");
             m.normals.push_back(normalize(nrm));

@@ -25,13 +25,16 @@ TEST_CASE("chi-square: analytic material samplers from the model registry") {
   int tests = int(models.size() * 3);
   int tested = 0;
   for (const auto& info : models) {
+    // Every registered model must build from its defaults: one that does not fails the test
+    // (it used to be skipped with a warning, so a broken model passed).
     BrdfPtr m;
     try {
       m = make_model(info.name, {});
     } catch (const Error& e) {
-      WARN("model " << info.name << " needs parameters; not tested here: " << e.what());
+      FAIL_CHECK("model " << info.name << " does not build from its default parameters: " << e.what());
       continue;
     }
+    REQUIRE(m);
     for (const Vec3& wi : incidences) {
       test::Chi2Options o;
       o.num_tests = tests;
@@ -45,7 +48,7 @@ TEST_CASE("chi-square: analytic material samplers from the model registry") {
       ++tested;
     }
   }
-  CHECK(tested >= 3);
+  CHECK(tested == tests);  // every model, at every incidence
 }
 
 TEST_CASE("chi-square: environment map importance sampling") {

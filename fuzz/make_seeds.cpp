@@ -1,0 +1,123 @@
+// Writes the binary seed corpora of fuzz/corpus/ (rgl, merl, fbrdf, exr) into the folder
+// given as the only argument: small valid files of each format (and a few near misses), so
+// that the fuzzers start from inputs the parsers accept. Run once by hand when a format
+// changes (scripts/fuzz.sh --make-seeds); the text seeds (scene, obj) are written by hand.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/tensor_file.h"
+#include "brdf/util/error.h"
+#include "compress/fbrdf_file.h"
+#include "compress/presets.h"
+#include "compress/spectral_basis.h"
+#include "brdf/rgl_test_tables.h"
+#include "renderer/image/image.h"
+#include "renderer/image/render_files.h"
+
+using namespace facet;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<char> slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+void spit(const std::string& p, const void* d, size_t n) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc).write(static_cast<const char*>(d), std::streamsize(n));
+}
+// fuzz_merl and fuzz_fbrdf take a mode byte first (see their files).
+void with_mode(const std::string& p, char mode, const std::vector<char>& body) {
+  std::vector<char> d{mode};
+  d.insert(d.end(), body.begin(), body.end());
+  spit(p, d.data(), d.size());
+}
+
+compress::FactoredModel small_model(int bands) {
+  compress::FactoredModel m;
+  m.grid = compress::make_grid(6, 3, 5, 3, 4, true);
+  m.source = "fuzz seed";
+  for (int b = 0; b < bands; ++b) {
+    m.wavelengths.push_back(450.f + 100.f * b);
+    compress::BandTables t;
+    t.rho_d = 0.1f * b;
+    t.rho_s = 1.5f + b;
+    for (size_t k = 0; k < m.grid.d_size(); ++k) t.D.push_back(float(1.0 / (1 + k + b)));
+    for (int k = 0; k < m.grid.theta_d.n; ++k) t.F.push_back(1.f + 0.25f * k);
+    for (int k = 0; k < m.grid.g.n; ++k) t.G.push_back(k + 1 == m.grid.g.n ? 0.f : 1.f - 0.2f * k);
+    m.bands.push_back(t);
+  }
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_make_seeds OUT_DIR (writes OUT_DIR/{rgl,merl,fbrdf,exr}/...)\n");
+    return 2;
+  }
+  const fs::path out = argv[1];
+  for (const char* t : {"rgl", "merl", "fbrdf", "exr"}) fs::create_directories(out / t);
+  try {
+    // RGL: tiny spectral anisotropic and RGB isotropic tables.
+    test::RandomTablesSpec spec;
+    spec.ndf_w = 4, spec.ndf_h = 3, spec.vndf_w = 4, spec.vndf_h = 3, spec.n = 3, spec.n_theta = 2, spec.n_phi = 3;
+    spec.wavelengths = {450.f, 550.f, 650.f};
+    write_rgl_file((out / "rgl/spectral_aniso.bsdf").string(), test::random_rgl_tables(spec, 1));
+    spec.rgb = true;
+    spec.n_phi = 1;
+    write_rgl_file((out / "rgl/rgb_iso.bsdf").string(), test::random_rgl_tables(spec, 2));
+
+    // MERL: the header alone (even mode: as is), and header + a block of doubles that the
+    // target repeats to the full size (odd mode): positive, one negative (no data), one NaN.
+    int32_t dims[3] = {90, 90, 180};
+    std::vector<char> header(reinterpret_cast<char*>(dims), reinterpret_cast<char*>(dims) + 12);
+    with_mode((out / "merl/header_only").string(), 0, header);
+    for (int variant = 0; variant < 3; ++variant) {
+      std::vector<double> block = {0.5, 0.25, 1.0, 2.0};
+      if (variant == 1) block[1] = -1.0;
+      if (variant == 2) block[2] = std::nan("");
+      std::vector<char> body = header;
+      body.insert(body.end(), reinterpret_cast<char*>(block.data()), reinterpret_cast<char*>(block.data() + block.size()));
+      with_mode((out / ("merl/filled_" + std::to_string(variant))).string(), 1, body);
+    }
+
+    // .fbrdf: f32 without a basis, f16 with a rank-1 basis; as is (even) and without their
+    // checksum, which the target appends (odd).
+    compress::FactoredModel m = small_model(3);
+    std::string p = (out / "fbrdf/tmp.fbrdf").string();
+    compress::write_fbrdf(p, m, compress::Precision::F32, nullptr, "{\"preset\":\"seed\"}");
+    std::vector<char> f32 = slurp(p);
+    compress::DBasis basis = compress::fit_d_basis(m.bands, 1, 1e-3, true);
+    compress::write_fbrdf(p, m, compress::Precision::F16, &basis, "");
+    std::vector<char> f16 = slurp(p);
+    fs::remove(p);
+    with_mode((out / "fbrdf/f32").string(), 0, f32);
+    with_mode((out / "fbrdf/f32_nochecksum").string(), 1, std::vector<char>(f32.begin(), f32.end() - 8));
+    with_mode((out / "fbrdf/f16_basis_nochecksum").string(), 1, std::vector<char>(f16.begin(), f16.end() - 8));
+
+    // EXR: a render (mean + variance layers and the facet:* keys), RGB, RGBA, 1 and 2 channels.
+    render::Image mean(3, 2, 3), var(3, 2, 3);
+    for (size_t i = 0; i < mean.pixels.size(); ++i) mean.pixels[i] = 0.1f * float(i), var.pixels[i] = 0.01f;
+    render::ImageMetadata meta = {{"facet:spp", "4"},          {"facet:first_sample", "0"},
+                                  {"facet:sample_ranges", "0-4"}, {"facet:scene", "/s.json"},
+                                  {"facet:scene_hash", "00"},   {"facet:seed", "1"},
+                                  {"facet:nan_samples", "0"},   {"facet:lambda_range_nm", "360-830"},
+                                  {"facet:materials", "m=x"},   {"facet:exposure", "0"}};
+    render::write_exr_layers((out / "exr/render.exr").string(), {{"", &mean}, {"variance", &var}}, meta);
+    render::write_exr((out / "exr/rgb_half.exr").string(), mean, {}, true);
+    render::Image rgba(2, 2, 4);
+    for (size_t i = 0; i < rgba.pixels.size(); ++i) rgba.pixels[i] = 0.5f;
+    render::write_exr((out / "exr/rgba.exr").string(), rgba);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "fuzz_make_seeds: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

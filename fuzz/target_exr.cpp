@@ -1,0 +1,51 @@
+// Fuzz target: images as `facet compare` and `facet merge` read them (renderer/image/,
+// renderer/compare/, renderer/merge/): the header (size, channels, metadata) and, for an image
+// small enough to decode quickly (≤ 2^16 pixels), the pixels, the render-part checks of a
+// merge (facet:* metadata, sample ranges, variance layer), a merge of the file with itself,
+// the comparison of the image with itself, and masks and grazing flags read from it.
+#include <vector>
+
+#include "brdf/util/error.h"
+#include "fuzz/fuzz_util.h"
+#include "fuzz/targets.h"
+#include "renderer/compare/image_compare.h"
+#include "renderer/image/image.h"
+#include "renderer/image/render_files.h"
+#include "renderer/merge/render_merge.h"
+
+namespace facet::fuzz {
+
+int fuzz_exr(const uint8_t* data, size_t size) {
+  const std::string path = write_input("input.exr", data, size);
+  try {
+    render::ImageHeader h = render::read_image_header(path);
+    if (int64_t(h.width) * h.height > (1 << 16)) return 0;
+  } catch (const Error&) {
+    return 0;
+  }
+  try {
+    render::Image img = render::read_image(path, nullptr, 3);
+    render::CompareOptions o;
+    o.floor_absolute = 0.01;
+    (void)render::compare_images(img, img, o);
+  } catch (const Error&) {
+  }
+  try {
+    (void)render::mask_from_image(render::read_image(path), path);
+    (void)render::grazing_from_cosine_image(render::read_image(path), path);
+  } catch (const Error&) {
+  }
+  try {
+    render::RenderPart p = render::read_render_part(path);
+    try {
+      render::check_render_parts({p, p});
+    } catch (const Error&) {
+    }
+    render::MergedRender m = render::merge_render_files({path});
+    (void)m;
+  } catch (const Error&) {
+  }
+  return 0;
+}
+
+}  // namespace facet::fuzz
