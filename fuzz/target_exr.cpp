@@ -3,6 +3,8 @@
 // small enough to decode quickly (≤ 2^16 pixels), the pixels, the render-part checks of a
 // merge (facet:* metadata, sample ranges, variance layer), a merge of the file with itself,
 // the comparison of the image with itself, and masks and grazing flags read from it.
+#include <OpenImageIO/imageio.h>
+
 #include <vector>
 
 #include "brdf/util/error.h"
@@ -16,6 +18,12 @@
 namespace facet::fuzz {
 
 int fuzz_exr(const uint8_t* data, size_t size) {
+  // One thread, no OpenEXR thread pool: its per-thread line buffers and compressors are big
+  // allocations that, under ASan, cost more than the parse itself.
+  static const bool once = (OIIO::attribute("threads", 1), OIIO::attribute("exr_threads", -1), true);
+  (void)once;
+  // Each OpenImageIO read costs ~60 ms under ASan (it allocates a 64 MB conversion buffer):
+  // the pixels are read once here, and again only for a file that passes as a render part.
   const std::string path = write_input("input.exr", data, size);
   try {
     render::ImageHeader h = render::read_image_header(path);
@@ -24,15 +32,12 @@ int fuzz_exr(const uint8_t* data, size_t size) {
     return 0;
   }
   try {
-    render::Image img = render::read_image(path, nullptr, 3);
+    render::Image img = render::read_image(path);
+    (void)render::mask_from_image(img, path);
+    if (img.channels >= 2) (void)render::grazing_from_cosine_image(img, path);
     render::CompareOptions o;
     o.floor_absolute = 0.01;
     (void)render::compare_images(img, img, o);
-  } catch (const Error&) {
-  }
-  try {
-    (void)render::mask_from_image(render::read_image(path), path);
-    (void)render::grazing_from_cosine_image(render::read_image(path), path);
   } catch (const Error&) {
   }
   try {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "brdf/util/atomic_file.h"
@@ -92,21 +93,106 @@ void write_png_display(const std::string& path, const Image& image) {
 
 namespace {
 
-void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
-  const int64_t w = spec.width, h = spec.height, n = spec.nchannels;
+// An OpenEXR file's data window and channel count, read from its first header (OpenEXR 2.0
+// file layout: magic 76 2f 31 01, version, then attributes "name\0type\0" int32 size, value,
+// up to an empty name), so that the size limits of check_size apply before OpenEXR itself
+// allocates anything for the header (its line buffers and compressors are sized by the data
+// window). Returns false if the file is not an EXR or the header cannot be walked (OpenEXR
+// then reports what is wrong).
+bool exr_window(const std::string& path, int64_t& w, int64_t& h, int& channels) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  std::vector<unsigned char> b(1 << 16);
+  size_t n = std::fread(b.data(), 1, b.size(), f);
+  std::fclose(f);
+  b.resize(n);
+  if (n < 8 || b[0] != 0x76 || b[1] != 0x2f || b[2] != 0x31 || b[3] != 0x01) return false;
+  auto cstr = [&](size_t& p) -> std::string {
+    size_t e = p;
+    while (e < b.size() && b[e] != 0) ++e;
+    if (e >= b.size()) throw 0;
+    std::string s(reinterpret_cast<const char*>(&b[p]), e - p);
+    p = e + 1;
+    return s;
+  };
+  auto i32 = [&](size_t p) -> int64_t {
+    if (p + 4 > b.size()) throw 0;
+    int32_t v;
+    std::memcpy(&v, &b[p], 4);
+    return v;
+  };
+  bool have_window = false;
+  channels = 0;
+  try {
+    size_t p = 8;
+    while (true) {
+      std::string name = cstr(p);
+      if (name.empty()) break;
+      std::string type = cstr(p);
+      int64_t size = i32(p);
+      p += 4;
+      if (size < 0 || p + size_t(size) > b.size()) return false;
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        int64_t x0 = i32(p), y0 = i32(p + 4), x1 = i32(p + 8), y1 = i32(p + 12);
+        w = x1 - x0 + 1;
+        h = y1 - y0 + 1;
+        have_window = true;
+      } else if (name == "channels" && type == "chlist") {
+        for (size_t q = p; q < p + size_t(size) && b[q] != 0; ++channels) {  // name\0 + 16 bytes each
+          while (q < p + size_t(size) && b[q] != 0) ++q;
+          q += 1 + 16;
+        }
+      }
+      p += size_t(size);
+    }
+  } catch (int) {
+    return false;
+  }
+  return have_window;
+}
+
+// The size limits of read_image_header (see image.h) on a width, height and channel count.
+void check_dimensions(const std::string& path, int64_t w, int64_t h, int64_t n, uint64_t pixel_bytes) {
   if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
     fail(path, ": image size ", w, "x", h, " is outside what facet reads (1 to ", kMaxImageSide,
          " pixels a side, at most ", kMaxImagePixels, " pixels)");
-  if (spec.depth > 1) fail(path, ": a volume image (depth ", spec.depth, "); expected a flat image");
-  if (n <= 0 || n > kMaxImageChannels)
-    fail(path, ": ", n, " channels; expected 1 to ", kMaxImageChannels);
+  if (n <= 0 || n > kMaxImageChannels) fail(path, ": ", n, " channels; expected 1 to ", kMaxImageChannels);
   std::error_code ec;
   const uint64_t file_bytes = std::filesystem::file_size(path, ec);
-  const uint64_t pixel_bytes = uint64_t(w * h) * std::max<uint64_t>(1, spec.pixel_bytes(true));
   if (!ec && file_bytes * uint64_t(kMaxCompressionRatio) < pixel_bytes)
     fail(path, ": the header claims ", w, "x", h, " pixels of ", n, " channels (", pixel_bytes,
          " bytes) in a file of ", file_bytes, " bytes, more than ", kMaxCompressionRatio,
          ":1 compression: a corrupt or forged header");
+}
+
+void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
+  const int64_t w = spec.width, h = spec.height;
+  if (spec.depth > 1) fail(path, ": a volume image (depth ", spec.depth, "); expected a flat image");
+  if (spec.deep) fail(path, ": a deep image; expected a flat image");
+  check_dimensions(path, w, h, spec.nchannels,
+                   uint64_t(std::max<int64_t>(w, 0) * std::max<int64_t>(h, 0)) * std::max<uint64_t>(1, spec.pixel_bytes(true)));
+}
+
+// The reader the file name's extension names, opened; no fallback to every other format
+// reader on failure (OpenImageIO's open() tries them all, each allocating, so that one bad
+// file costs ~0.1 s), and the error is that reader's.
+std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
+  int64_t w = 0, h = 0;
+  int channels = 0;
+  if (exr_window(path, w, h, channels))  // at least 2 bytes (half) per channel value
+    check_dimensions(path, w, h, std::max(channels, 1), uint64_t(w * h) * 2 * uint64_t(std::max(channels, 1)));
+  auto in = OIIO::ImageInput::create(path);
+  if (!in) {  // no reader for the extension: let OpenImageIO look at the content
+    in = OIIO::ImageInput::open(path);
+    if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
+    return in;
+  }
+  OIIO::ImageSpec spec;
+  if (!in->open(path, spec)) {
+    std::string err = in->geterror();
+    fail(path, ": cannot read image: ", err.empty() ? "not a valid " + std::string(in->format_name()) + " file" : err);
+  }
+  return in;
 }
 
 void copy_metadata(const OIIO::ImageSpec& spec, ImageMetadata* meta) {
@@ -120,13 +206,23 @@ std::string layer_channel(const std::string& layer, char c) {
 
 /// Open an image, check its size, decode every channel as float and collect the metadata.
 std::vector<float> read_all_channels(const std::string& path, OIIO::ImageSpec& spec, ImageMetadata* meta) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
+  auto in = open_image(path);
   spec = in->spec();
   check_size(path, spec);
   std::vector<float> raw(size_t(spec.width) * spec.height * spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data()))
-    fail(path, ": cannot decode image: ", in->geterror());
+  bool ok;
+  if (spec.tile_width == 0 && spec.channelformats.empty() && spec.depth <= 1) {
+    // Scanlines of one pixel type: read them natively and convert here. (read_image would
+    // allocate a 64 MB conversion buffer per call, whatever the image's size.)
+    std::vector<unsigned char> native(size_t(spec.image_bytes(true)));
+    ok = in->read_native_scanlines(0, 0, spec.y, spec.y + spec.height, spec.z, 0, spec.nchannels, native.data()) &&
+         OIIO::convert_image(spec.nchannels, spec.width, spec.height, 1, native.data(), spec.format, OIIO::AutoStride,
+                             OIIO::AutoStride, OIIO::AutoStride, raw.data(), OIIO::TypeDesc::FLOAT, OIIO::AutoStride,
+                             OIIO::AutoStride, OIIO::AutoStride);
+  } else {
+    ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data());
+  }
+  if (!ok) fail(path, ": cannot decode image: ", in->geterror());
   copy_metadata(spec, meta);
   in->close();
   return raw;
@@ -135,8 +231,7 @@ std::vector<float> read_all_channels(const std::string& path, OIIO::ImageSpec& s
 }  // namespace
 
 ImageHeader read_image_header(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
+  auto in = open_image(path);
   const OIIO::ImageSpec& spec = in->spec();
   check_size(path, spec);
   ImageHeader h;
