@@ -152,11 +152,14 @@ bool exr_window(const std::string& path, int64_t& w, int64_t& h, int& channels) 
 }
 
 // The size limits of read_image_header (see image.h) on a width, height and channel count.
-void check_dimensions(const std::string& path, int64_t w, int64_t h, int64_t n, uint64_t pixel_bytes) {
+// bytes_per_pixel: of all channels together, as stored before compression.
+void check_dimensions(const std::string& path, int64_t w, int64_t h, int64_t n, uint64_t bytes_per_pixel) {
+  // Each side first: w · h of two 32-bit sides could overflow (a fuzzer found it).
   if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
     fail(path, ": image size ", w, "x", h, " is outside what facet reads (1 to ", kMaxImageSide,
          " pixels a side, at most ", kMaxImagePixels, " pixels)");
   if (n <= 0 || n > kMaxImageChannels) fail(path, ": ", n, " channels; expected 1 to ", kMaxImageChannels);
+  const uint64_t pixel_bytes = uint64_t(w * h) * bytes_per_pixel;
   std::error_code ec;
   const uint64_t file_bytes = std::filesystem::file_size(path, ec);
   if (!ec && file_bytes * uint64_t(kMaxCompressionRatio) < pixel_bytes)
@@ -169,8 +172,7 @@ void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
   const int64_t w = spec.width, h = spec.height;
   if (spec.depth > 1) fail(path, ": a volume image (depth ", spec.depth, "); expected a flat image");
   if (spec.deep) fail(path, ": a deep image; expected a flat image");
-  check_dimensions(path, w, h, spec.nchannels,
-                   uint64_t(std::max<int64_t>(w, 0) * std::max<int64_t>(h, 0)) * std::max<uint64_t>(1, spec.pixel_bytes(true)));
+  check_dimensions(path, w, h, spec.nchannels, std::max<uint64_t>(1, spec.pixel_bytes(true)));
 }
 
 // The reader the file name's extension names, opened; no fallback to every other format
@@ -180,7 +182,7 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
   int64_t w = 0, h = 0;
   int channels = 0;
   if (exr_window(path, w, h, channels))  // at least 2 bytes (half) per channel value
-    check_dimensions(path, w, h, std::max(channels, 1), uint64_t(w * h) * 2 * uint64_t(std::max(channels, 1)));
+    check_dimensions(path, w, h, std::max(channels, 1), 2 * uint64_t(std::max(channels, 1)));
   auto in = OIIO::ImageInput::create(path);
   if (!in) {  // no reader for the extension: let OpenImageIO look at the content
     in = OIIO::ImageInput::open(path);

@@ -126,7 +126,7 @@ class LocatingParser {
 json parse_json(const std::string& text, const std::string& file) {
   json root;
   LocatingParser p(root);
-  bool ok = json::sax_parse(text, &p, json::input_format_t::json, false);
+  bool ok = json::sax_parse(text, &p, json::input_format_t::json, true);  // strict: nothing after the value
   if (ok) return root;
   const Where w{file, p.path()};
   if (p.duplicate_) fail_at(w, "given twice in one object (JSON would keep only the last)");
