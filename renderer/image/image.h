@@ -39,7 +39,7 @@ void write_png_display(const std::string& path, const Image& image);
 /// file at least 1/kMaxCompressionRatio of its pixel bytes (no real compression — zip,
 /// PIZ, B44, DWA, PNG's deflate — comes near it). Errors name the file and the number.
 inline constexpr int64_t kMaxImageSide = 65536;
-inline constexpr int64_t kMaxImagePixels = int64_t(1) << 26;  // 67 M: 8192 × 8192
+inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 268 M: 16384 × 16384, the largest film
 inline constexpr int kMaxImageChannels = 64;
 inline constexpr int64_t kMaxCompressionRatio = 2048;
 
