@@ -45,7 +45,7 @@ void add_fit_command(CLI::App& app) {
     o.preset = a.preset;
     o.lambda_min = a.lambda_min;
     o.lambda_max = a.lambda_max;
-    o.threads = a.threads;
+    o.threads = capped_threads(a.threads);
     o.progress = progress_enabled();
     o.validation_pairs = a.validation;
     BrdfPtr brdf;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +86,9 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     Resampled data = resample(brdf, preset.grid, use_native ? std::span<const float>() : std::span<const float>(lambdas),
                               opt.progress);
     if (use_native) data.kind = brdf.band_kind();
+    if (std::none_of(data.values.begin(), data.values.end(), [](float v) { return !std::isnan(v); }))
+      fail(opt.input_name.empty() ? "fit" : opt.input_name, ": no valid data to fit: every value on the fit grid is ",
+           data.no_data == data.samples.size() ? "a no-data cell" : "masked (no data, NaN, Inf, negative or huge)");
     rep.resample_seconds = data.seconds;
     auto tf = Clock::now();
     std::vector<BandFit> fits = fit_bands(data, preset.fitter);

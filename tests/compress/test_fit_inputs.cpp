@@ -170,3 +170,11 @@ TEST_CASE("sharp specular materials stay within the bound at grazing, both prese
     }
   }
 }
+
+TEST_CASE("a MERL file with no data at all is refused before the fit, by name") {
+  std::string dir = test::scratch_dir("fit_merl_empty");
+  std::string path = dir + "/empty.binary";
+  write_merl(path, std::vector<float>(3 * MerlBrdf::kCells, -1.f));
+  CHECK_THROWS_WITH(fit_file(path, "default"), Catch::Contains("empty.binary") && Catch::Contains("no valid data") &&
+                                                   Catch::Contains("no-data cell"));
+}
