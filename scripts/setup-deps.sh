@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Install facet's build and run dependencies from Debian 12 packages, if any are missing.
-# Safe to run repeatedly: it only calls apt-get when something is not installed.
+# Safe to run repeatedly: it only calls apt-get when something is not installed. Arguments name
+# further packages to install the same way (scripts/setup-fuzz-deps.sh).
 set -euo pipefail
 PACKAGES=(cmake ninja-build g++ pkg-config libembree-dev libopenimageio-dev openimageio-tools libtinyobjloader-dev
-          libeigen3-dev catch2 libtbb-dev libcli11-dev nlohmann-json3-dev gnuplot-nox)
+          libeigen3-dev catch2 libtbb-dev libcli11-dev nlohmann-json3-dev gnuplot-nox "$@")
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
