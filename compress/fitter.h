@@ -25,7 +25,7 @@
 //    to 10² (synthetic files) or 10⁹ (measured ones) times the largest value in the data. Smith's
 //    G1 of any roughness falls no faster than cos θ; cos² leaves room for a second shadowing
 //    term (the Morpho ridges: with cos θ its tails were 40 % worse, with cos² 3 %), and rules
-//    out the collapse. bench_fit and tests/compress/test_fit_bounds.cpp measure the result.
+//    out the collapse. bench_fit and tests/compress/test_fit_inputs.cpp measure the result.
 //  - Scale ambiguity: after each sweep D is normalised to ∫D(h) cos θh dh = 1, F to max F = 1
 //    (not F(0): a structural colour can have F(0) ≈ 0 in some bands), G to G(0) = 1, and the
 //    scales go into ρs (the product, hence E, is unchanged; the step is skipped if a scale is
