@@ -15,8 +15,8 @@ namespace {
 const char* kRoughness = "alpha=0.1 (or alpha_x=, alpha_y=; x = tangent), two_sided=0";
 
 // alpha sets both; alpha_x / alpha_y override one axis each.
-void roughness(const ModelParams& p, float& ax, float& ay) {
-  float a = p.get_float("alpha", 0.1f);
+void roughness(const ModelParams& p, float& ax, float& ay, float default_alpha = 0.1f) {
+  float a = p.get_float("alpha", default_alpha);
   ax = p.get_float("alpha_x", a);
   ay = p.get_float("alpha_y", a);
   for (float v : {ax, ay})
@@ -103,10 +103,8 @@ BrdfPtr make_model(const std::string& name, const ModelParams& p) {
   } else if (name == "beckmann_dielectric") {
     model = microfacet(NdfKind::Beckmann, false, p);
   } else if (name == "plastic") {
-    float a = p.get_float("alpha", 0.05f);
-    float ax = p.get_float("alpha_x", a), ay = p.get_float("alpha_y", a);
-    for (float v : {ax, ay})
-      if (!(v >= 1e-3f && v <= 4.f)) fail(p.context(), ": roughness alpha must lie in [0.001, 4], got ", v);
+    float ax, ay;
+    roughness(p, ax, ay, 0.05f);
     model = std::make_shared<PlasticBrdf>(p.get_float("ior", 1.5f), ax, ay, albedo_table(p),
                                           p.get_int("two_sided", 0) != 0);
   } else if (name == "morpho") {

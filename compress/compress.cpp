@@ -189,15 +189,17 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
     ValidationSet vs, gs;
+    SampledValues vs_ref;
     if (opt.validation_pairs > 0) {
       // The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
       // near-mirror grazing set, against the largest value of the data on the grid and wherever
       // the reference was evaluated inside the fit's domain.
       vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
       gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
-      BrdfErrors ve = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
-      BrdfErrors ge = brdf_errors(brdf, *res.brdf, res.model.wavelengths, gs);
-      for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], ve.reference_max[b], ge.reference_max[b]});
+      vs_ref = sample_values(brdf, res.model.wavelengths, vs);
+      std::vector<float> mv = reference_max(vs_ref, vs),
+                         mg = reference_max(sample_values(brdf, res.model.wavelengths, gs), gs);
+      for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], mv[b], mg[b]});
       BoundCheck a = check_bound(*res.brdf, data_max, vs);
       BoundCheck g = check_bound(*res.brdf, data_max, gs);
       rep.bound = a.max_ratio >= g.max_ratio ? a : g;
@@ -213,7 +215,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     res.brdf = std::make_shared<FactoredBrdf>(res.model);
     if (opt.validation_pairs > 0) {
       rep.validation_pairs = vs.size();
-      rep.errors = brdf_errors(brdf, *res.brdf, res.model.wavelengths, vs);
+      rep.errors = brdf_errors(vs_ref, *res.brdf, res.model.wavelengths, vs);
       for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
     }
     rep.metrics_seconds = since(tm);

@@ -133,25 +133,53 @@ struct Acc {
 };
 }  // namespace
 
-BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const float> wavelengths,
-                       const ValidationSet& set) {
+SampledValues sample_values(const Brdf& brdf, std::span<const float> wavelengths, const ValidationSet& set) {
   size_t nb = wavelengths.size(), np = set.size();
-  auto rb = reference.bands();
-  bool native = rb.size() == nb && std::equal(rb.begin(), rb.end(), wavelengths.begin());
-  auto mb = model.bands();
-  bool model_native = mb.size() == nb && std::equal(mb.begin(), mb.end(), wavelengths.begin());
-  std::vector<float> ref(np * nb), fit(np * nb);
-  std::vector<uint8_t> has(np, 1);
+  auto bb = brdf.bands();
+  bool native = bb.size() == nb && std::equal(bb.begin(), bb.end(), wavelengths.begin());
+  SampledValues v;
+  v.bands = nb;
+  v.values.resize(np * nb);
+  v.has_data.assign(np, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 64), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t p = r.begin(); p != r.end(); ++p) {
-      std::span<float> ro(ref.data() + p * nb, nb), fo(fit.data() + p * nb, nb);
-      has[p] = reference.has_data(set.wi[p], set.wo[p]);
-      if (native) reference.eval_bands(set.wi[p], set.wo[p], ro);
-      else reference.eval(set.wi[p], set.wo[p], wavelengths, ro);
-      if (model_native) model.eval_bands(set.wi[p], set.wo[p], fo);
-      else model.eval(set.wi[p], set.wo[p], wavelengths, fo);
+      std::span<float> out(v.values.data() + p * nb, nb);
+      v.has_data[p] = brdf.has_data(set.wi[p], set.wo[p]);
+      if (native) brdf.eval_bands(set.wi[p], set.wo[p], out);
+      else brdf.eval(set.wi[p], set.wo[p], wavelengths, out);
     }
   });
+  return v;
+}
+
+namespace {
+bool usable(double fr) { return fr >= 0 && fr <= kHugeValue; }  // as resample.h masks
+}  // namespace
+
+std::vector<float> reference_max(const SampledValues& ref, const ValidationSet& set) {
+  std::vector<float> mx(ref.bands, 0.f);
+  for (size_t p = 0; p < set.size(); ++p) {
+    if (!ref.has_data[p] || set.wi[p].z < kGrazingCos || set.wo[p].z < kGrazingCos) continue;
+    for (size_t b = 0; b < ref.bands; ++b)
+      if (usable(ref.values[p * ref.bands + b])) mx[b] = std::max(mx[b], ref.values[p * ref.bands + b]);
+  }
+  return mx;
+}
+
+BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const float> wavelengths,
+                       const ValidationSet& set) {
+  return brdf_errors(sample_values(reference, wavelengths, set), model, wavelengths, set);
+}
+
+BrdfErrors brdf_errors(const SampledValues& reference, const Brdf& model, std::span<const float> wavelengths,
+                       const ValidationSet& set) {
+  size_t nb = wavelengths.size(), np = set.size();
+  if (reference.bands != nb || reference.has_data.size() != np)
+    fail("brdf_errors: reference values for ", reference.bands, " bands, ", reference.has_data.size(),
+         " pairs; expected ", nb, ", ", np);
+  const std::vector<float>& ref = reference.values;
+  const std::vector<uint8_t>& has = reference.has_data;
+  std::vector<float> fit = sample_values(model, wavelengths, set).values;
   BrdfErrors e;
   e.per_band.resize(nb);
   for (size_t p = 0; p < np; ++p) e.no_data += !has[p];
@@ -160,7 +188,6 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
   for (size_t b = 0; b < nb; ++b) {
     double mean = 0;
     uint64_t n = 0;
-    auto usable = [](double fr) { return fr >= 0 && fr <= kHugeValue; };  // as resample.h masks
     for (size_t p = 0; p < np; ++p)
       if (has[p] && usable(ref[p * nb + b])) {
         mean += ref[p * nb + b];
@@ -168,11 +195,6 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
       }
     mean = n ? mean / double(n) : 0.0;
     double eps = std::max(1e-3 * mean, 1e-12);
-    float rmax = 0;  // inside the fit's domain (resample.h: both cosines >= kGrazingCos)
-    for (size_t p = 0; p < np; ++p)
-      if (has[p] && usable(ref[p * nb + b]) && set.wi[p].z >= kGrazingCos && set.wo[p].z >= kGrazingCos)
-        rmax = std::max(rmax, ref[p * nb + b]);
-    e.reference_max.push_back(rmax);
     Acc band;
     for (size_t p = 0; p < np; ++p) {
       if (!has[p]) continue;
@@ -190,6 +212,7 @@ BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const
     }
     e.per_band[b] = band.stats();
   }
+  e.reference_max = reference_max(reference, set);
   e.overall = all.stats();
   e.peak = peak.stats();
   e.grazing = graz.stats();
@@ -201,11 +224,7 @@ BoundCheck check_bound(const Brdf& model, std::span<const float> data_max, const
   size_t nb = data_max.size(), np = set.size();
   auto mb = model.bands();
   if (mb.size() != nb) fail("check_bound: ", nb, " band maxima for a model with ", mb.size(), " bands");
-  std::vector<float> fit(np * nb);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, np, 64), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t p = r.begin(); p != r.end(); ++p)
-      model.eval_bands(set.wi[p], set.wo[p], std::span<float>(fit.data() + p * nb, nb));
-  });
+  std::vector<float> fit = sample_values(model, mb, set).values;
   BoundCheck c;
   for (size_t p = 0; p < np; ++p)
     for (size_t b = 0; b < nb; ++b) {

@@ -73,9 +73,24 @@ struct BrdfErrors {
                                      ///< inside the fit's domain (cos θ >= kGrazingCos)
 };
 
-/// Errors of `model` against `reference` at the given wavelengths (reference evaluated with
-/// eval_bands when its bands are exactly these wavelengths, else with eval).
+/// A BRDF's values on a validation set: [pair][band] at the given wavelengths (eval_bands when
+/// its bands are exactly these wavelengths, else eval), and whether its data cover each pair.
+struct SampledValues {
+  size_t bands = 0;
+  std::vector<float> values;
+  std::vector<uint8_t> has_data;
+};
+SampledValues sample_values(const Brdf& brdf, std::span<const float> wavelengths, const ValidationSet& set);
+
+/// Per band, the largest usable value inside the fit's domain (cos θ >= kGrazingCos).
+std::vector<float> reference_max(const SampledValues& reference, const ValidationSet& set);
+
+/// Errors of `model` against `reference` at the given wavelengths.
 BrdfErrors brdf_errors(const Brdf& reference, const Brdf& model, std::span<const float> wavelengths,
+                       const ValidationSet& set);
+/// The same with the reference's values already sampled on `set` (so several models, or a
+/// model before and after a change, are compared without evaluating the reference again).
+BrdfErrors brdf_errors(const SampledValues& reference, const Brdf& model, std::span<const float> wavelengths,
                        const ValidationSet& set);
 
 /// The model's largest value over the pairs, relative to data_max (per band, > 0).
