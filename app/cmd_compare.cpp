@@ -1,10 +1,15 @@
 // `facet compare A.exr B.exr -o heat.png`: relative-error heatmap and statistics of a render B
 // (compressed material) against a reference render A (measured material); see
-// renderer/compare/image_compare.h for the definitions (floor, mask, PSNR peak). A and B must
+// renderer/compare/image_compare.h for the definitions (floor, mask, PSNR peak). When A and B
+// are independent facet renders (variance layers; another seed or disjoint sample ranges),
+// also the compression error apart from the noise (renderer/compare/bias_estimate.h). A and B must
 // have R, G and B; no output may be an input, and a failure leaves every existing file as it
 // was (renderer/image/output_files.h).
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
@@ -15,12 +20,13 @@
 #include "renderer/compare/image_compare.h"
 #include "renderer/image/image.h"
 #include "renderer/image/output_files.h"
+#include "renderer/image/render_files.h"
 
 namespace facet::app {
 
 namespace {
 struct CompareArgs {
-  std::string reference, compressed, heatmap, mask, cosines, json, side_by_side;
+  std::string reference, compressed, heatmap, mask, cosines, json, side_by_side, bias_map;
   double floor = 0.05, abs_floor = 0.0, max_error = 0.0, decades = 2.0;
   bool log = false, psnr_one = false;
   float exposure = 0.f;
@@ -36,6 +42,22 @@ const CLI::Validator kPositive(
       return "expected a positive number, got '" + v + "'";
     },
     "POSITIVE");
+
+// A render EXR as facet render / facet merge write it (variance layer, facet:spp), or nothing.
+std::optional<render::RenderFile> render_file_of(const std::string& path) {
+  render::ImageHeader h = render::read_image_header(path);
+  auto has = [&](const char* c) { return std::find(h.channels.begin(), h.channels.end(), c) != h.channels.end(); };
+  if (!has("variance.R") || !has("variance.G") || !has("variance.B") || !h.meta.count("facet:spp")) return std::nullopt;
+  return render::read_render_file(path);
+}
+
+int64_t spp_of(const render::RenderFile& f) {
+  const std::string& t = f.meta.at("facet:spp");
+  char* end = nullptr;
+  long long n = std::strtoll(t.c_str(), &end, 10);
+  if (t.empty() || end != t.c_str() + t.size() || n < 1) fail(f.path, ": metadata facet:spp is '", t, "', expected a sample count ≥ 1");
+  return n;
+}
 }  // namespace
 
 void add_compare_command(CLI::App& app) {
@@ -66,6 +88,9 @@ void add_compare_command(CLI::App& app) {
   cmd->add_flag("--psnr-peak-one", a.psnr_one, "PSNR with peak 1 instead of the largest reference luminance");
   cmd->add_option("--json", a.json, "write the statistics as JSON");
   cmd->add_option("--side-by-side", a.side_by_side, "figure PNG: A | B | heatmap");
+  cmd->add_option("--bias-map", a.bias_map,
+                  "figure PNG: the compression error with the noise removed | the noise floor (A and B "
+                  "must be independent facet renders: another seed or disjoint sample ranges)");
   cmd->add_option("--exposure", a.exposure, "exposure (stops) for A and B in the side-by-side figure")->capture_default_str();
   cmd->callback([] {
     using namespace render;
@@ -80,6 +105,7 @@ void add_compare_command(CLI::App& app) {
     std::string heatmap_tmp = a.heatmap.empty() ? "" : out.add(a.heatmap, "-o");
     std::string side_tmp = a.side_by_side.empty() ? "" : out.add(a.side_by_side, "--side-by-side");
     std::string json_tmp = a.json.empty() ? "" : out.add(a.json, "--json");
+    std::string bias_tmp = a.bias_map.empty() ? "" : out.add(a.bias_map, "--bias-map");
 
     Image ref = read_image(a.reference, nullptr, 3);
     Image cmp = read_image(a.compressed, nullptr, 3);
@@ -104,16 +130,52 @@ void add_compare_command(CLI::App& app) {
                              : auto_scale(r.all.p99, a.log, a.decades);
     if (!heatmap_tmp.empty()) write_heatmap_png(heatmap_tmp, r, scale);
     if (!side_tmp.empty()) write_side_by_side_png(side_tmp, ref, cmp, r, scale, a.exposure);
+    // The compression error apart from noise, when both are independent renders with variances.
+    std::optional<BiasResult> bias;
+    std::string no_bias;
+    {
+      std::optional<RenderFile> fa = render_file_of(a.reference), fb = render_file_of(a.compressed);
+      std::string why;
+      if (!fa || !fb)
+        no_bias = str(!fa ? a.reference : a.compressed,
+                      " is not a facet render with a variance layer, so the noise cannot be taken apart from the error");
+      else if (!independent_renders(fa->meta, fb->meta, &why))
+        no_bias = why;
+      else if (spp_of(*fa) < 2 || spp_of(*fb) < 2)
+        no_bias = str(spp_of(*fa) < 2 ? a.reference : a.compressed,
+                      " has 1 sample per pixel: without a sample variance the noise is unknown");
+      else
+        bias = estimate_bias(noisy_luminance({a.reference, &fa->mean, &fa->variance, &fa->luminance_variance, spp_of(*fa)}),
+                             noisy_luminance({a.compressed, &fb->mean, &fb->variance, &fb->luminance_variance, spp_of(*fb)}),
+                             r.mask, r.grazing, r.floor);
+    }
+    if (!bias_tmp.empty()) {
+      if (!bias) fail("--bias-map: ", no_bias);
+      std::vector<float> shown;
+      for (size_t i = 0; i < bias->mask.size(); ++i)
+        if (bias->mask[i]) shown.push_back(std::max(bias->bias_map[i], bias->noise_map[i]));
+      std::sort(shown.begin(), shown.end());
+      HeatmapScale bscale = a.max_error > 0.0 ? (a.log ? log_scale(a.max_error, a.decades) : linear_scale(a.max_error))
+                                              : auto_scale(percentile_sorted(shown, 0.99), a.log, a.decades);
+      write_bias_maps_png(bias_tmp, *bias, bscale);
+    }
     if (!json_tmp.empty()) {
       nlohmann::json j = r;
+      if (bias) j["compression_error"] = *bias;
+      else j["compression_error_unavailable"] = no_bias;
       j["heatmap_scale"] = {{"log", scale.log}, {"lo", scale.lo}, {"hi", scale.hi}, {"rule", scale.rule}};
       write_text_file_atomic(json_tmp, j.dump(2) + "\n");
     }
     out.commit();
-    std::cout << markdown_table(r) << "\n" << describe_method(r);
+    std::cout << "Relative error, noise included:\n\n" << markdown_table(r) << "\n" << describe_method(r);
+    if (bias)
+      std::cout << "\nCompression error apart from noise:\n\n" << bias_markdown_table(*bias) << "\n" << describe_bias_method(*bias);
+    else
+      std::cout << "\n(no compression error apart from noise: " << no_bias << ")\n";
     if (!a.heatmap.empty()) std::cout << "heatmap: " << a.heatmap << " (" << scale.rule << ")\n";
     if (!a.side_by_side.empty()) std::cout << "side by side: " << a.side_by_side << "\n";
     if (!a.json.empty()) std::cout << "statistics: " << a.json << "\n";
+    if (!a.bias_map.empty()) std::cout << "compression error and noise floor: " << a.bias_map << "\n";
   });
 }
 

@@ -81,6 +81,8 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
                 a.sum[k] += c[k];
                 a.sum_sq[k] += double(c[k]) * c[k];
               }
+              const double y = luminance_of(c);
+              a.sum_sq_y += y * y;
               if (ps.hit_object && in_mask(ps.first_material)) {
                 a.mask += 1;
                 a.cos_view += ps.cos_view;
@@ -104,6 +106,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   RenderResult res;
   res.image = Image(w, h, 3);
   res.variance = Image(w, h, 3);
+  res.luminance_variance = Image(w, h, 1);
   res.mask = Image(w, h, 1);
   res.cos_view = Image(w, h, 1);
   res.cos_light = Image(w, h, 1);
@@ -115,6 +118,9 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
       double var = spp > 1 ? std::max(0.0, (a.sum_sq[k] - spp * mean * mean) / (spp - 1)) : 0.0;
       res.variance.pixels[3 * p + k] = float(var);
     }
+    const double mean_y = luminance_of(a.sum) / spp;
+    res.luminance_variance.pixels[p] =
+        spp > 1 ? float(std::max(0.0, (a.sum_sq_y - spp * mean_y * mean_y) / (spp - 1))) : 0.f;
     res.mask.pixels[p] = float(a.mask / spp);
     res.cos_view.pixels[p] = a.mask > 0 ? float(a.cos_view / a.mask) : 0.f;
     res.cos_light.pixels[p] = a.cos_light_count ? float(a.cos_light / a.cos_light_count) : 0.f;
@@ -150,7 +156,7 @@ void write_render_outputs(const RenderResult& r, const Scene& scene, const std::
   std::string materials;
   for (const auto& m : scene.materials) materials += (materials.empty() ? "" : "; ") + m.name + "=" + m.brdf->describe();
   meta["facet:materials"] = materials;
-  write_render_files(stem, r.image, r.variance, meta, scene.film.exposure);
+  write_render_files(stem, r.image, r.variance, r.luminance_variance, meta, scene.film.exposure);
 }
 
 std::string summary_line(const RenderResult& r) {

@@ -36,6 +36,9 @@ struct RenderOptions {
 struct RenderResult {
   Image image;     ///< linear sRGB, RGB, the mean over samples (NaN/Inf samples count as 0)
   Image variance;  ///< per-pixel sample variance of one sample's RGB (divide by spp for the mean's)
+  Image luminance_variance;  ///< 1 channel: the same of one sample's luminance Y = 0.2126 R +
+                             ///< 0.7152 G + 0.0722 B (with the channels' covariances, which
+                             ///< the RGB variances alone lack)
   Image mask;      ///< 1 channel: fraction of samples whose camera ray hit a shape (one of
                    ///< RenderOptions::mask_materials if given)
   Image cos_view;  ///< 1 channel: mean |cos| of the view direction to the first hit's shading normal
@@ -55,7 +58,7 @@ int thread_count(int requested);
 
 RenderResult render(const Scene& scene, const RenderOptions& options = {});
 
-/// Write `stem`.exr (linear, float; the mean and a "variance" layer; metadata: spp, sample
+/// Write `stem`.exr (linear, float; the mean and a "variance" layer with R, G, B and Y; metadata: spp, sample
 /// range, time, scene, seed, NaN count, sensor range, exposure — image/render_files.h) and
 /// `stem`.png (sRGB, the film's exposure). Folders are created.
 void write_render_outputs(const RenderResult& result, const Scene& scene, const std::string& stem);

@@ -1,10 +1,12 @@
-// Image-comparison results as JSON (nlohmann::json, for report.json) and as a markdown table
-// (for report.md and the terminal).
+// Image-comparison results — the raw comparison (image_compare.h) and the compression error
+// apart from noise (bias_estimate.h) — as JSON (nlohmann::json, for report.json) and as
+// markdown tables (for report.md and the terminal).
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
+#include "renderer/compare/bias_estimate.h"
 #include "renderer/compare/error_stats.h"
 #include "renderer/compare/image_compare.h"
 
@@ -22,5 +24,16 @@ void to_json(nlohmann::json& j, const CompareResult& r);
 std::string markdown_table(const CompareResult& r);
 /// Two or three lines saying how the numbers were made (mask, floor, PSNR peak).
 std::string describe_method(const CompareResult& r);
+
+/// {"count", "compression_error_rms", "interval_95" [lo, hi], "mean_square", "mean_square_se",
+/// "observed_rms", "noise_rms", "noise_rms_reference", "noise_rms_other", "significant"}.
+void to_json(nlohmann::json& j, const BiasStats& s);
+/// Names, floor, the method in words, "object" and (with grazing flags) "near_grazing", "rest".
+void to_json(nlohmann::json& j, const BiasResult& r);
+/// Markdown table, one row per pixel set: the compression error (relative RMS, noise removed)
+/// with its 95 % interval, the observed difference and the noise, in percent.
+std::string bias_markdown_table(const BiasResult& r);
+/// How the estimate was made, in a few lines.
+std::string describe_bias_method(const BiasResult& r);
 
 }  // namespace facet::render

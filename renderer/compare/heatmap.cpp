@@ -140,24 +140,31 @@ void check_result(const CompareResult& r) {
 
 }  // namespace
 
-Image heatmap_image(const CompareResult& r, const HeatmapScale& scale) {
-  check_result(r);
-  Image img(r.width, r.height, 3);
+Image heatmap_image(int width, int height, const std::vector<float>& values, const std::vector<uint8_t>& mask,
+                    const HeatmapScale& scale) {
+  if (width <= 0 || height <= 0 || values.size() != size_t(width) * height || mask.size() != values.size())
+    fail("heatmap: ", values.size(), " values and ", mask.size(), " mask entries for ", width, "x", height, " pixels");
+  Image img(width, height, 3);
   for (size_t i = 0; i < img.pixel_count(); ++i) {
     float* p = &img.pixels[i * 3];
-    if (!r.mask[i]) {
+    if (!mask[i]) {
       p[0] = p[1] = p[2] = kBackgroundGrey;
       continue;
     }
-    Rgb c = viridis(scale.to_unit(r.relative_error[i]));
+    Rgb c = viridis(scale.to_unit(values[i]));
     p[0] = c[0], p[1] = c[1], p[2] = c[2];
   }
   return img;
 }
 
+Image heatmap_image(const CompareResult& r, const HeatmapScale& scale) {
+  check_result(r);
+  return heatmap_image(r.width, r.height, r.relative_error, r.mask, scale);
+}
+
 FigureLayout figure_layout(int w, int h, int panels) {
   if (w <= 0 || h <= 0) fail("figure: image size ", w, "x", h, " is empty");
-  if (panels != 1 && panels != 3) fail("figure: 1 or 3 panels, not ", panels);
+  if (panels < 1 || panels > 3) fail("figure: 1 to 3 panels, not ", panels);
   FigureLayout L;
   L.panels = panels;
   int longest = std::max(w, h);
@@ -166,7 +173,7 @@ FigureLayout figure_layout(int w, int h, int panels) {
   else if (longest > largest) L.scale = double(largest) / longest;
   L.panel_w = int(std::lround(w * L.scale));
   L.panel_h = int(std::lround(h * L.scale));
-  L.panel_y = panels == 1 ? kTop1 : kTop3;
+  L.panel_y = panels == 1 ? kTop1 : kTop3;  // several panels: room for their titles
   for (int k = 0; k < panels; ++k) L.panel_x[k] = kMarginLeft + k * (L.panel_w + kPanelGap);
   // The x range is in image pixels, so the panels' pitch in PNG pixels is exactly
   // (w + gap / scale) × scale = panel_w + gap only when panel_w = w × scale: keep the scale exact.
@@ -183,7 +190,8 @@ void write_heatmap_png(const std::string& png_path, const CompareResult& r,
   check_result(r);
   FigureLayout L = figure_layout(r.width, r.height, 1);
   write_figure(png_path, L, r.width, r.height, {image_bytes(heatmap_image(r, scale))}, scale,
-               text.title.empty() ? default_title(r) : text.title, {}, caption(r, scale));
+               text.title.empty() ? default_title(r) : text.title, {},
+               text.caption.empty() ? caption(r, scale) : text.caption);
 }
 
 void write_side_by_side_png(const std::string& png_path, const Image& reference,
@@ -201,7 +209,29 @@ void write_side_by_side_png(const std::string& png_path, const Image& reference,
                 image_bytes(heatmap_image(r, scale))},
                scale, text.title.empty() ? default_title(r) : text.title,
                {text.reference_title + " (A)", text.compressed_title + " (B)", text.heatmap_title},
-               caption(r, scale));
+               text.caption.empty() ? caption(r, scale) : text.caption);
+}
+
+std::string bias_caption(const BiasResult& r, const HeatmapScale& scale) {
+  std::ostringstream cap;
+  cap << "B = " << base_name(r.other_name) << " against A = " << base_name(r.reference_name) << " (independent renders), "
+      << r.all.count << " object pixels\n"
+      << "compression error (rel. RMS, noise removed) " << pct(r.all.bias_rms()) << " [" << pct(r.all.bias_rms_lo())
+      << ", " << pct(r.all.bias_rms_hi()) << "];  observed " << pct(r.all.observed_rms()) << ",  noise "
+      << pct(r.all.noise_rms()) << "\n"
+      << "per pixel ((B-A)^2 - Var A - Var B) / A^2, mean over " << 2 * r.map_radius + 1 << "x" << 2 * r.map_radius + 1
+      << " object pixels, square root;  colour " << scale.rule;
+  return cap.str();
+}
+
+void write_bias_maps_png(const std::string& png_path, const BiasResult& r, const HeatmapScale& scale,
+                         const std::string& title) {
+  FigureLayout L = figure_layout(r.width, r.height, 2);
+  write_figure(png_path, L, r.width, r.height,
+               {image_bytes(heatmap_image(r.width, r.height, r.bias_map, r.mask, scale)),
+                image_bytes(heatmap_image(r.width, r.height, r.noise_map, r.mask, scale))},
+               scale, title.empty() ? "compression error apart from Monte-Carlo noise" : title,
+               {"compression error (noise removed)", "noise floor (A and B together)"}, bias_caption(r, scale));
 }
 
 }  // namespace facet::render

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "renderer/compare/bias_estimate.h"
 #include "renderer/compare/colormap.h"
 #include "renderer/compare/image_compare.h"
 #include "renderer/image/image.h"
@@ -16,6 +17,9 @@ inline constexpr float kBackgroundGrey = 0.5f;
 
 /// The error image coloured: RGB in display space [0, 1], masked pixels grey.
 Image heatmap_image(const CompareResult& result, const HeatmapScale& scale);
+/// The same of any per-pixel values (row-major, width × height) under a mask (1 = shown).
+Image heatmap_image(int width, int height, const std::vector<float>& values, const std::vector<uint8_t>& mask,
+                    const HeatmapScale& scale);
 
 /// Where things lie in a figure PNG, in PNG pixels (x right, y down from the top-left).
 struct FigureLayout {
@@ -27,9 +31,10 @@ struct FigureLayout {
   int colorbar_x = 0, colorbar_w = 0;  // the colour bar spans the panels' height
   int panels = 1;
 };
-/// The layout of a figure with `panels` panels (1: heatmap; 3: side by side) for images of
-/// width × height: images under 400 px (side by side: 300 px) are enlarged by an integer
-/// factor, images over 1200 px (side by side: 600 px) reduced, so the figure stays readable.
+/// The layout of a figure with `panels` panels (1: heatmap; 2: two maps; 3: side by side) for
+/// images of width × height: images under 400 px (several panels: 300 px) are enlarged by an
+/// integer factor, images over 1200 px (several panels: 600 px) reduced, so the figure stays
+/// readable.
 FigureLayout figure_layout(int width, int height, int panels);
 
 struct FigureText {
@@ -37,6 +42,7 @@ struct FigureText {
   std::string reference_title = "reference";
   std::string compressed_title = "compressed";
   std::string heatmap_title = "relative error";
+  std::string caption;           // below the figure; empty: the comparison's figures and scale
 };
 
 /// The heatmap with a colour bar (tick values in percent, the scale rule in the caption) as a
@@ -50,5 +56,13 @@ void write_side_by_side_png(const std::string& png_path, const Image& reference,
                             const Image& compressed, const CompareResult& result,
                             const HeatmapScale& scale, float exposure = 0.f,
                             const FigureText& text = {});
+
+/// The compression error apart from noise beside the noise floor it is measured against
+/// (bias_estimate.h: BiasResult::bias_map | noise_map), on one colour scale, with a caption
+/// giving the object figures and saying how the maps were made.
+void write_bias_maps_png(const std::string& png_path, const BiasResult& result, const HeatmapScale& scale,
+                         const std::string& title = "");
+/// That figure's caption (also for a side-by-side figure whose third panel is the bias map).
+std::string bias_caption(const BiasResult& result, const HeatmapScale& scale);
 
 }  // namespace facet::render

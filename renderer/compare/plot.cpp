@@ -32,6 +32,10 @@ void check(const std::string& png, const LinePlot& p) {
       }
     }
   }
+  for (const auto& l : p.levels) {
+    if (!std::isfinite(l.y)) fail(png, ": level '", l.name, "' is ", l.y);
+    if (p.log_y && !(l.y > 0.0)) fail(png, ": level '", l.name, "' = ", l.y, " cannot be shown on a log axis");
+  }
 }
 
 }  // namespace
@@ -72,6 +76,9 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
     g << (k ? ", \\\n     " : "") << gnuplot_path(dat) << " index " << k << " using 1:2 with "
       << (p.points ? "linespoints pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.2" : std::string("lines"))
       << " lw 2 title " << gnuplot_text(p.series[k].name);
+  for (size_t k = 0; k < p.levels.size(); ++k)
+    g << ", \\\n     " << p.levels[k].y << " with lines dt " << 2 + k % 3 << " lw 2 lc rgb '"
+      << (k % 2 ? "#555555" : "#c0392b") << "' title " << gnuplot_text(p.levels[k].name);
   g << "\n";
 
   write_text_file_atomic((dir / dat).string(), d.str());
@@ -80,13 +87,15 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
 }
 
 void write_error_vs_time_plot(const std::string& png_path, const std::vector<PlotSeries>& series,
-                              const std::string& title, const std::string& y_label) {
+                              const std::string& title, const std::string& y_label,
+                              const std::vector<PlotLevel>& levels) {
   LinePlot p;
   p.title = title;
   p.x_label = "wall time [s]";
   p.y_label = y_label;
   p.log_x = p.log_y = true;
   p.series = series;
+  p.levels = levels;
   write_line_plot(png_path, p);
 }
 

@@ -14,8 +14,15 @@ struct PlotSeries {
   std::vector<double> x, y;   // same length, at least one point
 };
 
+/// A horizontal line across the plot (dashed), e.g. an error level a series is read against.
+struct PlotLevel {
+  std::string name;  // the legend entry
+  double y = 0;
+};
+
 struct LinePlot {
   std::string title, x_label, y_label;
+  std::vector<PlotLevel> levels;
   bool log_x = false, log_y = false;
   bool points = true;         // points + lines; false: lines only
   int width = 900, height = 600;
@@ -24,13 +31,15 @@ struct LinePlot {
 
 /// Write plot.png (and plot.gp, plot.dat beside it). Throws facet::Error naming the series and
 /// the point for: no series, an empty series, x and y of different lengths, NaN/Inf values,
-/// values <= 0 on a log axis; and when gnuplot is missing or fails (naming the command).
+/// values <= 0 on a log axis (levels alike); and when gnuplot is missing or fails (naming the
+/// command).
 void write_line_plot(const std::string& png_path, const LinePlot& plot);
 
 /// Log-log "relative error against wall time": x in seconds, y a relative error (fraction),
 /// one series per configuration (e.g. "measured", "compressed").
 void write_error_vs_time_plot(const std::string& png_path, const std::vector<PlotSeries>& series,
                               const std::string& title = "relative error against wall time",
-                              const std::string& y_label = "relative error");
+                              const std::string& y_label = "relative error",
+                              const std::vector<PlotLevel>& levels = {});
 
 }  // namespace facet::render

@@ -15,6 +15,7 @@ Rgb sample_to_srgb(const SampledSpectrum& radiance, const SampledSpectrum& lambd
 
 struct PixelAccumulator {
   double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0};
+  double sum_sq_y = 0;  // of the luminance Y (Rec. 709) of each sample: Var Y needs the covariances
   double mask = 0, cos_view = 0, cos_light = 0;
   uint32_t cos_light_count = 0;
 };

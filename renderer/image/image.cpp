@@ -42,8 +42,9 @@ void write_with_oiio(const std::string& path, const OIIO::ImageSpec& spec, OIIO:
   }
 }
 
-void check_image(const std::string& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0 || (image.channels != 3 && image.channels != 4) ||
+void check_image(const std::string& path, const Image& image, bool any_channels = false) {
+  if (image.width <= 0 || image.height <= 0 ||
+      (any_channels ? image.channels < 1 : image.channels != 3 && image.channels != 4) ||
       image.pixels.size() != image.pixel_count() * image.channels)
     fail(path, ": refusing to write an image of inconsistent size");
 }
@@ -248,46 +249,64 @@ ImageHeader read_image_header(const std::string& path) {
 void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& layers, const ImageMetadata& meta) {
   if (layers.empty() || !layers[0].image) fail(path, ": no image layers to write");
   const Image& first = *layers[0].image;
+  int n = 0;
   for (const auto& l : layers) {
-    if (!l.image || l.image->channels != 3 || l.image->width != first.width || l.image->height != first.height)
-      fail(path, ": layer '", l.name, "' is not an RGB image of the first layer's size");
-    check_image(path, *l.image);
+    if (!l.image || l.channels.empty() || l.image->channels != int(l.channels.size()) ||
+        l.image->width != first.width || l.image->height != first.height)
+      fail(path, ": layer '", l.name, "' is not a ", l.channels.size(), "-channel image of the first layer's size");
+    check_image(path, *l.image, true);
+    n += int(l.channels.size());
   }
-  const int n = int(layers.size()) * 3;
   OIIO::ImageSpec spec(first.width, first.height, n, OIIO::TypeDesc::FLOAT);
   spec.channelnames.clear();
   spec.alpha_channel = -1;  // no channel is alpha (OIIO would take the 4th)
   for (const auto& l : layers)
-    for (char c : {'R', 'G', 'B'}) spec.channelnames.push_back(layer_channel(l.name, c));
+    for (char c : l.channels) spec.channelnames.push_back(layer_channel(l.name, c));
   spec.attribute("compression", "zip");
   for (const auto& [k, v] : meta) spec.attribute(k, v);
   std::vector<float> data(first.pixel_count() * n);
-  for (size_t p = 0; p < first.pixel_count(); ++p)
-    for (size_t l = 0; l < layers.size(); ++l)
-      for (int c = 0; c < 3; ++c) data[p * n + l * 3 + c] = layers[l].image->pixels[p * 3 + c];
+  for (size_t p = 0; p < first.pixel_count(); ++p) {
+    size_t o = p * n;
+    for (const auto& l : layers)
+      for (int c = 0; c < l.image->channels; ++c) data[o++] = l.image->pixels[p * l.image->channels + c];
+  }
   write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, data.data());
 }
 
-std::vector<Image> read_exr_layers(const std::string& path, const std::vector<std::string>& layers,
-                                   ImageMetadata* meta) {
+std::vector<Image> read_exr_channels(const std::string& path, const std::vector<ExrLayerRequest>& layers,
+                                     ImageMetadata* meta) {
   OIIO::ImageSpec spec;
   std::vector<float> raw = read_all_channels(path, spec, meta);
   std::vector<Image> out;
   for (const auto& layer : layers) {
-    int index[3];
-    for (int c = 0; c < 3; ++c) {
-      std::string name = layer_channel(layer, "RGB"[c]);
+    std::vector<int> index;
+    for (char c : layer.channels) {
+      std::string name = layer_channel(layer.name, c);
       auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
-      if (it == spec.channelnames.end())
-        fail(path, ": no channel ", name, layer.empty() ? "" : str(" (layer '", layer, "')"));
-      index[c] = int(it - spec.channelnames.begin());
+      if (it == spec.channelnames.end()) {
+        if (layer.optional) break;
+        fail(path, ": no channel ", name, layer.name.empty() ? "" : str(" (layer '", layer.name, "')"));
+      }
+      index.push_back(int(it - spec.channelnames.begin()));
     }
-    Image img(spec.width, spec.height, 3);
+    if (index.size() < layer.channels.size()) {  // an optional layer the file lacks
+      out.emplace_back();
+      continue;
+    }
+    const int k = int(index.size());
+    Image img(spec.width, spec.height, k);
     for (size_t p = 0; p < img.pixel_count(); ++p)
-      for (int c = 0; c < 3; ++c) img.pixels[p * 3 + c] = raw[p * spec.nchannels + index[c]];
+      for (int c = 0; c < k; ++c) img.pixels[p * k + c] = raw[p * spec.nchannels + index[c]];
     out.push_back(std::move(img));
   }
   return out;
+}
+
+std::vector<Image> read_exr_layers(const std::string& path, const std::vector<std::string>& layers,
+                                   ImageMetadata* meta) {
+  std::vector<ExrLayerRequest> req;
+  for (const auto& l : layers) req.push_back({l});
+  return read_exr_channels(path, req, meta);
 }
 
 Image read_image(const std::string& path, ImageMetadata* meta, int min_channels) {

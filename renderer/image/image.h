@@ -57,22 +57,38 @@ struct ImageHeader {
 };
 ImageHeader read_image_header(const std::string& path);
 
-/// One RGB layer of a multi-layer EXR, in OpenEXR's channel naming: name "" is the plain
-/// R, G, B channels, name "variance" the channels variance.R, variance.G, variance.B.
+/// One layer of a multi-layer EXR, in OpenEXR's channel naming: name "" is the plain R, G, B
+/// channels, name "variance" the channels variance.R, variance.G, variance.B. `channels` names
+/// the image's channels in order, one letter each ("Y" with name "variance": variance.Y).
 struct ExrLayer {
   std::string name;
-  const Image* image = nullptr;  ///< 3 channels, every layer the same size
+  const Image* image = nullptr;  ///< channels.size() channels, every layer the same size
+  std::string channels = "RGB";
 };
-/// Float EXR with several RGB layers and metadata (temporary + rename, like write_exr).
+/// Float EXR with several layers and metadata (temporary + rename, like write_exr).
 void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& layers, const ImageMetadata& meta = {});
 /// The named RGB layers of an EXR, found by channel name, in the order asked, with the file's
 /// metadata. Throws facet::Error naming the path and the first channel it lacks.
 std::vector<Image> read_exr_layers(const std::string& path, const std::vector<std::string>& layers,
                                    ImageMetadata* meta = nullptr);
+/// The general form: layers with the given channel letters; an `optional` layer the file lacks
+/// comes back as an empty Image (width 0).
+struct ExrLayerRequest {
+  std::string name;
+  std::string channels = "RGB";
+  bool optional = false;
+};
+std::vector<Image> read_exr_channels(const std::string& path, const std::vector<ExrLayerRequest>& layers,
+                                     ImageMetadata* meta = nullptr);
 
 /// sRGB transfer function (linear → display) for one value in [0, 1].
 float srgb_encode(float linear);
 /// Rec. 709 / sRGB luminance of linear RGB.
 inline float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
+/// The same in double, of anything indexable by 0, 1, 2.
+template <class Rgb3>
+double luminance_of(const Rgb3& rgb) {
+  return 0.2126 * double(rgb[0]) + 0.7152 * double(rgb[1]) + 0.0722 * double(rgb[2]);
+}
 
 }  // namespace facet::render

@@ -75,13 +75,15 @@ void check_render_outputs(const std::string& stem_in, const std::string& what) {
 }
 
 void write_render_files(const std::string& stem_in, const Image& mean, const Image& variance,
-                        const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs) {
+                        const Image& luminance_variance, const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs) {
   const std::string stem = render_stem(stem_in);
   OutputFiles out;
   for (const auto& in : inputs) out.add_input(in, "an input");
   std::string exr = out.add(stem + ".exr", "the render's EXR", true);
   std::string png = out.add(stem + ".png", "the render's PNG", true);
-  write_exr_layers(exr, {{"", &mean}, {kVarianceLayer, &variance}}, meta);
+  std::vector<ExrLayer> layers = {{"", &mean}, {kVarianceLayer, &variance}};
+  if (luminance_variance.width > 0) layers.push_back({kVarianceLayer, &luminance_variance, "Y"});
+  write_exr_layers(exr, layers, meta);
   write_png_srgb(png, mean, exposure);
   out.commit();
 }
@@ -93,12 +95,13 @@ RenderFile read_render_file(const std::string& path) {
   f.path = path;
   std::vector<Image> layers;
   try {
-    layers = read_exr_layers(path, {"", kVarianceLayer}, &f.meta);
+    layers = read_exr_channels(path, {{""}, {kVarianceLayer}, {kVarianceLayer, "Y", true}}, &f.meta);
   } catch (const Error& e) {
     throw Error(str(e.what(), " (not a render EXR written by facet render or facet merge)"));
   }
   f.mean = std::move(layers[0]);
   f.variance = std::move(layers[1]);
+  f.luminance_variance = std::move(layers[2]);
   return f;
 }
 

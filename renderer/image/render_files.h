@@ -1,7 +1,9 @@
 // The files of a render, as `facet render` writes them and `facet merge` reads them back:
-//   STEM.exr  float, two RGB layers — R, G, B: the mean over the samples (linear sRGB) and
-//             variance.R, variance.G, variance.B: the per-sample variance of one sample's RGB
-//             (divide by spp for the mean's) — and facet:* metadata (see below);
+//   STEM.exr  float, two layers — R, G, B: the mean over the samples (linear sRGB) and
+//             variance.R, variance.G, variance.B, variance.Y: the per-sample variance of one
+//             sample's RGB and of its luminance Y (divide by spp for the mean's; Y's includes
+//             the channels' covariances, which the noise-corrected comparison needs) — and
+//             facet:* metadata (see below);
 //   STEM.png  8-bit sRGB of the mean at the film's exposure.
 // The mean, the variance and the sample count of every pixel are what an exact merge of
 // renders of disjoint sample ranges needs (Chan, Golub & LeVeque 1979, see render_merge.h).
@@ -51,16 +53,18 @@ std::string render_stem(const std::string& path);
 void check_render_outputs(const std::string& stem, const std::string& what);
 
 /// Write STEM.exr (mean + variance layers, metadata) and STEM.png (sRGB at `exposure`
-/// stops); folders are created. Both are written to temporaries first and renamed into place
+/// stops); folders are created. `luminance_variance` (1 channel) may be empty: the file then
+/// has no variance.Y. Both are written to temporaries first and renamed into place
 /// only when both were written, so a failure leaves an existing STEM.exr and STEM.png as they
 /// were. `inputs` (e.g. the parts of a merge) may not be overwritten.
 void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
-                        const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs = {});
+                        const Image& luminance_variance, const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs = {});
 
 /// A render's EXR read back: both layers and the metadata.
 struct RenderFile {
   std::string path;
   Image mean, variance;
+  Image luminance_variance;  ///< variance.Y; empty (width 0) in files written before it existed
   ImageMetadata meta;
 };
 /// Throws facet::Error naming the path (missing file, not an image, no variance layer).

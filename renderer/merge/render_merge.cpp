@@ -72,6 +72,7 @@ RenderPart read_render_part(const std::string& path) {
   for (const char* c : {"R", "G", "B", "variance.R", "variance.G", "variance.B"})
     if (std::find(h.channels.begin(), h.channels.end(), c) == h.channels.end())
       fail(path, ": no channel ", c, " (not a render EXR written by facet render or facet merge)");
+  p.has_luminance_variance = std::find(h.channels.begin(), h.channels.end(), "variance.Y") != h.channels.end();
   p.spp = need_integer(p, "facet:spp", 1);
   p.ranges = parse_sample_ranges(need(p, "facet:sample_ranges"), path + ": metadata facet:sample_ranges");
   int64_t held = 0;
@@ -135,6 +136,10 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
   const int w = parts[0].width, h = parts[0].height;
   const size_t values = size_t(w) * h * 3;
   std::vector<double> mean(values, 0.0), m2(values, 0.0);
+  // Luminance: its mean is that of the RGB means (Y is linear); its M2 is pooled alike.
+  const bool with_y = std::all_of(parts.begin(), parts.end(), [](const RenderPart& p) { return p.has_luminance_variance; });
+  const size_t pixels = size_t(w) * h;
+  std::vector<double> ymean(with_y ? pixels : 0, 0.0), ym2(with_y ? pixels : 0, 0.0);
   double n = 0;
   for (const auto& part : parts) {
     RenderFile f = read_render_file(part.path);
@@ -147,6 +152,13 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
              " and variance ", v, " (expected finite values and a variance ≥ 0)");
       }
     }
+    if (with_y)
+      for (size_t p = 0; p < pixels; ++p) {
+        float v = f.luminance_variance.pixels[p];
+        if (!std::isfinite(v) || v < 0.f)
+          fail(part.path, ": pixel (", p % w, ", ", p / w, ") channel variance.Y is ", v,
+               " (expected a finite variance ≥ 0)");
+      }
     const double nb = double(part.spp);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, values, 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -155,6 +167,12 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
         m2[i] = m.m2;
       }
     });
+    for (size_t p = 0; p < ymean.size(); ++p) {
+      Moments m = pool({n, ymean[p], ym2[p]},
+                       {nb, luminance_of(&f.mean.pixels[3 * p]), (nb - 1) * double(f.luminance_variance.pixels[p])});
+      ymean[p] = m.mean;
+      ym2[p] = m.m2;
+    }
     n += nb;
   }
 
@@ -165,6 +183,10 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
   for (size_t i = 0; i < values; ++i) {
     out.mean.pixels[i] = float(mean[i]);
     out.variance.pixels[i] = n > 1 ? float(m2[i] / (n - 1)) : 0.f;
+  }
+  if (with_y) {
+    out.luminance_variance = Image(w, h, 1);
+    for (size_t p = 0; p < pixels; ++p) out.luminance_variance.pixels[p] = n > 1 ? float(ym2[p] / (n - 1)) : 0.f;
   }
   double seconds = 0;
   uint64_t rays = 0;
@@ -194,7 +216,7 @@ MergedRender merge_render_files(const std::vector<std::string>& paths) {
 }
 
 void write_merged_render(const MergedRender& m, const std::string& stem) {
-  write_render_files(stem, m.mean, m.variance, m.meta, m.exposure, m.parts);
+  write_render_files(stem, m.mean, m.variance, m.luminance_variance, m.meta, m.exposure, m.parts);
 }
 
 }  // namespace facet::render

@@ -38,6 +38,7 @@ struct RenderPart {
   int64_t spp = 0;
   std::vector<SampleRange> ranges;
   ImageMetadata meta;
+  bool has_luminance_variance = false;  ///< variance.Y is there (files since it existed)
 };
 /// Throws facet::Error naming the path and the key (missing file, not a facet render, ...).
 RenderPart read_render_part(const std::string& path);
@@ -49,6 +50,7 @@ void check_render_parts(const std::vector<RenderPart>& parts);
 
 struct MergedRender {
   Image mean, variance;  ///< as RenderResult::image and ::variance
+  Image luminance_variance;  ///< as RenderResult::luminance_variance; empty unless every part has it
   ImageMetadata meta;    ///< the shared keys; spp, first sample, ranges, NaN, time, rays summed
   float exposure = 0.f;
   int64_t spp = 0;

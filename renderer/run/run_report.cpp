@@ -100,9 +100,34 @@ std::string run_report_markdown(const json& r) {
               " | ", x.value("nan_samples", 0), " |\n");
   }
   md += "\n";
+  if (r.contains("compression_error")) {
+    const json& b = r["compression_error"];
+    const json& o = b["object"];
+    md += "![measured | compressed | compression error](side_by_side.png)\n\n";
+    md += "## Compression error, apart from Monte-Carlo noise\n\n";
+    md += str("The compressed render (", r["compressed_render"].value("spp", 0), " spp) against the ",
+              r["high_spp_reference_render"].value("spp", 0),
+              "-spp measured render (another seed: independent noise). Object pixels: **",
+              fmt("%.1f %%", 100 * num(o, "compression_error_rms")), "** relative RMS (95 % interval ",
+              fmt("%.1f", 100 * o["interval_95"][0].get<double>()), "–", fmt("%.1f %%", 100 * o["interval_95"][1].get<double>()),
+              "; it bounds the mean relative error), of an observed ", fmt("%.1f %%", 100 * num(o, "observed_rms")),
+              " of which the noise of the two renders explains ", fmt("%.1f %%", 100 * num(o, "noise_rms")), ".\n\n");
+    md += b.value("method", std::string()) + "\n";
+    md += r.value("compression_error_markdown", std::string()) + "\n";
+    if (r.contains("noise_self_check")) {
+      const json& c = r["noise_self_check"]["object"];
+      bool ok = !c.value("significant", true);
+      md += str("Noise self-check: the measured render (same spp as the compressed one) against the same "
+                "high-spp render reads ", fmt("%.2f %%", 100 * num(c, "compression_error_rms")), " (95 % interval ",
+                fmt("%.2f", 100 * c["interval_95"][0].get<double>()), "–", fmt("%.2f %%", 100 * c["interval_95"][1].get<double>()),
+                "): ", ok ? "zero within its interval, as it must." : "**NOT zero: the noise estimate is off; the figures above are suspect.**",
+                "\n\n");
+    }
+    md += "![compression error | noise floor](compression_error.png)\n\n";
+  }
   if (r.contains("comparison")) {
-    md += "![measured | compressed | relative error](side_by_side.png)\n\n";
-    md += "## Image error (compressed against measured, same spp and seed)\n\n";
+    md += "## Image error, noise included (compressed against measured, same spp and seed)\n\n";
+    md += "What the two images show side by side: Monte-Carlo noise and compression error together.\n\n";
     md += r.value("comparison_markdown", std::string()) + "\n";
     md += r.value("comparison_method", std::string()) + "\n\n";
     md += "![relative-error heatmap](heatmap.png)\n\n";
@@ -114,17 +139,26 @@ std::string run_report_markdown(const json& r) {
   }
   if (r.contains("sweep")) {
     md += "## Error against run time\n\n";
-    md += "Each material rendered at 1, 2, 4, … spp with a different seed, its mean relative error "
-          "measured against the high-spp measured render: the measured curve falls with spp "
-          "(Monte-Carlo noise, ∝ 1/√spp, down to the high-spp render's own noise), the compressed "
-          "curve levels off at the compression error.\n\n";
+    md += "Each material rendered at 1, 2, 4, … spp with a different seed, its relative RMS error "
+          "(noise included) measured against the high-spp measured render: the measured curve falls "
+          "with spp (Monte-Carlo noise, ∝ 1/√spp) down to the high-spp render's own noise (the floor "
+          "line); the compressed curve levels off near the compression error (the other line). From "
+          "2 spp on, each render's noise-removed compression error is listed: it must not depend on spp.\n\n";
     md += "![error against time](error_vs_time.png)\n\n";
-    md += "| material | spp | time | mean rel. error | median | RMSE |\n|---|---|---|---|---|---|\n";
-    for (const json& s : r["sweep"])
+    md += "| material | spp | time | rel. RMS (noise incl.) | compression error (95 % interval) | mean rel. error | median |\n"
+          "|---|---|---|---|---|---|---|\n";
+    for (const json& s : r["sweep"]) {
+      std::string ce = "–";
+      if (s.contains("compression_error")) {
+        const json& c = s["compression_error"];
+        ce = fmt("%.2f %%", 100 * num(c, "rms")) + " (" + fmt("%.2f", 100 * c["interval_95"][0].get<double>()) + "–" +
+             fmt("%.2f %%", 100 * c["interval_95"][1].get<double>()) + ")";
+      }
       md += str("| ", s.value("material", std::string()), " | ", s.value("spp", 0), " | ",
-                fmt("%.3f s", num(s, "seconds")), " | ", fmt("%.2f %%", 100 * num(s, "mean_relative_error")),
-                " | ", fmt("%.2f %%", 100 * num(s, "median_relative_error")), " | ",
-                fmt("%.4g", num(s, "rmse")), " |\n");
+                fmt("%.3f s", num(s, "seconds")), " | ", fmt("%.2f %%", 100 * num(s, "observed_relative_rms")), " | ", ce,
+                " | ", fmt("%.2f %%", 100 * num(s, "mean_relative_error")), " | ",
+                fmt("%.2f %%", 100 * num(s, "median_relative_error")), " |\n");
+    }
     md += "\n";
   }
   if (r.contains("fit_plot")) {

@@ -3,18 +3,24 @@
 //  2. fit each measured material or reuse its cached fit (compress::fit_cached);
 //  3. load the scene again with every measured material swapped for its fit (the BRDFs of
 //     step 2, handed over in SceneOptions::fitted: no second hash of the file, no reload);
-//  4. render reference and compressed at the same spp and seed; compare them;
-//  5. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
-//     its error against the reference image (the "high-spp render of the measured material");
-//  6. plots (gnuplot) and report.md / report.json.
+//  4. render reference and compressed at the same spp and seed; compare them (noise included);
+//  5. render the measured material at high spp with another seed, and estimate the compression
+//     error apart from the noise (bias_estimate.h) — and, as a self-check, the measured
+//     render's against it, which must read zero;
+//  6. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
+//     its error against the high-spp render;
+//  7. plots (gnuplot) and report.md / report.json.
 #include "renderer/run/scene_run.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "brdf/util/error.h"
 #include "compress/fit_cache.h"
+#include "renderer/compare/bias_estimate.h"
 #include "renderer/compare/compare_report.h"
 #include "renderer/compare/gnuplot.h"
 #include "renderer/compare/heatmap.h"
@@ -127,30 +133,44 @@ json run_scene(const RunOptions& opt) {
   write_render_outputs(rc, compressed, out + "/compressed");
   report["compressed_render"] = render_json(rc);
 
+  // Which pixels show the material, and which of them are near grazing, from a render of its
+  // own seed: a mask taken from any render compared below would select pixels by that render's
+  // own noise (an edge pixel enters when its samples happened to hit the object), a bias the
+  // noise-removed estimate would then report as compression error. Coverage and cosines do
+  // not depend on the BRDF, so the (faster) compressed scene gives them.
+  RenderOptions po = ro;
+  po.spp = std::clamp(spp / 4, 4, 16);
+  po.seed = int64_t(seed + 31337ull);
+  po.label = "pixel classification";
+  for (size_t i = 0; i < ro.mask_materials.size(); ++i)
+    if (compressed.materials.size() != reference.materials.size() ||
+        compressed.materials[ro.mask_materials[i]].name != reference.materials[ro.mask_materials[i]].name)
+      fail(opt.scene, ": the compressed scene's materials differ from the reference's");
+  RenderResult classes = render::render(compressed, po);
   PixelMasks masks;
-  masks.object = object_mask(rr);
-  masks.object_name = "pixels of the reference render showing a measured material";
-  masks.grazing = grazing_from_cosines(rr.cos_view, rr.cos_light, "reference render cosines");
+  masks.object = object_mask(classes);
+  masks.object_name = str("pixels showing a measured material (at least half of ", po.spp,
+                          " samples of a render with its own seed)");
+  masks.grazing = grazing_from_cosines(classes.cos_view, classes.cos_light, "pixel classification render cosines");
   CompareOptions copt;
   copt.reference_name = out + "/reference.exr";
   copt.compressed_name = out + "/compressed.exr";
   CompareResult cmp = compare_images(rr.image, rc.image, copt, masks);
   HeatmapScale scale = auto_scale(cmp.all.p99, false);
   FigureText text;
-  text.title = "measured (reference) vs compressed, " + std::to_string(spp) + " spp";
+  text.title = "measured (reference) vs compressed, " + std::to_string(spp) + " spp, noise included";
   text.reference_title = "measured";
   text.compressed_title = "compressed (" + opt.preset + ")";
   write_heatmap_png(out + "/heatmap.png", cmp, scale, text);
-  write_side_by_side_png(out + "/side_by_side.png", rr.image, rc.image, cmp, scale,
-                         reference.film.exposure, text);
   report["comparison"] = cmp;
   report["comparison_markdown"] = markdown_table(cmp);
   report["comparison_method"] = describe_method(cmp);
   report["heatmap_scale"] = {{"lo", scale.lo}, {"hi", scale.hi}, {"log", scale.log}, {"rule", scale.rule}};
 
-  // 5. Error against run time: both materials at 1, 2, 4, … spp with another seed, each
-  // against a high-spp render of the measured material (same mask and absolute floor as the
-  // comparison above).
+  // 5. The compression error apart from noise (bias_estimate.h): the compressed render against
+  // a high-spp measured render with another seed (independent samples; the reference above
+  // shares the compressed render's seed, so their noise is correlated). The same estimate for
+  // the measured render against it is the noise self-check: it must read zero within its interval.
   int truth_spp = opt.truth_spp > 0 ? opt.truth_spp : 4 * spp;
   RenderOptions to = ro;
   to.spp = truth_spp;
@@ -159,6 +179,35 @@ json run_scene(const RunOptions& opt) {
   RenderResult truth = render::render(reference, to);
   write_render_outputs(truth, reference, out + "/reference_high_spp");
   report["high_spp_reference_render"] = render_json(truth);
+  auto noisy = [](const RenderResult& r, const std::string& name) {
+    return noisy_luminance({name, &r.image, &r.variance, &r.luminance_variance, r.spp});
+  };
+  const NoisyLuminance nl_truth = noisy(truth, out + "/reference_high_spp.exr");
+  BiasResult bias = estimate_bias(nl_truth, noisy(rc, out + "/compressed.exr"), masks.object, masks.grazing, cmp.floor);
+  BiasResult self_check = estimate_bias(nl_truth, noisy(rr, out + "/reference.exr"), masks.object, masks.grazing, cmp.floor);
+  report["compression_error"] = bias;
+  report["compression_error_markdown"] = bias_markdown_table(bias);
+  report["noise_self_check"] = self_check;
+  report["noise_self_check_markdown"] = bias_markdown_table(self_check);
+  {
+    std::vector<float> shown;
+    for (size_t i = 0; i < bias.bias_map.size(); ++i)
+      if (masks.object[i]) shown.push_back(std::max(bias.bias_map[i], bias.noise_map[i]));
+    std::sort(shown.begin(), shown.end());
+    HeatmapScale bscale = auto_scale(shown.empty() ? 0.0 : percentile_sorted(shown, 0.99), false);
+    write_bias_maps_png(out + "/compression_error.png", bias, bscale,
+                        "compression error apart from noise: compressed (" + opt.preset + ", " + std::to_string(spp) +
+                            " spp) against measured (" + std::to_string(truth_spp) + " spp, another seed)");
+    // The side-by-side figure's third panel is the compression error, not the noise.
+    CompareResult shown_cmp = cmp;
+    shown_cmp.relative_error = bias.bias_map;
+    FigureText st = text;
+    st.title = "measured | compressed (" + std::to_string(spp) + " spp) | compression error, noise removed";
+    st.heatmap_title = "compression error (noise removed)";
+    st.caption = bias_caption(bias, bscale);
+    write_side_by_side_png(out + "/side_by_side.png", rr.image, rc.image, shown_cmp, bscale, reference.film.exposure, st);
+    report["compression_error_scale"] = {{"lo", bscale.lo}, {"hi", bscale.hi}, {"log", bscale.log}, {"rule", bscale.rule}};
+  }
   {
     CompareOptions tco = copt;
     tco.reference_name = out + "/reference_high_spp.exr";
@@ -168,6 +217,10 @@ json run_scene(const RunOptions& opt) {
     report["comparison_against_high_spp"] = c;
     report["comparison_against_high_spp_markdown"] = markdown_table(c);
   }
+
+  // 6. Error against run time: both materials at 1, 2, 4, … spp with another seed, each
+  // against the high-spp measured render: the observed relative RMS (noise included) and, from
+  // 2 spp on, the noise-removed estimate (which should not depend on spp).
   int sweep_max = opt.sweep_max_spp > 0 ? opt.sweep_max_spp : spp;
   CompareOptions sweep_opt = copt;
   sweep_opt.floor_absolute = cmp.floor;
@@ -183,21 +236,32 @@ json run_scene(const RunOptions& opt) {
       so2.spp = s;
       so2.progress = false;
       RenderResult r = render::render(scene, so2);
+      const std::string name = str(which == 0 ? "measured" : "compressed", " sweep render at ", s, " spp");
       CompareOptions co = sweep_opt;
-      co.compressed_name = str(which == 0 ? "measured" : "compressed", " sweep render at ", s, " spp");
+      co.compressed_name = name;
       CompareResult c = compare_images(truth.image, r.image, co, sweep_masks);
+      BiasResult b = estimate_bias(nl_truth, noisy(r, name), masks.object, {}, cmp.floor);
       (which == 0 ? s_ref : s_cmp).x.push_back(r.seconds);
-      (which == 0 ? s_ref : s_cmp).y.push_back(std::max(c.all.mean, 1e-6));
-      sweep.push_back({{"material", which == 0 ? "measured" : "compressed"}, {"spp", s},
-                       {"seconds", r.seconds}, {"mean_relative_error", c.all.mean},
-                       {"median_relative_error", c.all.median}, {"rmse", c.all.rmse}});
+      (which == 0 ? s_ref : s_cmp).y.push_back(std::max(b.all.observed_rms(), 1e-6));
+      json row = {{"material", which == 0 ? "measured" : "compressed"}, {"spp", s},
+                  {"seconds", r.seconds}, {"mean_relative_error", c.all.mean},
+                  {"median_relative_error", c.all.median}, {"rmse", c.all.rmse},
+                  {"observed_relative_rms", b.all.observed_rms()}};
+      if (s >= 2)  // a sample variance needs two samples
+        row["compression_error"] = {{"rms", b.all.bias_rms()}, {"interval_95", {b.all.bias_rms_lo(), b.all.bias_rms_hi()}}};
+      sweep.push_back(row);
     }
   }
   report["sweep"] = sweep;
+  std::vector<PlotLevel> levels;
+  if (bias.all.bias_rms() > 0) levels.push_back({"compression error (noise removed)", bias.all.bias_rms()});
+  if (bias.all.noise_ms_reference > 0)
+    levels.push_back({"noise of the " + std::to_string(truth_spp) + "-spp measured render (floor)",
+                      std::sqrt(bias.all.noise_ms_reference)});
   write_error_vs_time_plot(out + "/error_vs_time.png", {s_ref, s_cmp},
-                           "mean relative error vs a " + std::to_string(truth_spp) +
+                           "relative RMS error vs a " + std::to_string(truth_spp) +
                                "-spp measured render, against render time",
-                           "mean relative error");
+                           "relative RMS error (noise included)", levels);
 
   // The fit's error against fit time: E / E_data per sweep for a few bands.
   LinePlot fp;

@@ -146,3 +146,51 @@ TEST_CASE("facet compare: bad inputs fail naming the file and write nothing", "[
   CHECK_THAT(r.err, Contains(bad) && Contains(expect));
   CHECK(test::folder_entries(dir) == inputs);  // no output, no temporary
 }
+
+TEST_CASE("facet compare: independent renders give the compression error apart from noise", "[app]") {
+  // A diffuse sphere under a uniform environment has radiance ρ·L exactly: reflectance 0.55
+  // against 0.5 is a 10 % error at every fully covered pixel (edge pixels mix in the
+  // environment and read less: the object figure lies between 0 and 10 %).
+  std::string dir = test::scratch_dir("cli_compare_bias");
+  auto scene = [&](const std::string& name, double rho) {
+    std::ofstream(dir + "/" + name) << R"({
+      "camera": {"position": [0, 0, 3.2], "look_at": [0, 0, 0], "fov": 30},
+      "film": {"width": 24, "height": 24, "lambda_min": 400, "lambda_max": 700},
+      "integrator": {"spp": 32, "max_depth": 3, "seed": 1},
+      "materials": {"m": {"type": "diffuse", "reflectance": )" << rho << R"(}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "m"}],
+      "environment": {"type": "constant", "radiance": 1.0}
+    })";
+  };
+  scene("a.json", 0.5);
+  scene("b.json", 0.55);
+  REQUIRE(test::run_facet({"render", "a.json", "-o", "A"}, dir).status == 0);
+  REQUIRE(test::run_facet({"render", "b.json", "-o", "Bsame"}, dir).status == 0);
+  REQUIRE(test::run_facet({"render", "b.json", "-o", "B", "--seed", "7"}, dir).status == 0);
+
+  SECTION("another seed: the estimate, its figure and its JSON") {
+    auto r = test::run_facet({"compare", "A.exr", "B.exr", "--bias-map", "bias.png", "--json", "s.json"}, dir);
+    INFO(r.out << r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.out, Contains("Compression error apart from noise") && Contains("variance.Y"));
+    CHECK(std::filesystem::file_size(dir + "/bias.png") > 1000);
+    nlohmann::json j = read_json(dir + "/s.json");
+    const auto& o = j["compression_error"]["object"];
+    double lo = o["interval_95"][0].get<double>(), hi = o["interval_95"][1].get<double>();
+    // Every object pixel's relative error is ≤ 10 % (edge pixels less), and most are full
+    // pixels of the sphere: the estimate lies between 5 % and 10 % within its interval.
+    CHECK(hi >= 0.05);
+    CHECK(lo <= 0.10);
+    CHECK(o["significant"].get<bool>());
+    CHECK(o["noise_rms"].get<double>() > 0);
+  }
+  SECTION("one seed and the same samples: correlated noise, so no estimate — and --bias-map is refused") {
+    auto r = test::run_facet({"compare", "A.exr", "Bsame.exr"}, dir);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.out, Contains("correlated") && Contains("--seed"));
+    auto refused = test::run_facet({"compare", "A.exr", "Bsame.exr", "--bias-map", "x.png"}, dir);
+    CHECK(refused.status != 0);
+    CHECK_THAT(refused.err, Contains("--bias-map") && Contains("correlated"));
+    CHECK_FALSE(std::filesystem::exists(dir + "/x.png"));
+  }
+}

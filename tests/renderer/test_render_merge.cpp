@@ -135,12 +135,27 @@ TEST_CASE("samples 0-8 and 8-16 merge to the 16-spp render: mean and variance to
   CHECK(m.nan_samples == a.nan_samples + b.nan_samples);
   CHECK(m.exposure == 0.5f);
   check_merge_matches(a, b, m.mean, m.variance, single);
+  // The luminance variance (variance.Y) pools alike: each part's Y mean is that of its float
+  // RGB means (Y is linear), which the same bounds cover (the weights sum to 1).
+  REQUIRE(m.luminance_variance.pixel_count() == single.luminance_variance.pixel_count());
+  double worst_y = 0;
+  for (size_t p = 0; p < m.luminance_variance.pixel_count(); ++p) {
+    Tolerance t = merge_tolerance(a.spp, luminance_of(&a.image.pixels[3 * p]), a.luminance_variance.pixels[p], b.spp,
+                                  luminance_of(&b.image.pixels[3 * p]), b.luminance_variance.pixels[p],
+                                  luminance_of(&single.image.pixels[3 * p]), single.luminance_variance.pixels[p]);
+    double ev = std::abs(double(m.luminance_variance.pixels[p]) - single.luminance_variance.pixels[p]);
+    worst_y = std::max(worst_y, t.variance > 0 ? ev / t.variance : (ev > 0 ? INFINITY : 0.0));
+  }
+  INFO("worst variance.Y error / bound " << worst_y);
+  CHECK(worst_y <= 1.0);
+  CHECK(bf.luminance_variance.pixels == b.luminance_variance.pixels);
 
   // The merged files read back as they were pooled.
   write_merged_render(m, dir + "/out/merged");
   RenderFile back = read_render_file(dir + "/out/merged.exr");
   CHECK(back.mean.pixels == m.mean.pixels);
   CHECK(back.variance.pixels == m.variance.pixels);
+  CHECK(back.luminance_variance.pixels == m.luminance_variance.pixels);
   CHECK(back.meta["facet:sample_ranges"] == "0-16");
   CHECK(std::filesystem::exists(dir + "/out/merged.png"));
 }

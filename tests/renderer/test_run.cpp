@@ -47,7 +47,7 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   nlohmann::json r = render::run_scene(opt);
   for (const char* f : {"reference.exr", "reference.png", "compressed.exr", "compressed.png",
                         "reference_high_spp.exr", "heatmap.png", "side_by_side.png",
-                        "error_vs_time.png", "report.md", "report.json"})
+                        "error_vs_time.png", "compression_error.png", "report.md", "report.json"})
     CHECK(fs::exists(opt.out_dir + "/" + f));
   REQUIRE(r["fits"].size() == 1);
   CHECK_FALSE(r["fits"][0]["reused_from_cache"].get<bool>());
@@ -64,9 +64,21 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   CHECK(fr["error"]["rest"]["nrmse_cos"].get<double>() < 0.1);
   CHECK(fr["error"]["peak"]["nrmse_cos"].get<double>() < 0.1);
   CHECK(fr.contains("bound"));
-  // (The images' error at these spp is Monte-Carlo noise, and the factored model's sampler is
-  // the noisier of the two here, so an image threshold needs the noise apart from the bias:
-  // issue 10's instrument.)
+  // The noise self-check — the measured render against the high-spp one, another seed — reads
+  // zero within 3 standard errors (the pixel classification comes from a render of its own
+  // seed, so no pixel is selected by the compared renders' noise); the compressed render's
+  // compression error is reported with its interval, and every sweep render from 2 spp on too.
+  const auto& self = r["noise_self_check"]["object"];
+  INFO("self-check " << self.dump());
+  CHECK(std::abs(self["mean_square"].get<double>()) <= 3 * self["mean_square_se"].get<double>());
+  const auto& ce = r["compression_error"]["object"];
+  CHECK(ce["interval_95"][0].get<double>() <= ce["compression_error_rms"].get<double>());
+  CHECK(ce["noise_rms"].get<double>() > 0);
+  for (const auto& row : r["sweep"]) CHECK(row.contains("compression_error") == (row["spp"].get<int>() >= 2));
+  std::ifstream md(opt.out_dir + "/report.md");
+  std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("Compression error, apart from Monte-Carlo noise") &&
+                       Catch::Contains("zero within its interval"));
 
   nlohmann::json again = render::run_scene(opt);
   CHECK(again["fits"][0]["reused_from_cache"].get<bool>());
