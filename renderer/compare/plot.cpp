@@ -66,7 +66,7 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
     << "set title " << gnuplot_text(p.title) << "\n"
     << "set xlabel " << gnuplot_text(p.x_label) << "\n"
     << "set ylabel " << gnuplot_text(p.y_label) << "\n"
-    << "set key outside right top box spacing 1.4 Left reverse\n"
+    << "set key inside right top box opaque spacing 1.2 Left reverse\n"
     << "set grid xtics ytics mxtics mytics lt 1 lc rgb '#c8c8c8' lw 1, lt 1 lc rgb '#ececec' lw 1\n"
     << "set format x '%g'\nset format y '%g'\n";
   if (p.log_x) g << "set logscale x\n";

@@ -1,6 +1,7 @@
 // Markdown and JSON reports of `facet run` (see run_report.h).
 #include "renderer/run/run_report.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "brdf/util/error.h"
@@ -115,12 +116,17 @@ std::string run_report_markdown(const json& r) {
     md += b.value("method", std::string()) + "\n";
     md += r.value("compression_error_markdown", std::string()) + "\n";
     if (r.contains("noise_self_check")) {
+      // The check is two-sided: the noise estimate can be off either way.
       const json& c = r["noise_self_check"]["object"];
-      bool ok = !c.value("significant", true);
-      md += str("Noise self-check: the measured render (same spp as the compressed one) against the same "
-                "high-spp render reads ", fmt("%.2f %%", 100 * num(c, "compression_error_rms")), " (95 % interval ",
-                fmt("%.2f", 100 * c["interval_95"][0].get<double>()), "–", fmt("%.2f %%", 100 * c["interval_95"][1].get<double>()),
-                "): ", ok ? "zero within its interval, as it must." : "**NOT zero: the noise estimate is off; the figures above are suspect.**",
+      const double ms = num(c, "mean_square"), se = num(c, "mean_square_se");
+      const double t = se > 0 ? ms / se : 0.0;
+      const bool ok = std::abs(t) <= 3.0;
+      md += str("Noise self-check: the measured render (same spp as the compressed one) against the same high-spp "
+                "render must read zero. Its mean square relative difference with the noise removed is ",
+                fmt("%.2e", ms), " ± ", fmt("%.1e", se), " (", fmt("%+.1f", t), " standard errors; the noise's own is ",
+                fmt("%.2e", num(c, "noise_rms") * num(c, "noise_rms")), "): ",
+                ok ? "zero within 3 standard errors, as it must be."
+                   : "**not zero within 3 standard errors: the noise estimate is off, and so are the figures above.**",
                 "\n\n");
     }
     md += "![compression error | noise floor](compression_error.png)\n\n";

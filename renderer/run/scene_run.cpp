@@ -259,8 +259,8 @@ json run_scene(const RunOptions& opt) {
     levels.push_back({"noise of the " + std::to_string(truth_spp) + "-spp measured render (floor)",
                       std::sqrt(bias.all.noise_ms_reference)});
   write_error_vs_time_plot(out + "/error_vs_time.png", {s_ref, s_cmp},
-                           "relative RMS error vs a " + std::to_string(truth_spp) +
-                               "-spp measured render, against render time",
+                           "relative RMS error against render time (vs a " + std::to_string(truth_spp) +
+                               "-spp measured render)",
                            "relative RMS error (noise included)", levels);
 
   // The fit's error against fit time: E / E_data per sweep for a few bands.

@@ -78,7 +78,7 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   std::ifstream md(opt.out_dir + "/report.md");
   std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   CHECK_THAT(text, Catch::Contains("Compression error, apart from Monte-Carlo noise") &&
-                       Catch::Contains("zero within its interval"));
+                       Catch::Contains("zero within 3 standard errors"));
 
   nlohmann::json again = render::run_scene(opt);
   CHECK(again["fits"][0]["reused_from_cache"].get<bool>());
