@@ -30,7 +30,7 @@ void FactoredModel::validate(const std::string& what) const {
     if (!(t.fr_max > 0)) fail(what, ": band ", b, " clamp = ", t.fr_max, " (expected > 0 or +inf)");
     check(t.D, grid.d_size(), b, "D");
     check(t.F, size_t(grid.theta_d.n), b, "F");
-    check(t.G, size_t(grid.g.n), b, "G");
+    check(t.G, grid.g_size(), b, "G");
   }
 }
 
@@ -71,6 +71,10 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
   l.td = g.theta_d.lerp(a.theta_d);
   l.gi = g.g.lerp(theta_of(wi));
   l.go = g.g.lerp(theta_of(wo));
+  if (g.g_phi.n > 1) {
+    l.gpi = g.g_phi.lerp(std::atan2(wi.y, wi.x));
+    l.gpo = g.g_phi.lerp(std::atan2(wo.y, wo.x));
+  }
   l.inv_cc = 1.f / (std::max(wi.z, 1e-6f) * std::max(wo.z, 1e-6f));
   return true;
 }
@@ -87,8 +91,10 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
 }  // namespace
 
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
-  float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) *
-               lerp1(t.G, l.gi) * lerp1(t.G, l.go) * l.inv_cc;
+  const int np = g.g_phi.n;
+  const float gg = np == 1 ? lerp1(t.G, l.gi) * lerp1(t.G, l.go)
+                           : lerp_d(t.G, np, l.gi, l.gpi) * lerp_d(t.G, np, l.go, l.gpo);
+  float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) * gg * l.inv_cc;
   return std::min(t.rho_d + spec, t.fr_max);
 }
 

@@ -38,7 +38,7 @@ struct BandTables {
   /// The largest value the model returns (a clamp; compress.h sets it to kFitBoundFactor times
   /// the band's largest data value): +inf for none.
   float fr_max = std::numeric_limits<float>::infinity();
-  std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g.n
+  std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g_size() (G: [θ node][φ node])
 };
 
 struct FactoredModel {
@@ -60,6 +60,7 @@ void validate_bands(BandKind kind, std::span<const float> wavelengths, const std
 /// Interpolation positions of one direction pair, shared by all bands.
 struct Lookup {
   Lerp th, ph, td, gi, go;
+  Lerp gpi, gpo;  ///< G's azimuth positions of wi and wo (all 0 with one azimuth node)
   float inv_cc = 0;
 };
 /// False if either direction is below the horizon (the model is 0 there).

@@ -129,7 +129,8 @@ Axis get_axis(Reader& r, const char* name) {
 uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary) {
   uint64_t nb = m.bands.size(), nd = m.grid.d_size();
   uint64_t n = kHeaderFixed + 4 + m.source.size() + 4 + summary.size() + 4 * nb + 12 * nb;  // wavelengths; ρd, ρs, clamp
-  n += nb * (vec_bytes(uint64_t(m.grid.theta_d.n), p) + vec_bytes(uint64_t(m.grid.g.n), p));
+  n += 16;  // G's azimuth axis (version 3)
+  n += nb * (vec_bytes(uint64_t(m.grid.theta_d.n), p) + vec_bytes(uint64_t(m.grid.g_size()), p));
   if (basis && basis->rank > 0) n += uint64_t(basis->rank) * vec_bytes(nd, p) + 4 * nb * basis->rank;
   else n += nb * vec_bytes(nd, p);
   return n + 8;
@@ -151,7 +152,8 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   w.put(uint8_t(p));
   w.put(uint8_t(0));
   w.put(uint32_t(use_basis ? basis->rank : 0));
-  for (const Axis* a : {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g}) put_axis(w, *a);
+  for (const Axis* a : {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g, &m.grid.g_phi})
+    put_axis(w, *a);
   w.bytes(m.source);
   w.bytes(summary);
   for (float l : m.wavelengths) w.put(l);
@@ -191,7 +193,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (std::memcmp(data.data(), kFbrdfMagic, 8) != 0) fail(path, ": bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   uint32_t version = r.get<uint32_t>("version");
-  if (version != 1 && version != kFbrdfVersion)
+  if (version < 1 || version > kFbrdfVersion)
     fail(path, ": version ", version, " (this reader knows versions 1 to ", kFbrdfVersion, ")");
   uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > kMaxBands) fail(path, ": band count ", nb, " (expected 1..", kMaxBands, ")");
@@ -216,13 +218,14 @@ FbrdfContents read_fbrdf(const std::string& path) {
   m.grid.theta_d = get_axis(r, "theta_d");
   m.grid.phi_d = get_axis(r, "phi_d");
   m.grid.g = get_axis(r, "G");
+  if (version >= 3) m.grid.g_phi = get_axis(r, "G azimuth");
   validate_grid(m.grid, path);
   m.source = r.text("source description");
   c.summary = r.text("fit summary");
   // Everything that follows has a size fixed by the header: check it before allocating.
   uint64_t nd = m.grid.d_size();
   uint64_t rest = 4ull * nb + (version >= 2 ? 12ull : 8ull) * nb +
-                  nb * (vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) + vec_bytes(uint64_t(m.grid.g.n), c.precision)) +
+                  nb * (vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) + vec_bytes(uint64_t(m.grid.g_size()), c.precision)) +
                   (rank ? rank * vec_bytes(nd, c.precision) + 4ull * nb * rank : nb * vec_bytes(nd, c.precision)) + 8;
   if (uint64_t(data.size() - r.pos) != rest)
     fail(path, ": file is ", size, " bytes but its header implies ", r.pos + rest,
@@ -244,7 +247,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
     }
   for (uint32_t b = 0; b < nb; ++b) {
     m.bands[b].F = r.vec(size_t(m.grid.theta_d.n), c.precision, str("band ", b, " F"));
-    m.bands[b].G = r.vec(size_t(m.grid.g.n), c.precision, str("band ", b, " G"));
+    m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
   }
   if (rank == 0) {
     for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = r.vec(nd, c.precision, str("band ", b, " D"));

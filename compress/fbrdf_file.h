@@ -1,14 +1,16 @@
 // The .fbrdf file: the fitted factored model, compact, versioned, checksummed.
-// Layout (little-endian), version 2 (version 1 files, without the clamp, are still read):
+// Layout (little-endian), version 3 (version 2 files, without G's azimuth axis, and version 1
+// files, without the clamp either, are still read):
 //   magic    8 bytes "FBRDF\0\0\0"
-//   u32 version (2) · u32 band count · u8 band kind (0 spectral, 1 RGB) · u8 two-sided ·
+//   u32 version (3) · u32 band count · u8 band kind (0 spectral, 1 RGB) · u8 two-sided ·
 //   u8 precision (0 f32, 1 f16) · u8 reserved (0) · u32 basis rank (0: none)
 //   5 axes (θh, φh, θd, φd, G), each: u32 nodes · u8 spacing · u8 node placement ·
-//   u8 periodic · u8 reserved · f32 lo · f32 hi
+//   u8 periodic · u8 reserved · f32 lo · f32 hi; version 3: a 6th axis, G's azimuth (one
+//   node: G of elevation only; versions 1 and 2 have that)
 //   u32 length + bytes: source description (UTF-8) · u32 length + bytes: fit summary (JSON)
 //   f32 wavelengths[bands]
 //   payload: f32 ρd[bands] · f32 ρs[bands] · f32 clamp[bands] (version 2: the largest value
-//     the model returns, > 0, +inf for none) · per band: vec F[θd nodes], vec G[G nodes] ·
+//     the model returns, > 0, +inf for none) · per band: vec F[θd nodes], vec G[G nodes × G azimuth nodes] ·
 //     rank 0: per band vec D[θh·φh nodes]; rank k: k × vec basis row[θh·φh nodes] ·
 //     f32 coefficients[bands × k]
 //     (vec: f32 values; or, at f16, one f32 scale + u16 halves of value/scale; see half.h)
@@ -29,7 +31,7 @@ namespace facet::compress {
 
 enum class Precision : uint8_t { F32 = 0, F16 = 1 };
 constexpr char kFbrdfMagic[8] = {'F', 'B', 'R', 'D', 'F', 0, 0, 0};
-constexpr uint32_t kFbrdfVersion = 2;
+constexpr uint32_t kFbrdfVersion = 3;
 
 struct FbrdfContents {
   FactoredModel model;      ///< with D decoded from the basis where there is one

@@ -17,6 +17,36 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The G nodes of sample j's incoming (out = false) or outgoing direction and their bilinear
+// weights in (θ, φ), table [θ node][φ node]; entries of weight 0 are dropped (with one φ node
+// this is the plain linear interpolation in θ, term for term). Returns how many.
+inline int g_nodes(const SampleSet& s, size_t j, bool out, int idx[4], double wt[4]) {
+  const int np = s.grid.g_phi.n;
+  const int k0 = out ? s.go0[j] : s.gi0[j];
+  const double t = out ? s.gto[j] : s.gti[j];
+  const int m0 = out ? s.gpo0[j] : s.gpi0[j], m1 = out ? s.gpo1[j] : s.gpi1[j];
+  const double u = out ? s.gpto[j] : s.gpti[j];
+  const int cand[4] = {k0 * np + m0, k0 * np + m1, (k0 + 1) * np + m0, (k0 + 1) * np + m1};
+  const double cw[4] = {(1 - t) * (1 - u), (1 - t) * u, t * (1 - u), t * u};
+  int n = 0;
+  for (int p = 0; p < 4; ++p)
+    if (cw[p] != 0 || p == 0) {
+      idx[n] = cand[p];
+      wt[n++] = cw[p];
+    }
+  return n;
+}
+
+template <class Table>
+inline double g_value(const SampleSet& s, const Table& g, size_t j, bool out) {
+  int idx[4];
+  double wt[4];
+  int n = g_nodes(s, j, out, idx, wt);
+  double v = 0;
+  for (int p = 0; p < n; ++p) v += wt[p] * g[idx[p]];
+  return v;
+}
+
 struct State {
   const SampleSet& s;
   std::vector<float> w, y;
@@ -25,9 +55,11 @@ struct State {
   double rd = 0, rs = 1;
   std::vector<uint8_t> has_d, has_f, has_g;
   std::vector<double> g_cos;  // cos θ_k / cos θ_{k-1} of the G nodes (project_g)
+  int np = 1;                 // G's azimuth nodes
 
   explicit State(const SampleSet& set) : s(set) {
     const Axis& a = s.grid.g;
+    np = s.grid.g_phi.n;
     g_cos.assign(size_t(a.n), 1.0);
     for (int k = 1; k < a.n; ++k)
       g_cos[k] = std::max(0.0, std::cos(a.node(k))) / std::max(1e-12, std::cos(a.node(k - 1)));
@@ -37,12 +69,7 @@ struct State {
 
   void compute_gg(const std::vector<double>& g, std::vector<double>& out) const {
     out.resize(s.size());
-    for (size_t j = 0; j < s.size(); ++j) {
-      double ti = s.gti[j], to = s.gto[j];
-      double gi = (1 - ti) * g[s.gi0[j]] + ti * g[s.gi0[j] + 1];
-      double go = (1 - to) * g[s.go0[j]] + to * g[s.go0[j] + 1];
-      out[j] = gi * go * s.inv_cc[j];
-    }
+    for (size_t j = 0; j < s.size(); ++j) out[j] = g_value(s, g, j, false) * g_value(s, g, j, true) * s.inv_cc[j];
   }
 
   double energy(const std::vector<double>& ggv) const {
@@ -84,70 +111,92 @@ struct State {
       if (den[m] > 0) F[m] = std::max(0.0, num[m] / den[m]);
   }
 
-  // The shape constraint on G (fitter.h): node by node from θ = 0, each G_k is clamped into
-  // [G_{k-1}·(cos θ_k / cos θ_{k-1})², G_{k-1}] (non-increasing, falling no faster than cos²).
-  // A node no valid sample touches continues its neighbour's G/cos (so the model's level at
-  // grazing beyond the data is the level at the data's edge, not a free extrapolation). A
-  // feasible table is left unchanged, so the backtracking below ends at the current G at worst.
+  // The shape constraint on G (fitter.h): column by column (each azimuth node) from θ = 0,
+  // each G_k is clamped into [G_{k-1}·(cos θ_k / cos θ_{k-1})², G_{k-1}] (non-increasing,
+  // falling no faster than cos²). The pole θ = 0 is one direction whatever the azimuth: its
+  // nodes share one value. A node no valid sample touches continues its neighbour's G/cos (so
+  // the model's level at grazing beyond the data is the level at the data's edge, not a free
+  // extrapolation). A feasible table is left unchanged, so the backtracking below ends at the
+  // current G at worst.
   void project_g(std::vector<double>& g) const {
-    int ng = int(g.size());
-    for (int k = 1; k < ng - 1; ++k) {
-      if (!has_g.empty() && !has_g[k]) g[k] = g[k - 1] * g_cos[k];  // no data: G/cos held
-      g[k] = std::clamp(g[k], g[k - 1] * g_cos[k] * g_cos[k], g[k - 1]);
+    int ng = int(g.size()) / np;
+    for (int m = 1; m < np; ++m) g[m] = g[0];
+    for (int m = 0; m < np; ++m) {
+      for (int k = 1; k < ng - 1; ++k) {
+        const size_t i = size_t(k) * np + m, prev = i - np;
+        if (!has_g.empty() && !has_g[i]) g[i] = g[prev] * g_cos[k];  // no data: G/cos held
+        g[i] = std::clamp(g[i], g[prev] * g_cos[k] * g_cos[k], g[prev]);
+      }
+      g[size_t(ng - 1) * np + m] = 0;
     }
-    g[ng - 1] = 0;
   }
 
   // Gauss-Newton step on G with backtracking; returns the new E (or E_cur if rejected).
   double update_g(int& rejected) {
-    int ng = int(G.size());
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(ng, ng);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(ng);
+    const int nn = int(G.size()), ng = nn / np;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nn, nn);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nn);
     double E_cur = 0;
     for (size_t c = 0; c < ncell(); ++c) {
       double rsd = rs * D[c];
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
         if (w[j] == 0) continue;
         double a = rsd * F[s.f_node[j]] * s.inv_cc[j];
-        int i0 = s.gi0[j], o0 = s.go0[j];
-        double ti = s.gti[j], to = s.gto[j];
-        double gi = (1 - ti) * G[i0] + ti * G[i0 + 1];
-        double go = (1 - to) * G[o0] + to * G[o0 + 1];
+        int ii[4], io[4];
+        double wi_[4], wo_[4];
+        int ni = g_nodes(s, j, false, ii, wi_), no = g_nodes(s, j, true, io, wo_);
+        double gi = 0, go = 0;
+        for (int p = 0; p < ni; ++p) gi += wi_[p] * G[ii[p]];
+        for (int p = 0; p < no; ++p) go += wo_[p] * G[io[p]];
         double r = rd + rsd * F[s.f_node[j]] * gg[j] - y[j];
         E_cur += w[j] * r * r;
-        int idx[4] = {i0, i0 + 1, o0, o0 + 1};
-        double J[4] = {a * go * (1 - ti), a * go * ti, a * gi * (1 - to), a * gi * to};
-        for (int p = 0; p < 4; ++p) {
+        int idx[8];
+        double J[8];
+        int n = 0;
+        for (int p = 0; p < ni; ++p) idx[n] = ii[p], J[n++] = a * go * wi_[p];
+        for (int p = 0; p < no; ++p) idx[n] = io[p], J[n++] = a * gi * wo_[p];
+        for (int p = 0; p < n; ++p) {
           double wj = w[j] * J[p];
           g(idx[p]) += wj * r;
-          for (int q = 0; q < 4; ++q) H(idx[p], idx[q]) += wj * J[q];
+          for (int q = 0; q < n; ++q) H(idx[p], idx[q]) += wj * J[q];
         }
       }
     }
     if (!(G[0] > 0)) return E_cur;
-    // In the ratio variables x_0 = G_0, x_k = G_k / G_{k-1} (k = 1 .. n−2) the shape constraint
-    // is a box, x_k ∈ [c_k², 1] with c_k = cos θ_k / cos θ_{k-1}: a projected Gauss-Newton step
-    // (Bertsekas 1982) on them. J: ∂G_k/∂x_j = G_k / x_j for j <= k.
-    int nx = ng - 1;
+    // In the ratio variables — x_0 = G_0 (the pole, shared by every azimuth), x_{k,m} =
+    // G_{k,m} / G_{k-1,m} (k = 1 .. n−2) — the shape constraint is a box, x_{k,m} ∈ [c_k², 1]
+    // with c_k = cos θ_k / cos θ_{k-1}: a projected Gauss-Newton step (Bertsekas 1982) on them.
+    // J: ∂G_{k,m}/∂x_0 = G_{k,m} / x_0 and ∂G_{k,m}/∂x_{j,m} = G_{k,m} / x_{j,m} for j <= k.
+    const int nr = (ng - 1) * np;  // G nodes that vary (the horizon row is fixed at 0)
+    const int nx = 1 + (ng - 2) * np;
+    auto xi = [&](int k, int m) { return k == 0 ? 0 : 1 + (k - 1) * np + m; };
     Eigen::VectorXd x(nx), lo(nx), hi(nx);
+    std::vector<uint8_t> x_has(size_t(nx), 0);
     x(0) = G[0];
     lo(0) = 0;
     hi(0) = INFINITY;
-    for (int k = 1; k < nx; ++k) {
-      x(k) = G[k] / G[k - 1];
-      lo(k) = g_cos[k] * g_cos[k];
-      hi(k) = 1;
-    }
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nx, nx);
-    for (int k = 0; k < nx; ++k)
-      for (int j = 0; j <= k; ++j) J(k, j) = G[k] / x(j);
-    Eigen::VectorXd gx = J.transpose() * g.head(nx);
-    Eigen::MatrixXd Hx = J.transpose() * H.topLeftCorner(nx, nx) * J;
+    for (int m = 0; m < np; ++m) x_has[0] = x_has[0] || has_g[m];
+    for (int k = 1; k < ng - 1; ++k)
+      for (int m = 0; m < np; ++m) {
+        const int v = xi(k, m);
+        x(v) = G[size_t(k) * np + m] / G[size_t(k - 1) * np + m];
+        lo(v) = g_cos[k] * g_cos[k];
+        hi(v) = 1;
+        x_has[v] = has_g[size_t(k) * np + m];
+      }
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, nx);
+    for (int k = 0; k < ng - 1; ++k)
+      for (int m = 0; m < np; ++m) {
+        const int r = k * np + m;
+        for (int j = 0; j <= k; ++j) J(r, xi(j, m)) = G[r] / x(xi(j, m));
+      }
+    Eigen::VectorXd gx = J.transpose() * g.head(nr);
+    Eigen::MatrixXd Hx = J.transpose() * H.topLeftCorner(nr, nr) * J;
     // Fixed: no data (x_0: its node untouched; x_k: G/cos held, see project_g), or at a bound
     // with the gradient pointing out of the box.
     std::vector<int> free;
     for (int k = 0; k < nx; ++k) {
-      if (!has_g[k] || !(Hx(k, k) > 0)) continue;
+      if (!x_has[k] || !(Hx(k, k) > 0)) continue;
       bool at_lo = x(k) <= lo(k) * (1 + 1e-12), at_hi = x(k) >= hi(k) * (1 - 1e-12);
       if ((at_lo && gx(k) > 0) || (at_hi && gx(k) < 0)) continue;
       free.push_back(k);
@@ -174,9 +223,12 @@ struct State {
           int k = free[p];
           xt(k) = std::clamp(x(k) + step * (*delta)(p), lo(k), hi(k));
         }
-        trial[0] = xt(0);
-        for (int k = 1; k < nx; ++k) trial[k] = trial[k - 1] * xt(k);
-        trial[ng - 1] = 0;
+        for (int m = 0; m < np; ++m) {
+          trial[m] = xt(0);
+          for (int k = 1; k < ng - 1; ++k)
+            trial[size_t(k) * np + m] = trial[size_t(k - 1) * np + m] * xt(xi(k, m));
+          trial[size_t(ng - 1) * np + m] = 0;
+        }
         compute_gg(trial, gg_trial);
         double E_new = energy(gg_trial);
         if (E_new <= E_cur) {
@@ -251,8 +303,18 @@ struct State {
 
 }  // namespace
 
+void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& out) {
+  out.resize(s.size());
+  for (size_t c = 0; c < s.grid.d_size(); ++c) {
+    const double rsd = double(t.rho_s) * t.D[c];
+    for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
+      out[j] = float(t.rho_d + rsd * t.F[s.f_node[j]] * g_value(s, t.G, j, false) * g_value(s, t.G, j, true) *
+                                   s.inv_cc[j]);
+  }
+}
+
 BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
-                 const BandTables* init) {
+                 const BandTables* init, const float* offset) {
   auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   BandFit out;
@@ -262,25 +324,29 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   st.y.resize(m);
   std::vector<float> valid_vals;
   for (size_t j = 0; j < m; ++j) {
-    st.y[j] = std::isnan(values[j]) ? 0.f : values[j];
+    st.y[j] = std::isnan(values[j]) ? 0.f : values[j] - (offset ? offset[j] : 0.f);
     if (st.w[j] > 0) {
       ++out.valid;
       valid_vals.push_back(values[j]);
     }
-    out.E_data += double(st.w[j]) * st.y[j] * st.y[j];
+    const double v = std::isnan(values[j]) ? 0.0 : values[j];
+    out.E_data += double(st.w[j]) * v * v;
   }
   const GridSpec& g = s.grid;
   st.has_d.assign(g.d_size(), 0);
   st.has_f.assign(size_t(g.theta_d.n), 0);
-  st.has_g.assign(size_t(g.g.n), 0);
+  st.has_g.assign(g.g_size(), 0);
   for (size_t c = 0; c < g.d_size(); ++c)
     for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
       if (st.w[j] > 0) {
         st.has_d[c] = 1;
         st.has_f[s.f_node[j]] = 1;
-        for (auto [i0, t] : {std::pair{s.gi0[j], s.gti[j]}, std::pair{s.go0[j], s.gto[j]}}) {
-          if (t < 1) st.has_g[i0] = 1;
-          if (t > 0) st.has_g[i0 + 1] = 1;
+        for (bool out : {false, true}) {
+          int idx[4];
+          double wt[4];
+          int n = g_nodes(s, j, out, idx, wt);
+          for (int p = 0; p < n; ++p)
+            if (wt[p] > 0) st.has_g[idx[p]] = 1;
         }
       }
   if (init && !opt.freeze_d) {
@@ -299,11 +365,13 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   } else {
     st.D.assign(g.d_size(), 0.0);
     st.F.assign(size_t(g.theta_d.n), 1.0);
-    st.G.resize(size_t(g.g.n));
-    for (int k = 0; k < g.g.n; ++k) st.G[k] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
+    st.G.resize(g.g_size());
+    for (int k = 0; k < g.g.n; ++k)
+      for (int m = 0; m < g.g_phi.n; ++m)
+        st.G[size_t(k) * g.g_phi.n + m] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
     st.rs = 1;
     st.rd = 0;
-    if (!valid_vals.empty()) {
+    if (!valid_vals.empty() && opt.fit_rho_d && !offset) {
       auto q = valid_vals.begin() + valid_vals.size() / 10;
       std::nth_element(valid_vals.begin(), q, valid_vals.end());
       st.rd = std::max(0.f, *q);
@@ -335,7 +403,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     record(2);
     st.update_rs();
     record(3);
-    st.update_rd();
+    if (opt.fit_rho_d) st.update_rd();
     record(4);
     double E_new = st.energy(st.gg);
     if (!opt.freeze_d) {

@@ -64,6 +64,7 @@ struct FitterOptions {
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
+  bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
   WeightParams weights;
   bool progress = true;
 };
@@ -88,8 +89,15 @@ struct BandFit {
 };
 
 /// Fit one band. `init` (optional) warm-starts from given tables (and with freeze_d keeps D).
+/// `offset` (optional, one value per sample): what other lobes of the model already give
+/// there; the tables are then fitted to values − offset, with the weights of the values
+/// themselves, so E is the whole model's error (a lobe of a sum, fitted block by block).
 BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
-                 const BandTables* init = nullptr);
+                 const BandTables* init = nullptr, const float* offset = nullptr);
+
+/// ρd + ρs·D·F·G(θi)·G(θo)/(cos θi cos θo) of one band's tables at every sample (no clamp):
+/// what a lobe contributes, the `offset` of the others.
+void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& out);
 
 /// Fit every band of a resampled data set (in parallel chains). init: optional per-band
 /// starting tables (size = bands) used instead of warm-starting.

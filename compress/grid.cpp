@@ -77,7 +77,8 @@ std::string Axis::describe() const {
 
 std::string GridSpec::describe() const {
   return str("theta_h ", theta_h.describe(), ", phi_h ", phi_h.describe(), ", theta_d ",
-             theta_d.describe(), ", phi_d ", phi_d.describe(), ", G ", g.describe());
+             theta_d.describe(), ", phi_d ", phi_d.describe(), ", G ", g.describe(),
+             g_phi.n > 1 ? str(" x phi ", g_phi.describe()) : std::string());
 }
 
 void validate_grid(const GridSpec& g, const std::string& what) {
@@ -98,6 +99,9 @@ void validate_grid(const GridSpec& g, const std::string& what) {
   check(g.phi_d, "phi_d");
   check(g.g, "G");
   if (g.g.nodes != Nodes::Endpoints || g.g.n < 2) fail(what, ": G axis needs >= 2 end-point nodes");
+  check(g.g_phi, "G phi");
+  if (!g.g_phi.periodic || g.g_phi.lo != 0.f || std::abs(g.g_phi.hi - kPi) > 1e-5f || g.g_phi.n > 64)
+    fail(what, ": G's azimuth axis must be periodic over [0, pi) with 1..64 nodes, got ", g.g_phi.describe());
 }
 
 }  // namespace facet::compress

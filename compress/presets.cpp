@@ -6,13 +6,14 @@
 
 namespace facet::compress {
 
-GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th) {
+GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th, int ngp) {
   GridSpec g;
   g.theta_h = {nth, 0.f, kPi / 2, sqrt_th ? Spacing::Sqrt : Spacing::Uniform, Nodes::CellCentres, false};
   g.phi_h = {nph, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
   g.theta_d = {ntd, 0.f, kPi / 2, Spacing::Uniform, Nodes::CellCentres, false};
   g.phi_d = {npd, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, false};
   g.g = {ng, 0.f, kPi / 2, Spacing::Uniform, Nodes::Endpoints, false};
+  g.g_phi = {ngp, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
   return g;
 }
 
@@ -44,7 +45,11 @@ Preset make_preset(const std::string& name) {
     // grid, not the error off it). Plain alternating least squares with the paper's weights
     // (p = 1.4). What each choice buys is measured by `bench_fit FILE` and `bench_fit --cases`
     // (README "Compression presets" quotes it).
-    p.grid = make_grid(48, 24, 32, 12, 32, true);
+    // G depends on the azimuth too (8 nodes over the period π): anisotropic shadowing — ridges
+    // that hide a surface from across them but not along — is a product of one factor per
+    // direction, which a G of elevation alone cannot hold (on the Morpho material it is most
+    // of the one-lobe model's error: bench_fit measures it).
+    p.grid = make_grid(48, 24, 32, 12, 32, true, 8);
     p.precision = Precision::F16;
     p.max_rank = 16;
     p.rank_tol = 2e-3;
@@ -52,7 +57,7 @@ Preset make_preset(const std::string& name) {
     p.fitter.warm_start = true;
     p.fitter.max_sweeps = 8;
     p.fitter.rel_tol = 1e-5;
-    p.summary = "default: grid 48(sqrt)x24x32x12, f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
+    p.summary = "default: grid 48(sqrt)x24x32x12, G 32x8 (elevation x azimuth), f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }

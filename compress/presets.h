@@ -31,10 +31,12 @@ Preset make_preset(const std::string& name);
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 2;  ///< 2: G shape constraint, no-data masking
+constexpr int kFitterVersion = 3;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ)
 std::vector<std::string> preset_names();
 
-/// A grid from resolutions (θh spacing uniform or square root), the paper's ranges.
-GridSpec make_grid(int n_theta_h, int n_phi_h, int n_theta_d, int n_phi_d, int n_g, bool sqrt_theta_h);
+/// A grid from resolutions (θh spacing uniform or square root), the paper's ranges; n_g_phi
+/// azimuth nodes of G (1: G of elevation only, as the paper).
+GridSpec make_grid(int n_theta_h, int n_phi_h, int n_theta_d, int n_phi_d, int n_g, bool sqrt_theta_h,
+                   int n_g_phi = 1);
 
 }  // namespace facet::compress

@@ -76,6 +76,9 @@ SampleSet make_sample_set(const GridSpec& grid) {
   s.go0.resize(m);
   s.gti.resize(m);
   s.gto.resize(m);
+  for (auto* v : {&s.gpi0, &s.gpo0, &s.gpi1, &s.gpo1}) v->resize(m);
+  s.gpti.resize(m);
+  s.gpto.resize(m);
   s.inv_cc.resize(m);
   s.wvi.resize(m);
   s.grazing80.resize(m);
@@ -113,6 +116,13 @@ SampleSet make_sample_set(const GridSpec& grid) {
       s.gti[j] = li.t;
       s.go0[j] = uint16_t(lo.i0);
       s.gto[j] = lo.t;
+      Lerp pi = grid.g_phi.lerp(std::atan2(wi.y, wi.x)), po = grid.g_phi.lerp(std::atan2(wo.y, wo.x));
+      s.gpi0[j] = uint8_t(pi.i0);
+      s.gpi1[j] = uint8_t(pi.i1);
+      s.gpti[j] = pi.t;
+      s.gpo0[j] = uint8_t(po.i0);
+      s.gpo1[j] = uint8_t(po.i1);
+      s.gpto[j] = po.t;
       s.inv_cc[j] = 1.f / (wi.z * wo.z);
       double wv = 4.0 * std::sin(double(a.theta_h)) * std::sin(double(a.theta_d)) *
                   std::cos(double(a.theta_d)) * width_ratio(grid.theta_h, int(ih)) *

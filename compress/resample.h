@@ -43,6 +43,8 @@ struct SampleSet {
   std::vector<uint16_t> f_node;      ///< θd node of each sample
   std::vector<uint16_t> gi0, go0;    ///< G interpolation (i0; i1 = i0 + 1 unless clamped)
   std::vector<float> gti, gto;       ///< G interpolation weights t
+  std::vector<uint8_t> gpi0, gpo0, gpi1, gpo1;  ///< G azimuth interpolation (nodes; periodic)
+  std::vector<float> gpti, gpto;                ///< and its weights t (all 0 with one φ node)
   std::vector<float> inv_cc;         ///< 1 / (cos θi cos θo)
   std::vector<float> wvi;            ///< wV · wI (METHOD.md weights; see weights.h)
   std::vector<uint8_t> grazing80;    ///< θi or θo > 80° (for error reports)

@@ -18,9 +18,9 @@ using namespace facet;
 using namespace facet::compress;
 
 namespace {
-FactoredModel small_model(int bands = 3) {
+FactoredModel small_model(int bands = 3, int g_azimuth = 1) {
   FactoredModel m;
-  m.grid = make_grid(8, 4, 6, 4, 5, true);
+  m.grid = make_grid(8, 4, 6, 4, 5, true, g_azimuth);
   m.source = "test model";
   for (int b = 0; b < bands; ++b) {
     m.wavelengths.push_back(400.f + 50.f * b);
@@ -29,7 +29,8 @@ FactoredModel small_model(int bands = 3) {
     t.rho_s = 1.5f + b;
     for (size_t k = 0; k < m.grid.d_size(); ++k) t.D.push_back(float(1.0 / (1 + k + b)));
     for (int k = 0; k < m.grid.theta_d.n; ++k) t.F.push_back(1.f + 0.25f * k);
-    for (int k = 0; k < m.grid.g.n; ++k) t.G.push_back(k + 1 == m.grid.g.n ? 0.f : 1.f - 0.2f * k);
+    for (int k = 0; k < m.grid.g.n; ++k)
+      for (int q = 0; q < g_azimuth; ++q) t.G.push_back(k + 1 == m.grid.g.n ? 0.f : (1.f - 0.2f * k) * (1.f - 0.05f * q * k));
     m.bands.push_back(t);
   }
   return m;
@@ -203,4 +204,38 @@ TEST_CASE("fbrdf writer validates the model and leaves no partial file") {
   CHECK_THROWS_AS(write_fbrdf(path, m, Precision::F32, nullptr, ""), Error);
   CHECK_FALSE(std::filesystem::exists(path));
   CHECK_THROWS_AS(write_fbrdf(dir + "/no/such/dir/m.fbrdf", small_model(), Precision::F32, nullptr, ""), Error);
+}
+
+TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips; version 2 files still read") {
+  std::string dir = test::scratch_dir("fbrdf_v3");
+  FactoredModel m = small_model(3, 4);
+  write_fbrdf(dir + "/az.fbrdf", m, Precision::F32, nullptr, "{}");
+  FbrdfContents c = read_fbrdf(dir + "/az.fbrdf");
+  CHECK(c.model.grid.g_phi.n == 4);
+  CHECK(std::filesystem::file_size(dir + "/az.fbrdf") == fbrdf_size(m, Precision::F32, nullptr, "{}"));
+  for (size_t b = 0; b < m.bands.size(); ++b) CHECK(c.model.bands[b].G == m.bands[b].G);
+  // The azimuth matters in evaluation: the same elevations at the azimuth nodes 22.5° and
+  // 67.5° (G columns 0 and 1) differ.
+  FactoredBrdf f(c.model);
+  float a[3], b[3];
+  auto at = [](double phi) { return Vec3{float(0.6 * std::cos(phi)), float(0.6 * std::sin(phi)), 0.8f}; };
+  auto mirror = [](Vec3 w) { return Vec3{-w.x, -w.y, w.z}; };
+  f.eval_bands(at(kPiD / 8), mirror(at(kPiD / 8)), a);
+  f.eval_bands(at(3 * kPiD / 8), mirror(at(3 * kPiD / 8)), b);
+  CHECK(a[1] > b[1]);  // column 1 is the lower G
+
+  // A version 2 file is a version 3 file of one azimuth node without the 6th axis: made from
+  // a version 3 file by cutting that axis (16 bytes after the 5th) and setting the version.
+  FactoredModel m1 = small_model(3, 1);
+  write_fbrdf(dir + "/v3.fbrdf", m1, Precision::F32, nullptr, "{}");
+  std::vector<char> d = slurp(dir + "/v3.fbrdf");
+  const size_t axes = 8 + 4 + 4 + 4 + 4, sixth = axes + 5 * 16;
+  d.erase(d.begin() + sixth, d.begin() + sixth + 16);
+  uint32_t v2 = 2;
+  std::memcpy(d.data() + 8, &v2, 4);
+  fix_checksum(d);
+  spit(dir + "/v2.fbrdf", d, d.size());
+  FbrdfContents old = read_fbrdf(dir + "/v2.fbrdf");
+  CHECK(old.model.grid.g_phi.n == 1);
+  for (size_t b = 0; b < m1.bands.size(); ++b) CHECK(old.model.bands[b].G == m1.bands[b].G);
 }

@@ -28,14 +28,21 @@ FitterOptions quiet(const std::string& preset, int sweeps, double tol) {
   return o;
 }
 
-// The shape constraint of fitter.h: non-increasing, falling no faster than cos² per node.
-void check_g_shape(const BandTables& t, const Axis& a) {
-  for (size_t k = 1; k + 1 < t.G.size(); ++k) {
-    double c = std::cos(a.node(int(k))) / std::cos(a.node(int(k) - 1));
-    INFO("G node " << k << ": " << t.G[k - 1] << " -> " << t.G[k]);
-    CHECK(t.G[k] <= t.G[k - 1] * (1 + 1e-6));
-    CHECK(t.G[k] >= t.G[k - 1] * c * c * (1 - 1e-3));  // f16 storage rounds by ≤ 2^-11
-  }
+// The shape constraint of fitter.h, in every azimuth column of G: non-increasing, falling no
+// faster than cos² per node; the pole (θ = 0) one value for every azimuth.
+void check_g_shape(const BandTables& t, const GridSpec& grid) {
+  const Axis& a = grid.g;
+  const int np = grid.g_phi.n;
+  REQUIRE(t.G.size() == grid.g_size());
+  for (int m = 1; m < np; ++m) CHECK(t.G[m] == t.G[0]);
+  for (int m = 0; m < np; ++m)
+    for (int k = 1; k + 1 < a.n; ++k) {
+      double c = std::cos(a.node(k)) / std::cos(a.node(k - 1));
+      float g1 = t.G[size_t(k) * np + m], g0 = t.G[size_t(k - 1) * np + m];
+      INFO("G node " << k << ", azimuth node " << m << ": " << g0 << " -> " << g1);
+      CHECK(g1 <= g0 * (1 + 1e-6));
+      CHECK(g1 >= g0 * c * c * (1 - 1e-3));  // f16 storage rounds by ≤ 2^-11
+    }
 }
 
 void check_tables(const BandTables& t) {
@@ -53,8 +60,12 @@ TEST_CASE("E never increases from one block update to the next") {
   test::TestGgx g;
   g.ax = 0.12f;
   g.ay = 0.35f;
-  auto data = resample(g, small_grid(), std::vector<float>{550.f}, false);
+  for (int ngp : {1, 4}) {
+  GridSpec grid = small_grid();
+  grid.g_phi.n = ngp;  // G of elevation only, and of elevation and azimuth
+  auto data = resample(g, grid, std::vector<float>{550.f}, false);
   for (const std::string& preset : preset_names()) {
+  INFO("G azimuth nodes " << ngp);
   FitterOptions o = quiet(preset, 25, 0.0);
   o.abs_tol = 0;
   o.record_blocks = true;
@@ -72,7 +83,8 @@ TEST_CASE("E never increases from one block update to the next") {
   // ... and the fit does something: a GGX lobe is not a factored model, but close.
   CHECK(f.E < 0.05 * f.block_trace.front());
   check_tables(f.tables);
-  check_g_shape(f.tables, data.samples.grid.g);
+  check_g_shape(f.tables, data.samples.grid);
+  }
   }
 }
 
@@ -145,7 +157,7 @@ FitResult fit_case(const Brdf& brdf, const std::string& preset = "default", bool
   FitResult r = fit_brdf(brdf, o);
   for (const auto& t : r.model.bands) {
     check_tables(t);
-    check_g_shape(t, grid.g);
+    check_g_shape(t, grid);
   }
   for (const auto& b : r.report.bands) {
     CHECK(std::isfinite(b.E));
@@ -299,3 +311,80 @@ TEST_CASE("extreme data: zero band, NaN, negative, huge, partial domains") {
   }
 }
 
+
+TEST_CASE("a G of elevation and azimuth: recovered from the model's own data, and ridge shadowing fitted") {
+  SECTION("data of the model's own form with G(θ, φ) are recovered; a G of elevation only cannot") {
+    // G(θ, φ) = cos θ · (1 − 0.25 (θ / (π/2))² sin² φ): non-increasing in θ, falling no faster
+    // than cos² between nodes (the factor's own fall per node is under cos θ_k / cos θ_{k−1}
+    // everywhere on this axis), one value at the pole: inside the fit's constraint, so exactly
+    // representable (float lookups ~1e-6).
+    GridSpec grid = small_grid();
+    grid.g_phi.n = 6;
+    FactoredModel m;
+    m.grid = grid;
+    m.wavelengths = {550.f};
+    BandTables t;
+    t.rho_d = 0.05f;
+    t.rho_s = 0.8f;
+    for (int i = 0; i < grid.theta_h.n; ++i)
+      for (int j = 0; j < grid.phi_h.n; ++j)
+        t.D.push_back(float((2.0 + std::cos(2 * grid.phi_h.node(j)) * 0.5) * std::exp(-3 * grid.theta_h.node(i)) + 0.1));
+    for (int i = 0; i < grid.theta_d.n; ++i) t.F.push_back(float(1.0 + 0.5 * std::pow(grid.theta_d.node(i) / (kPi / 2), 3)));
+    for (int k = 0; k < grid.g.n; ++k)
+      for (int q = 0; q < grid.g_phi.n; ++q) {
+        double th = grid.g.node(k), s = std::sin(grid.g_phi.node(q)), u = th / (kPiD / 2);
+        t.G.push_back(k == grid.g.n - 1 ? 0.f : float(std::cos(th) * (1 - 0.25 * u * u * s * s)));
+      }
+    m.bands.push_back(t);
+    FactoredBrdf gen(m);
+    FitterOptions o = quiet("paper", 3000, 1e-14);
+    o.abs_tol = 0;
+    auto data = resample(gen, grid, {}, false);
+    BandFit f = fit_band(data.samples, data.band(0), o);
+    check_g_shape(f.tables, grid);
+    INFO("G(θ, φ): sweeps " << f.sweeps << ", E/E_data " << f.E / f.E_data);
+    CHECK(f.E < 1e-5 * f.E_data);
+    // The same data with one azimuth node: the azimuth dependence is left over.
+    GridSpec flat = grid;
+    flat.g_phi.n = 1;
+    auto data1 = resample(gen, flat, {}, false);
+    BandFit f1 = fit_band(data1.samples, data1.band(0), quiet("paper", 300, 1e-10));
+    INFO("G(θ): E/E_data " << f1.E / f1.E_data);
+    CHECK(f1.E > 100 * f.E);
+  }
+  SECTION("ridge shadowing V(wi)·V(wo), V(w) = cos θ / (cos θ + 0.6 |w_y|), as the Morpho material's") {
+    // A separable GGX (the model's form up to interpolation) times the ridge visibility of
+    // brdf/analytic/morpho.h: still one factor per direction, G1(θ)·V(θ, φ), but one that
+    // depends on the azimuth. With 8 azimuth nodes V is linearly interpolated over 22.5°
+    // cells (its kink at φ = 0 costs a few %); with one node it cannot be represented.
+    test::TestGgx g;
+    g.ax = g.ay = 0.3f;
+    auto sep = separable_ggx(g);
+    auto ridged = test::EditedBrdf(sep, [](const Vec3& wi, const Vec3& wo, float, float v) {
+      auto vis = [](const Vec3& w) { return w.z / (w.z + 0.6f * std::abs(w.y)); };
+      return (wi.z > 0 && wo.z > 0) ? v * vis(wi) * vis(wo) : 0.f;
+    });
+    auto fit = [&](int ngp) {
+      GridSpec grid = small_grid();
+      grid.g_phi.n = ngp;
+      FitterOptions fo = make_preset("default").fitter;
+      fo.progress = false;
+      FitOptions o;
+      o.grid = &grid;
+      o.fitter = &fo;
+      o.progress = false;
+      o.validation_pairs = 4000;
+      o.wavelengths = {550.f};
+      o.precision = 0;
+      o.max_rank = 0;
+      FitResult r = fit_brdf(ridged, o);
+      for (const auto& t : r.model.bands) check_g_shape(t, grid);
+      return r.report.errors;
+    };
+    auto e1 = fit(1), e8 = fit(8);
+    INFO("nrmse_cos rest: 1 azimuth node " << e1.rest.nrmse << ", 8 nodes " << e8.rest.nrmse << "; rel p50 "
+                                           << e1.overall.rel_p50 << " -> " << e8.overall.rel_p50);
+    CHECK(e8.rest.nrmse < 0.5 * e1.rest.nrmse);
+    CHECK(e8.overall.rel_p50 < 0.5 * e1.overall.rel_p50);
+  }
+}
