@@ -245,10 +245,13 @@ std::string describe_fbrdf(const std::string& path) {
   FbrdfContents c = read_fbrdf(path);
   const FactoredModel& m = c.model;
   std::string s;
-  s += str("format      facet compressed BRDF (.fbrdf) version ", kFbrdfVersion, "\n");
+  s += str("format      facet compressed BRDF (.fbrdf), version ", c.version, "\n");
   s += str("file        ", path, " (", c.file_bytes, " bytes)\n");
   s += str("model       factored microfacet (rho_d + rho_s D F G G / cos cos), ",
-           m.kind == BandKind::Rgb ? "RGB" : "spectral", m.two_sided ? ", two-sided" : "", "\n");
+           m.kind == BandKind::Rgb ? "RGB" : "spectral", m.two_sided ? ", two-sided" : "",
+           m.grid.g_phi.n > 1 ? str(", G of elevation x azimuth (", m.grid.g.n, " x ", m.grid.g_phi.n, ")")
+                              : str(", G of elevation (", m.grid.g.n, ")"),
+           "\n");
   s += str("bands       ", m.wavelengths.size(), " (", m.wavelengths.front(), " - ", m.wavelengths.back(), " nm)\n");
   s += str("grid        ", m.grid.describe(), "\n");
   s += str("precision   ", c.precision == Precision::F16 ? "f16" : "f32", ", D basis rank ", c.rank,

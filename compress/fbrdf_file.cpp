@@ -208,6 +208,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (rank > nb) fail(path, ": basis rank ", rank, " exceeds the band count ", nb);
   FbrdfContents c;
   c.file_bytes = size;
+  c.version = version;
   c.precision = Precision(prec);
   c.rank = int(rank);
   FactoredModel& m = c.model;

@@ -39,6 +39,7 @@ struct FbrdfContents {
   int rank = 0;
   std::string summary;      ///< the fit summary stored with it (JSON text), may be empty
   uint64_t file_bytes = 0;
+  uint32_t version = 0;     ///< the file's format version
 };
 
 /// Bytes the file will have (for the compression ratio before writing).

@@ -47,9 +47,11 @@ Preset make_preset(const std::string& name) {
     // (README "Compression presets" quotes it).
     // G depends on the azimuth too (8 nodes over the period π): anisotropic shadowing — ridges
     // that hide a surface from across them but not along — is a product of one factor per
-    // direction, which a G of elevation alone cannot hold (on the Morpho material it is most
-    // of the one-lobe model's error: bench_fit measures it).
-    p.grid = make_grid(48, 24, 32, 12, 32, true, 8);
+    // direction, which a G of elevation alone cannot hold. On the Morpho file it is most of
+    // the one-lobe model's error: the weighted misfit E/E_data at 480/550/620 nm falls from
+    // 0.051/0.068/0.065 (G of elevation, 32 nodes) to 0.018/0.043/0.049 (32 x 8); 16 x 8 gives
+    // 0.019/0.043/0.049 at half the size, 32 x 4 0.023/0.047/0.051.
+    p.grid = make_grid(48, 24, 32, 12, 16, true, 8);
     p.precision = Precision::F16;
     p.max_rank = 16;
     p.rank_tol = 2e-3;
@@ -57,7 +59,7 @@ Preset make_preset(const std::string& name) {
     p.fitter.warm_start = true;
     p.fitter.max_sweeps = 8;
     p.fitter.rel_tol = 1e-5;
-    p.summary = "default: grid 48(sqrt)x24x32x12, G 32x8 (elevation x azimuth), f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
+    p.summary = "default: grid 48(sqrt)x24x32x12, G 16x8 (elevation x azimuth), f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
   } else {
     fail("unknown preset '", name, "' (known: paper, default)");
   }
