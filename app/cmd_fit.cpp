@@ -1,6 +1,9 @@
-// `facet fit IN -o OUT.fbrdf [--preset paper|default] [--report DIR] [--lambda-min X
+// `facet fit IN -o OUT.fbrdf [--preset P | --target-error X] [--report DIR] [--lambda-min X
 // --lambda-max Y] [--threads N]`: compress a BRDF into the factored microfacet model of
 // METHOD.md and write it as .fbrdf; prints size, ratio, BRDF-space errors, times and memory.
+// --target-error walks the presets from the smallest (compress::preset_ladder) and keeps the
+// first whose BRDF-space error on the validation pairs (nrmse_cos over all pairs) is at most X;
+// if none is, it fails naming each preset's error and writes nothing.
 // IN is any material file facet reads; `--model NAME --param k=v ...` fits an analytic model
 // instead (at --wavelengths, default 550 nm).
 #include <filesystem>
@@ -25,11 +28,17 @@ void add_fit_command(CLI::App& app) {
     std::vector<float> wavelengths;
     float lambda_min = 0.f, lambda_max = 1e30f;
     int threads = 0, validation = 16384;
+    double target = 0;
   };
   static Args a;
   cmd->add_option("input", a.input, "material file (.bsdf, .binary, .fbrdf)");
   cmd->add_option("-o,--output", a.output, "output .fbrdf file")->required();
-  cmd->add_option("--preset", a.preset, "paper | default")->check(CLI::IsMember({"paper", "default"}));
+  auto* preset = cmd->add_option("--preset", a.preset, "paper | tiny | default | fine")
+                     ->check(CLI::IsMember(compress::preset_names()));
+  cmd->add_option("--target-error", a.target,
+                  "the smallest of tiny, default, fine whose BRDF-space error (nrmse_cos on the validation pairs) is at most this")
+      ->check(CLI::PositiveNumber)
+      ->excludes(preset);
   cmd->add_option("--report", a.report, "directory for fit_report.json, fit_bands.csv, fit_trace.csv");
   cmd->add_option("--lambda-min", a.lambda_min, "shortest wavelength needed (nm)");
   cmd->add_option("--lambda-max", a.lambda_max, "longest wavelength needed (nm)");
@@ -77,7 +86,29 @@ void add_fit_command(CLI::App& app) {
     auto out_dir = std::filesystem::path(a.output).parent_path();
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
       fail(a.output, ": the output folder ", out_dir.string(), " does not exist");
-    compress::FitResult r = compress::fit_brdf(*brdf, o);
+    compress::FitResult r;
+    if (a.target > 0) {
+      if (a.validation <= 0) fail("--target-error needs validation pairs (--validation-pairs > 0)");
+      std::string tried;
+      bool met = false;
+      for (const std::string& p : compress::preset_ladder()) {
+        o.preset = p;
+        r = compress::fit_brdf(*brdf, o);
+        const double e = r.report.errors.overall.nrmse;
+        std::cerr << "facet fit: preset " << p << ": nrmse_cos " << e << (e <= a.target ? " <= " : " > ") << "target "
+                  << a.target << ", " << r.report.output_bytes << " bytes\n";
+        tried += str(tried.empty() ? "" : ", ", p, " ", e);
+        if (e <= a.target) {
+          met = true;
+          break;
+        }
+      }
+      if (!met)
+        fail("--target-error ", a.target, ": no preset reaches it (nrmse_cos on the validation pairs: ", tried,
+             "); nothing written");
+    } else {
+      r = compress::fit_brdf(*brdf, o);
+    }
     if (!a.report.empty()) r.report.write(a.report);
     compress::save_fit(r, a.output);
     std::cout << r.report.text() << "wrote       " << a.output << "\n";

@@ -12,7 +12,7 @@
 //                  --bands N wavelengths over 360-1000 nm (195 by default)
 // Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
-//          --grid TH,PH,TD,PD,G --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1
+//          --grid TH,PH,TD,PD,G[,GPHI] --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1
 //          --wi-exp Q (wI^Q) --wc-p P
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
@@ -208,9 +208,9 @@ std::string run_one(const Args& a, const std::string& preset) {
   compress::GridSpec grid = p.grid;
   compress::FitterOptions fo = p.fitter;
   if (preset == "default") {
-    if (a.grid.size() == 5)
+    if (a.grid.size() == 5 || a.grid.size() == 6)
       grid = compress::make_grid(a.grid[0], a.grid[1], a.grid[2], a.grid[3], a.grid[4],
-                                 a.sqrt_th < 0 ? true : a.sqrt_th == 1);
+                                 a.sqrt_th < 0 ? true : a.sqrt_th == 1, a.grid.size() == 6 ? a.grid[5] : 1);
     if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
     if (a.tol >= 0) fo.rel_tol = a.tol;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;

@@ -119,11 +119,37 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
         }
       }
     }
+    // Spectral basis for G (a G of elevation and azimuth), rebuilt in the fit's shape, then F,
+    // ρs, ρd re-fitted with D and G frozen.
+    if (preset.g_max_rank > 0 && nb > 1 && preset.grid.g_phi.n > 1) {
+      std::vector<std::vector<float>> gs;
+      for (const auto& t : tables) gs.push_back(t.G);
+      res.g_basis = fit_table_basis(gs, preset.g_max_rank, preset.g_rank_tol, preset.precision == Precision::F16);
+      for (size_t b = 0; b < nb; ++b) {
+        tables[b].G = reconstruct_d(res.g_basis, b);
+        project_g_shape(tables[b].G, preset.grid);
+      }
+      FitterOptions fo = preset.fitter;
+      fo.freeze_d = fo.freeze_g = true;
+      fo.warm_start = false;
+      fo.max_sweeps = preset.refit_sweeps;
+      std::vector<BandFit> refits = fit_bands(data, fo, &tables);
+      for (size_t b = 0; b < nb; ++b) {
+        double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
+        for (auto& p : refits[b].trace) p.seconds += t_end;
+        refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+        refits[b].tables.D = tables[b].D;
+        refits[b].tables.G = tables[b].G;
+        tables[b] = refits[b].tables;
+        refits[b].sweeps += fits[b].sweeps;
+        fits[b] = std::move(refits[b]);
+      }
+    }
     res.precision = preset.precision;
     if (preset.precision == Precision::F16)
       for (auto& t : tables) {
         quantise_half(t.F);
-        quantise_half(t.G);
+        if (res.g_basis.rank == 0) quantise_half(t.G);
         if (res.basis.rank == 0) quantise_half(t.D);
       }
     rep.basis_seconds = since(tb);
@@ -145,6 +171,8 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     rep.rank = res.basis.rank;
     rep.rank_energy = res.basis.rank ? res.basis.energy_fraction : 1.0;
     rep.rank_residual = res.basis.rank ? res.basis.max_residual : 0.0;
+    rep.g_rank = res.g_basis.rank;
+    rep.g_rank_residual = res.g_basis.rank ? res.g_basis.max_residual : 0.0;
     rep.grid_nodes = data.samples.grid_nodes;
     rep.fitted_samples = data.samples.size();
     rep.geometry = data.samples.geometry;
@@ -220,7 +248,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     }
     rep.metrics_seconds = since(tm);
   });
-  rep.output_bytes = fbrdf_size(res.model, res.precision, &res.basis, rep.stored_summary());
+  rep.output_bytes = fbrdf_size(res.model, res.precision, &res.basis, rep.stored_summary(), &res.g_basis);
   rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
   rep.total_seconds = since(t0);
   rep.cpu_seconds = process_cpu_seconds() - cpu0;
@@ -229,7 +257,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
 }
 
 void save_fit(const FitResult& fit, const std::string& path) {
-  write_fbrdf(path, fit.model, fit.precision, &fit.basis, fit.report.stored_summary());
+  write_fbrdf(path, fit.model, fit.precision, &fit.basis, fit.report.stored_summary(), &fit.g_basis);
 }
 
 BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {
@@ -255,7 +283,7 @@ std::string describe_fbrdf(const std::string& path) {
   s += str("bands       ", m.wavelengths.size(), " (", m.wavelengths.front(), " - ", m.wavelengths.back(), " nm)\n");
   s += str("grid        ", m.grid.describe(), "\n");
   s += str("precision   ", c.precision == Precision::F16 ? "f16" : "f32", ", D basis rank ", c.rank,
-           c.rank ? "" : " (none)", "\n");
+           c.rank ? "" : " (none)", ", G basis rank ", c.g_rank, c.g_rank ? "" : " (none)", "\n");
   s += str("source      ", m.source, "\n");
   if (!c.summary.empty()) {
     try {

@@ -56,6 +56,7 @@ struct FitOptions {
 struct FitResult {
   FactoredModel model;             ///< what the file stores (quantised as stored)
   DBasis basis;                    ///< rank 0: none
+  DBasis g_basis;                  ///< G's (rank 0: none)
   Precision precision = Precision::F32;
   std::shared_ptr<const FactoredBrdf> brdf;
   std::vector<BandFit> fits;       ///< per band fit details (E traces, block traces)

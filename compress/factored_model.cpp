@@ -102,6 +102,23 @@ float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, floa
   return lerp_d(D, g.phi_h.n, g.theta_h.lerp(theta_h), g.phi_h.lerp(phi_h));
 }
 
+void project_g_shape(std::vector<float>& G, const GridSpec& grid) {
+  const int ng = grid.g.n, np = grid.g_phi.n;
+  if (G.size() != grid.g_size()) fail("G table has ", G.size(), " entries, expected ", grid.g_size());
+  double pole = 0;
+  for (int m = 0; m < np; ++m) pole += G[m];
+  for (int m = 0; m < np; ++m) G[m] = std::max(0.f, float(pole / np));
+  for (int k = 1; k < ng - 1; ++k) {
+    const double c = std::max(0.0, std::cos(grid.g.node(k))) / std::max(1e-12, std::cos(grid.g.node(k - 1)));
+    const float c2 = float(c * c);
+    for (int m = 0; m < np; ++m) {
+      const size_t i = size_t(k) * np + m;
+      G[i] = std::clamp(G[i], G[i - np] * c2, G[i - np]);
+    }
+  }
+  for (int m = 0; m < np; ++m) G[size_t(ng - 1) * np + m] = 0.f;
+}
+
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g) {
   // φh covers [0, π) of the D table; the full circle sees each φh cell twice.
   double full = 2.0 * (double(g.phi_h.hi) - g.phi_h.lo) / kPiD;

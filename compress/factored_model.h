@@ -68,6 +68,11 @@ bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l);
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l);
 /// D at (θh, φh) (bilinear; used by the sampler and the normalisation).
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h);
+/// The shape the fit keeps G in (fitter.h): the pole nodes one value (their mean), then in
+/// every azimuth column non-increasing in θ and falling no faster than cos² per node, the
+/// horizon row 0. For a G rebuilt from a spectral basis, whose truncation and rounding can
+/// leave it a little outside; the writer and the reader apply it alike.
+void project_g_shape(std::vector<float>& G, const GridSpec& grid);
 /// ∫ D(h) cos θh dh over the hemisphere by the midpoint rule on the D cells.
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g);
 

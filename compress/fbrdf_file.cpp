@@ -23,7 +23,7 @@ uint64_t fnv1a64(const void* data, size_t n, uint64_t h) {
 
 namespace {
 
-constexpr size_t kHeaderFixed = 8 + 4 + 4 + 4 + 4 + 5 * 16;
+constexpr size_t kHeaderFixed = 8 + 4 + 4 + 4 + 4 + 4 + 6 * 16;  // version 3
 constexpr uint64_t kMaxFile = uint64_t(1) << 32;
 constexpr uint32_t kMaxBands = 100000, kMaxText = 1u << 24;
 
@@ -126,20 +126,26 @@ Axis get_axis(Reader& r, const char* name) {
 
 }  // namespace
 
-uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary) {
-  uint64_t nb = m.bands.size(), nd = m.grid.d_size();
+uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary,
+                    const DBasis* g_basis) {
+  uint64_t nb = m.bands.size(), nd = m.grid.d_size(), ng = m.grid.g_size();
   uint64_t n = kHeaderFixed + 4 + m.source.size() + 4 + summary.size() + 4 * nb + 12 * nb;  // wavelengths; ρd, ρs, clamp
-  n += 16;  // G's azimuth axis (version 3)
-  n += nb * (vec_bytes(uint64_t(m.grid.theta_d.n), p) + vec_bytes(uint64_t(m.grid.g_size()), p));
+  n += nb * vec_bytes(uint64_t(m.grid.theta_d.n), p);
+  if (g_basis && g_basis->rank > 0) n += uint64_t(g_basis->rank) * vec_bytes(ng, p) + 4 * nb * g_basis->rank;
+  else n += nb * vec_bytes(ng, p);
   if (basis && basis->rank > 0) n += uint64_t(basis->rank) * vec_bytes(nd, p) + 4 * nb * basis->rank;
   else n += nb * vec_bytes(nd, p);
   return n + 8;
 }
 
 void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, const DBasis* basis,
-                 const std::string& summary) {
+                 const std::string& summary, const DBasis* g_basis) {
   m.validate(path);
   bool use_basis = basis && basis->rank > 0;
+  bool use_g_basis = g_basis && g_basis->rank > 0;
+  if (use_g_basis && (g_basis->entries != int(m.grid.g_size()) ||
+                      g_basis->coeffs.size() != m.bands.size() * size_t(g_basis->rank)))
+    fail(path, ": G's spectral basis does not match the model's G size or band count");
   if (use_basis && (basis->entries != int(m.grid.d_size()) ||
                     basis->coeffs.size() != m.bands.size() * size_t(basis->rank)))
     fail(path, ": spectral basis does not match the model's D size or band count");
@@ -152,6 +158,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   w.put(uint8_t(p));
   w.put(uint8_t(0));
   w.put(uint32_t(use_basis ? basis->rank : 0));
+  w.put(uint32_t(use_g_basis ? g_basis->rank : 0));
   for (const Axis* a : {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g, &m.grid.g_phi})
     put_axis(w, *a);
   w.bytes(m.source);
@@ -162,7 +169,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   for (const auto& t : m.bands) w.put(t.fr_max);
   for (const auto& t : m.bands) {
     w.vec(t.F, p);
-    w.vec(t.G, p);
+    if (!use_g_basis) w.vec(t.G, p);
   }
   if (use_basis) {
     size_t ne = size_t(basis->entries);
@@ -171,6 +178,12 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
     for (float c : basis->coeffs) w.put(c);
   } else {
     for (const auto& t : m.bands) w.vec(t.D, p);
+  }
+  if (use_g_basis) {
+    size_t ne = size_t(g_basis->entries);
+    for (int i = 0; i < g_basis->rank; ++i)
+      w.vec(std::vector<float>(g_basis->basis.begin() + i * ne, g_basis->basis.begin() + (i + 1) * ne), p);
+    for (float c : g_basis->coeffs) w.put(c);
   }
   w.put(fnv1a64(w.buf.data(), w.buf.size()));
   write_file_atomic(path, w.buf.data(), w.buf.size());
@@ -206,11 +219,14 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (kind == 1 && nb != 3) fail(path, ": RGB file with ", nb, " bands (expected 3)");
   uint32_t rank = r.get<uint32_t>("basis rank");
   if (rank > nb) fail(path, ": basis rank ", rank, " exceeds the band count ", nb);
+  uint32_t g_rank = version >= 3 ? r.get<uint32_t>("G basis rank") : 0;
+  if (g_rank > nb) fail(path, ": G basis rank ", g_rank, " exceeds the band count ", nb);
   FbrdfContents c;
   c.file_bytes = size;
   c.version = version;
   c.precision = Precision(prec);
   c.rank = int(rank);
+  c.g_rank = int(g_rank);
   FactoredModel& m = c.model;
   m.kind = kind == 1 ? BandKind::Rgb : BandKind::Spectral;
   m.two_sided = two == 1;
@@ -224,9 +240,9 @@ FbrdfContents read_fbrdf(const std::string& path) {
   m.source = r.text("source description");
   c.summary = r.text("fit summary");
   // Everything that follows has a size fixed by the header: check it before allocating.
-  uint64_t nd = m.grid.d_size();
-  uint64_t rest = 4ull * nb + (version >= 2 ? 12ull : 8ull) * nb +
-                  nb * (vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) + vec_bytes(uint64_t(m.grid.g_size()), c.precision)) +
+  uint64_t nd = m.grid.d_size(), ng = m.grid.g_size();
+  uint64_t rest = 4ull * nb + (version >= 2 ? 12ull : 8ull) * nb + nb * vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) +
+                  (g_rank ? g_rank * vec_bytes(ng, c.precision) + 4ull * nb * g_rank : nb * vec_bytes(ng, c.precision)) +
                   (rank ? rank * vec_bytes(nd, c.precision) + 4ull * nb * rank : nb * vec_bytes(nd, c.precision)) + 8;
   if (uint64_t(data.size() - r.pos) != rest)
     fail(path, ": file is ", size, " bytes but its header implies ", r.pos + rest,
@@ -248,7 +264,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
     }
   for (uint32_t b = 0; b < nb; ++b) {
     m.bands[b].F = r.vec(size_t(m.grid.theta_d.n), c.precision, str("band ", b, " F"));
-    m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
+    if (!g_rank) m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
   }
   if (rank == 0) {
     for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = r.vec(nd, c.precision, str("band ", b, " D"));
@@ -263,6 +279,21 @@ FbrdfContents read_fbrdf(const std::string& path) {
     basis.coeffs.resize(size_t(nb) * rank);
     for (auto& v : basis.coeffs) v = r.finite("basis coefficients");
     for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = reconstruct_d(basis, b);
+  }
+  if (g_rank) {
+    DBasis basis;
+    basis.rank = int(g_rank);
+    basis.entries = int(ng);
+    for (uint32_t i = 0; i < g_rank; ++i) {
+      auto row = r.vec(ng, c.precision, str("G basis row ", i));
+      basis.basis.insert(basis.basis.end(), row.begin(), row.end());
+    }
+    basis.coeffs.resize(size_t(nb) * g_rank);
+    for (auto& v : basis.coeffs) v = r.finite("G basis coefficients");
+    for (uint32_t b = 0; b < nb; ++b) {
+      m.bands[b].G = reconstruct_d(basis, b);
+      project_g_shape(m.bands[b].G, m.grid);
+    }
   }
   m.validate(path);
   return c;

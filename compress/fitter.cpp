@@ -361,7 +361,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     st.G.assign(init->G.begin(), init->G.end());
     st.rd = init->rho_d;
     st.rs = init->rho_s;
-    st.project_g(st.G);
+    if (!opt.freeze_g) st.project_g(st.G);
   } else {
     st.D.assign(g.d_size(), 0.0);
     st.F.assign(size_t(g.theta_d.n), 1.0);
@@ -399,14 +399,14 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     }
     st.update_f();
     record(1);
-    st.update_g(out.g_rejected);
+    if (!opt.freeze_g) st.update_g(out.g_rejected);
     record(2);
     st.update_rs();
     record(3);
     if (opt.fit_rho_d) st.update_rd();
     record(4);
     double E_new = st.energy(st.gg);
-    if (!opt.freeze_d) {
+    if (!opt.freeze_d && !opt.freeze_g) {
       st.normalise();
       record(5);
       if (opt.record_blocks) E_new = out.block_trace.back();

@@ -64,6 +64,7 @@ struct FitterOptions {
                               ///< so the result does not depend on the thread count)
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
+  bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)
   bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
   WeightParams weights;
   bool progress = true;

@@ -2,7 +2,8 @@
 // experiment"): grid θh 45 × φh 10 × θd 45 × φd 90, uniform, θh, θd ∈ [0, π/2], φh, φd ∈ [0, π],
 // every band, 32-bit floats, each band fitted independently from a cold start; the G table
 // (its resolution is not in the paper) has 45 nodes like θd. `default` is our best
-// configuration (see presets.cpp for what each choice buys, measured).
+// configuration (see presets.cpp for what each choice buys, measured); `tiny` and `fine` make
+// the same choices on a coarser and a finer grid: three points on a size–error frontier.
 #pragma once
 
 #include <string>
@@ -21,6 +22,8 @@ struct Preset {
   int max_rank = 0;            ///< spectral basis for D: 0 none, else at most this rank
   double rank_tol = 0;         ///< largest relative D residual per band that fixes the rank
   bool refit_after_basis = false;
+  int g_max_rank = 0;          ///< spectral basis for G (a G of elevation and azimuth): 0 none
+  double g_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
   FitterOptions fitter;
   std::string summary;         ///< one line for reports
@@ -33,6 +36,8 @@ std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
 constexpr int kFitterVersion = 3;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ)
 std::vector<std::string> preset_names();
+/// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
+std::vector<std::string> preset_ladder();
 
 /// A grid from resolutions (θh spacing uniform or square root), the paper's ranges; n_g_phi
 /// azimuth nodes of G (1: G of elevation only, as the paper).

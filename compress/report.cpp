@@ -48,6 +48,8 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["basis_rank"] = rank;
   j["basis_energy_fraction"] = rank_energy;
   j["basis_max_band_residual"] = rank_residual;
+  j["g_basis_rank"] = g_rank;
+  j["g_basis_max_band_residual"] = g_rank_residual;
   j["input_bytes"] = input_bytes;
   j["input_bytes_means"] = input_kind_text();
   j["input_file_bytes"] = input_file_bytes;
@@ -111,8 +113,9 @@ std::string FitReport::text() const {
   line("input       %s (%s)", input.c_str(), input_description.c_str());
   line("preset      %s", preset_summary.c_str());
   line("grid        %s", grid.c_str());
-  line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g)", bands.size(),
-       precision.c_str(), rank, rank_energy, rank_residual);
+  line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g), G basis rank %d "
+       "(worst band residual %.2g)",
+       bands.size(), precision.c_str(), rank, rank_energy, rank_residual, g_rank, g_rank_residual);
   line("size        %llu bytes -> ratio %.1fx against %llu input bytes: %s", (unsigned long long)output_bytes,
        ratio, (unsigned long long)input_bytes, input_kind_text().c_str());
   if (input_file_bytes != input_bytes)

@@ -34,6 +34,8 @@ struct FitReport {
   int rank = 0;
   double rank_energy = 1;
   double rank_residual = 0;      ///< largest relative D residual of a band under the basis
+  int g_rank = 0;                ///< G's basis rank (0: none)
+  double g_rank_residual = 0;    ///< largest relative G residual of a band under its basis
   InputKind input_kind = InputKind::Resampled;
   uint64_t input_bytes = 0;      ///< like for like: the bytes of the input that hold the bands fitted
   uint64_t input_file_bytes = 0; ///< the whole input file (or input_bytes if not a file)

@@ -10,15 +10,26 @@
 namespace facet::compress {
 
 DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half) {
+  std::vector<std::vector<float>> rows;
+  for (const auto& b : bands) rows.push_back(b.D);
+  return fit_table_basis(rows, max_rank, tol, half);
+}
+
+DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half) {
   DBasis out;
-  if (bands.empty()) return out;
+  if (tables.empty()) return out;
+  struct Row {
+    std::vector<float> D;
+  };
+  std::vector<Row> bands;
+  for (const auto& t : tables) bands.push_back({t});
   size_t nb = bands.size(), ne = bands[0].D.size();
   out.entries = int(ne);
   // Rows scaled to unit norm, so every band has the same say in the basis whatever its scale.
   Eigen::MatrixXd M(nb, ne);
   std::vector<double> norm(nb, 0.0);
   for (size_t b = 0; b < nb; ++b) {
-    if (bands[b].D.size() != ne) fail("spectral basis: band ", b, " has a D of another size");
+    if (bands[b].D.size() != ne) fail("spectral basis: band ", b, " has a table of another size");
     for (size_t k = 0; k < ne; ++k) norm[b] += double(bands[b].D[k]) * bands[b].D[k];
     norm[b] = std::sqrt(norm[b]);
     for (size_t k = 0; k < ne; ++k) M(b, k) = norm[b] > 0 ? bands[b].D[k] / norm[b] : 0.0;

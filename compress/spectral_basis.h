@@ -1,4 +1,5 @@
-// A low-rank spectral basis for the D tables (our extension beyond the paper): neighbouring
+// A low-rank spectral basis for the D tables — and, the same way, for the G tables of a G of
+// elevation and azimuth (compress.cpp) — our extension beyond the paper: neighbouring
 // bands' normalised D tables are nearly the same, so the stacked matrix M (bands × D entries)
 // is approximated by a truncated SVD, M ≈ C·B with B (k × entries, orthonormal rows) stored
 // once and C (bands × k) per band. The SVD is of the rows scaled to unit norm (every band
@@ -29,7 +30,9 @@ struct DBasis {
 /// half: the basis rows are quantised as the f16 file stores them before the coefficients are
 /// computed (least squares on the stored rows).
 DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half);
-/// D of band b from the basis (clamped at 0).
+/// The same for any per-band table of one size (compress.cpp also fits one to G).
+DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half);
+/// Band b's table from the basis (clamped at 0).
 std::vector<float> reconstruct_d(const DBasis& basis, size_t band);
 
 }  // namespace facet::compress

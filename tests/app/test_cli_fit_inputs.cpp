@@ -16,7 +16,7 @@ using Catch::Contains;
 using Strings = std::vector<std::string>;
 namespace fs = std::filesystem;
 
-TEST_CASE("facet fit: MERL and RGB .bsdf inputs, both presets, files that render", "[app]") {
+TEST_CASE("facet fit: MERL and RGB .bsdf inputs, every preset, files that render", "[app]") {
   std::string dir = test::scratch_dir("cli_fit_inputs");
   auto m1 = test::run_facet({"measure", "--model", "plastic", "--param", "alpha=0.05", "--merl-max-theta", "85",
                              "-o", "plastic.binary"}, dir);
@@ -34,7 +34,7 @@ TEST_CASE("facet fit: MERL and RGB .bsdf inputs, both presets, files that render
   "environment": {"type": "studio"}
 })";
   for (const std::string input : {"plastic.binary", "gold_rgb.bsdf"})
-    for (const std::string preset : {"default", "paper"}) {
+    for (const std::string preset : {"paper", "tiny", "default", "fine"}) {
       INFO(input << " with " << preset);
       auto fit = test::run_facet({"fit", input, "-o", "a.fbrdf", "--preset", preset, "--validation-pairs", "2048"}, dir);
       INFO(fit.err);
@@ -78,4 +78,36 @@ TEST_CASE("facet fit: checks that cannot pass come before the fit, an existing .
   std::string content((std::istreambuf_iterator<char>(in)), {});
   CHECK(content == "an existing output");
   CHECK(test::folder_entries(dir) == Strings{"blocker", "gold.bsdf", "old.fbrdf"});
+}
+
+TEST_CASE("facet fit --target-error: the smallest preset that meets it, or nothing written", "[app]") {
+  std::string dir = test::scratch_dir("cli_fit_target");
+  const std::vector<std::string> model = {"fit", "--model", "ggx_conductor", "--param", "alpha=0.3", "--param",
+                                          "metal=gold", "--wavelengths", "550", "--validation-pairs", "4000"};
+  SECTION("a loose target: tiny, the first on the ladder") {
+    auto args = model;
+    for (const char* s : {"--target-error", "10", "-o", "t.fbrdf"}) args.push_back(s);
+    auto r = test::run_facet(args, dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.err, Catch::Contains("preset tiny") && !Catch::Contains("preset default"));
+    auto info = test::run_facet({"info", "t.fbrdf"}, dir);
+    CHECK_THAT(info.out, Catch::Contains("preset      tiny"));
+  }
+  SECTION("a target no preset meets: fails naming each preset's error, writes nothing") {
+    auto args = model;
+    for (const char* s : {"--target-error", "1e-6", "-o", "none.fbrdf"}) args.push_back(s);
+    auto r = test::run_facet(args, dir);
+    CHECK(r.status != 0);
+    CHECK_THAT(r.err, Catch::Contains("no preset reaches it") && Catch::Contains("tiny") &&
+                          Catch::Contains("default") && Catch::Contains("fine"));
+    CHECK_FALSE(std::filesystem::exists(dir + "/none.fbrdf"));
+  }
+  SECTION("--target-error and --preset together are refused") {
+    auto args = model;
+    for (const char* s : {"--target-error", "0.1", "--preset", "fine", "-o", "x.fbrdf"}) args.push_back(s);
+    auto r = test::run_facet(args, dir);
+    CHECK(r.status != 0);
+    CHECK_THAT(r.err, Catch::Contains("--target-error") && Catch::Contains("--preset"));
+  }
 }

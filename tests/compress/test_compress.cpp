@@ -112,3 +112,33 @@ TEST_CASE("both presets on their full grids: default no worse than paper on a GG
   CHECK(d.report.errors.overall.log_rmse <= p.report.errors.overall.log_rmse);
   CHECK(d.report.errors.overall.rel_p50 <= p.report.errors.overall.rel_p50);
 }
+
+TEST_CASE("presets tiny, default, fine: larger files, lower errors (a size-error frontier)") {
+  // The anisotropic GGX of the test above times the Morpho material's ridge shadowing (so the
+  // azimuth of G matters), one band, each preset as shipped; the validation pairs are shared.
+  test::TestGgx g;
+  g.ax = 0.08f;
+  g.ay = 0.3f;
+  auto ridged = test::EditedBrdf(g, [](const Vec3& wi, const Vec3& wo, float, float v) {
+    auto vis = [](const Vec3& w) { return w.z / (w.z + 0.6f * std::abs(w.y)); };
+    return (wi.z > 0 && wo.z > 0) ? v * vis(wi) * vis(wo) : 0.f;
+  });
+  FitOptions o;
+  o.progress = false;
+  o.validation_pairs = 8000;
+  o.wavelengths = {550.f};
+  std::vector<double> bytes, err;
+  for (const std::string& p : preset_ladder()) {
+    o.preset = p;
+    FitResult r = fit_brdf(ridged, o);
+    bytes.push_back(double(r.report.output_bytes));
+    err.push_back(r.report.errors.overall.nrmse);
+    INFO(p << ": " << bytes.back() << " bytes, nrmse " << err.back());
+    CHECK(r.report.bound.ok());
+  }
+  INFO("nrmse tiny " << err[0] << ", default " << err[1] << ", fine " << err[2]);
+  CHECK(bytes[0] < bytes[1]);
+  CHECK(bytes[1] < bytes[2]);
+  CHECK(err[1] < err[0]);
+  CHECK(err[2] <= err[1] * 1.02);  // a finer grid is no worse (2 %: f16 and the basis's rounding)
+}

@@ -166,7 +166,7 @@ TEST_CASE("fbrdf reader rejects bad input with errors naming the file and field"
   }
   SECTION("absurd grid size") {
     uint32_t n = 100000;
-    std::memcpy(d.data() + 24, &n, 4);  // θh node count
+    std::memcpy(d.data() + 28, &n, 4);  // θh node count (after the two basis ranks)
     spit(bad, d, d.size());
     CHECK(error_of(bad).find("axis theta_h") != std::string::npos);
   }
@@ -206,7 +206,7 @@ TEST_CASE("fbrdf writer validates the model and leaves no partial file") {
   CHECK_THROWS_AS(write_fbrdf(dir + "/no/such/dir/m.fbrdf", small_model(), Precision::F32, nullptr, ""), Error);
 }
 
-TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips; version 2 files still read") {
+TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips, and version 2 files still read") {
   std::string dir = test::scratch_dir("fbrdf_v3");
   FactoredModel m = small_model(3, 4);
   write_fbrdf(dir + "/az.fbrdf", m, Precision::F32, nullptr, "{}");
@@ -224,12 +224,15 @@ TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips; version 2 fi
   f.eval_bands(at(3 * kPiD / 8), mirror(at(3 * kPiD / 8)), b);
   CHECK(a[1] > b[1]);  // column 1 is the lower G
 
-  // A version 2 file is a version 3 file of one azimuth node without the 6th axis: made from
-  // a version 3 file by cutting that axis (16 bytes after the 5th) and setting the version.
+  // A version 2 file is a version 3 file of one azimuth node without G's basis rank (the u32
+  // after D's) and without the 6th axis: made from a version 3 file by cutting both and
+  // setting the version.
   FactoredModel m1 = small_model(3, 1);
   write_fbrdf(dir + "/v3.fbrdf", m1, Precision::F32, nullptr, "{}");
   std::vector<char> d = slurp(dir + "/v3.fbrdf");
-  const size_t axes = 8 + 4 + 4 + 4 + 4, sixth = axes + 5 * 16;
+  const size_t g_rank_at = 8 + 4 + 4 + 4 + 4;
+  d.erase(d.begin() + g_rank_at, d.begin() + g_rank_at + 4);
+  const size_t sixth = g_rank_at + 5 * 16;
   d.erase(d.begin() + sixth, d.begin() + sixth + 16);
   uint32_t v2 = 2;
   std::memcpy(d.data() + 8, &v2, 4);
@@ -238,4 +241,33 @@ TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips; version 2 fi
   FbrdfContents old = read_fbrdf(dir + "/v2.fbrdf");
   CHECK(old.model.grid.g_phi.n == 1);
   for (size_t b = 0; b < m1.bands.size(); ++b) CHECK(old.model.bands[b].G == m1.bands[b].G);
+}
+
+TEST_CASE("fbrdf with a G basis: G rebuilt in the fit's shape, the file smaller") {
+  std::string dir = test::scratch_dir("fbrdf_gbasis");
+  FactoredModel m = small_model(6, 4);
+  // Bands whose G differ by a smooth factor: rank 2 holds them.
+  for (size_t b = 0; b < m.bands.size(); ++b)
+    for (size_t i = 0; i < m.bands[b].G.size(); ++i) m.bands[b].G[i] *= 1.f - 0.02f * float(b) * float(i % 4) / 4.f;
+  for (auto& t : m.bands) project_g_shape(t.G, m.grid);
+  std::vector<std::vector<float>> gs;
+  for (const auto& t : m.bands) gs.push_back(t.G);
+  DBasis gb = fit_table_basis(gs, 4, 1e-4, false);
+  REQUIRE(gb.rank >= 1);
+  REQUIRE(gb.rank < 6);
+  FactoredModel stored = m;
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    stored.bands[b].G = reconstruct_d(gb, b);
+    project_g_shape(stored.bands[b].G, m.grid);
+  }
+  write_fbrdf(dir + "/g.fbrdf", stored, Precision::F32, nullptr, "{}", &gb);
+  write_fbrdf(dir + "/plain.fbrdf", m, Precision::F32, nullptr, "{}");
+  CHECK(std::filesystem::file_size(dir + "/g.fbrdf") == fbrdf_size(stored, Precision::F32, nullptr, "{}", &gb));
+  CHECK(std::filesystem::file_size(dir + "/g.fbrdf") < std::filesystem::file_size(dir + "/plain.fbrdf"));
+  FbrdfContents c = read_fbrdf(dir + "/g.fbrdf");
+  CHECK(c.g_rank == gb.rank);
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    CHECK(c.model.bands[b].G == stored.bands[b].G);  // the reader rebuilds what the writer had
+    for (size_t i = 0; i < m.bands[b].G.size(); ++i) CHECK(c.model.bands[b].G[i] == Approx(m.bands[b].G[i]).margin(1e-3));
+  }
 }

@@ -165,7 +165,7 @@ TEST_CASE("bias estimate: bad input is refused naming the render") {
                     Catch::Contains("C.exr"));
 }
 
-TEST_CASE("independent renders: another seed or disjoint samples; a shared seed and samples is not") {
+TEST_CASE("independent renders: another seed or disjoint samples are, a shared seed and samples are not") {
   std::string why;
   CHECK(independent_renders({{"facet:seed", "1"}, {"facet:sample_ranges", "0-8"}},
                             {{"facet:seed", "2"}, {"facet:sample_ranges", "0-8"}}, &why));
