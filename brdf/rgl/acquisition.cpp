@@ -213,12 +213,15 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   std::vector<float> ndf(size_t(nw) * nh);
   if (model.ndf(Vec3{0, 0, 1})) {
     const int avg = s.isotropic ? 64 : 1;  // isotropic files: the φ-average of D
+    // At the horizon node cos(π/2) rounds to −4e-8, where a model's D is 0: tabulated so, the
+    // data's division by D made the θi = 90° slice's edge nodes ~250x their neighbours (float
+    // noise, different in mirrored rows). Clamped like every measured direction instead.
     tbb::parallel_for(size_t(0), ndf.size(), [&](size_t j) {
       Vec2 u = node(uint32_t(j % nw), uint32_t(j / nw), nw, nh);
       double sum = 0;
       for (int k = 0; k < avg; ++k) {
         float phi = s.isotropic ? 2.f * kPi * (k + 0.5f) / avg : rgl_u_to_phi(u.y);
-        sum += model.ndf(spherical_direction(rgl_u_to_theta(u.x), phi)).value_or(0.f);
+        sum += model.ndf(clamp_dir(spherical_direction(rgl_u_to_theta(u.x), phi))).value_or(0.f);
       }
       ndf[j] = std::max(0.f, float(sum / avg));
     });

@@ -13,8 +13,8 @@
 //     that the reader's ndf/(4σ) factor gives fr·cos θo back exactly at the nodes; the
 //     luminance table holds the same values reduced to luminance (spectral: CIE 1931 ȳ weights;
 //     RGB: Rec. 709) for the sampling warp.
-// Directions are clamped to cos θ ≥ 1e-4 when the model is evaluated, so grazing nodes are not
-// measured as zero (as Falcor does). Incidences run in parallel (TBB), deterministically.
+// Directions are clamped to cos θ ≥ 1e-4 when the model (its D included) is evaluated, so
+// grazing nodes are not measured as zero (as Falcor does). Incidences run in parallel (TBB), deterministically.
 #pragma once
 
 #include <string>

@@ -301,3 +301,62 @@ TEST_CASE("acquisition: bad settings are clear errors", "[rgl]") {
   s.data_res = 1;
   CHECK_THROWS_AS(acquire_rgl(model, s), Error);
 }
+
+namespace {
+/// The largest mirror asymmetry |f(wi, wo) − f(wi', wo')| / max(f) of an isotropic file at one
+/// incidence θi, where ' negates y (φ → −φ): wo over a θo × φo grid of the upper hemisphere,
+/// wi at the azimuth φi (an isotropic file's lookup is relative to φi, so any φi must do).
+/// Pairs whose larger value is below `floor` (of the slice's largest) are skipped: there both
+/// sides are 0 or at the level of float rounding. Also returns that largest value.
+std::pair<double, double> mirror_asymmetry(const Brdf& b, float theta_i, float phi_i, double floor = 1e-4) {
+  Vec3 wi = spherical_direction(theta_i, phi_i);
+  wi.z = std::max(wi.z, 1e-4f);  // θi = 90°: the acquisition's clamp
+  wi = normalize(wi);
+  Vec3 wi_m{wi.x, -wi.y, wi.z};
+  std::vector<std::array<float, 2>> pairs;
+  double peak = 0;
+  for (int a = 0; a < 60; ++a)
+    for (int k = 0; k < 120; ++k) {
+      float theta_o = (a + 0.5f) / 60 * 0.5f * kPi, phi_o = phi_i + (k + 0.5f) / 120 * kPi;
+      Vec3 wo = spherical_direction(theta_o, phi_o), wo_m{wo.x, -wo.y, wo.z};
+      float f = eval_at(b, wi, wo, 550.f), g = eval_at(b, wi_m, wo_m, 550.f);
+      pairs.push_back({f, g});
+      peak = std::max({peak, double(f), double(g)});
+    }
+  double worst = 0;
+  for (auto [f, g] : pairs) {
+    double m = std::max(f, g);
+    if (m > floor * peak) worst = std::max(worst, std::abs(double(f) - g) / m);
+  }
+  return {worst, peak};
+}
+}  // namespace
+
+TEST_CASE("acquisition: an isotropic file is mirror-symmetric at every theta_i node", "[rgl]") {
+  // y → −y maps an isotropic material onto itself, and the file's tables are symmetric in φ
+  // (equal ndf rows; the vndf J·max(0, wi·h)·D/σ with wi in the xz-plane), so only float
+  // rounding may break the symmetry: the warp's float CDFs (sums of 32 terms, so ξ to a few
+  // 1e-6) times the data's relative slope in ξ (up to ~30 per unit in the cell next to the
+  // horizon) is ~1e-4 (measured up to 2.1e-4 at θi = 90°, ~1e-5 elsewhere); 1e-3 leaves a margin.
+  // Before the fix the θi = 90° slice divided by a tabulated D that was 0 at the horizon node
+  // (cos(π/2) rounds below 0, where the models' D is 0): edge data 250x their neighbours, set
+  // by float noise row by row, so between 75° and 90° mirrored pairs differed by 26% (gold)
+  // to 100% (one side 0), and the file was up to 340x the model there.
+  TestAnisoGgx ggx(0.2f, 0.2f);
+  test::TestGgxNoNdf no_ndf(0.2f, 0.2f);
+  BrdfPtr gold = make_model("ggx_conductor", ModelParams::parse({"alpha=0.2", "metal=gold"}, "test"));
+  for (const Brdf* model : {static_cast<const Brdf*>(&ggx), static_cast<const Brdf*>(&no_ndf), gold.get()}) {
+    RglTables t = acquire_rgl(*model, small(false, true));
+    RglBrdf b(t, "iso");
+    std::vector<float> theta = t.theta_i;  // every node, and half way between nodes
+    for (size_t k = 0; k + 1 < t.theta_i.size(); ++k) theta.push_back(0.5f * (t.theta_i[k] + t.theta_i[k + 1]));
+    for (float theta_i : theta)
+      for (float phi_i : {0.f, 0.7f}) {
+        auto [worst, peak] = mirror_asymmetry(b, theta_i, phi_i);
+        INFO(model->describe() << ": theta_i " << theta_i * 180 / kPi << " deg, phi_i " << phi_i << ": asymmetry "
+                               << worst << " (peak " << peak << ")");
+        CHECK(peak > 0.1);
+        CHECK(worst < 1e-3);
+      }
+  }
+}
