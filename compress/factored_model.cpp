@@ -97,8 +97,10 @@ float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, floa
 }
 
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g) {
-  // φh covers [0, π) of the D table; the full circle sees each φh cell twice.
-  double full = 2.0 * (double(g.phi_h.hi) - g.phi_h.lo) / kPiD;
+  // The D table covers one period P = hi − lo of φh (validate_grid: P = π/k); the full circle
+  // sees each φh cell 2π/P times. (Until this was 2P/π, right only for P = π.) Along φh the
+  // cell sum is exact for the periodic interpolant of uniform nodes, along θh a midpoint rule.
+  double full = 2.0 * kPiD / (double(g.phi_h.hi) - g.phi_h.lo);
   double sum = 0;
   for (int i = 0; i < g.theta_h.n; ++i) {
     double a, b;

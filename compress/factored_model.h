@@ -3,7 +3,8 @@
 // and FactoredBrdf, the model as a facet::Brdf (evaluation at any wavelength by interpolating
 // between the fitted bands, importance sampling driven by D).
 // Tables and interpolation (our decisions): D lives on the (θh, φh) nodes of the fit grid and
-// is bilinearly interpolated, periodic in φh with period π (D(φh) = D(φh + π)); F on the θd
+// is bilinearly interpolated, periodic in φh with the grid's period (the presets: π, D(φh) =
+// D(φh + π); any π/k is accepted); F on the θd
 // nodes, linear; G on its own axis with nodes at both ends of [0, π/2], linear, its last node
 // (the horizon) fixed at 0 so that G(θ)/cos θ stays finite at grazing. At a fit-grid node D and
 // F take exactly their table entry, so the fit's parameterisation is the evaluator's.
@@ -67,7 +68,8 @@ bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l);
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l);
 /// D at (θh, φh) (bilinear; used by the sampler and the normalisation).
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h);
-/// ∫ D(h) cos θh dh over the hemisphere by the midpoint rule on the D cells.
+/// ∫ D(h) cos θh dh over the hemisphere (φh over the whole circle, whatever the grid's period):
+/// exact along φh for the interpolated table, the midpoint rule on the D cells along θh.
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g);
 
 class FactoredBrdf final : public Brdf {

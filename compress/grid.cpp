@@ -98,6 +98,13 @@ void validate_grid(const GridSpec& g, const std::string& what) {
   check(g.phi_d, "phi_d");
   check(g.g, "G");
   if (g.g.nodes != Nodes::Endpoints || g.g.n < 2) fail(what, ": G axis needs >= 2 end-point nodes");
+  // The half vector's azimuth covers the whole circle: D must repeat a whole number of times
+  // around it (period π/k), or it jumps at φh = ±π and ∫D cos (d_cos_integral) has no simple form.
+  if (!g.phi_h.periodic) fail(what, ": grid axis phi_h must be periodic (the half vector's azimuth wraps)");
+  double periods = 2 * kPiD / (double(g.phi_h.hi) - g.phi_h.lo);
+  if (std::abs(periods - std::round(periods)) > 1e-4 * periods)
+    fail(what, ": grid axis phi_h has period ", g.phi_h.hi - g.phi_h.lo, " (range [", g.phi_h.lo, ", ", g.phi_h.hi,
+         "]), which does not divide 2 pi (", periods, " periods; expected pi/k for a whole k)");
 }
 
 }  // namespace facet::compress

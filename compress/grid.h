@@ -54,7 +54,8 @@ struct GridSpec {
   std::string describe() const;
 };
 
-/// Validate a grid (sizes 1..4096, ranges inside [0, π], periodic φh); throws naming `what`.
+/// Validate a grid (sizes 1..4096, ranges inside [0, π], φh periodic with a period π/k that
+/// divides the circle); throws naming `what`.
 void validate_grid(const GridSpec& g, const std::string& what);
 
 }  // namespace facet::compress

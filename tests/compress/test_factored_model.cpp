@@ -144,3 +144,48 @@ TEST_CASE("narrow lobe: sampled elevation histogram matches the pdf near the pol
   }
   CHECK(total > 0.5 * n);  // the lobe holds most of the samples
 }
+
+TEST_CASE("d_cos_integral: right for every phi_h period the grid accepts, against a numerical integral") {
+  // D(θh, φh) = g(φh), a φh profile with 6 nodes per period and no θh dependence, so that the
+  // midpoint rule along θh is exact (∫ cos θ sin θ over the θh cells sums to 1/2) and only the
+  // φh treatment is tested. Reference: ∫ over the whole circle of eval_d (the evaluator's own
+  // interpolation, wrapped with the grid's period) by the midpoint rule with 2^17 points. eval_d
+  // is piecewise linear in φ with 6·2π/P kinks, where the midpoint rule errs by at most
+  // h²/8·|slope jump| ≈ 1e-10 each, and float rounding of eval_d is ~1e-7 relative: 1e-5.
+  // With the old factor 2P/π the period π/2 read 1/4 of the integral, π/3 1/9.
+  for (int k : {1, 2, 3, 4}) {
+    GridSpec g = make_grid(8, 6, 4, 4, 4, true);
+    g.phi_h.hi = float(kPiD / k);
+    validate_grid(g, "test");
+    std::vector<double> D;
+    for (int i = 0; i < g.theta_h.n; ++i)
+      for (int j = 0; j < g.phi_h.n; ++j) D.push_back(1.0 + 0.8 * std::cos(2 * kPiD * j / g.phi_h.n) + 0.1 * j);
+    std::vector<float> Df(D.begin(), D.end());
+    const int m = 1 << 17;
+    double ref = 0;
+    for (int s = 0; s < m; ++s) {
+      double phi = -kPiD + 2 * kPiD * (s + 0.5) / m;
+      ref += eval_d(Df, g, 0.3f, float(phi)) * 2 * kPiD / m;
+    }
+    ref *= 0.5;  // ∫ cos θ sin θ dθ over [0, π/2]
+    INFO("period pi/" << k << ": d_cos_integral " << d_cos_integral(D, g) << ", numerical " << ref);
+    CHECK(d_cos_integral(D, g) == Approx(ref).epsilon(1e-5));
+  }
+  // D ≡ 1: ∫ cos θh dω = π whatever the period.
+  GridSpec g = make_grid(8, 6, 4, 4, 4, true);
+  g.phi_h.hi = float(kPiD / 2);
+  CHECK(d_cos_integral(std::vector<double>(g.d_size(), 1.0), g) == Approx(kPiD).epsilon(1e-6));
+}
+
+TEST_CASE("grid: a phi_h period that does not divide the circle, or no period, is refused") {
+  GridSpec g = make_grid(8, 6, 4, 4, 4, true);
+  g.phi_h.hi = 1.f;
+  CHECK_THROWS_WITH(validate_grid(g, "m.fbrdf"), Catch::Contains("m.fbrdf: grid axis phi_h has period 1") &&
+                                                     Catch::Contains("does not divide 2 pi"));
+  g = make_grid(8, 6, 4, 4, 4, true);
+  g.phi_h.lo = 0.5f;
+  g.phi_h.hi = float(0.5 + kPiD / 3);
+  validate_grid(g, "m.fbrdf");  // any offset, a period of π/3
+  g.phi_h.periodic = false;
+  CHECK_THROWS_WITH(validate_grid(g, "m.fbrdf"), Catch::Contains("m.fbrdf: grid axis phi_h must be periodic"));
+}
