@@ -57,7 +57,15 @@ static std::string param_text(const json& v, const Where& w) {
   fail_at(w, "expected a number, string, boolean or array of numbers, got " + type_name(v));
 }
 
-void check_material(const json& j, const Where& w, const std::string& base_dir) {
+// An analytic model's parameters: every key but "type".
+static ModelParams model_params(const json& j, const Where& w) {
+  ModelParams params;
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "type") params.set(it.key(), param_text(it.value(), w[it.key()]));
+  return params;
+}
+
+BrdfPtr check_material(const json& j, const Where& w, const std::string& base_dir) {
   if (!j.is_object()) fail_at(w, "expected a material object, got " + type_name(j));
   std::string type = require_string(j, w, "type");
   try {
@@ -85,18 +93,27 @@ void check_material(const json& j, const Where& w, const std::string& base_dir) 
         for (const auto& m : models) list += ", " + m.name;
         fail_at(w["type"], "unknown material type '" + type + "'; expected one of: " + list);
       }
-      for (auto it = j.begin(); it != j.end(); ++it)
-        if (it.key() != "type") param_text(it.value(), w[it.key()]);
+      // Only the registry knows a model's parameter names and ranges: building the model is
+      // the check (cheap: morpho's albedo table, the costliest, takes ~0.2 s).
+      return make_model(type, model_params(j, w));
     }
   } catch (const Error& e) {
     std::string msg = e.what();
     if (msg.rfind(w.file + ": ", 0) != 0) fail_at(w, msg);
     throw;
   }
+  return nullptr;
+}
+
+bool material_needs_fit(const json& j, const Where& w, const std::string& base_dir, const SceneOptions& options) {
+  std::string type = require_string(j, w, "type");
+  if (type == "compressed") return true;
+  if (type != "measured" || options.mode != MaterialMode::Compressed) return false;
+  return !options.fitted.count(resolve_path(base_dir, require_string(j, w, "file")));
 }
 
 Material load_material(const std::string& name, const json& j, const Where& w, const std::string& base_dir,
-                       const FilmSettings& film, const SceneOptions& options) {
+                       const FilmSettings& film, const SceneOptions& options, BrdfPtr checked) {
   Material m;
   m.name = name;
   m.type = require_string(j, w, "type");
@@ -137,11 +154,8 @@ Material load_material(const std::string& name, const json& j, const Where& w, c
       m.brdf = compress::compressed_from_file(m.file, copt);
     } else {
       // Any analytic model: every other key is one of its parameters.
-      ModelParams params;
-      for (auto it = j.begin(); it != j.end(); ++it)
-        if (it.key() != "type") params.set(it.key(), param_text(it.value(), w[it.key()]));
       m.kind = MaterialKind::Analytic;
-      m.brdf = make_model(m.type, params);
+      m.brdf = checked ? checked : make_model(m.type, model_params(j, w));
     }
   } catch (const Error& e) {
     // Errors of the material's own file name that file: say which key of the scene led there.

@@ -11,14 +11,23 @@
 
 namespace facet::render {
 
-/// j: the material's JSON object; base_dir: the scene file's folder.
+/// j: the material's JSON object; base_dir: the scene file's folder; checked: what
+/// check_material returned for it (an analytic model is not built twice).
 Material load_material(const std::string& name, const json_util::json& j, const json_util::Where& w,
-                       const std::string& base_dir, const FilmSettings& film, const SceneOptions& options);
+                       const std::string& base_dir, const FilmSettings& film, const SceneOptions& options,
+                       BrdfPtr checked = nullptr);
 
-/// Check a material's JSON without loading anything: the type is known, the keys are the
-/// type's, numbers fit, files exist and are not the scene file itself, a preset exists. Scene
-/// loading checks every material this way before it loads the first (a fit can take minutes).
-void check_material(const json_util::json& j, const json_util::Where& w, const std::string& base_dir);
+/// Check a material's JSON without loading any file: the type is known, the keys are the
+/// type's, numbers fit, files exist and are not the scene file itself, a preset exists, and an
+/// analytic model's parameters are its own and in range — by building it (it is returned; null
+/// for the other types). Scene loading checks every material this way before it loads the first.
+BrdfPtr check_material(const json_util::json& j, const json_util::Where& w, const std::string& base_dir);
+
+/// True if loading the material fits a measured file (a `compressed` material, or a `measured`
+/// one in Compressed mode with no fit given in options.fitted): seconds to minutes. Scene
+/// loading loads these last, so that a bad file of any other material is reported first.
+bool material_needs_fit(const json_util::json& j, const json_util::Where& w, const std::string& base_dir,
+                        const SceneOptions& options);
 
 /// The absolute path of a material's measured file, if it is a measured or compressed one.
 std::optional<std::string> measured_material_file(const json_util::json& j, const json_util::Where& w,

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "brdf/util/error.h"
 #include "compress/fbrdf_file.h"
@@ -318,8 +319,9 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
 
   std::vector<std::string> material_names = referenced_materials(root, w);
   std::map<std::string, int> material_index;
+  std::vector<BrdfPtr> checked;  // analytic models, built by their check
   for (const auto& name : material_names) {
-    check_material(root["materials"][name], w["materials"][name], base);
+    checked.push_back(check_material(root["materials"][name], w["materials"][name], base));
     material_index[name] = int(material_index.size());
   }
 
@@ -351,10 +353,19 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
   }
   if (has(root, "environment")) scene.environment = parse_environment(root["environment"], w["environment"], base);
 
-  // 2. The materials, now that the rest of the scene is known to be good.
-  for (const auto& name : material_names)
-    scene.materials.push_back(load_material(name, root["materials"][name], w["materials"][name], base,
-                                            scene.film, options));
+  // 2. The materials, now that the rest of the scene is known to be good: first those that
+  // load in seconds, then those that fit a measured file (minutes), so that a bad file of one
+  // material is never reported only after another one's fit.
+  std::vector<std::optional<Material>> loaded(material_names.size());
+  for (bool fits : {false, true})
+    for (size_t k = 0; k < material_names.size(); ++k) {
+      const std::string& name = material_names[k];
+      const json& j = root["materials"][name];
+      Where wm = w["materials"][name];
+      if (material_needs_fit(j, wm, base, options) == fits)
+        loaded[k] = load_material(name, j, wm, base, scene.film, options, checked[k]);
+    }
+  for (auto& m : loaded) scene.materials.push_back(std::move(*m));
 
   scene.embree = std::make_unique<EmbreeScene>();
   for (auto& s : scene.shapes) s.mesh.build_corner_normals();  // the meshes are final now

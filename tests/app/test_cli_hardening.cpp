@@ -246,9 +246,20 @@ TEST_CASE("hardening: the whole scene is checked before a material is loaded", "
   REQUIRE(m.status == 0);
   write_text(dir + "/s.json", R"({"materials": {"c": {"type": "compressed", "file": "l.bsdf"}},
     "shapes": [{"type": "sphere", "radius": 1, "material": "c"}, {"type": "sphere", "radius": -1, "material": "c"}]})");
+  // The same with a mesh that does not exist, and with a typo in an analytic model's parameter
+  // (which only the model registry knows).
+  write_text(dir + "/mesh.json", R"({"materials": {"c": {"type": "compressed", "file": "l.bsdf"}},
+    "shapes": [{"type": "sphere", "radius": 1, "material": "c"}, {"type": "obj", "file": "nope.obj", "material": "c"}]})");
+  write_text(dir + "/param.json", R"({"materials": {"c": {"type": "compressed", "file": "l.bsdf"},
+    "g": {"type": "ggx_conductor", "alpah": 0.3}},
+    "shapes": [{"type": "sphere", "radius": 1, "material": "c"}, {"type": "disk", "radius": 1, "material": "g"}]})");
   auto before = snapshot(dir);
   auto t0 = std::chrono::steady_clock::now();
   check_refused(test::run_facet({"render", "s.json", "-o", "out"}, dir), before, dir,
                 {"s.json", "key 'shapes[1].radius'", "got -1"});
+  check_refused(test::run_facet({"render", "mesh.json", "-o", "out"}, dir), before, dir,
+                {"mesh.json", "key 'shapes[1].file'", "nope.obj"});
+  check_refused(test::run_facet({"render", "param.json", "-o", "out"}, dir), before, dir,
+                {"param.json", "key 'materials.g'", "alpah"});
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0);
 }

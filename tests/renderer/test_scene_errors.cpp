@@ -1,6 +1,8 @@
 // Scene-file errors name the file and the key and say what was expected: a missing mesh, an
-// unknown material, a wrong type, an unknown key, invalid JSON; only referenced materials are
-// loaded; list_measured_materials reads the file alone.
+// unknown material, a wrong type, an unknown key, invalid JSON; every error of the scene (an
+// analytic model's parameters included) comes before any material loads, and materials that
+// need a fit load last; only referenced materials are loaded; list_measured_materials reads
+// the file alone.
 #include <catch2/catch.hpp>
 
 #include "brdf/util/error.h"
@@ -74,6 +76,42 @@ TEST_CASE("only the materials the shapes reference are loaded") {
   // Analytic-model parameter typos are reported by the model registry, located in the file.
   auto q = scene_with(dir, R"({"m": {"type": "lambertian", "albdo": 0.3}})", R"([{"type": "sphere", "radius": 1, "material": "m"}])");
   CHECK_THROWS_WITH(load_scene(q), Contains("materials.m") && Contains("albdo"));
+}
+
+TEST_CASE("the whole scene is checked before a material loads, and fits load last") {
+  // Junk posing as measured files: loading either material fails naming its file, so which
+  // file an error names tells which material was loaded first. 'c' (compressed: a fit, minutes
+  // on a real file) comes first in the shapes; every other error must be found before it.
+  std::string dir = test::scratch_dir("scene_order");
+  std::string file = dir + "/bad.json";
+  test::write_scene(dir, "fit.bsdf", "tensor");
+  test::write_scene(dir, "plain.bsdf", "tensor");
+  const std::string c = R"("c": {"type": "compressed", "file": "fit.bsdf"})";
+  SECTION("a missing mesh") {
+    auto p = scene_with(dir, "{" + c + "}",
+                        R"([{"type": "sphere", "radius": 1, "material": "c"}, {"type": "obj", "file": "nope.obj", "material": "c"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("shapes[1].file") && Contains("nope.obj"));
+  }
+  SECTION("an analytic model's unknown parameter (only the registry knows the names)") {
+    auto p = scene_with(dir, "{" + c + R"(, "g": {"type": "ggx_conductor", "alpah": 0.3}})",
+                        R"([{"type": "sphere", "radius": 1, "material": "c"}, {"type": "disk", "radius": 1, "material": "g"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains("materials.g") && Contains("alpah") && !Contains("fit.bsdf"));
+  }
+  SECTION("an analytic model's parameter out of range") {
+    auto p = scene_with(dir, "{" + c + R"(, "l": {"type": "lambertian", "albedo": 7}})",
+                        R"([{"type": "sphere", "radius": 1, "material": "c"}, {"type": "disk", "radius": 1, "material": "l"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains("materials.l") && !Contains("fit.bsdf"));
+  }
+  SECTION("a bad measured file of a material that needs no fit") {
+    auto p = scene_with(dir, "{" + c + R"(, "m": {"type": "measured", "file": "plain.bsdf"}})",
+                        R"([{"type": "sphere", "radius": 1, "material": "c"}, {"type": "disk", "radius": 1, "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains("materials.m") && Contains("plain.bsdf") && !Contains("fit.bsdf"));
+  }
+  SECTION("the fit itself, once everything else is good") {
+    auto p = scene_with(dir, "{" + c + R"(, "m": {"type": "lambertian"}})",
+                        R"([{"type": "sphere", "radius": 1, "material": "c"}, {"type": "disk", "radius": 1, "material": "m"}])");
+    CHECK_THROWS_WITH(load_scene(p), Contains("materials.c") && Contains("fit.bsdf"));
+  }
 }
 
 TEST_CASE("list_measured_materials resolves paths against the scene file") {
