@@ -2,17 +2,72 @@
 // the local frame, one pair a line, '#' comments allowed) from a file or stdin and print fr
 // (without the cosine) for every native band of the material, one line per pair. For analytic
 // or inspection use, --lambda picks wavelengths instead of the native bands.
+// What is refused, before anything is printed for it: a --lambda that is not a finite positive
+// number or lies outside the wavelengths the file can answer for (a spectral file: its first to
+// last band, nothing is extrapolated; RGB data — RGL RGB, MERL, RGB .fbrdf — the range where
+// their channels are upsampled to spectra, kRgbLambdaMin–kRgbLambdaMax of brdf/spectrum.h); a
+// line that is not six numbers, holds a NaN, an infinity or a number beyond float, or a
+// direction that is not of unit length (zero included). Errors name the line and the value.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "app/commands.h"
 #include "app/material_files.h"
+#include "brdf/spectrum.h"
 #include "brdf/util/error.h"
 
 namespace facet::app {
+
+namespace {
+
+/// The wavelengths (nm) a material file answers for, and how to say so.
+struct LambdaRange {
+  float lo = 0, hi = 0;
+  std::string what;
+};
+
+LambdaRange lambda_range(const Brdf& brdf) {
+  auto bands = brdf.bands();
+  if (brdf.band_kind() == BandKind::Rgb)
+    return {kRgbLambdaMin, kRgbLambdaMax,
+            str("[", kRgbLambdaMin, ", ", kRgbLambdaMax, "] nm (RGB data: where its channels are upsampled to spectra)")};
+  if (bands.empty()) return {0.f, INFINITY, "every wavelength > 0 nm"};
+  return {bands.front(), bands.back(),
+          str("[", bands.front(), ", ", bands.back(), "] nm (its ", bands.size(), " bands; nothing is extrapolated)")};
+}
+
+/// One number of a pair line: the whole token, finite within float.
+float parse_component(const std::string& tok, const std::string& where, int field) {
+  const char* s = tok.c_str();
+  char* end = nullptr;
+  errno = 0;
+  double v = std::strtod(s, &end);
+  if (end == s || *end != '\0')
+    fail(where, ": field ", field, " '", tok, "' is not a number (expected six numbers: wix wiy wiz wox woy woz)");
+  if (!std::isfinite(v)) fail(where, ": field ", field, " '", tok, "' is not a finite number");
+  if (errno == ERANGE || std::abs(v) > 3.4e38)
+    fail(where, ": field ", field, " '", tok, "' is beyond float's range (|v| <= 3.4e38)");
+  return float(v);
+}
+
+/// A unit direction from three fields; `name` is "wi" or "wo".
+Vec3 parse_direction(const float* v, const std::string& where, const char* name) {
+  Vec3 w{v[0], v[1], v[2]};
+  float len = length(w);
+  if (!(len > 0.f)) fail(where, ": ", name, " (", w.x, ", ", w.y, ", ", w.z, ") has zero length; wi and wo must be unit vectors");
+  if (std::abs(len - 1.f) > 1e-3f)
+    fail(where, ": ", name, " (", w.x, ", ", w.y, ", ", w.z, ") has length ", len, "; wi and wo must be unit vectors");
+  return normalize(w);
+}
+
+}  // namespace
 
 void add_eval_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "evaluate fr for direction pairs read from a file or stdin");
@@ -23,6 +78,16 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--lambda", lambdas, "wavelengths (nm) to evaluate instead of the native bands");
   cmd->callback([] {
     BrdfPtr brdf = load_material_file(file);
+    LambdaRange range = lambda_range(*brdf);
+    for (float l : lambdas) {
+      if (!std::isfinite(l) || !(l > 0.f))
+        fail("--lambda ", l, ": not a wavelength (expected a finite number of nm > 0); ", file, " covers ", range.what);
+      if (l < range.lo || l > range.hi) fail("--lambda ", l, " nm: outside what ", file, " covers, ", range.what);
+    }
+    std::vector<float> lambda(lambdas.begin(), lambdas.end());
+    bool native = lambda.empty();
+    if (native) lambda.assign(brdf->bands().begin(), brdf->bands().end());
+    if (lambda.empty()) fail(file, ": the material has no native bands; give --lambda");
     std::ifstream fin;
     std::istream* in = &std::cin;
     if (pairs != "-") {
@@ -30,14 +95,9 @@ void add_eval_command(CLI::App& app) {
       if (!fin) fail(pairs, ": cannot open");
       in = &fin;
     }
-    std::vector<float> lambda(lambdas.begin(), lambdas.end());
-    bool native = lambda.empty();
-    if (native) lambda.assign(brdf->bands().begin(), brdf->bands().end());
-    if (lambda.empty()) fail(file, ": the material has no native bands; give --lambda");
-    std::printf("# %s\n# bands (nm):", brdf->describe().c_str());
-    for (float l : lambda) std::printf(" %g", l);
-    std::printf("\n");
-    std::vector<float> out(lambda.size());
+    // Every line is checked before the first is evaluated: a bad line prints nothing.
+    const std::string source = pairs == "-" ? "stdin" : pairs;
+    std::vector<std::pair<Vec3, Vec3>> dirs;
     std::string line;
     int line_no = 0;
     while (std::getline(*in, line)) {
@@ -45,18 +105,21 @@ void add_eval_command(CLI::App& app) {
       auto hash = line.find('#');
       if (hash != std::string::npos) line.resize(hash);
       std::istringstream ss(line);
+      std::vector<std::string> tokens;
+      for (std::string t; ss >> t;) tokens.push_back(t);
+      if (tokens.empty()) continue;
+      const std::string where = str(source, ":", line_no);
+      if (tokens.size() != 6)
+        fail(where, ": expected six numbers (wi, wo: wix wiy wiz wox woy woz), got ", tokens.size(), " fields");
       float v[6];
-      int n = 0;
-      while (n < 6 && ss >> v[n]) ++n;
-      if (n == 0) continue;
-      std::string rest;
-      if (n != 6 || (ss >> rest))
-        fail(pairs == "-" ? "stdin" : pairs, ":", line_no, ": expected six numbers (wi, wo)");
-      Vec3 wi{v[0], v[1], v[2]}, wo{v[3], v[4], v[5]};
-      if (std::abs(length(wi) - 1) > 1e-3f || std::abs(length(wo) - 1) > 1e-3f)
-        fail(pairs == "-" ? "stdin" : pairs, ":", line_no, ": wi and wo must be unit vectors");
-      wi = normalize(wi);
-      wo = normalize(wo);
+      for (int k = 0; k < 6; ++k) v[k] = parse_component(tokens[size_t(k)], where, k + 1);
+      dirs.emplace_back(parse_direction(v, where, "wi"), parse_direction(v + 3, where, "wo"));
+    }
+    std::printf("# %s\n# bands (nm):", brdf->describe().c_str());
+    for (float l : lambda) std::printf(" %g", l);
+    std::printf("\n");
+    std::vector<float> out(lambda.size());
+    for (const auto& [wi, wo] : dirs) {
       if (native) brdf->eval_bands(wi, wo, out);
       else brdf->eval(wi, wo, lambda, out);
       for (size_t k = 0; k < out.size(); ++k) std::printf(k ? " %.9g" : "%.9g", out[k]);

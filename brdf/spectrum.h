@@ -35,6 +35,9 @@ BandLerp band_lerp(std::span<const float> bands, float lambda);
 /// b·B_b(λ) with smooth, non-negative basis curves that sum to one at every λ, so white stays
 /// white and a reflectance ≤ 1 stays ≤ 1. Nominal channel wavelengths for RGB data:
 constexpr float kRgbNominal[3] = {610.f, 550.f, 465.f};
+/// The wavelengths over which RGB data are turned into spectra (the CIE tables' range, where
+/// the renderer's film samples wavelengths); beyond them rgb_basis() holds its end values.
+constexpr float kRgbLambdaMin = 360.f, kRgbLambdaMax = 830.f;
 void rgb_basis(float lambda, float out[3]);
 
 }  // namespace facet
