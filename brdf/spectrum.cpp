@@ -1,4 +1,4 @@
-// Spectra: tables, band interpolation, RGB basis (see spectrum.h).
+// Spectra: tables, band interpolation, the RGB basis and its colour measurement (see spectrum.h).
 #include "brdf/spectrum.h"
 
 #include <algorithm>
@@ -41,12 +41,21 @@ BandLerp band_lerp(std::span<const float> bands, float lambda) {
 }
 
 void rgb_basis(float lambda, float out[3]) {
-  // Logistic edges at 490 nm (blue→green) and 590 nm (green→red), 20 nm wide.
-  float blue = 1.f / (1.f + std::exp((lambda - 490.f) / 20.f));
-  float red = 1.f / (1.f + std::exp(-(lambda - 590.f) / 20.f));
-  out[0] = red;
-  out[2] = blue;
-  out[1] = std::max(0.f, 1.f - red - blue);
+  using rgb_basis_table::kBasis;
+  float x = (lambda - kRgbLambdaMin) * (1.f / kRgbStep);
+  if (!(x > 0.f)) x = 0.f;  // below the range, and NaN: the first node
+  int i = std::min(int(x), kRgbNodes - 2);
+  float t = std::min(x - float(i), 1.f);
+  for (int k = 0; k < 3; ++k) out[k] = (1.f - t) * kBasis[i][k] + t * kBasis[i + 1][k];
+}
+
+void rgb_from_spectrum(std::span<const float> s, float out[3]) {
+  if (s.size() != size_t(kRgbNodes)) fail("rgb_from_spectrum: need ", kRgbNodes, " values, got ", s.size());
+  for (int k = 0; k < 3; ++k) {
+    double acc = 0;
+    for (int i = 0; i < kRgbNodes; ++i) acc += double(rgb_basis_table::kColour[k][i]) * s[size_t(i)];
+    out[k] = float(acc);
+  }
 }
 
 }  // namespace facet

@@ -72,7 +72,9 @@ void write_merl(const std::string& path, std::span<const float> values);
 /// Tabulate any BRDF on the MERL grid and write it: for each cell, the directions at the
 /// cell's centre (φh = 0: the format is isotropic) and RGB = fr at the three nominal channel
 /// wavelengths kRgbNominal (610, 550, 465 nm) — a point sample of the spectrum per channel,
-/// not an integral against colour-matching functions. Cells with a direction below the
+/// not its colour (rgb_from_spectrum, which RGL RGB acquisition uses: 95 wavelengths, 30x the
+/// time of a conductor's 1.5 M cells, for test inputs that only stand in for measured files);
+/// an RGB model writes its own channels. Cells with a direction below the
 /// horizon, or with θi or θo beyond max_theta_deg, are written as no-data (−1), like the holes
 /// of the measured files (MERL's gantry did not reach grazing everywhere).
 void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg = 90.f);

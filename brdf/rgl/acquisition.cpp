@@ -5,7 +5,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -133,23 +132,12 @@ std::vector<float> choose_theta_i(const std::vector<float>& sigma, uint32_t w, u
   return theta;
 }
 
-/// Least-squares projection of a spectrum sampled at lambda onto rgb_basis (spectrum.h): the
-/// 3 × S matrix P with rgb = P·f. A constant spectrum maps to equal channels exactly, since the
-/// basis sums to one.
-struct RgbProjection {
-  std::vector<float> lambda;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> p;
-  RgbProjection() {
-    for (float l = 360.f; l <= 830.f; l += 5.f) lambda.push_back(l);
-    Eigen::Matrix<double, Eigen::Dynamic, 3> b(lambda.size(), 3);
-    for (size_t s = 0; s < lambda.size(); ++s) {
-      float v[3];
-      rgb_basis(lambda[s], v);
-      b.row(s) << v[0], v[1], v[2];
-    }
-    p = (b.transpose() * b).inverse() * b.transpose();
-  }
-};
+/// The wavelengths at which an RGB file's spectral model is sampled: rgb_from_spectrum's nodes.
+std::vector<float> rgb_measure_lambda() {
+  std::vector<float> l(kRgbNodes);
+  for (int i = 0; i < kRgbNodes; ++i) l[size_t(i)] = rgb_node_lambda(i);
+  return l;
+}
 
 }  // namespace
 
@@ -308,7 +296,7 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   t.luminance.assign(slices * nn, 0.f);
   std::vector<uint8_t> measured(s.rgb ? slices * nn : 0, 0);
   const bool model_rgb = model.band_kind() == BandKind::Rgb;
-  RgbProjection proj;
+  const std::vector<float> rgb_lambda = rgb_measure_lambda();
   std::vector<double> ybar(nb, 0.0);  // luminance weights of the bands
   if (!s.rgb) {
     double total = 0;
@@ -327,7 +315,7 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
     float param[2] = {t.phi_i[slice / nt], t.theta_i[slice % nt]};
     float phi_rel = s.isotropic ? param[0] : 0.f;
     float sig = sigma_table.eval(u_wi, nullptr);
-    std::vector<float> f(s.rgb && !model_rgb ? proj.lambda.size() : (s.rgb ? 3 : nb));
+    std::vector<float> f(s.rgb && !model_rgb ? rgb_lambda.size() : (s.rgb ? 3 : nb));
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) {
         Vec2 u_h = vndf.sample(node(x, y, n, n), param).first;
@@ -354,12 +342,8 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
             model.eval_bands(wi, woc, f);
             for (int k = 0; k < 3; ++k) c[k] = f[k];
           } else {
-            model.eval(wi, woc, proj.lambda, f);
-            for (int k = 0; k < 3; ++k) {
-              double acc = 0;
-              for (size_t j = 0; j < f.size(); ++j) acc += proj.p(k, j) * f[j];
-              c[k] = float(acc);
-            }
+            model.eval(wi, woc, rgb_lambda, f);
+            rgb_from_spectrum(f, c);  // its colour under D65 (spectrum.h)
           }
           for (int k = 0; k < 3; ++k) out[k * nn] = c[k] * scale;
           lum = 0.2126f * out[0] + 0.7152f * out[nn] + 0.0722f * out[2 * nn];

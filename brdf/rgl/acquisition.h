@@ -9,12 +9,15 @@
 //     over 2π/reduction (anisotropic) or the single value 0 (isotropic);
 //  4. VNDF per incidence: J(u)·max(0, wi·h(u))·D(u)/σ(wi) on its own grid (J = 2π²·u.x·sin θh);
 //  5. data: the N × N grid nodes ξ warped through the VNDF to h, wo = reflect(wi, h), storing
-//     fr(wi, wo)·cos θo·4σ(wi)/D(h) (0 below the horizon) for every band (or RGB channel), so
-//     that the reader's ndf/(4σ) factor gives fr·cos θo back exactly at the nodes; the
-//     luminance table holds the same values reduced to luminance (spectral: CIE 1931 ȳ weights;
-//     RGB: Rec. 709) for the sampling warp.
+//     fr(wi, wo)·cos θo·4σ(wi)/D(h) (0 below the horizon) for every band (or RGB channel: of
+//     a spectral model, the linear-sRGB colour under D65 of its spectrum, rgb_from_spectrum of
+//     brdf/spectrum.h, which the reader's upsampling gives back), so that the reader's
+//     ndf/(4σ) factor gives fr·cos θo back exactly at the nodes; the luminance table holds the
+//     same values reduced to luminance (spectral: CIE 1931 ȳ weights; RGB: Rec. 709) for the
+//     sampling warp.
 // Directions are clamped to cos θ ≥ 1e-4 when the model (its D included) is evaluated, so
-// grazing nodes are not measured as zero (as Falcor does). Incidences run in parallel (TBB), deterministically.
+// grazing nodes are not measured as zero (as Falcor does). Incidences run in parallel (TBB),
+// deterministically.
 #pragma once
 
 #include <string>

@@ -61,15 +61,6 @@ LatLongEnvironment::LatLongEnvironment(const Image& image, float scale, float ro
   double rot = std::fmod(double(rotate_deg) * kPiD / 180.0, 2 * kPiD);
   if (rot < 0) rot += 2 * kPiD;
   rotate_ = float(rot);
-  Spectrum d65 = Spectrum::d65(1.f);
-  basis_.resize(701);
-  d65_.resize(701);
-  for (int i = 0; i <= 700; ++i) {
-    float b[3];
-    rgb_basis(300.f + i, b);
-    d65_[i] = d65(300.f + i);
-    for (int c = 0; c < 3; ++c) basis_[i][c] = d65_[i] * b[c];
-  }
   // Edge tables: rows at θ = π·y/H, columns at φ = 2π·x/W + rotation.
   row_cos_.resize(height_ + 1);
   for (int y = 0; y <= height_; ++y) row_cos_[y] = float(std::cos(kPiD * y / height_));
@@ -122,14 +113,13 @@ LatLongEnvironment::LatLongEnvironment(const Image& image, float scale, float ro
 
 void LatLongEnvironment::bind(const SampledSpectrum& lambda, EnvSpectra& s) const {
   for (int k = 0; k < kWavelengths; ++k) {
-    float l = std::clamp(lambda[k] - 300.f, 0.f, 699.999f);
-    int i = int(l);
-    float t = l - float(i);
+    float d = d65_(lambda[k]);
     if (gray_) {
-      // A gray texel's spectrum is value × D65 (rgb_basis sums to one).
-      s.basis[0][k] = (1 - t) * d65_[i] + t * d65_[i + 1];
+      s.basis[0][k] = d;  // a gray texel's spectrum is value × D65 (rgb_basis sums to one)
     } else {
-      for (int c = 0; c < 3; ++c) s.basis[c][k] = (1 - t) * basis_[i][c] + t * basis_[i + 1][c];
+      float b[3];
+      rgb_basis(lambda[k], b);
+      for (int c = 0; c < 3; ++c) s.basis[c][k] = d * b[c];
     }
   }
 }

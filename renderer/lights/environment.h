@@ -1,9 +1,9 @@
 // Environment lights: radiance arriving from infinitely far away along a direction. Constant
 // (a spectrum, sampled uniformly over the sphere), and a lat-long RGB map — read from an image
 // file through read_image, or the procedural studio (studio.h) — importance-sampled by
-// luminance × solid angle. Map texels are RGB turned into spectra by the smooth, linear basis of
-// brdf/spectrum.h (rgb_basis, which keeps gray exactly flat) times D65 normalised to Y = 1,
-// so a white texel of value v is D65 of luminance v.
+// luminance × solid angle. Map texels are RGB turned into spectra by facet's one RGB upsampling
+// (rgb_basis of brdf/spectrum.h, which keeps gray exactly flat) times D65 normalised to Y = 1,
+// so a white texel of value v is D65 of luminance v and a texel of colour c renders as c.
 // Directions: world space, y up. A map's column is φ = atan2(−z, x) ∈ [0, 2π) (plus the
 // rotation about y), its row θ = acos(y) from the top.
 #pragma once
@@ -128,9 +128,7 @@ class LatLongEnvironment final : public Environment {
   std::vector<AliasTable::Bin> columns_;  ///< each row's alias table over its columns
   std::vector<float> row_cos_;   ///< cos θ at the row edges: height + 1 values, 1 → −1
   std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the column edges (width + 1, rotated)
-  // D65 (Y = 1) times each rgb_basis curve, tabulated at 1 nm over [300, 1000] nm.
-  std::vector<std::array<float, 3>> basis_;
-  std::vector<float> d65_;   ///< D65 (Y = 1) at 1 nm over [300, 1000] nm
+  Spectrum d65_ = Spectrum::d65(1.f);  ///< D65 of luminance 1; bind() multiplies it by rgb_basis
 };
 
 /// Lat-long map from a file (EXR, HDR, PNG, ... through OpenImageIO).

@@ -44,24 +44,31 @@ Spectrum Spectrum::blackbody(float kelvin, float scale) {
 }
 
 Spectrum Spectrum::rgb_reflectance(const Rgb& rgb) {
+  for (float c : rgb)
+    if (!(c >= 0.f && c <= 1.f)) fail("reflectance colour must have components in [0, 1], got ", c);
   Spectrum s;
-  s.kind_ = Kind::Sigmoid;
+  s.kind_ = Kind::Rgb;
   s.scale_ = 1.f;
-  s.sigmoid_ = fit_sigmoid_rgb(rgb);
+  s.rgb_ = rgb;
   return s;
 }
 
 Spectrum Spectrum::rgb_illuminant(const Rgb& rgb, float scale) {
-  float m = std::max({rgb[0], rgb[1], rgb[2]});
   for (float c : rgb)
     if (!(c >= 0.f && std::isfinite(c))) fail("emission colour must be finite and ≥ 0, got ", c);
-  if (m == 0.f) return constant(0.f);
+  if (rgb[0] == 0.f && rgb[1] == 0.f && rgb[2] == 0.f) return constant(0.f);
   Spectrum s;
-  s.kind_ = Kind::SigmoidD65;
-  s.scale_ = scale * m;
-  s.sigmoid_ = fit_sigmoid_rgb({rgb[0] / m, rgb[1] / m, rgb[2] / m});
+  s.kind_ = Kind::RgbD65;
+  s.scale_ = scale;
+  s.rgb_ = rgb;
   s.norm_ = cie::y_integral() / cie::y_d65_integral();
   return s;
+}
+
+float Spectrum::upsample(float lambda) const {
+  float b[3];
+  rgb_basis(lambda, b);
+  return rgb_[0] * b[0] + rgb_[1] * b[1] + rgb_[2] * b[2];
 }
 
 float Spectrum::operator()(float lambda) const {
@@ -70,8 +77,8 @@ float Spectrum::operator()(float lambda) const {
     case Kind::Table: return scale_ * table_(lambda);
     case Kind::D65: return float(scale_ * norm_ * cie::d65(lambda));
     case Kind::Blackbody: return float(scale_ * norm_ * planck(lambda, kelvin_));
-    case Kind::Sigmoid: return sigmoid_(lambda);
-    case Kind::SigmoidD65: return float(scale_ * norm_ * sigmoid_(lambda) * cie::d65(lambda));
+    case Kind::Rgb: return upsample(lambda);
+    case Kind::RgbD65: return float(scale_ * norm_ * upsample(lambda) * cie::d65(lambda));
   }
   return 0.f;
 }

@@ -13,6 +13,7 @@
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_brdf.h"
 #include "brdf/rgl/warp2d.h"
+#include "brdf/spectrum.h"
 #include "brdf/util/error.h"
 #include "rgl_test_models.h"
 #include "support/chi2.h"
@@ -33,12 +34,17 @@ AcquisitionSettings small(bool rgb = false, bool iso = false, int reduction = 1)
 
 /// Largest relative difference between the file and the model at the nodes the acquisition
 /// measured (incidence nodes with θi ≤ 75°, data nodes with cos θo ≥ 0.1), at the file's
-/// bands (RGB: 550 nm). mirror_x/y evaluate the mirrored configuration instead (reductions).
+/// bands (RGB: the channels against the colour of the model's spectrum, rgb_from_spectrum).
+/// mirror_x/y evaluate the mirrored configuration instead (reductions).
 double node_error(const RglBrdf& b, const Brdf& model, const RglTables& t, bool mirror_x = false,
                   bool mirror_y = false) {
   Warp2D<2> vndf(t.vndf_w, t.vndf_h, t.vndf, {t.phi_i, t.theta_i}, Warp2D<2>::Kind::Distribution);
-  std::vector<float> lambda = t.rgb ? std::vector<float>{550.f} : t.wavelengths;
-  std::vector<float> a(lambda.size()), r(lambda.size());
+  std::vector<float> lambda = t.wavelengths, spectrum_lambda;
+  if (t.rgb) {
+    lambda = {kRgbNominal[0], kRgbNominal[1], kRgbNominal[2]};
+    for (int i = 0; i < kRgbNodes; ++i) spectrum_lambda.push_back(rgb_node_lambda(i));
+  }
+  std::vector<float> a(lambda.size()), r(lambda.size()), spectrum(spectrum_lambda.size());
   double worst = 0;
   int checked = 0;
   for (size_t ia = 0; ia < t.n_phi(); ++ia)
@@ -60,8 +66,14 @@ double node_error(const RglBrdf& b, const Brdf& model, const RglTables& t, bool 
           Vec3 wi2 = wi;
           if (mirror_x) wi2.x = -wi2.x, wo.x = -wo.x;
           if (mirror_y) wi2.y = -wi2.y, wo.y = -wo.y;
-          b.eval(wi2, wo, lambda, a);
-          model.eval(wi2, wo, lambda, r);
+          if (t.rgb) {
+            b.eval_bands(wi2, wo, a);
+            model.eval(wi2, wo, spectrum_lambda, spectrum);
+            rgb_from_spectrum(spectrum, r.data());
+          } else {
+            b.eval(wi2, wo, lambda, a);
+            model.eval(wi2, wo, lambda, r);
+          }
           for (size_t k = 0; k < lambda.size(); ++k)
             worst = std::max(worst, std::abs(double(a[k]) - r[k]) / r[k]);
           ++checked;
@@ -131,6 +143,10 @@ TEST_CASE("acquisition: the file reproduces the model at the measured nodes", "[
   SECTION("RGB anisotropic (grey model: channels equal its value)") {
     RglTables t = acquire_rgl(grey, small(true));
     CHECK(node_error(RglBrdf(t, "m"), grey, t) < kFloat);
+  }
+  SECTION("RGB anisotropic, a coloured model: the channels are its colour under D65") {
+    RglTables t = acquire_rgl(aniso, small(true));
+    CHECK(node_error(RglBrdf(t, "m"), aniso, t) < kFloat);
   }
   SECTION("reductions 2 and 4 on a model with that symmetry") {
     for (int r : {2, 4}) {

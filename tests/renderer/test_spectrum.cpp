@@ -1,7 +1,7 @@
 // Spectral conventions: the CIE tables integrate to the published values, an equal-energy
 // spectrum has chromaticity (1/3, 1/3), D65 maps to sRGB white, the hero-wavelength sampler
-// is unbiased over the visible and over custom ranges, the Jakob–Hanika fit reproduces
-// colours with reflectances in [0, 1], and emitters are normalised to their luminance.
+// is unbiased over the visible and over custom ranges, and emitters are normalised to their
+// luminance. (RGB upsampling: test_rgb_basis.cpp.)
 #include <catch2/catch.hpp>
 
 #include <random>
@@ -163,23 +163,3 @@ TEST_CASE("sample_to_srgb of an equal-energy spectrum converges to its XYZ") {
   }
 }
 
-TEST_CASE("Jakob–Hanika upsampling reproduces sRGB colours with reflectances in [0, 1]") {
-  for (Rgb c : {Rgb{0.8f, 0.35f, 0.1f}, Rgb{0.1f, 0.5f, 0.2f}, Rgb{0.2f, 0.3f, 0.9f}, Rgb{0.5f, 0.5f, 0.5f},
-                Rgb{0.f, 0.f, 0.f}, Rgb{1.f, 1.f, 1.f}, Rgb{0.95f, 0.9f, 0.02f}}) {
-    double residual = 1;
-    SigmoidCoeffs s = fit_sigmoid_rgb(c, &residual);
-    INFO("colour " << c[0] << ", " << c[1] << ", " << c[2]);
-    // In-gamut colours are matched to < 2e-3 (the fit stops at a squared error of 1e-12 or
-    // after 40 iterations per continuation step; 2e-3 is below an 8-bit step).
-    CHECK(residual < 2e-3);
-    for (float l = 360; l <= 830; l += 1) {
-      float v = s(l);
-      CHECK((v >= 0.f && v <= 1.f));
-    }
-  }
-  // Gray comes out flat.
-  SigmoidCoeffs g = fit_sigmoid_rgb({0.3f, 0.3f, 0.3f});
-  CHECK(g(400.f) == Approx(0.3f).epsilon(1e-6));
-  CHECK(g(700.f) == Approx(0.3f).epsilon(1e-6));
-  CHECK_THROWS(fit_sigmoid_rgb({1.2f, 0.f, 0.f}));
-}
