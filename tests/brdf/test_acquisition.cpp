@@ -13,6 +13,7 @@
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_brdf.h"
 #include "brdf/rgl/warp2d.h"
+#include "brdf/spectrum.h"
 #include "brdf/util/error.h"
 #include "rgl_test_models.h"
 #include "support/chi2.h"
@@ -33,12 +34,17 @@ AcquisitionSettings small(bool rgb = false, bool iso = false, int reduction = 1)
 
 /// Largest relative difference between the file and the model at the nodes the acquisition
 /// measured (incidence nodes with θi ≤ 75°, data nodes with cos θo ≥ 0.1), at the file's
-/// bands (RGB: 550 nm). mirror_x/y evaluate the mirrored configuration instead (reductions).
+/// bands (RGB: the channels against the colour of the model's spectrum, rgb_from_spectrum).
+/// mirror_x/y evaluate the mirrored configuration instead (reductions).
 double node_error(const RglBrdf& b, const Brdf& model, const RglTables& t, bool mirror_x = false,
                   bool mirror_y = false) {
   Warp2D<2> vndf(t.vndf_w, t.vndf_h, t.vndf, {t.phi_i, t.theta_i}, Warp2D<2>::Kind::Distribution);
-  std::vector<float> lambda = t.rgb ? std::vector<float>{550.f} : t.wavelengths;
-  std::vector<float> a(lambda.size()), r(lambda.size());
+  std::vector<float> lambda = t.wavelengths, spectrum_lambda;
+  if (t.rgb) {
+    lambda = {kRgbNominal[0], kRgbNominal[1], kRgbNominal[2]};
+    for (int i = 0; i < kRgbNodes; ++i) spectrum_lambda.push_back(rgb_node_lambda(i));
+  }
+  std::vector<float> a(lambda.size()), r(lambda.size()), spectrum(spectrum_lambda.size());
   double worst = 0;
   int checked = 0;
   for (size_t ia = 0; ia < t.n_phi(); ++ia)
@@ -60,8 +66,14 @@ double node_error(const RglBrdf& b, const Brdf& model, const RglTables& t, bool 
           Vec3 wi2 = wi;
           if (mirror_x) wi2.x = -wi2.x, wo.x = -wo.x;
           if (mirror_y) wi2.y = -wi2.y, wo.y = -wo.y;
-          b.eval(wi2, wo, lambda, a);
-          model.eval(wi2, wo, lambda, r);
+          if (t.rgb) {
+            b.eval_bands(wi2, wo, a);
+            model.eval(wi2, wo, spectrum_lambda, spectrum);
+            rgb_from_spectrum(spectrum, r.data());
+          } else {
+            b.eval(wi2, wo, lambda, a);
+            model.eval(wi2, wo, lambda, r);
+          }
           for (size_t k = 0; k < lambda.size(); ++k)
             worst = std::max(worst, std::abs(double(a[k]) - r[k]) / r[k]);
           ++checked;
@@ -131,6 +143,10 @@ TEST_CASE("acquisition: the file reproduces the model at the measured nodes", "[
   SECTION("RGB anisotropic (grey model: channels equal its value)") {
     RglTables t = acquire_rgl(grey, small(true));
     CHECK(node_error(RglBrdf(t, "m"), grey, t) < kFloat);
+  }
+  SECTION("RGB anisotropic, a coloured model: the channels are its colour under D65") {
+    RglTables t = acquire_rgl(aniso, small(true));
+    CHECK(node_error(RglBrdf(t, "m"), aniso, t) < kFloat);
   }
   SECTION("reductions 2 and 4 on a model with that symmetry") {
     for (int r : {2, 4}) {
@@ -300,4 +316,63 @@ TEST_CASE("acquisition: bad settings are clear errors", "[rgl]") {
   s = small();
   s.data_res = 1;
   CHECK_THROWS_AS(acquire_rgl(model, s), Error);
+}
+
+namespace {
+/// The largest mirror asymmetry |f(wi, wo) − f(wi', wo')| / max(f) of an isotropic file at one
+/// incidence θi, where ' negates y (φ → −φ): wo over a θo × φo grid of the upper hemisphere,
+/// wi at the azimuth φi (an isotropic file's lookup is relative to φi, so any φi must do).
+/// Pairs whose larger value is below `floor` (of the slice's largest) are skipped: there both
+/// sides are 0 or at the level of float rounding. Also returns that largest value.
+std::pair<double, double> mirror_asymmetry(const Brdf& b, float theta_i, float phi_i, double floor = 1e-4) {
+  Vec3 wi = spherical_direction(theta_i, phi_i);
+  wi.z = std::max(wi.z, 1e-4f);  // θi = 90°: the acquisition's clamp
+  wi = normalize(wi);
+  Vec3 wi_m{wi.x, -wi.y, wi.z};
+  std::vector<std::array<float, 2>> pairs;
+  double peak = 0;
+  for (int a = 0; a < 60; ++a)
+    for (int k = 0; k < 120; ++k) {
+      float theta_o = (a + 0.5f) / 60 * 0.5f * kPi, phi_o = phi_i + (k + 0.5f) / 120 * kPi;
+      Vec3 wo = spherical_direction(theta_o, phi_o), wo_m{wo.x, -wo.y, wo.z};
+      float f = eval_at(b, wi, wo, 550.f), g = eval_at(b, wi_m, wo_m, 550.f);
+      pairs.push_back({f, g});
+      peak = std::max({peak, double(f), double(g)});
+    }
+  double worst = 0;
+  for (auto [f, g] : pairs) {
+    double m = std::max(f, g);
+    if (m > floor * peak) worst = std::max(worst, std::abs(double(f) - g) / m);
+  }
+  return {worst, peak};
+}
+}  // namespace
+
+TEST_CASE("acquisition: an isotropic file is mirror-symmetric at every theta_i node", "[rgl]") {
+  // y → −y maps an isotropic material onto itself, and the file's tables are symmetric in φ
+  // (equal ndf rows; the vndf J·max(0, wi·h)·D/σ with wi in the xz-plane), so only float
+  // rounding may break the symmetry: the warp's float CDFs (sums of 32 terms, so ξ to a few
+  // 1e-6) times the data's relative slope in ξ (up to ~30 per unit in the cell next to the
+  // horizon) is ~1e-4 (measured up to 2.1e-4 at θi = 90°, ~1e-5 elsewhere); 1e-3 leaves a margin.
+  // Before the fix the θi = 90° slice divided by a tabulated D that was 0 at the horizon node
+  // (cos(π/2) rounds below 0, where the models' D is 0): edge data 250x their neighbours, set
+  // by float noise row by row, so between 75° and 90° mirrored pairs differed by 26% (gold)
+  // to 100% (one side 0), and the file was up to 340x the model there.
+  TestAnisoGgx ggx(0.2f, 0.2f);
+  test::TestGgxNoNdf no_ndf(0.2f, 0.2f);
+  BrdfPtr gold = make_model("ggx_conductor", ModelParams::parse({"alpha=0.2", "metal=gold"}, "test"));
+  for (const Brdf* model : {static_cast<const Brdf*>(&ggx), static_cast<const Brdf*>(&no_ndf), gold.get()}) {
+    RglTables t = acquire_rgl(*model, small(false, true));
+    RglBrdf b(t, "iso");
+    std::vector<float> theta = t.theta_i;  // every node, and half way between nodes
+    for (size_t k = 0; k + 1 < t.theta_i.size(); ++k) theta.push_back(0.5f * (t.theta_i[k] + t.theta_i[k + 1]));
+    for (float theta_i : theta)
+      for (float phi_i : {0.f, 0.7f}) {
+        auto [worst, peak] = mirror_asymmetry(b, theta_i, phi_i);
+        INFO(model->describe() << ": theta_i " << theta_i * 180 / kPi << " deg, phi_i " << phi_i << ": asymmetry "
+                               << worst << " (peak " << peak << ")");
+        CHECK(peak > 0.1);
+        CHECK(worst < 1e-3);
+      }
+  }
 }
