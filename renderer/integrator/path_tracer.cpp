@@ -128,12 +128,14 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
       LightChoice lc = choose_light(rng.uniform());
       float u_tri = rng.uniform();
       Vec2 u = rng.uniform2();
-      Vec3 wl;
+      Vec3 wl, light_p, light_n;
       float dist = std::numeric_limits<float>::infinity(), pdf_light = 0.f;
       SampledSpectrum le{};
       if (lc.area >= 0) {
         const AreaLight& light = scene_.area_lights[lc.area];
         AreaLightSample ls = light.sample(u_tri, u);
+        light_p = ls.p;
+        light_n = ls.n;
         Vec3 to = ls.p - sp.p;
         float d2 = dot(to, to);
         if (d2 > 0) {
@@ -167,11 +169,23 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
         if (wo.z > 0 && dot(wl, ng) > 0 && !is_black(le)) {
           eval_brdf(brdf, shape.material, wi, wo, f);
           if (!is_black(f)) {
+            // The shadow ray runs between the two offset points: from the surface point moved
+            // off its surface, to the light point moved off the light towards it. (Its
+            // direction and length taken from the unmoved points let it overshoot the light's
+            // plane by the offset and hit the light itself: ground far from a small area light,
+            // where the ray is nearly parallel to that plane, went black.)
             Vec3 po = offset_origin(sp.p, ng, wl);
-            float tfar = std::isinf(dist) ? dist : dist * (1.f - 1e-4f);
+            Vec3 dir = wl;
+            float tfar = dist;
+            if (!std::isinf(dist)) {
+              Vec3 to = offset_origin(light_p, light_n, -wl) - po;
+              tfar = std::sqrt(dot(to, to));
+              dir = to / tfar;
+              tfar *= 1.f - 1e-4f;
+            }
             ++out.rays;
-            if (log_) log_->push_back({po, wl, tfar, true});
-            if (!scene_.embree->occluded(po, wl, 0.f, tfar)) {
+            if (log_) log_->push_back({po, dir, tfar, true});
+            if (tfar > 0 && !scene_.embree->occluded(po, dir, 0.f, tfar)) {
               float w = power_heuristic(pdf_light, brdf.pdf(wi, wo));
               float c = wo.z * w / pdf_light;
               for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * f[k] * le[k] * c;
