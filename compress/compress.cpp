@@ -96,28 +96,32 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     size_t nb = fits.size();
     std::vector<BandTables> tables(nb);
     for (size_t b = 0; b < nb; ++b) tables[b] = fits[b].tables;
+    // A re-fit after a basis projection, with D (and G) frozen at the projected tables; one
+    // trace per band: the re-fit's clock continues where the first fit's ended.
+    auto refit = [&](bool freeze_g) {
+      FitterOptions fo = preset.fitter;
+      fo.freeze_d = true;
+      fo.freeze_g = freeze_g;
+      fo.warm_start = false;
+      fo.max_sweeps = preset.refit_sweeps;
+      std::vector<BandFit> refits = fit_bands(data, fo, &tables);
+      for (size_t b = 0; b < nb; ++b) {
+        double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
+        for (auto& p : refits[b].trace) p.seconds += t_end;
+        refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+        refits[b].tables.D = tables[b].D;
+        if (freeze_g) refits[b].tables.G = tables[b].G;
+        tables[b] = refits[b].tables;
+        refits[b].sweeps += fits[b].sweeps;
+        fits[b] = std::move(refits[b]);
+      }
+    };
     // Spectral basis for D, then the other blocks re-fitted with D frozen.
     auto tb = Clock::now();
     if (preset.max_rank > 0 && nb > 1) {
       res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_tol, preset.precision == Precision::F16);
       for (size_t b = 0; b < nb; ++b) tables[b].D = reconstruct_d(res.basis, b);
-      if (preset.refit_after_basis) {
-        FitterOptions fo = preset.fitter;
-        fo.freeze_d = true;
-        fo.warm_start = false;
-        fo.max_sweeps = preset.refit_sweeps;
-        std::vector<BandFit> refits = fit_bands(data, fo, &tables);
-        for (size_t b = 0; b < nb; ++b) {
-          // One trace per band: the re-fit's clock continues where the first fit's ended.
-          double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-          for (auto& p : refits[b].trace) p.seconds += t_end;
-          refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
-          tables[b] = refits[b].tables;
-          tables[b].D = reconstruct_d(res.basis, b);
-          refits[b].sweeps += fits[b].sweeps;
-          fits[b] = std::move(refits[b]);
-        }
-      }
+      if (preset.refit_after_basis) refit(false);
     }
     // Spectral basis for G (a G of elevation and azimuth), rebuilt in the fit's shape, then F,
     // ρs, ρd re-fitted with D and G frozen.
@@ -129,21 +133,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
         tables[b].G = reconstruct_d(res.g_basis, b);
         project_g_shape(tables[b].G, preset.grid);
       }
-      FitterOptions fo = preset.fitter;
-      fo.freeze_d = fo.freeze_g = true;
-      fo.warm_start = false;
-      fo.max_sweeps = preset.refit_sweeps;
-      std::vector<BandFit> refits = fit_bands(data, fo, &tables);
-      for (size_t b = 0; b < nb; ++b) {
-        double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-        for (auto& p : refits[b].trace) p.seconds += t_end;
-        refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
-        refits[b].tables.D = tables[b].D;
-        refits[b].tables.G = tables[b].G;
-        tables[b] = refits[b].tables;
-        refits[b].sweeps += fits[b].sweeps;
-        fits[b] = std::move(refits[b]);
-      }
+      refit(true);
     }
     res.precision = preset.precision;
     if (preset.precision == Precision::F16)

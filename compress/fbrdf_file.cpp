@@ -266,30 +266,27 @@ FbrdfContents read_fbrdf(const std::string& path) {
     m.bands[b].F = r.vec(size_t(m.grid.theta_d.n), c.precision, str("band ", b, " F"));
     if (!g_rank) m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
   }
+  // A spectral basis as stored: `rank` rows of `entries`, then bands × rank coefficients.
+  auto read_basis = [&](uint32_t k, uint64_t entries, const std::string& what) {
+    DBasis basis;
+    basis.rank = int(k);
+    basis.entries = int(entries);
+    for (uint32_t i = 0; i < k; ++i) {
+      auto row = r.vec(entries, c.precision, str(what, "basis row ", i));
+      basis.basis.insert(basis.basis.end(), row.begin(), row.end());
+    }
+    basis.coeffs.resize(size_t(nb) * k);
+    for (auto& v : basis.coeffs) v = r.finite((what + "basis coefficients").c_str());
+    return basis;
+  };
   if (rank == 0) {
     for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = r.vec(nd, c.precision, str("band ", b, " D"));
   } else {
-    DBasis basis;
-    basis.rank = int(rank);
-    basis.entries = int(nd);
-    for (uint32_t i = 0; i < rank; ++i) {
-      auto row = r.vec(nd, c.precision, str("basis row ", i));
-      basis.basis.insert(basis.basis.end(), row.begin(), row.end());
-    }
-    basis.coeffs.resize(size_t(nb) * rank);
-    for (auto& v : basis.coeffs) v = r.finite("basis coefficients");
+    DBasis basis = read_basis(rank, nd, "");
     for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = reconstruct_d(basis, b);
   }
   if (g_rank) {
-    DBasis basis;
-    basis.rank = int(g_rank);
-    basis.entries = int(ng);
-    for (uint32_t i = 0; i < g_rank; ++i) {
-      auto row = r.vec(ng, c.precision, str("G basis row ", i));
-      basis.basis.insert(basis.basis.end(), row.begin(), row.end());
-    }
-    basis.coeffs.resize(size_t(nb) * g_rank);
-    for (auto& v : basis.coeffs) v = r.finite("G basis coefficients");
+    DBasis basis = read_basis(g_rank, ng, "G ");
     for (uint32_t b = 0; b < nb; ++b) {
       m.bands[b].G = reconstruct_d(basis, b);
       project_g_shape(m.bands[b].G, m.grid);

@@ -30,6 +30,27 @@ std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "f
 
 std::vector<std::string> preset_ladder() { return {"tiny", "default", "fine"}; }
 
+namespace {
+// The choices `tiny`, `default` and `fine` share (see `default` below for what each buys):
+// half precision, spectral bases for D and G re-fitted after, warm-started neighbouring bands,
+// plain alternating least squares with the paper's weights; they differ in grid and ranks.
+void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int g_rank, double g_tol, int sweeps) {
+  p.grid = grid;
+  p.precision = Precision::F16;
+  p.max_rank = rank;
+  p.rank_tol = tol;
+  p.g_max_rank = g_rank;
+  p.g_rank_tol = g_tol;
+  p.refit_after_basis = true;
+  p.fitter.warm_start = true;
+  p.fitter.max_sweeps = sweeps;
+  p.fitter.rel_tol = 1e-5;
+  p.summary = str(p.name, ": grid ", grid.theta_h.n, "(sqrt)x", grid.phi_h.n, "x", grid.theta_d.n, "x", grid.phi_d.n,
+                  ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
+                  ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts");
+}
+}  // namespace
+
 Preset make_preset(const std::string& name) {
   Preset p;
   p.name = name;
@@ -53,48 +74,16 @@ Preset make_preset(const std::string& name) {
     // direction, which a G of elevation alone cannot hold. On the Morpho file it is most of
     // the one-lobe model's error: the weighted misfit E/E_data at 480/550/620 nm falls from
     // 0.051/0.068/0.065 (G of elevation, 32 nodes) to 0.018/0.043/0.049 (32 x 8); 16 x 8 gives
-    // 0.019/0.043/0.049 at half the size, 32 x 4 0.023/0.047/0.051.
-    p.grid = make_grid(48, 24, 32, 12, 16, true, 8);
-    p.precision = Precision::F16;
-    p.max_rank = 16;
-    p.rank_tol = 2e-3;
-    // G's tables are as alike from band to band as D's: a basis of rank <= 8 for them too (the
-    // G of elevation and azimuth is then a few kB for all bands instead of 256 B per band).
-    p.g_max_rank = 8;
-    p.g_rank_tol = 1e-3;
-    p.refit_after_basis = true;
-    p.fitter.warm_start = true;
-    p.fitter.max_sweeps = 8;
-    p.fitter.rel_tol = 1e-5;
-    p.summary = "default: grid 48(sqrt)x24x32x12, G 16x8 (elevation x azimuth), f16, spectral basis for D (rank <= 16, residual <= 2e-3 per band), warm starts";
+    // 0.019/0.043/0.049 at half the size, 32 x 4 0.023/0.047/0.051. G's tables are as alike
+    // from band to band as D's: a basis of rank <= 8 for them too (the G of elevation and
+    // azimuth is then a few kB for all bands instead of 256 B per band).
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8);
   } else if (name == "tiny") {
-    // The default's choices on a coarser grid, for a small file first: half the θh and φh
-    // nodes, G 12 × 4, a D basis of rank ≤ 8.
-    p.grid = make_grid(32, 12, 24, 8, 12, true, 4);
-    p.precision = Precision::F16;
-    p.max_rank = 8;
-    p.rank_tol = 5e-3;
-    p.g_max_rank = 4;
-    p.g_rank_tol = 3e-3;
-    p.refit_after_basis = true;
-    p.fitter.warm_start = true;
-    p.fitter.max_sweeps = 8;
-    p.fitter.rel_tol = 1e-5;
-    p.summary = "tiny: grid 32(sqrt)x12x24x8, G 12x4, f16, spectral basis for D (rank <= 8), warm starts";
+    // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4.
+    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8);
   } else if (name == "fine") {
-    // The default's choices on a finer grid, for fidelity first: θh 64, φh 32, θd 48, φd 16,
-    // G 16 × 16, a D basis of rank ≤ 32 held to a 5e-4 residual, more sweeps.
-    p.grid = make_grid(64, 32, 48, 16, 16, true, 16);
-    p.precision = Precision::F16;
-    p.max_rank = 32;
-    p.rank_tol = 5e-4;
-    p.g_max_rank = 16;
-    p.g_rank_tol = 3e-4;
-    p.refit_after_basis = true;
-    p.fitter.warm_start = true;
-    p.fitter.max_sweeps = 12;
-    p.fitter.rel_tol = 1e-5;
-    p.summary = "fine: grid 64(sqrt)x32x48x16, G 16x16, f16, spectral basis for D (rank <= 32), warm starts";
+    // Fidelity first: θh 64, φh 32, θd 48, φd 16, G 16 × 16, ranks up to 32 and 16, more sweeps.
+    frontier_preset(p, make_grid(64, 32, 48, 16, 16, true, 16), 32, 5e-4, 16, 3e-4, 12);
   } else {
     fail("unknown preset '", name, "' (known: paper, tiny, default, fine)");
   }
