@@ -54,6 +54,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   if (opt.grid) preset.grid = *opt.grid;
   if (opt.fitter) preset.fitter = *opt.fitter;
   if (opt.max_rank >= 0) preset.max_rank = opt.max_rank;
+  if (opt.g_max_rank >= 0) preset.g_max_rank = opt.g_max_rank;
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
   preset.fitter.progress = opt.progress;
   int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));

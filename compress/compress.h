@@ -49,7 +49,8 @@ struct FitOptions {
   // Overrides.
   const GridSpec* grid = nullptr;
   const FitterOptions* fitter = nullptr;
-  int max_rank = -1;               ///< -1: the preset's
+  int max_rank = -1;               ///< -1: the preset's (D's basis)
+  int g_max_rank = -1;             ///< -1: the preset's (G's basis)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
 };
 
