@@ -57,7 +57,7 @@ void check_bounded(const FitResult& r, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE("MERL files fit with both presets, RGB channel order kept through file and eval") {
+TEST_CASE("MERL files fit with every preset, RGB channel order kept through file and eval") {
   std::string dir = test::scratch_dir("fit_merl");
   auto gold = make("ggx_conductor", {"alpha=0.2", "metal=gold"});
   std::string path = dir + "/gold.binary";
@@ -122,7 +122,7 @@ TEST_CASE("MERL no-data cells are masked and counted, not fitted as zeros") {
   CHECK(beyond > 0.2f * edge);
 }
 
-TEST_CASE("RGB .bsdf files from facet measure fit with both presets") {
+TEST_CASE("RGB .bsdf files from facet measure fit with every preset") {
   std::string dir = test::scratch_dir("fit_rgb_bsdf");
   auto gold = make("ggx_conductor", {"alpha=0.15", "metal=gold"});
   AcquisitionSettings s = acquisition_preset("small", true, true);
@@ -142,7 +142,7 @@ TEST_CASE("RGB .bsdf files from facet measure fit with both presets") {
   }
 }
 
-TEST_CASE("sharp specular materials stay within the bound at grazing, both presets") {
+TEST_CASE("sharp specular materials stay within the bound at grazing, every preset") {
   // Without the shape constraint on G (fitter.h), the default preset put the plastic at 35x
   // its data's maximum near θ = 87°, and the paper preset a GGX α = 0.005 conductor at 115x.
   std::string dir = test::scratch_dir("fit_sharp");

@@ -375,3 +375,43 @@ TEST_CASE("a G of elevation and azimuth: recovered from the model's own data, an
     CHECK(e8.overall.rel_p50 < 0.5 * e1.overall.rel_p50);
   }
 }
+
+TEST_CASE("a lobe of a sum: fit_band with an offset fits values minus the offset, weighted as the values") {
+  // Data = lobe A (given) + lobe B (to find), both of the model's form on the small grid. With
+  // A's values as the offset and ρd held, the fit of B alone must reach B (E → 0 as in the
+  // recovery test above), its E_data must be that of the values themselves (the weights and
+  // the relative error are the whole model's), and ρd must stay 0.
+  GridSpec grid = small_grid();
+  auto lobe = [&](float rho_d, float rho_s, double width, double fres) {
+    BandTables t;
+    t.rho_d = rho_d;
+    t.rho_s = rho_s;
+    for (int i = 0; i < grid.theta_h.n; ++i)
+      for (int j = 0; j < grid.phi_h.n; ++j) t.D.push_back(float(std::exp(-grid.theta_h.node(i) / width) + 0.05));
+    for (int i = 0; i < grid.theta_d.n; ++i) t.F.push_back(float(1.0 + fres * grid.theta_d.node(i)));
+    for (int k = 0; k < grid.g.n; ++k) t.G.push_back(k == grid.g.n - 1 ? 0.f : float(std::cos(grid.g.node(k))));
+    return t;
+  };
+  BandTables a = lobe(0.05f, 0.5f, 0.1, 0.2), b = lobe(0.f, 0.3f, 0.6, 1.0);
+  SampleSet s = make_sample_set(grid);
+  std::vector<float> va, vb, values(s.size());
+  lobe_values(s, a, va);
+  lobe_values(s, b, vb);
+  for (size_t j = 0; j < s.size(); ++j) values[j] = va[j] + vb[j];
+  FitterOptions o = quiet("paper", 1000, 1e-14);
+  o.abs_tol = 0;
+  o.fit_rho_d = false;
+  BandFit f = fit_band(s, values.data(), o, nullptr, va.data());
+  BandFit whole = fit_band(s, values.data(), quiet("paper", 1, 0.0));
+  INFO("E/E_data " << f.E / f.E_data << " after " << f.sweeps << " sweeps");
+  CHECK(f.E_data == whole.E_data);
+  CHECK(f.tables.rho_d == 0.f);
+  CHECK(f.E < 1e-5 * f.E_data);
+  std::vector<float> fb;
+  lobe_values(s, f.tables, fb);
+  double worst = 0;
+  for (size_t j = 0; j < s.size(); ++j)
+    if (s.wi[j].z > 0.26f && s.wo[j].z > 0.26f)  // below 75°, as in the recovery test
+      worst = std::max(worst, std::abs(double(fb[j]) + va[j] - values[j]) / values[j]);
+  CHECK(worst < 0.02);
+}
