@@ -15,7 +15,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("scene", opt.scene, "scene file (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", opt.out_dir, "output folder")->capture_default_str();
   cmd->add_option("--cache", opt.cache_dir, "fit cache folder (default: OUT/cache)");
-  cmd->add_option("--preset", opt.preset, "compression preset: default or paper")
+  cmd->add_option("--preset", opt.preset, "compression preset: paper, tiny, default or fine")
       ->capture_default_str()
       ->check(CLI::IsMember(compress::preset_names()));
   cmd->add_option("--spp", opt.spp, "samples per pixel of the two compared renders (default: the scene's)")
