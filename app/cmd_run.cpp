@@ -21,6 +21,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--spp", opt.spp, "samples per pixel of the two compared renders (default: the scene's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--truth-spp", opt.truth_spp, "spp of the high-spp measured render the sweep is measured against (default: 4 x spp)")
+      ->check(CLI::Range(2, 1 << 24).description("at least 2 (the noise estimate needs a sample variance)"))
       ->check(CLI::PositiveNumber);
   cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp)")
       ->check(CLI::PositiveNumber);

@@ -172,6 +172,7 @@ json run_scene(const RunOptions& opt) {
   // shares the compressed render's seed, so their noise is correlated). The same estimate for
   // the measured render against it is the noise self-check: it must read zero within its interval.
   int truth_spp = opt.truth_spp > 0 ? opt.truth_spp : 4 * spp;
+  if (truth_spp < 2) fail("--truth-spp ", truth_spp, ": the high-spp render needs at least 2 samples per pixel (a sample variance)");
   RenderOptions to = ro;
   to.spp = truth_spp;
   to.seed = int64_t(seed + 7777777ull);
