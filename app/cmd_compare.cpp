@@ -107,8 +107,10 @@ void add_compare_command(CLI::App& app) {
     std::string json_tmp = a.json.empty() ? "" : out.add(a.json, "--json");
     std::string bias_tmp = a.bias_map.empty() ? "" : out.add(a.bias_map, "--bias-map");
 
-    Image ref = read_image(a.reference, nullptr, 3);
-    Image cmp = read_image(a.compressed, nullptr, 3);
+    // A render EXR is read once, with its variance layers; any other image as an image.
+    std::optional<RenderFile> fa = render_file_of(a.reference), fb = render_file_of(a.compressed);
+    Image ref = fa ? fa->mean : read_image(a.reference, nullptr, 3);
+    Image cmp = fb ? fb->mean : read_image(a.compressed, nullptr, 3);
     CompareOptions opt;
     opt.floor_fraction = a.floor;
     opt.floor_absolute = a.abs_floor;
@@ -134,7 +136,6 @@ void add_compare_command(CLI::App& app) {
     std::optional<BiasResult> bias;
     std::string no_bias;
     {
-      std::optional<RenderFile> fa = render_file_of(a.reference), fb = render_file_of(a.compressed);
       std::string why;
       if (!fa || !fb)
         no_bias = str(!fa ? a.reference : a.compressed,
@@ -151,12 +152,8 @@ void add_compare_command(CLI::App& app) {
     }
     if (!bias_tmp.empty()) {
       if (!bias) fail("--bias-map: ", no_bias);
-      std::vector<float> shown;
-      for (size_t i = 0; i < bias->mask.size(); ++i)
-        if (bias->mask[i]) shown.push_back(std::max(bias->bias_map[i], bias->noise_map[i]));
-      std::sort(shown.begin(), shown.end());
       HeatmapScale bscale = a.max_error > 0.0 ? (a.log ? log_scale(a.max_error, a.decades) : linear_scale(a.max_error))
-                                              : auto_scale(percentile_sorted(shown, 0.99), a.log, a.decades);
+                                              : auto_scale(bias_maps_p99(*bias), a.log, a.decades);
       write_bias_maps_png(bias_tmp, *bias, bscale);
     }
     if (!json_tmp.empty()) {

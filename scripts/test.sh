@@ -7,8 +7,6 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${FACET_BUILD_DIR:-$root/build}"
 FACET_BUILD_DIR="$build" "$root/scripts/build.sh" "$@"
 cd "$build"
-if [ -n "${FACET_CTEST_EXCLUDE:-}" ]; then
-  ctest --output-on-failure -LE slow -E "$FACET_CTEST_EXCLUDE" -j "$(nproc)"
-else
-  ctest --output-on-failure -LE slow -j "$(nproc)"
-fi
+exclude=()
+if [ -n "${FACET_CTEST_EXCLUDE:-}" ]; then exclude=(-E "$FACET_CTEST_EXCLUDE"); fi
+ctest --output-on-failure -LE slow "${exclude[@]}" -j "$(nproc)"

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "brdf/util/error.h"
+#include "renderer/compare/error_stats.h"
 #include "renderer/image/render_files.h"
 
 namespace facet::render {
@@ -71,7 +72,6 @@ NoisyLuminance noisy_luminance(const NoisyRender& r) {
   const size_t n = m.pixel_count();
   out.mean.resize(n);
   out.variance_of_mean.resize(n);
-  static constexpr double kY[3] = {0.2126, 0.7152, 0.0722};
   for (size_t p = 0; p < n; ++p) {
     const float* c = &m.pixels[p * m.channels];
     const float* s2 = &v.pixels[p * v.channels];
@@ -80,7 +80,7 @@ NoisyLuminance noisy_luminance(const NoisyRender& r) {
       var = r.luminance_variance->pixels[p];
     } else {  // Cauchy–Schwarz: sd(Σ w_k X_k) ≤ Σ w_k sd(X_k)
       double sd = 0;
-      for (int k = 0; k < 3; ++k) sd += kY[k] * std::sqrt(std::max(0.0f, s2[k]));
+      for (int k = 0; k < 3; ++k) sd += kLuminanceWeights[k] * std::sqrt(std::max(0.0f, s2[k]));
       var = sd * sd;
     }
     out.mean[p] = luminance_of(c);
@@ -172,6 +172,15 @@ BiasResult estimate_bias(const NoisyLuminance& a, const NoisyLuminance& b, const
       r.noise_map[i] = float(root(sn / count));
     }
   return r;
+}
+
+double bias_maps_p99(const BiasResult& r) {
+  std::vector<float> shown;
+  for (size_t i = 0; i < r.mask.size(); ++i)
+    if (r.mask[i]) shown.push_back(std::max(r.bias_map[i], r.noise_map[i]));
+  if (shown.empty()) return 0.0;
+  std::sort(shown.begin(), shown.end());
+  return percentile_sorted(shown, 0.99);
 }
 
 bool independent_renders(const ImageMetadata& a, const ImageMetadata& b, std::string* why) {

@@ -102,6 +102,10 @@ BiasResult estimate_bias(const NoisyLuminance& reference, const NoisyLuminance& 
                          const std::vector<uint8_t>& mask, const std::vector<uint8_t>& grazing,
                          double floor, int map_radius = 2);
 
+/// The 99th percentile, over the object pixels, of the larger of the two maps: the top of a
+/// colour scale that shows both (compression error and noise floor) alike.
+double bias_maps_p99(const BiasResult& r);
+
 /// Whether two renders' metadata (facet:seed, facet:sample_ranges, facet:scene_hash) show
 /// independent samples: different seeds, or one seed with disjoint sample ranges. Renders
 /// without that metadata are taken as independent with a note in `why`.

@@ -83,12 +83,15 @@ std::vector<Image> read_exr_channels(const std::string& path, const std::vector<
 
 /// sRGB transfer function (linear → display) for one value in [0, 1].
 float srgb_encode(float linear);
+/// Rec. 709 / sRGB luminance weights of linear R, G, B.
+inline constexpr double kLuminanceWeights[3] = {0.2126, 0.7152, 0.0722};
 /// Rec. 709 / sRGB luminance of linear RGB.
 inline float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
 /// The same in double, of anything indexable by 0, 1, 2.
 template <class Rgb3>
 double luminance_of(const Rgb3& rgb) {
-  return 0.2126 * double(rgb[0]) + 0.7152 * double(rgb[1]) + 0.0722 * double(rgb[2]);
+  return kLuminanceWeights[0] * double(rgb[0]) + kLuminanceWeights[1] * double(rgb[1]) +
+         kLuminanceWeights[2] * double(rgb[2]);
 }
 
 }  // namespace facet::render

@@ -191,11 +191,7 @@ json run_scene(const RunOptions& opt) {
   report["noise_self_check"] = self_check;
   report["noise_self_check_markdown"] = bias_markdown_table(self_check);
   {
-    std::vector<float> shown;
-    for (size_t i = 0; i < bias.bias_map.size(); ++i)
-      if (masks.object[i]) shown.push_back(std::max(bias.bias_map[i], bias.noise_map[i]));
-    std::sort(shown.begin(), shown.end());
-    HeatmapScale bscale = auto_scale(shown.empty() ? 0.0 : percentile_sorted(shown, 0.99), false);
+    HeatmapScale bscale = auto_scale(bias_maps_p99(bias), false);
     write_bias_maps_png(out + "/compression_error.png", bias, bscale,
                         "compression error apart from noise: compressed (" + opt.preset + ", " + std::to_string(spp) +
                             " spp) against measured (" + std::to_string(truth_spp) + " spp, another seed)");
