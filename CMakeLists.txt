@@ -44,6 +44,7 @@ if(FACET_FUZZ)
   return()
 endif()
 add_subdirectory(renderer)
+add_subdirectory(analysis)
 add_subdirectory(app)
 
 if(FACET_BUILD_TESTS)

@@ -1,8 +1,8 @@
 // `facet compare A.exr B.exr -o heat.png`: relative-error heatmap and statistics of a render B
 // (compressed material) against a reference render A (measured material); see
-// renderer/compare/image_compare.h for the definitions (floor, mask, PSNR peak). When A and B
+// analysis/compare/image_compare.h for the definitions (floor, mask, PSNR peak). When A and B
 // are independent facet renders (variance layers; another seed or disjoint sample ranges),
-// also the compression error apart from the noise (renderer/compare/bias_estimate.h). A and B must
+// also the compression error apart from the noise (analysis/compare/bias_estimate.h). A and B must
 // have R, G and B; no output may be an input, and a failure leaves every existing file as it
 // was (renderer/image/output_files.h).
 #include <algorithm>
@@ -14,10 +14,10 @@
 
 #include "app/commands.h"
 #include "brdf/util/error.h"
-#include "renderer/compare/compare_report.h"
-#include "renderer/compare/gnuplot.h"
-#include "renderer/compare/heatmap.h"
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/compare_report.h"
+#include "analysis/compare/gnuplot.h"
+#include "analysis/compare/heatmap.h"
+#include "analysis/compare/image_compare.h"
 #include "renderer/image/image.h"
 #include "renderer/image/output_files.h"
 #include "renderer/image/render_files.h"
@@ -94,6 +94,7 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--exposure", a.exposure, "exposure (stops) for A and B in the side-by-side figure")->capture_default_str();
   cmd->callback([] {
     using namespace render;
+    using namespace analysis;
     // Every output is checked before anything is read or written: not a folder, its folder
     // there and writable, not one of the inputs, not named twice. All of them are written to
     // temporaries and moved into place together at the end.

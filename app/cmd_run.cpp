@@ -5,13 +5,13 @@
 #include "app/commands.h"
 #include "brdf/util/progress.h"
 #include "compress/presets.h"
-#include "renderer/run/scene_run.h"
+#include "analysis/run/scene_run.h"
 
 namespace facet::app {
 
 void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "fit, render measured and compressed, compare, report");
-  static render::RunOptions opt;
+  static analysis::RunOptions opt;
   cmd->add_option("scene", opt.scene, "scene file (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", opt.out_dir, "output folder")->capture_default_str();
   cmd->add_option("--cache", opt.cache_dir, "fit cache folder (default: OUT/cache)");
@@ -30,7 +30,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([] {
     opt.threads = capped_threads(opt.threads);
     opt.progress = progress_enabled();
-    auto report = render::run_scene(opt);
+    auto report = analysis::run_scene(opt);
     std::printf("facet run: report %s/report.md, images %s/{reference,compressed}.{exr,png}, "
                 "heatmap %s/heatmap.png\n",
                 opt.out_dir.c_str(), opt.out_dir.c_str(), opt.out_dir.c_str());

@@ -1,13 +1,13 @@
 # fuzz/: one libFuzzer executable per parser (fuzz/targets.h), built only with FACET_FUZZ=ON
 # and clang (-fsanitize=fuzzer,address,undefined). Lean: brdf/ and compress/ as they are, and
 # only the renderer sources the parsers need (scene, geometry, lights, spectra, images,
-# merge, comparison), not the integrator, the main job or the app. Run them with
+# merge) and analysis/'s image comparison, not the integrator, the main job or the app. Run them with
 # scripts/fuzz.sh (bounded) or bench/fuzz-long.sh (long); fuzz/README.md says how.
 set(_r ${PROJECT_SOURCE_DIR}/renderer)
 file(GLOB FACET_FUZZ_RENDERER_SOURCES CONFIGURE_DEPENDS
   ${_r}/scene/*.cpp ${_r}/geometry/*.cpp ${_r}/lights/*.cpp ${_r}/materials/*.cpp ${_r}/spectrum/*.cpp
   ${_r}/image/*.cpp ${_r}/merge/*.cpp ${_r}/embree_device.cpp
-  ${_r}/compare/image_compare.cpp ${_r}/compare/error_stats.cpp)
+  ${PROJECT_SOURCE_DIR}/analysis/compare/image_compare.cpp ${PROJECT_SOURCE_DIR}/analysis/compare/error_stats.cpp)
 add_library(facet_renderer_parsers STATIC ${FACET_FUZZ_RENDERER_SOURCES})
 target_link_libraries(facet_renderer_parsers PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
   tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)

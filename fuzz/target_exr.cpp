@@ -1,5 +1,5 @@
 // Fuzz target: images as `facet compare` and `facet merge` read them (renderer/image/,
-// renderer/compare/, renderer/merge/): the header (size, channels, metadata) and, for an image
+// analysis/compare/, renderer/merge/): the header (size, channels, metadata) and, for an image
 // small enough to decode quickly (≤ 2^16 pixels), the pixels, the render-part checks of a
 // merge (facet:* metadata, sample ranges, variance layer), a merge of the file with itself,
 // the comparison of the image with itself, and masks and grazing flags read from it.
@@ -10,7 +10,7 @@
 #include "brdf/util/error.h"
 #include "fuzz/fuzz_util.h"
 #include "fuzz/targets.h"
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/image_compare.h"
 #include "renderer/image/image.h"
 #include "renderer/image/render_files.h"
 #include "renderer/merge/render_merge.h"
@@ -33,11 +33,11 @@ int fuzz_exr(const uint8_t* data, size_t size) {
   }
   try {
     render::Image img = render::read_image(path);
-    (void)render::mask_from_image(img, path);
-    if (img.channels >= 2) (void)render::grazing_from_cosine_image(img, path);
-    render::CompareOptions o;
+    (void)analysis::mask_from_image(img, path);
+    if (img.channels >= 2) (void)analysis::grazing_from_cosine_image(img, path);
+    analysis::CompareOptions o;
     o.floor_absolute = 0.01;
-    (void)render::compare_images(img, img, o);
+    (void)analysis::compare_images(img, img, o);
   } catch (const Error&) {
   }
   try {

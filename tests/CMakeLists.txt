@@ -7,20 +7,20 @@ target_include_directories(facet_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(facet_test_main PRIVATE
   FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FACET_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-foreach(layer brdf compress renderer app fuzz)
+foreach(layer brdf compress renderer analysis app fuzz)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   if(_tests)
     add_executable(facet_tests_${layer} ${_tests})
     if(layer STREQUAL "app")
       # The command line: runs the built `facet` (fixtures through the renderer's libraries).
-      target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_renderer)
+      target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_analysis)
       target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
       add_dependencies(facet_tests_app facet)
     elseif(layer STREQUAL "fuzz")
       # The fuzz targets themselves (fuzz/target_*.cpp), replayed on fuzz/corpus and fuzz/regression.
       file(GLOB _fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/target_*.cpp)
       target_sources(facet_tests_fuzz PRIVATE ${_fuzz_targets} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_util.cpp)
-      target_link_libraries(facet_tests_fuzz PRIVATE facet_test_main facet_renderer)
+      target_link_libraries(facet_tests_fuzz PRIVATE facet_test_main facet_analysis)
     else()
       target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
     endif()

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace facet::render {
+namespace facet::analysis {
 
 using Rgb = std::array<float, 3>;
 
@@ -41,4 +41,4 @@ HeatmapScale log_scale(double max_error, double decades);
 /// (1 % when the 99th percentile is 0), linear from 0 or logarithmic over `decades`.
 HeatmapScale auto_scale(double p99, bool log, double decades = 2.0);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -1,4 +1,4 @@
-// Image comparison statistics (renderer/compare/image_compare.h, error_stats.h,
+// Image comparison statistics (analysis/compare/image_compare.h, error_stats.h,
 // compare_report.h): synthetic images whose relative errors are known in closed form.
 #include <catch2/catch.hpp>
 
@@ -6,10 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/compare_report.h"
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/compare_report.h"
+#include "analysis/compare/image_compare.h"
 
 using namespace facet;
+using namespace facet::analysis;
 using namespace facet::render;
 
 namespace {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace facet::render {
+namespace facet::analysis {
 
 struct ErrorStats {
   size_t count = 0;  // pixels in the set; 0 = an empty set, every other field then 0
@@ -30,4 +30,4 @@ ErrorStats error_stats(const std::vector<float>& error, const std::vector<float>
                        const std::vector<float>& cmp_lum, const std::vector<uint8_t>& select,
                        double peak);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -1,14 +1,16 @@
 // The compression error apart from the noise (see bias_estimate.h).
-#include "renderer/compare/bias_estimate.h"
+#include "analysis/compare/bias_estimate.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/error_stats.h"
+#include "analysis/compare/error_stats.h"
 #include "renderer/image/render_files.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 namespace {
 
@@ -213,4 +215,4 @@ bool independent_renders(const ImageMetadata& a, const ImageMetadata& b, std::st
   return true;
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

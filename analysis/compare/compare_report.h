@@ -6,11 +6,13 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
-#include "renderer/compare/bias_estimate.h"
-#include "renderer/compare/error_stats.h"
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/bias_estimate.h"
+#include "analysis/compare/error_stats.h"
+#include "analysis/compare/image_compare.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 /// {"count", "mean", "median", "p95", "p99", "max", "rmse", "relative_rmse", "psnr_db",
 /// "mean_reference_luminance"}; errors as fractions; psnr_db is null when the images agree
@@ -36,4 +38,4 @@ std::string bias_markdown_table(const BiasResult& r);
 /// How the estimate was made, in a few lines.
 std::string describe_bias_method(const BiasResult& r);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

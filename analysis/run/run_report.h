@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-namespace facet::render {
+namespace facet::analysis {
 
 /// Write DIR/report.json (the whole record) and DIR/report.md (for people), atomically.
 void write_run_report(const std::string& dir, const nlohmann::json& report);
 /// The markdown text of report.md.
 std::string run_report_markdown(const nlohmann::json& report);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

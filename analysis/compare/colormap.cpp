@@ -5,14 +5,14 @@
 // released under CC0 / public domain and shipped by matplotlib as "viridis". The knots below are
 // its entries 0, 8, 16, ..., 248 and 255 (of 256); linear interpolation between them stays
 // within 0.0066 (1.7 / 255) of the full table in every channel.
-#include "renderer/compare/colormap.h"
+#include "analysis/compare/colormap.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "brdf/util/error.h"
 
-namespace facet::render {
+namespace facet::analysis {
 
 namespace {
 
@@ -144,4 +144,4 @@ HeatmapScale auto_scale(double p99, bool log, double decades) {
   return s;
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -1,4 +1,4 @@
-// The compression error apart from noise (renderer/compare/bias_estimate.h), first on synthetic
+// The compression error apart from noise (analysis/compare/bias_estimate.h), first on synthetic
 // noisy images whose bias is known exactly, then on renders: a measured file against itself
 // with another seed reads zero, a known 10 % scale error reads 10 %, and the estimate does not
 // depend on the spp it is measured at — each within the interval the estimate states. Seeds
@@ -12,12 +12,13 @@
 #include "brdf/model_registry.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_tables.h"
-#include "render_test_util.h"
-#include "renderer/compare/bias_estimate.h"
-#include "renderer/compare/compare_report.h"
-#include "renderer/compare/heatmap.h"
+#include "renderer/render_test_util.h"
+#include "analysis/compare/bias_estimate.h"
+#include "analysis/compare/compare_report.h"
+#include "analysis/compare/heatmap.h"
 
 using namespace facet;
+using namespace facet::analysis;
 using namespace facet::render;
 
 namespace {

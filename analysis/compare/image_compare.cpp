@@ -1,5 +1,5 @@
 // Relative-error comparison of two renders (see image_compare.h).
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/image_compare.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -9,7 +9,9 @@
 
 #include "brdf/util/error.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 namespace {
 
@@ -194,4 +196,4 @@ CompareResult compare_images(const Image& ref, const Image& cmp, const CompareOp
   return r;
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

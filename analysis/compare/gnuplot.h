@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-namespace facet::render {
+namespace facet::analysis {
 
 /// A new empty folder under the system's temporary directory, removed with its content when
 /// this goes out of scope.
@@ -46,4 +46,4 @@ void run_gnuplot(const std::string& script, const std::string& set_commands = ""
 void run_gnuplot_to_png(const std::string& script, const std::string& png_path,
                         const std::string& pre = "");
 
-}  // namespace facet::render
+}  // namespace facet::analysis

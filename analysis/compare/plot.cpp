@@ -1,14 +1,14 @@
 // gnuplot line plots (see plot.h).
-#include "renderer/compare/plot.h"
+#include "analysis/compare/plot.h"
 
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/gnuplot.h"
+#include "analysis/compare/gnuplot.h"
 
-namespace facet::render {
+namespace facet::analysis {
 
 namespace fs = std::filesystem;
 
@@ -99,4 +99,4 @@ void write_error_vs_time_plot(const std::string& png_path, const std::vector<Plo
   write_line_plot(png_path, p);
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

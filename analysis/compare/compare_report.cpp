@@ -1,12 +1,14 @@
 // JSON and markdown forms of image-comparison results (see compare_report.h).
-#include "renderer/compare/compare_report.h"
+#include "analysis/compare/compare_report.h"
 
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 namespace {
 
@@ -161,4 +163,4 @@ std::string describe_bias_method(const BiasResult& r) {
   return os.str();
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace facet::render {
+namespace facet::analysis {
 
 struct PlotSeries {
   std::string name;           // the legend entry
@@ -42,4 +42,4 @@ void write_error_vs_time_plot(const std::string& png_path, const std::vector<Plo
                               const std::string& y_label = "relative error",
                               const std::vector<PlotLevel>& levels = {});
 
-}  // namespace facet::render
+}  // namespace facet::analysis

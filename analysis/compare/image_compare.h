@@ -21,10 +21,12 @@
 #include <string>
 #include <vector>
 
-#include "renderer/compare/error_stats.h"
+#include "analysis/compare/error_stats.h"
 #include "renderer/image/image.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 enum class PsnrPeak { max_reference, one };
 
@@ -93,4 +95,4 @@ std::vector<uint8_t> grazing_from_cosines(const Image& cos_view, const Image& co
 std::vector<uint8_t> grazing_from_cosine_image(const Image& cosines, const std::string& name,
                                                double cos_limit = kGrazingCos);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

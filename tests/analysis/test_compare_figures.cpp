@@ -1,4 +1,4 @@
-// Heatmaps, figures and plots (renderer/compare/colormap.h, heatmap.h, plot.h, gnuplot.h):
+// Heatmaps, figures and plots (analysis/compare/colormap.h, heatmap.h, plot.h, gnuplot.h):
 // the colour of a pixel maps back to its error, the colour bar shows the same ramp, files are
 // written whole (or not at all), and a missing or failing gnuplot is a clear error.
 // gnuplot-nox is installed by ./scripts/setup-deps.sh.
@@ -9,14 +9,15 @@
 #include <filesystem>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/colormap.h"
-#include "renderer/compare/gnuplot.h"
-#include "renderer/compare/heatmap.h"
-#include "renderer/compare/plot.h"
+#include "analysis/compare/colormap.h"
+#include "analysis/compare/gnuplot.h"
+#include "analysis/compare/heatmap.h"
+#include "analysis/compare/plot.h"
 #include "renderer/image/image.h"
 #include "support/test_paths.h"
 
 using namespace facet;
+using namespace facet::analysis;
 using namespace facet::render;
 namespace fs = std::filesystem;
 

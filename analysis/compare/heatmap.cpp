@@ -2,7 +2,7 @@
 // image-pixel coordinates: each panel is an 8-bit RGB file drawn `with rgbimage` at its own
 // origin, so the colours in the PNG are exactly those computed here; the colour bar comes from
 // a palette defined from the same viridis knots and a dummy palette plot (NaN, draws nothing).
-#include "renderer/compare/heatmap.h"
+#include "analysis/compare/heatmap.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,9 +12,11 @@
 #include <sstream>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/gnuplot.h"
+#include "analysis/compare/gnuplot.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 namespace {
 
@@ -234,4 +236,4 @@ void write_bias_maps_png(const std::string& png_path, const BiasResult& r, const
                {"compression error (noise removed)", "noise floor (A and B together)"}, bias_caption(r, scale));
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -1,5 +1,5 @@
 // gnuplot runner and file helpers (see gnuplot.h).
-#include "renderer/compare/gnuplot.h"
+#include "analysis/compare/gnuplot.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -17,7 +17,7 @@
 
 extern char** environ;
 
-namespace facet::render {
+namespace facet::analysis {
 
 namespace fs = std::filesystem;
 
@@ -134,4 +134,4 @@ void run_gnuplot_to_png(const std::string& script, const std::string& png_path,
   }
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

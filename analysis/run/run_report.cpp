@@ -1,13 +1,13 @@
 // Markdown and JSON reports of `facet run` (see run_report.h).
-#include "renderer/run/run_report.h"
+#include "analysis/run/run_report.h"
 
 #include <cmath>
 #include <cstdio>
 
 #include "brdf/util/error.h"
-#include "renderer/compare/gnuplot.h"
+#include "analysis/compare/gnuplot.h"
 
-namespace facet::render {
+namespace facet::analysis {
 
 using nlohmann::json;
 
@@ -179,4 +179,4 @@ void write_run_report(const std::string& dir, const json& report) {
   write_text_file_atomic(dir + "/report.md", run_report_markdown(report));
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

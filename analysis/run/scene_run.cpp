@@ -10,7 +10,7 @@
 //  6. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
 //     its error against the high-spp render;
 //  7. plots (gnuplot) and report.md / report.json.
-#include "renderer/run/scene_run.h"
+#include "analysis/run/scene_run.h"
 
 #include <algorithm>
 #include <chrono>
@@ -20,17 +20,19 @@
 
 #include "brdf/util/error.h"
 #include "compress/fit_cache.h"
-#include "renderer/compare/bias_estimate.h"
-#include "renderer/compare/compare_report.h"
-#include "renderer/compare/gnuplot.h"
-#include "renderer/compare/heatmap.h"
-#include "renderer/compare/image_compare.h"
-#include "renderer/compare/plot.h"
+#include "analysis/compare/bias_estimate.h"
+#include "analysis/compare/compare_report.h"
+#include "analysis/compare/gnuplot.h"
+#include "analysis/compare/heatmap.h"
+#include "analysis/compare/image_compare.h"
+#include "analysis/compare/plot.h"
 #include "renderer/image/output_files.h"
 #include "renderer/render.h"
-#include "renderer/run/run_report.h"
+#include "analysis/run/run_report.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -297,4 +299,4 @@ json run_scene(const RunOptions& opt) {
   return report;
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

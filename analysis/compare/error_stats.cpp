@@ -1,5 +1,5 @@
 // Summary statistics of relative-error images (see error_stats.h).
-#include "renderer/compare/error_stats.h"
+#include "analysis/compare/error_stats.h"
 
 #include <tbb/parallel_sort.h>
 
@@ -9,7 +9,7 @@
 
 #include "brdf/util/error.h"
 
-namespace facet::render {
+namespace facet::analysis {
 
 double percentile_sorted(const std::vector<float>& v, double p) {
   if (v.empty()) fail("percentile of an empty set");
@@ -59,4 +59,4 @@ ErrorStats error_stats(const std::vector<float>& error, const std::vector<float>
   return s;
 }
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace facet::render {
+namespace facet::analysis {
 
 struct RunOptions {
   std::string scene;              ///< scene file
@@ -28,4 +28,4 @@ struct RunOptions {
 /// Run the whole job; returns report.json's content. Throws facet::Error on bad input.
 nlohmann::json run_scene(const RunOptions& options);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -5,12 +5,14 @@
 
 #include <string>
 
-#include "renderer/compare/bias_estimate.h"
-#include "renderer/compare/colormap.h"
-#include "renderer/compare/image_compare.h"
+#include "analysis/compare/bias_estimate.h"
+#include "analysis/compare/colormap.h"
+#include "analysis/compare/image_compare.h"
 #include "renderer/image/image.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 /// Grey of the masked background (display value), distinct from every viridis colour.
 inline constexpr float kBackgroundGrey = 0.5f;
@@ -65,4 +67,4 @@ void write_bias_maps_png(const std::string& png_path, const BiasResult& result, 
 /// That figure's caption (also for a side-by-side figure whose third panel is the bias map).
 std::string bias_caption(const BiasResult& result, const HeatmapScale& scale);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

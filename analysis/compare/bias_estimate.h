@@ -39,7 +39,9 @@
 
 #include "renderer/image/image.h"
 
-namespace facet::render {
+namespace facet::analysis {
+
+using namespace facet::render;  // the layer below: images, renders, scenes
 
 /// One render as the estimate needs it: the mean image (RGB), its per-sample RGB variance and
 /// luminance variance (may be null or empty: then a bound from the RGB variances, which takes
@@ -111,4 +113,4 @@ double bias_maps_p99(const BiasResult& r);
 /// without that metadata are taken as independent with a note in `why`.
 bool independent_renders(const ImageMetadata& a, const ImageMetadata& b, std::string* why);
 
-}  // namespace facet::render
+}  // namespace facet::analysis

@@ -10,11 +10,13 @@
 #include "brdf/model_registry.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_tables.h"
-#include "renderer/run/scene_run.h"
+#include "analysis/run/scene_run.h"
 #include "renderer/scene/scene_loader.h"
 #include "support/test_paths.h"
 
 using namespace facet;
+using namespace facet::analysis;
+using namespace facet::render;
 namespace fs = std::filesystem;
 
 namespace {
@@ -39,12 +41,12 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   write_rgl_file(dir + "/gold.bsdf", acquire_rgl(*model, s));
   write_scene(dir + "/scene.json", R"({"type": "measured", "file": "gold.bsdf"})");
 
-  render::RunOptions opt;
+  analysis::RunOptions opt;
   opt.scene = dir + "/scene.json";
   opt.out_dir = dir + "/out";
   opt.progress = false;
   opt.truth_spp = 8;
-  nlohmann::json r = render::run_scene(opt);
+  nlohmann::json r = analysis::run_scene(opt);
   for (const char* f : {"reference.exr", "reference.png", "compressed.exr", "compressed.png",
                         "reference_high_spp.exr", "heatmap.png", "side_by_side.png",
                         "error_vs_time.png", "compression_error.png", "report.md", "report.json"})
@@ -80,18 +82,18 @@ TEST_CASE("facet run: measured scene end to end, then from the cache") {
   CHECK_THAT(text, Catch::Contains("Compression error, apart from Monte-Carlo noise") &&
                        Catch::Contains("zero within 3 standard errors"));
 
-  nlohmann::json again = render::run_scene(opt);
+  nlohmann::json again = analysis::run_scene(opt);
   CHECK(again["fits"][0]["reused_from_cache"].get<bool>());
 }
 
 TEST_CASE("facet run: a scene without measured materials never touches compress/") {
   std::string dir = test::scratch_dir("run_analytic");
   write_scene(dir + "/scene.json", R"({"type": "diffuse", "reflectance": 0.7})");
-  render::RunOptions opt;
+  analysis::RunOptions opt;
   opt.scene = dir + "/scene.json";
   opt.out_dir = dir + "/out";
   opt.progress = false;
-  nlohmann::json r = render::run_scene(opt);
+  nlohmann::json r = analysis::run_scene(opt);
   CHECK(r["fits"].empty());
   CHECK(r.contains("note"));
   CHECK(fs::exists(opt.out_dir + "/reference.exr"));
