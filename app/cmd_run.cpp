@@ -1,5 +1,6 @@
 // `facet run SCENE.json [-o DIR]`: the main job — fit (cached) every measured material the
-// scene uses, render reference and compressed, compare, sweep spp, and write report.md.
+// scene uses, render reference and compressed, compare, sweep spp, and write report.md;
+// with --frontier, the same per preset (frontier.h).
 #include <cstdio>
 
 #include "app/commands.h"
@@ -25,6 +26,9 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--sweep-max", opt.sweep_max_spp, "largest spp of the error-vs-time sweep (default: spp)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--frontier", opt.frontier,
+                  "also fit and render with each of these presets (all: tiny, default, fine and paper; or a "
+                  "comma-separated list) and report size against compression error per preset");
   cmd->add_option("--threads", opt.threads, "threads (0: every core; more than the machine has: capped)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([] {
@@ -32,8 +36,9 @@ void add_run_command(CLI::App& app) {
     opt.progress = progress_enabled();
     auto report = analysis::run_scene(opt);
     std::printf("facet run: report %s/report.md, images %s/{reference,compressed}.{exr,png}, "
-                "heatmap %s/heatmap.png\n",
-                opt.out_dir.c_str(), opt.out_dir.c_str(), opt.out_dir.c_str());
+                "heatmap %s/heatmap.png%s\n",
+                opt.out_dir.c_str(), opt.out_dir.c_str(), opt.out_dir.c_str(),
+                opt.frontier.empty() ? "" : (", frontier " + opt.out_dir + "/frontier.png").c_str());
   });
 }
 

@@ -36,6 +36,15 @@ void check(const std::string& png, const LinePlot& p) {
     if (!std::isfinite(l.y)) fail(png, ": level '", l.name, "' is ", l.y);
     if (p.log_y && !(l.y > 0.0)) fail(png, ": level '", l.name, "' = ", l.y, " cannot be shown on a log axis");
   }
+  for (const auto& m : p.marks_x) {
+    if (!std::isfinite(m.x)) fail(png, ": vertical mark '", m.name, "' is at ", m.x);
+    if (p.log_x && !(m.x > 0.0)) fail(png, ": vertical mark '", m.name, "' at ", m.x, " cannot be shown on a log axis");
+  }
+  for (const auto& l : p.labels) {
+    if (!std::isfinite(l.x) || !std::isfinite(l.y)) fail(png, ": label '", l.text, "' is at (", l.x, ", ", l.y, ")");
+    if ((p.log_x && !(l.x > 0.0)) || (p.log_y && !(l.y > 0.0)))
+      fail(png, ": label '", l.text, "' at (", l.x, ", ", l.y, ") cannot be shown on a log axis");
+  }
 }
 
 }  // namespace
@@ -66,11 +75,17 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
     << "set title " << gnuplot_text(p.title) << "\n"
     << "set xlabel " << gnuplot_text(p.x_label) << "\n"
     << "set ylabel " << gnuplot_text(p.y_label) << "\n"
-    << "set key inside right top box opaque spacing 1.2 Left reverse\n"
+    << "set key " << p.key << " box opaque spacing 1.2 Left reverse\n"
     << "set grid xtics ytics mxtics mytics lt 1 lc rgb '#c8c8c8' lw 1, lt 1 lc rgb '#ececec' lw 1\n"
     << "set format x '%g'\nset format y '%g'\n";
   if (p.log_x) g << "set logscale x\n";
   if (p.log_y) g << "set logscale y\n";
+  for (const auto& l : p.labels)
+    g << "set label " << gnuplot_text(l.text) << " at " << l.x << "," << l.y << " offset 0.8,0.6 front\n";
+  // Vertical marks span the plot (graph coordinates in y), named beside the line.
+  for (const auto& m : p.marks_x)
+    g << "set arrow from " << m.x << ", graph 0 to " << m.x << ", graph 1 nohead dt 4 lw 2 lc rgb '#2c7fb8' back\n"
+      << "set label " << gnuplot_text(m.name) << " at " << m.x << ", graph 0.04 rotate by 90 offset -0.8,0 left tc rgb '#2c7fb8'\n";
   g << "plot ";
   for (size_t k = 0; k < p.series.size(); ++k)
     g << (k ? ", \\\n     " : "") << gnuplot_path(dat) << " index " << k << " using 1:2 with "

@@ -170,6 +170,21 @@ std::string run_report_markdown(const json& r) {
   if (r.contains("fit_plot")) {
     md += "## Fit error against fit time\n\n![fit error against time](fit_error_vs_time.png)\n\n";
   }
+  if (r.contains("frontier_markdown")) {
+    md += "## Size against error: one point per preset\n\n";
+    md += str("Each preset's fits (from the cache where their inputs are unchanged; the fit time is the "
+              "fit's own, from its report) rendered at ", r.value("spp", 0), " spp with the compressed "
+              "render's seed, and measured like the compression error above: against the high-spp measured "
+              "render, noise removed. The RMS bounds the mean relative error from above. The 5×5 windows are "
+              "the compression-error map's (its RMS over each pixel's 5×5 neighbourhood): their mean lies "
+              "between the mean relative error and the RMS where the error is above the noise floor, and "
+              "their 95th percentile stands for the p95 of the converged error (beside it, the noise map's "
+              "p95: a window p95 near it is mostly noise). BRDF space: nrmse_cos on the fit's validation "
+              "pairs (`facet fit`'s report), and of the pairs beyond 80°.\n\n");
+    md += r["frontier_markdown"].get<std::string>() + "\n";
+    for (const json& plot : r.value("frontier_plots", json::array()))
+      md += "![" + plot.get<std::string>() + "](" + plot.get<std::string>() + ")\n\n";
+  }
   if (r.contains("total_seconds")) md += fmt("Total run time %.1f s.\n", num(r, "total_seconds"));
   return md;
 }

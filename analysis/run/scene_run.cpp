@@ -9,7 +9,9 @@
 //     render's against it, which must read zero;
 //  6. sweep spp = 1, 2, 4, … for both with a different seed, timing each render and measuring
 //     its error against the high-spp render;
-//  7. plots (gnuplot) and report.md / report.json.
+//  7. with --frontier, every preset named: fit (cached), render, the compression error
+//     (frontier.h);
+//  8. plots (gnuplot) and report.md / report.json.
 #include "analysis/run/scene_run.h"
 
 #include <algorithm>
@@ -28,6 +30,7 @@
 #include "analysis/compare/plot.h"
 #include "renderer/image/output_files.h"
 #include "renderer/render.h"
+#include "analysis/run/frontier.h"
 #include "analysis/run/run_report.h"
 
 namespace facet::analysis {
@@ -62,6 +65,8 @@ json run_scene(const RunOptions& opt) {
     fs::create_directories(out, ec);
     if (ec) fail("-o: cannot create the output folder ", out, ": ", ec.message());
   }
+  // A wrong preset name fails before any work.
+  const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);
   const std::string cache = opt.cache_dir.empty() ? (fs::path(out) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;
@@ -90,6 +95,7 @@ json run_scene(const RunOptions& opt) {
   // 2. Fit (or reuse) every measured material, from the BRDF the reference scene loaded.
   std::vector<std::string> measured = reference.measured_files();
   json fits = json::array();
+  std::vector<std::pair<std::string, BrdfPtr>> loaded_measured;
   for (const std::string& path : measured) {
     BrdfPtr loaded;
     for (const Material& m : reference.materials)
@@ -97,6 +103,7 @@ json run_scene(const RunOptions& opt) {
     compress::CompressOptions co = so.compress;
     co.lambda_min = reference.film.lambda_min;
     co.lambda_max = reference.film.lambda_max;
+    loaded_measured.emplace_back(path, loaded);
     compress::CachedFit fit = compress::fit_cached(path, co, loaded);
     std::string fit_dir = (fs::path(out) / "fit" / fs::path(path).stem()).string();
     fs::create_directories(fit_dir);
@@ -291,6 +298,28 @@ json run_scene(const RunOptions& opt) {
   if (!fp.series.empty()) {
     write_line_plot(out + "/fit_error_vs_time.png", fp);
     report["fit_plot"] = "fit_error_vs_time.png";
+  }
+
+  // 7. The size–error frontier: every preset named, measured like the compression error above.
+  if (!frontier.empty()) {
+    FrontierSetup fs_setup;
+    fs_setup.scene = opt.scene;
+    fs_setup.scene_options = so;
+    fs_setup.scene_options.compress.lambda_min = reference.film.lambda_min;
+    fs_setup.scene_options.compress.lambda_max = reference.film.lambda_max;
+    fs_setup.measured = loaded_measured;
+    fs_setup.render = ro;
+    fs_setup.render.progress = false;
+    fs_setup.truth = &nl_truth;
+    fs_setup.object = masks.object;
+    fs_setup.grazing = masks.grazing;
+    fs_setup.floor = cmp.floor;
+    fs_setup.presets = frontier;
+    fs_setup.progress = opt.progress;
+    std::vector<FrontierPoint> points = run_frontier(fs_setup);
+    report["frontier"] = frontier_json(points);
+    report["frontier_markdown"] = frontier_markdown(points);
+    report["frontier_plots"] = write_frontier_plots(out, points);
   }
 
   report["total_seconds"] =

@@ -20,6 +20,7 @@ struct RunOptions {
   int truth_spp = -1;             ///< the high-spp measured render the sweep is measured
                                   ///< against (−1: 4 × spp)
   int sweep_max_spp = -1;         ///< sweep 1, 2, 4, … up to this (−1: spp)
+  std::string frontier;           ///< presets of a size–error frontier ("all" or a list; empty: none)
   int threads = 0;                ///< 0: every core
   int width = -1, height = -1;    ///< film resolution override (−1: the scene's)
   bool progress = true;

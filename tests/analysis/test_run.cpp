@@ -125,3 +125,55 @@ TEST_CASE("a compressed scene takes the fits handed over in SceneOptions::fitted
   so.fitted.clear();
   CHECK_THROWS_WITH(render::load_scene(dir + "/scene.json", so), Catch::Contains("wing.bsdf"));
 }
+
+TEST_CASE("facet run --frontier: one point per preset, measured like the main compression error") {
+  std::string dir = test::scratch_dir("run_frontier");
+  BrdfPtr model = make_model("ggx_conductor", ModelParams::parse({"alpha=0.3", "metal=gold"}, "test"));
+  AcquisitionSettings s = acquisition_preset("small", false, true);
+  s.progress = false;
+  write_rgl_file(dir + "/gold.bsdf", acquire_rgl(*model, s));
+  write_scene(dir + "/scene.json", R"({"type": "measured", "file": "gold.bsdf"})");
+
+  analysis::RunOptions opt;
+  opt.scene = dir + "/scene.json";
+  opt.out_dir = dir + "/out";
+  opt.progress = false;
+  opt.truth_spp = 8;
+  opt.sweep_max_spp = 1;
+  // A wrong name fails before any work: nothing is written.
+  opt.frontier = "tiny,huge";
+  CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains("unknown preset 'huge'"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/report.md"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
+
+  opt.frontier = "tiny,default";
+  nlohmann::json r = analysis::run_scene(opt);
+  const auto& f = r["frontier"];
+  REQUIRE(f.size() == 2);
+  CHECK(f[0]["preset"] == "tiny");
+  CHECK(f[1]["preset"] == "default");
+  CHECK(f[0]["output_bytes"].get<double>() < f[1]["output_bytes"].get<double>());
+  // The default point is the run's own compressed material: the same fit (from the cache), the
+  // same seed and samples, so the same render bit for bit and the same estimate exactly.
+  CHECK(f[1]["fits_reused_from_cache"].get<bool>());
+  const auto& main_fit = r["fits"][0]["report"];
+  CHECK(f[1]["output_bytes"] == main_fit["output_bytes"]);
+  CHECK(f[1]["brdf_nrmse_cos"].get<double>() == main_fit["error"]["overall"]["nrmse_cos"].get<double>());
+  CHECK(f[1]["image_compression_error"]["compression_error_rms"].get<double>() ==
+        r["compression_error"]["object"]["compression_error_rms"].get<double>());
+  for (const auto& p : f) {
+    const double ratio = p["input_bytes_like_for_like"].get<double>() / p["output_bytes"].get<double>();
+    CHECK(p["ratio_like_for_like"].get<double>() == Approx(ratio).epsilon(1e-12));
+    const auto& e = p["image_compression_error"];
+    CHECK(e["interval_95"][0].get<double>() <= e["compression_error_rms"].get<double>());
+    CHECK(e["compression_error_rms"].get<double>() <= e["interval_95"][1].get<double>());
+    CHECK(p["image_windows_5x5"]["pixels"].get<int>() == e["count"].get<int>());
+    CHECK(p["image_windows_5x5"]["noise_p95"].get<double>() > 0);  // 4 spp: the noise is visible
+    CHECK(p.contains("image_compression_error_near_grazing"));
+  }
+  for (const char* file : {"frontier.png", "frontier.gp", "frontier_fit_time.png"}) CHECK(fs::exists(opt.out_dir + "/" + file));
+  std::ifstream md(opt.out_dir + "/report.md");
+  std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("Size against error: one point per preset") && Catch::Contains("| tiny |") &&
+                       Catch::Contains("| default |"));
+}

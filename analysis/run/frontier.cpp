@@ -1,0 +1,241 @@
+// The size–error frontier of `facet run --frontier` (see frontier.h).
+#include "analysis/run/frontier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "analysis/compare/compare_report.h"
+#include "analysis/compare/error_stats.h"
+#include "analysis/compare/plot.h"
+#include "brdf/util/error.h"
+#include "compress/fit_cache.h"
+#include "compress/presets.h"
+
+namespace facet::analysis {
+
+using nlohmann::json;
+
+namespace {
+
+/// The source paper's compression ratio (METHOD.md: 108.8 MB of data, 3.2 MB of parameters).
+constexpr double kPaperRatio = 34.0;
+
+std::string pct(double v, int digits = 1) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f %%", digits, 100.0 * v);
+  return b;
+}
+
+std::string interval(const BiasStats& s) {
+  char b[64];
+  std::snprintf(b, sizeof b, "[%.1f, %.1f]", 100.0 * s.bias_rms_lo(), 100.0 * s.bias_rms_hi());
+  return b;
+}
+
+json window_json(const WindowStats& w) {
+  return {{"pixels", w.count}, {"mean", w.mean}, {"p95", w.p95}, {"noise_mean", w.noise_mean}, {"noise_p95", w.noise_p95}};
+}
+
+}  // namespace
+
+WindowStats window_stats(const BiasResult& b, const std::vector<uint8_t>& subset) {
+  std::vector<float> e, n;
+  for (size_t i = 0; i < b.mask.size(); ++i)
+    if (b.mask[i] && (subset.empty() || subset[i])) {
+      e.push_back(b.bias_map[i]);
+      n.push_back(b.noise_map[i]);
+    }
+  WindowStats w;
+  w.count = e.size();
+  if (e.empty()) return w;
+  for (size_t i = 0; i < e.size(); ++i) {
+    w.mean += e[i];
+    w.noise_mean += n[i];
+  }
+  w.mean /= double(e.size());
+  w.noise_mean /= double(e.size());
+  std::sort(e.begin(), e.end());
+  std::sort(n.begin(), n.end());
+  w.p95 = percentile_sorted(e, 0.95);
+  w.noise_p95 = percentile_sorted(n, 0.95);
+  return w;
+}
+
+std::vector<std::string> frontier_presets(const std::string& spec) {
+  if (spec == "all") {
+    std::vector<std::string> p = compress::preset_ladder();
+    p.push_back("paper");
+    return p;
+  }
+  std::vector<std::string> out;
+  std::stringstream ss(spec);
+  std::string name;
+  const std::vector<std::string> known = compress::preset_names();
+  while (std::getline(ss, name, ',')) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string k;
+      for (const auto& n : known) k += (k.empty() ? "" : ", ") + n;
+      fail("--frontier: unknown preset '", name, "' (presets: ", k, ", or all)");
+    }
+    if (std::find(out.begin(), out.end(), name) != out.end()) fail("--frontier: preset '", name, "' named twice");
+    out.push_back(name);
+  }
+  if (out.empty()) fail("--frontier: no preset named (give all, or a comma-separated list)");
+  return out;
+}
+
+std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
+  if (!setup.truth) fail("frontier: no high-spp reference render");
+  std::vector<FrontierPoint> points;
+  for (size_t k = 0; k < setup.presets.size(); ++k) {
+    const std::string& preset = setup.presets[k];
+    if (setup.progress) std::fprintf(stderr, "frontier: preset %s (%zu of %zu)\n", preset.c_str(), k + 1, setup.presets.size());
+    FrontierPoint p;
+    p.preset = preset;
+    p.summary = compress::make_preset(preset).summary;
+    SceneOptions so = setup.scene_options;
+    so.compress.preset = preset;
+    so.mode = MaterialMode::Compressed;
+    so.fitted.clear();
+    p.reused = true;
+    for (const auto& [path, loaded] : setup.measured) {
+      compress::CachedFit fit = compress::fit_cached(path, so.compress, loaded);
+      const json& r = fit.report;
+      p.output_bytes += r.value("output_bytes", uint64_t(0));
+      p.input_bytes += r.value("input_bytes", uint64_t(0));
+      p.fit_seconds += r["seconds"].value("total", 0.0);
+      p.peak_rss_mb = std::max(p.peak_rss_mb, r.value("peak_rss_mb", 0.0));
+      p.brdf_nrmse = std::max(p.brdf_nrmse, r["error"]["overall"].value("nrmse_cos", 0.0));
+      p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, r["error"]["grazing_above_80deg"].value("nrmse_cos", 0.0));
+      p.reused = p.reused && fit.reused;
+      so.fitted[path] = fit.brdf;
+    }
+    p.ratio = p.output_bytes > 0 ? double(p.input_bytes) / double(p.output_bytes) : 0.0;
+    Scene scene = load_scene(setup.scene, so);
+    RenderOptions ro = setup.render;
+    ro.label = "compressed (" + preset + ")";
+    RenderResult r = render::render(scene, ro);
+    p.render_seconds = r.seconds;
+    const std::string name = "compressed render (" + preset + ")";
+    NoisyLuminance nl = noisy_luminance({name, &r.image, &r.variance, &r.luminance_variance, r.spp});
+    p.image = estimate_bias(*setup.truth, nl, setup.object, setup.grazing, setup.floor);
+    p.windows = window_stats(p.image, {});
+    if (!setup.grazing.empty()) {
+      std::vector<uint8_t> rest(setup.grazing.size());
+      for (size_t i = 0; i < rest.size(); ++i) rest[i] = !setup.grazing[i];
+      p.windows_grazing = window_stats(p.image, setup.grazing);
+      p.windows_rest = window_stats(p.image, rest);
+    }
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+json frontier_json(const std::vector<FrontierPoint>& points) {
+  json a = json::array();
+  for (const FrontierPoint& p : points) {
+    json j = {{"preset", p.preset}, {"summary", p.summary}, {"output_bytes", p.output_bytes},
+              {"input_bytes_like_for_like", p.input_bytes}, {"ratio_like_for_like", p.ratio},
+              {"fit_seconds", p.fit_seconds}, {"fit_peak_rss_mb", p.peak_rss_mb}, {"fits_reused_from_cache", p.reused},
+              {"brdf_nrmse_cos", p.brdf_nrmse}, {"brdf_nrmse_cos_above_80deg", p.brdf_nrmse_grazing},
+              {"render_seconds", p.render_seconds},
+              {"image_compression_error", json(p.image.all)},
+              {"image_windows_5x5", window_json(p.windows)}};
+    if (p.image.near_grazing) {
+      j["image_compression_error_near_grazing"] = json(*p.image.near_grazing);
+      j["image_compression_error_rest"] = json(*p.image.rest);
+      j["image_windows_5x5_near_grazing"] = window_json(p.windows_grazing);
+      j["image_windows_5x5_rest"] = window_json(p.windows_rest);
+    }
+    a.push_back(j);
+  }
+  return a;
+}
+
+std::string frontier_markdown(const std::vector<FrontierPoint>& points) {
+  std::ostringstream o;
+  o << "| preset | size | ratio (like for like) | fit | fit peak memory | BRDF nrmse_cos (>80°) "
+       "| image error, RMS [95 %] | near grazing / rest | 5×5 windows: mean, p95 (noise p95) | render |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
+  char b[512];
+  for (const FrontierPoint& p : points) {
+    std::string split = "—";
+    if (p.image.near_grazing && p.image.rest)
+      split = pct(p.image.near_grazing->bias_rms()) + " / " + pct(p.image.rest->bias_rms());
+    std::snprintf(b, sizeof b, "| %s | %.1f kB | %.0f× | %.1f s%s | %.0f MB | %.3f (%.3f) | %s %s | %s | %s, %s (%s) | %.2f s |\n",
+                  p.preset.c_str(), p.output_bytes / 1000.0, p.ratio, p.fit_seconds, p.reused ? " (cached)" : "",
+                  p.peak_rss_mb, p.brdf_nrmse, p.brdf_nrmse_grazing, pct(p.image.all.bias_rms()).c_str(),
+                  interval(p.image.all).c_str(), split.c_str(), pct(p.windows.mean).c_str(), pct(p.windows.p95).c_str(),
+                  pct(p.windows.noise_p95).c_str(), p.render_seconds);
+    o << b;
+  }
+  return o.str();
+}
+
+std::vector<std::string> write_frontier_plots(const std::string& dir, const std::vector<FrontierPoint>& points) {
+  std::vector<std::string> written;
+  if (points.empty()) return written;
+  std::vector<const FrontierPoint*> by_size;
+  for (const auto& p : points) by_size.push_back(&p);
+  std::sort(by_size.begin(), by_size.end(), [](auto* a, auto* b) { return a->output_bytes < b->output_bytes; });
+  LinePlot f;
+  f.title = "size against compression error, one point per preset";
+  f.x_label = "compressed size [bytes]";
+  f.y_label = "relative error";
+  f.log_x = f.log_y = true;
+  PlotSeries brdf{"BRDF space: nrmse_cos on the validation pairs", {}, {}};
+  PlotSeries image{"image: relative RMS compression error, noise removed", {}, {}};
+  PlotSeries image_hi{"image: upper end of its 95 % interval", {}, {}};
+  for (const FrontierPoint* p : by_size) {
+    double x = double(std::max<uint64_t>(p->output_bytes, 1));
+    if (p->brdf_nrmse > 0) {
+      brdf.x.push_back(x);
+      brdf.y.push_back(p->brdf_nrmse);
+    }
+    // An estimate of zero (no error the noise cannot explain) has no place on a log axis: its
+    // interval's upper end still shows what the renders can tell.
+    if (p->image.all.bias_rms() > 0) {
+      image.x.push_back(x);
+      image.y.push_back(p->image.all.bias_rms());
+    }
+    if (p->image.all.bias_rms_hi() > 0) {
+      image_hi.x.push_back(x);
+      image_hi.y.push_back(p->image.all.bias_rms_hi());
+      f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
+    }
+  }
+  for (PlotSeries* s : {&brdf, &image, &image_hi})
+    if (!s->x.empty()) f.series.push_back(*s);
+  f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
+  if (by_size.front()->input_bytes > 0)
+    f.marks_x.push_back({"the paper's ratio, 34x (size of this input / 34)", double(by_size.front()->input_bytes) / kPaperRatio});
+  if (!f.series.empty()) {
+    write_line_plot(dir + "/frontier.png", f);
+    written.push_back("frontier.png");
+  }
+
+  std::vector<const FrontierPoint*> by_time = by_size;
+  std::sort(by_time.begin(), by_time.end(), [](auto* a, auto* b) { return a->fit_seconds < b->fit_seconds; });
+  LinePlot t;
+  t.title = "fit: BRDF-space error against fit time, one point per preset";
+  t.x_label = "fit time [s] (resampling, fit, basis, metrics)";
+  t.y_label = "nrmse_cos on the validation pairs";
+  t.log_x = t.log_y = true;
+  PlotSeries s{"presets", {}, {}};
+  for (const FrontierPoint* p : by_time) {
+    if (!(p->fit_seconds > 0 && p->brdf_nrmse > 0)) continue;
+    s.x.push_back(p->fit_seconds);
+    s.y.push_back(p->brdf_nrmse);
+    t.labels.push_back({p->preset, s.x.back(), s.y.back()});
+  }
+  if (!s.x.empty()) {
+    t.series = {s};
+    write_line_plot(dir + "/frontier_fit_time.png", t);
+    written.push_back("frontier_fit_time.png");
+  }
+  return written;
+}
+
+}  // namespace facet::analysis
