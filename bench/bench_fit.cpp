@@ -1,18 +1,22 @@
-// Benchmark of the compression fit (issue 3): fit time, resampling time, peak memory, size,
-// ratio and BRDF-space error for the `paper` and `default` presets on the same input, each run
-// in its own child process (so each peak-memory figure is its own), and the ratios between
-// them measured in one run. Target (issue 3): default preset under 60 s wall on this 2-core
-// machine, resampling included, under 4 GB peak, ratio >= 1000x on the `database` Morpho file,
-// with an error no worse than the paper preset's.
+// Benchmark of the compression fit (issues 3 and 10): fit time, resampling time, peak memory,
+// size, ratio and BRDF-space error per preset (tiny, default, fine and paper unless --presets
+// says otherwise) on the same input, each run in its own child process (so each peak-memory
+// figure is its own), and each preset's ratios to the paper's measured in one run. With
+// --scene, the image's compression error per preset too (facet run --frontier on the scene,
+// with the fits of those child processes in its cache). Targets: default preset under 60 s
+// wall on this 2-core machine, resampling included, under 4 GB peak, ratio >= 1000x on the
+// `database` Morpho file, with an error no worse than the paper preset's.
 //
 // Usage: bench_fit FILE [options]         a measured file (.bsdf / .binary)
+//        bench_fit --scene scenes/morpho.json [--out DIR] [--presets ...]  every measured file
+//                  of the scene per preset, then the image error per preset (the frontier)
 //        bench_fit --synthetic [options]  a synthetic Morpho-like stand-in (see below)
 //        bench_fit --cases     the stiff and extreme cases of issue 3 as a table (small grid)
 //        bench_fit --model NAME [--param k=v ...] [options]  an analytic model, fitted at
 //                  --bands N wavelengths over 360-1000 nm (195 by default)
-// Options: --presets paper,default  --threads N  --lambda-min X --lambda-max Y  --bands N
+// Options: --presets tiny,default,fine,paper  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
-//          --grid TH,PH,TD,PD,G[,GPHI] --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1
+//          --grid TH,PH,TD,PD,G[,GPHI] --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1 --chains N
 //          --wi-exp Q (wI^Q) --wc-p P
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
@@ -28,6 +32,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <sstream>
 #include <thread>
 #include <string>
@@ -38,7 +43,10 @@
 #include "brdf/params.h"
 #include "brdf/util/progress.h"
 #include "brdf/angles.h"
+#include "analysis/run/scene_run.h"
 #include "compress/compress.h"
+#include "compress/fit_cache.h"
+#include "renderer/scene/scene_loader.h"
 #include "compress/metrics.h"
 #include "compress/resample.h"
 #include "tests/compress/test_models.h"
@@ -51,12 +59,13 @@ struct Args {
   std::string file, model;
   std::vector<std::string> params;
   bool synthetic = false;
-  std::vector<std::string> presets{"paper", "default"};
+  std::vector<std::string> presets{"tiny", "default", "fine", "paper"};
+  std::string scene, out = "out/bench_fit_frontier";
   int threads = 0;
   float lmin = 0, lmax = 1e30f;
   std::vector<int> grid;
   int bands = 195;
-  int sqrt_th = -1, sweeps = -1, rank = -1, warm = -1;
+  int sqrt_th = -1, sweeps = -1, rank = -1, warm = -1, chains = -1;
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
@@ -214,6 +223,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
     if (a.tol >= 0) fo.rel_tol = a.tol;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
+    if (a.chains > 0) fo.chains = a.chains;
     if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
     if (a.wc_p >= 0) fo.weights.p = a.wc_p;
     if (a.rank >= 0) o.max_rank = a.rank;
@@ -355,6 +365,89 @@ int run_vs_model(const Args& a) {
   return 0;
 }
 
+/// Run `f` in a child process (so each peak-memory figure is its own) and parse the JSON it
+/// returns; an exception in the child becomes {"bench_error": what}.
+nlohmann::json run_in_child(const std::function<std::string()>& f) {
+  int fd[2];
+  if (pipe(fd) != 0) return {{"bench_error", "pipe failed"}};
+  std::fflush(stdout);
+  pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    std::string out;
+    try {
+      out = f();
+    } catch (const std::exception& e) {
+      out = nlohmann::json{{"bench_error", e.what()}}.dump();
+    }
+    size_t off = 0;
+    while (off < out.size()) {
+      ssize_t n = write(fd[1], out.data() + off, out.size() - off);
+      if (n <= 0) break;
+      off += size_t(n);
+    }
+    close(fd[1]);
+    _exit(0);
+  }
+  close(fd[1]);
+  std::string text;
+  char buf[65536];
+  ssize_t n;
+  while ((n = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return text.empty() ? nlohmann::json{{"bench_error", "child failed"}} : nlohmann::json::parse(text);
+}
+
+/// --scene: every preset fitted in a child process of its own into the run's fit cache (its
+/// time and peak memory are that process's), then `facet run --frontier` on the scene, which
+/// finds every fit in the cache and adds the image's compression error per preset.
+int run_scene_frontier(const Args& a) {
+  std::string presets;
+  for (const auto& p : a.presets) presets += (presets.empty() ? "" : ",") + p;
+  render::SceneOptions so;
+  so.check_output = false;
+  render::Scene scene = render::load_scene(a.scene, so);  // the film's range and the measured files
+  const std::string cache = a.out + "/cache";
+  std::printf("bench_fit --scene %s: presets %s, fits in %s, %d hardware threads\n", a.scene.c_str(), presets.c_str(),
+              cache.c_str(), int(std::thread::hardware_concurrency()));
+  for (const std::string& file : scene.measured_files())
+    for (const std::string& preset : a.presets) {
+      nlohmann::json j = run_in_child([&] {
+        compress::CompressOptions co;
+        co.preset = preset;
+        co.lambda_min = scene.film.lambda_min;
+        co.lambda_max = scene.film.lambda_max;
+        co.cache_dir = cache;
+        co.threads = a.threads;
+        co.progress = false;
+        compress::CachedFit f = compress::fit_cached(file, co);
+        return nlohmann::json{{"reused", f.reused}, {"report", f.report}}.dump();
+      });
+      if (j.contains("bench_error")) {
+        std::printf("%-8s ERROR %s\n", preset.c_str(), j["bench_error"].get<std::string>().c_str());
+        return 1;
+      }
+      const auto& r = j["report"];
+      std::printf("%-8s %s: %s, %.1f s, peak %.0f MB, %llu B, %.0fx like for like, nrmse_cos %.4f\n", preset.c_str(),
+                  file.c_str(), j["reused"].get<bool>() ? "in the cache" : "fitted", double(r["seconds"]["total"]),
+                  double(r["peak_rss_mb"]), (unsigned long long)r["output_bytes"], double(r["compression_ratio"]),
+                  double(r["error"]["overall"]["nrmse_cos"]));
+    }
+  analysis::RunOptions ro;
+  ro.scene = a.scene;
+  ro.out_dir = a.out;
+  ro.cache_dir = cache;
+  ro.frontier = presets;
+  ro.threads = a.threads;
+  ro.progress = false;
+  nlohmann::json report = analysis::run_scene(ro);
+  std::printf("\n%s\n(the whole report: %s/report.md; plots %s/frontier.png, %s/frontier_fit_time.png)\n",
+              report["frontier_markdown"].get<std::string>().c_str(), a.out.c_str(), a.out.c_str(), a.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -376,6 +469,8 @@ int main(int argc, char** argv) {
     else if (s == "--model") a.model = next();
     else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());
+    else if (s == "--scene") a.scene = next();
+    else if (s == "--out") a.out = next();
     else if (s == "--threads") a.threads = std::stoi(next());
     else if (s == "--lambda-min") a.lmin = std::stof(next());
     else if (s == "--lambda-max") a.lmax = std::stof(next());
@@ -386,6 +481,7 @@ int main(int argc, char** argv) {
     else if (s == "--tol") a.tol = std::stod(next());
     else if (s == "--rank") a.rank = std::stoi(next());
     else if (s == "--warm") a.warm = std::stoi(next());
+    else if (s == "--chains") a.chains = std::stoi(next());
     else if (s == "--wi-exp") a.wi_exp = std::stod(next());
     else if (s[0] != '-' && a.file.empty()) a.file = s;
     else {
@@ -394,7 +490,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!a.vs_model.empty() && !a.file.empty()) return run_vs_model(a);
-  if (a.file.empty() && !a.synthetic && a.model.empty()) {
+  if (a.file.empty() && !a.synthetic && a.model.empty() && a.scene.empty()) {
     std::fprintf(stderr, "usage: bench_fit FILE|--synthetic [options]\n");
     return 2;
   }
@@ -403,37 +499,10 @@ int main(int argc, char** argv) {
               : !a.model.empty() ? ("ANALYTIC model " + a.model + " evaluated directly (not an RGL file)").c_str()
                                  : a.file.c_str(),
               int(std::thread::hardware_concurrency()));
+  if (!a.scene.empty()) return run_scene_frontier(a);
   std::vector<nlohmann::json> results;
   for (const auto& preset : a.presets) {
-    int fd[2];
-    if (pipe(fd) != 0) return 1;
-    pid_t pid = fork();
-    if (pid == 0) {
-      close(fd[0]);
-      std::string out;
-      try {
-        out = run_one(a, preset);
-      } catch (const std::exception& e) {
-        out = nlohmann::json{{"bench_error", e.what()}}.dump();
-      }
-      size_t off = 0;
-      while (off < out.size()) {
-        ssize_t n = write(fd[1], out.data() + off, out.size() - off);
-        if (n <= 0) break;
-        off += size_t(n);
-      }
-      close(fd[1]);
-      _exit(0);
-    }
-    close(fd[1]);
-    std::string text;
-    char buf[65536];
-    ssize_t n;
-    while ((n = read(fd[0], buf, sizeof buf)) > 0) text.append(buf, size_t(n));
-    close(fd[0]);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    nlohmann::json j = text.empty() ? nlohmann::json{{"bench_error", "child failed"}} : nlohmann::json::parse(text);
+    nlohmann::json j = run_in_child([&] { return run_one(a, preset); });
     if (j.contains("bench_error")) {
       std::printf("%-8s ERROR %s\n", preset.c_str(), j["bench_error"].get<std::string>().c_str());
       continue;
@@ -453,8 +522,13 @@ int main(int argc, char** argv) {
                 double(g["log_rmse"]), double(g["rel_p50"]), j["grid"].get<std::string>().c_str());
     results.push_back(j);
   }
-  if (results.size() == 2) {
-    const auto &p = results[0], &d = results[1];
+  // Each preset against the paper's configuration (or, without it, the first preset), in one run.
+  const nlohmann::json* base = results.empty() ? nullptr : &results.front();
+  for (const auto& r : results)
+    if (r["preset_run"] == "paper") base = &r;
+  for (const auto& d : results) {
+    if (!base || &d == base) continue;
+    const auto& p = *base;
     auto ratio = [](double x, double y) { return y != 0 ? x / y : 0.0; };
     std::printf("%s / %s: time %.2fx, size %.1fx smaller, nrmse %.3f, log-rmse %.3f, rel p50 %.3f, >80deg nrmse %.3f\n",
                 d["preset_run"].get<std::string>().c_str(), p["preset_run"].get<std::string>().c_str(),

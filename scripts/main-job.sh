@@ -4,7 +4,10 @@
 #  2. measure the Morpho-like anisotropic spectral material at the `database` preset into
 #     out/morpho.bsdf (virtual acquisition, ~111 MB; skipped if the file exists);
 #  3. `facet run`: fit it with the default compression preset (cached in out/run/cache by
-#     content hash), render measured and compressed, compare, sweep spp, write the report.
+#     content hash), render measured and compressed, compare, sweep spp, and (--frontier all)
+#     do the same with every preset — tiny, default, fine and paper — for the size–error
+#     frontier; write the report. The frontier's fits take most of the time (about 10 minutes
+#     on 2 cores the first time; cached after that).
 # Usage: scripts/main-job.sh [OUT_DIR]   (default: out/run)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -16,5 +19,5 @@ if [ ! -s "$root/out/morpho.bsdf" ]; then
   "$facet" measure --model morpho --preset database -o "$root/out/morpho.bsdf"
 fi
 "$facet" info "$root/out/morpho.bsdf"
-"$facet" run "$root/scenes/morpho.json" -o "$out"
+"$facet" run "$root/scenes/morpho.json" -o "$out" --frontier all
 echo "facet: main job done; open $out/report.md (images, heatmap, plots in $out)"
