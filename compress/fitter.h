@@ -60,8 +60,11 @@ struct FitterOptions {
   double rel_tol = 1e-5;      ///< stop when a sweep lowers E by less than this fraction of E
   double abs_tol = 1e-7;      ///< ... or by less than this fraction of Σ w ρ*² (negligible)
   bool warm_start = true;     ///< initialise each band from its neighbour (within a chain)
-  int chains = 8;             ///< independent warm-start chains of neighbouring bands (fixed,
-                              ///< so the result does not depend on the thread count)
+  int chains = 32;            ///< independent warm-start chains of neighbouring bands: fixed, so
+                              ///< the result does not depend on the thread count; 32 lets a fit of
+                              ///< a database file (195 bands) use up to 32 cores. Measured on the
+                              ///< 111 MB Morpho file, default preset, 2 cores: CPU time 97 s with
+                              ///< 32 chains, 101 s with 8; nrmse_cos 0.184 and 0.192.
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
   bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)

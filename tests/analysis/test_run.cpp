@@ -31,21 +31,27 @@ void write_scene(const std::string& path, const std::string& material_json) {
   "environment": {"type": "studio"}
 })";
 }
-}  // namespace
 
-TEST_CASE("facet run: measured scene end to end, then from the cache") {
-  std::string dir = test::scratch_dir("run_measured");
-  BrdfPtr model = make_model("ggx_conductor", ModelParams::parse({"alpha=0.4", "metal=gold"}, "test"));
+/// A scene with a small measured gold file (GGX, roughness alpha) in `dir`, and the run's
+/// options: out/ beside it, no progress, a high-spp render of 8 spp.
+analysis::RunOptions measured_gold_run(const std::string& dir, const std::string& alpha) {
+  BrdfPtr model = make_model("ggx_conductor", ModelParams::parse({"alpha=" + alpha, "metal=gold"}, "test"));
   AcquisitionSettings s = acquisition_preset("small", false, true);
   s.progress = false;
   write_rgl_file(dir + "/gold.bsdf", acquire_rgl(*model, s));
   write_scene(dir + "/scene.json", R"({"type": "measured", "file": "gold.bsdf"})");
-
   analysis::RunOptions opt;
   opt.scene = dir + "/scene.json";
   opt.out_dir = dir + "/out";
   opt.progress = false;
   opt.truth_spp = 8;
+  return opt;
+}
+}  // namespace
+
+TEST_CASE("facet run: measured scene end to end, then from the cache") {
+  std::string dir = test::scratch_dir("run_measured");
+  analysis::RunOptions opt = measured_gold_run(dir, "0.4");
   nlohmann::json r = analysis::run_scene(opt);
   for (const char* f : {"reference.exr", "reference.png", "compressed.exr", "compressed.png",
                         "reference_high_spp.exr", "heatmap.png", "side_by_side.png",
@@ -128,17 +134,7 @@ TEST_CASE("a compressed scene takes the fits handed over in SceneOptions::fitted
 
 TEST_CASE("facet run --frontier: one point per preset, measured like the main compression error") {
   std::string dir = test::scratch_dir("run_frontier");
-  BrdfPtr model = make_model("ggx_conductor", ModelParams::parse({"alpha=0.3", "metal=gold"}, "test"));
-  AcquisitionSettings s = acquisition_preset("small", false, true);
-  s.progress = false;
-  write_rgl_file(dir + "/gold.bsdf", acquire_rgl(*model, s));
-  write_scene(dir + "/scene.json", R"({"type": "measured", "file": "gold.bsdf"})");
-
-  analysis::RunOptions opt;
-  opt.scene = dir + "/scene.json";
-  opt.out_dir = dir + "/out";
-  opt.progress = false;
-  opt.truth_spp = 8;
+  analysis::RunOptions opt = measured_gold_run(dir, "0.3");
   opt.sweep_max_spp = 1;
   // A wrong name fails before any work: nothing is written.
   opt.frontier = "tiny,huge";
