@@ -1,6 +1,7 @@
 // gnuplot line plots (see plot.h).
 #include "analysis/compare/plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -82,14 +83,29 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
   if (p.log_y) g << "set logscale y\n";
   for (const auto& l : p.labels)
     g << "set label " << gnuplot_text(l.text) << " at " << l.x << "," << l.y << " offset 0.8,0.6 front\n";
-  // Vertical marks span the plot (graph coordinates in y), named beside the line.
+  // Vertical marks span the plot (graph coordinates in y), named beside the line; the x range
+  // is widened to hold them (gnuplot's autoscale only looks at the data).
+  if (!p.marks_x.empty()) {
+    double lo = p.marks_x.front().x, hi = lo;
+    for (const auto& m : p.marks_x) lo = std::min(lo, m.x), hi = std::max(hi, m.x);
+    for (const auto& sr : p.series)
+      for (double x : sr.x) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (p.log_x) g << "set xrange [" << lo / 1.4 << ":" << hi * 1.4 << "]\n";
+    else {
+      const double pad = hi > lo ? 0.05 * (hi - lo) : 1.0;
+      g << "set xrange [" << lo - pad << ":" << hi + pad << "]\n";
+    }
+  }
+
   for (const auto& m : p.marks_x)
     g << "set arrow from " << m.x << ", graph 0 to " << m.x << ", graph 1 nohead dt 4 lw 2 lc rgb '#2c7fb8' back\n"
       << "set label " << gnuplot_text(m.name) << " at " << m.x << ", graph 0.04 rotate by 90 offset -0.8,0 left tc rgb '#2c7fb8'\n";
   g << "plot ";
   for (size_t k = 0; k < p.series.size(); ++k)
     g << (k ? ", \\\n     " : "") << gnuplot_path(dat) << " index " << k << " using 1:2 with "
-      << (p.points ? "linespoints pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.2" : std::string("lines"))
+      << (!p.series[k].joined ? "points pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.6"
+          : p.points          ? "linespoints pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.2"
+                              : std::string("lines"))
       << " lw 2 title " << gnuplot_text(p.series[k].name);
   for (size_t k = 0; k < p.levels.size(); ++k)
     g << ", \\\n     " << p.levels[k].y << " with lines dt " << 2 + k % 3 << " lw 2 lc rgb '"

@@ -12,6 +12,7 @@ namespace facet::analysis {
 struct PlotSeries {
   std::string name;           // the legend entry
   std::vector<double> x, y;   // same length, at least one point
+  bool joined = true;         // false: points only, not joined by lines
 };
 
 /// A horizontal line across the plot (dashed), e.g. an error level a series is read against.

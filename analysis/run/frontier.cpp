@@ -156,7 +156,7 @@ json frontier_json(const std::vector<FrontierPoint>& points) {
 
 std::string frontier_markdown(const std::vector<FrontierPoint>& points) {
   std::ostringstream o;
-  o << "| preset | size | ratio (like for like) | fit | fit peak memory | BRDF nrmse_cos (>80°) "
+  o << "| preset | size | ratio (like for like) | fit | peak RSS of the fitting process | BRDF nrmse_cos (>80°) "
        "| image error, RMS [95 %] | near grazing / rest | 5×5 windows: mean, p95 (noise p95) | render |\n"
        "|---|---|---|---|---|---|---|---|---|---|\n";
   char b[512];
@@ -185,28 +185,34 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   f.x_label = "compressed size [bytes]";
   f.y_label = "relative error";
   f.log_x = f.log_y = true;
+  // The ladder (tiny, default, fine, ...) joined; the paper's configuration, not a point of it,
+  // as points of its own.
   PlotSeries brdf{"BRDF space: nrmse_cos on the validation pairs", {}, {}};
   PlotSeries image{"image: relative RMS compression error, noise removed", {}, {}};
   PlotSeries image_hi{"image: upper end of its 95 % interval", {}, {}};
+  PlotSeries paper_brdf{"paper's configuration, BRDF space", {}, {}, false};
+  PlotSeries paper_image{"paper's configuration, image (noise removed)", {}, {}, false};
   for (const FrontierPoint* p : by_size) {
+    const bool paper = p->preset == "paper";
     double x = double(std::max<uint64_t>(p->output_bytes, 1));
     if (p->brdf_nrmse > 0) {
-      brdf.x.push_back(x);
-      brdf.y.push_back(p->brdf_nrmse);
+      (paper ? paper_brdf : brdf).x.push_back(x);
+      (paper ? paper_brdf : brdf).y.push_back(p->brdf_nrmse);
     }
     // An estimate of zero (no error the noise cannot explain) has no place on a log axis: its
     // interval's upper end still shows what the renders can tell.
     if (p->image.all.bias_rms() > 0) {
-      image.x.push_back(x);
-      image.y.push_back(p->image.all.bias_rms());
+      (paper ? paper_image : image).x.push_back(x);
+      (paper ? paper_image : image).y.push_back(p->image.all.bias_rms());
     }
-    if (p->image.all.bias_rms_hi() > 0) {
+    if (p->image.all.bias_rms_hi() > 0 && !paper) {
       image_hi.x.push_back(x);
       image_hi.y.push_back(p->image.all.bias_rms_hi());
-      f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
     }
+    const double ly = p->image.all.bias_rms_hi() > 0 ? p->image.all.bias_rms_hi() : p->brdf_nrmse;
+    if (ly > 0) f.labels.push_back({p->preset, x, ly});
   }
-  for (PlotSeries* s : {&brdf, &image, &image_hi})
+  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image})
     if (!s->x.empty()) f.series.push_back(*s);
   f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
   if (by_size.front()->input_bytes > 0)
@@ -223,7 +229,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   t.x_label = "fit time [s] (resampling, fit, basis, metrics)";
   t.y_label = "nrmse_cos on the validation pairs";
   t.log_x = t.log_y = true;
-  PlotSeries s{"presets", {}, {}};
+  PlotSeries s{"presets", {}, {}, false};  // configurations, not a curve
   for (const FrontierPoint* p : by_time) {
     if (!(p->fit_seconds > 0 && p->brdf_nrmse > 0)) continue;
     s.x.push_back(p->fit_seconds);

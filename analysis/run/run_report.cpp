@@ -180,7 +180,9 @@ std::string run_report_markdown(const json& r) {
               "between the mean relative error and the RMS where the error is above the noise floor, and "
               "their 95th percentile stands for the p95 of the converged error (beside it, the noise map's "
               "p95: a window p95 near it is mostly noise). BRDF space: nrmse_cos on the fit's validation "
-              "pairs (`facet fit`'s report), and of the pairs beyond 80°.\n\n");
+              "pairs (`facet fit`'s report), and of the pairs beyond 80°. The peak memory is that of the "
+              "process that made the fit (in `facet run`, the whole run so far; `bench_fit` fits each preset in a "
+              "process of its own).\n\n");
     md += r["frontier_markdown"].get<std::string>() + "\n";
     for (const json& plot : r.value("frontier_plots", json::array()))
       md += "![" + plot.get<std::string>() + "](" + plot.get<std::string>() + ")\n\n";
