@@ -14,6 +14,7 @@ void add_render_command(CLI::App& app);   // render a scene
 void add_merge_command(CLI::App& app);    // merge renders of disjoint sample ranges
 void add_compare_command(CLI::App& app);  // relative-error heatmap of two images
 void add_run_command(CLI::App& app);      // the main job: fit, render both, compare, report
+void add_batch_command(CLI::App& app);    // many fits / a split render as scheduler jobs
 
 /// A --threads value as the command will use it: 0 stays 0 (every core); more than the
 /// machine's cores is capped at them, with a note on stderr naming the option and the value.

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   facet::app::add_merge_command(app);
   facet::app::add_compare_command(app);
   facet::app::add_run_command(app);
+  facet::app::add_batch_command(app);
   app.parse_complete_callback([&] { facet::set_progress_enabled(!quiet); });
   // An unknown command word: name it and the known ones (CLI11 alone would only say that a
   // subcommand is required).
