@@ -16,6 +16,7 @@
 #include "analysis/batch/batch_run.h"
 #include "app/commands.h"
 #include "brdf/util/error.h"
+#include "compress/presets.h"
 
 namespace facet::app {
 
@@ -88,7 +89,8 @@ void add_batch_command(CLI::App& app) {
         ->required()
         ->expected(1, -1);
     cmd->add_option("-o,--output", a->out, "the plan folder (logs, results, cache and summary go in it)")->required();
-    cmd->add_option("--preset", a->preset, "fit preset (paper | tiny | default | fine)");
+    cmd->add_option("--preset", a->preset, "fit preset (paper | tiny | default | fine)")
+        ->check(CLI::IsMember(compress::preset_names()));
     add_sched_options(cmd, a->emit, a->jobs, a->cpus, a->mem, a->minutes, a->sbatch);
     cmd->callback([a] {
       Emit e = parse_emit(a->emit);

@@ -286,7 +286,7 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
     } else {
       m += str("| ", md(t.name), " | **", row[2], "**: see `", md(s.log), "` | ", num(double(t.bytes) / 1e6, 3),
                " | | | | | | | | |\n");
-      not_done += str("\n  task ", s.index, " ", t.name, ": ", task_state_name(s.state), ", log ", s.log,
+      not_done += str("\n  task ", s.index, " ", t.name, ": ", task_state_name(s.state), s.state == TaskState::NotRun ? ", no log yet: " : ", log ", s.log,
                       s.detail.empty() ? "" : "\n    " + s.detail);
     }
     for (size_t k = 0; k < row.size(); ++k) c += (k ? "," : "") + csv(row[k]);
@@ -335,7 +335,7 @@ std::string merge_batch_render(const BatchPlan& p) {
     if (s.state == TaskState::Done) continue;
     ++n_missing;
     missing += str("\n  part ", s.index, " (samples ", p.parts[s.index].first_sample, "-",
-                   p.parts[s.index].first_sample + p.parts[s.index].spp, "): ", task_state_name(s.state), ", log ", s.log,
+                   p.parts[s.index].first_sample + p.parts[s.index].spp, "): ", task_state_name(s.state), s.state == TaskState::NotRun ? ", no log yet: " : ", log ", s.log,
                    s.detail.empty() ? "" : "\n    " + s.detail);
   }
   if (n_missing)
@@ -343,7 +343,7 @@ std::string merge_batch_render(const BatchPlan& p) {
          "\n  re-run them: ", p.dir, "/submit.sh --missing (SLURM) or ", p.dir, "/run-local.sh --missing");
   render::MergedRender m = render::merge_render_files(files);
   const std::vector<render::SampleRange> whole{{0, p.spp}};
-  if (m.ranges != whole)
+  if (render::format_sample_ranges(m.ranges) != render::format_sample_ranges(whole))  // adjacent ranges joined
     fail(p.dir, ": the parts hold samples ", render::format_sample_ranges(m.ranges), ", the plan ",
          render::format_sample_ranges(whole), "; nothing merged");
   render::write_merged_render(m, p.merged_stem());

@@ -1,0 +1,232 @@
+// `facet batch` through the executable, running the plans' own command lines (jobs.txt) here:
+// the plan's scripts (array range, --mem and --time from the cost model, the dependent final
+// step), a failed task named with its error and log, a killed one named with its log's last
+// line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
+// and a 4-part render whose merge refuses a missing part and otherwise equals one render.
+// tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "analysis/batch/batch_plan.h"
+#include "app/facet_cli.h"
+#include "batch/batch_checks.h"
+#include "support/test_paths.h"
+
+using namespace facet;
+using Catch::Contains;
+using Strings = std::vector<std::string>;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  std::string l;
+  while (std::getline(s, l))
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+/// Run one jobs.txt line with the shell, as GNU parallel does; its exit status.
+int run_line(const std::string& line) {
+  int rc = std::system(line.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+void measure(const std::string& dir, const Strings& args) {
+  Strings a{"measure", "--preset", "small"};
+  a.insert(a.end(), args.begin(), args.end());
+  auto r = test::run_facet(a, dir);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+}
+
+}  // namespace
+
+TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their logs, re-running only those, the summary",
+          "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_fit");
+  fs::create_directories(dir + "/mats");
+  test::write_bytes(dir + "/mats/bad.bsdf", "this is not a tensor file\n");
+  measure(dir, {"--model", "ggx_conductor", "--param", "alpha=0.3", "-o", "mats/gold.bsdf"});
+  measure(dir, {"--model", "plastic", "--rgb", "-o", "mats/plastic.bsdf"});
+  auto plan = test::run_facet({"batch", "fit", "mats", "-o", "plan", "--preset", "tiny", "--jobs", "2"}, dir);
+  INFO(plan.err);
+  REQUIRE(plan.status == 0);
+  CHECK_THAT(plan.out, Contains("planned 3 fits") && Contains("submit.sh") && Contains("run-local.sh"));
+  const std::string p = dir + "/plan";
+
+  // The array and its requests: the cost model's for the largest input, tiny preset.
+  analysis::TaskRequest req = analysis::fit_request("tiny", fs::file_size(dir + "/mats/gold.bsdf"));
+  const std::string sb = read_text(p + "/tasks.sbatch");
+  CHECK_THAT(sb, Contains("#SBATCH --array=0-2%2\n") && Contains("#SBATCH --cpus-per-task=2\n") &&
+                     Contains("#SBATCH --mem=" + std::to_string(req.mem_mb) + "M\n") &&
+                     Contains("#SBATCH --time=" + std::to_string(req.minutes) + "\n") &&
+                     Contains("#SBATCH --output=" + p + "/logs/task-%a.log") &&
+                     Contains("batch task '" + p + "' \"$SLURM_ARRAY_TASK_ID\""));
+  CHECK_THAT(read_text(p + "/final.sbatch"), Contains("batch summary '" + p + "'"));
+  CHECK_THAT(read_text(p + "/submit.sh"), Contains("--dependency=afterany:\"$aid\"") && Contains("--missing-indices"));
+  const auto jobs = lines(read_text(p + "/jobs.txt"));
+  REQUIRE(jobs.size() == 3);  // sorted: bad, gold, plastic
+
+  // Run every task; the bad file's fails.
+  CHECK(run_line(jobs[0]) == 1);
+  CHECK(run_line(jobs[1]) == 0);
+  CHECK(run_line(jobs[2]) == 0);
+  CHECK_THAT(read_text(p + "/logs/task-0.log"), Contains("bad.bsdf"));
+  CHECK(fs::exists(p + "/results/0.failed"));
+  CHECK(!fs::exists(p + "/results/0.json"));
+
+  // A killed task: a log, no result (what SLURM leaves after a time limit).
+  fs::remove(p + "/results/2.json");
+  std::ofstream(p + "/logs/task-2.log", std::ios::app) << "slurmstepd: error: *** JOB 7 ON vm CANCELLED DUE TO TIME LIMIT ***\n";
+
+  auto st = test::run_facet({"batch", "status", "plan"}, dir);
+  CHECK(st.status == 1);
+  CHECK_THAT(st.out, Contains("task 0 bad: FAILED\n  log: " + p + "/logs/task-0.log\n") && Contains("bad.bsdf"));
+  CHECK_THAT(st.out, Contains("task 2 plastic: no result") && Contains("CANCELLED DUE TO TIME LIMIT"));
+  CHECK_THAT(st.out, Contains("1 of 3 tasks done") && Contains("submit.sh --missing"));
+  CHECK_THAT(st.out, !Contains("task 1 gold"));
+  CHECK(test::run_facet({"batch", "status", "plan", "--missing-indices"}, dir).out == "0,2\n");
+
+  // The summary of what is there, the others named; it fails so that the scheduler marks it.
+  auto sum = test::run_facet({"batch", "summary", "plan"}, dir);
+  CHECK(sum.status == 1);
+  CHECK_THAT(sum.err, Contains("2 of 3 fits") && Contains("task 0 bad") && Contains(p + "/logs/task-0.log") &&
+                          Contains("task 2 plastic"));
+  auto rows = test::read_summary_csv(p + "/summary.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0]["state"] == "failed");
+  CHECK(rows[1]["state"] == "done");
+  CHECK(rows[2]["state"] == "missing");
+  CHECK(fs::exists(p + "/summary.png"));
+
+  // Fix the file; re-run exactly the missing tasks.
+  measure(dir, {"--model", "lambertian", "--isotropic", "-o", "mats/bad.bsdf"});
+  auto missing = lines(test::run_facet({"batch", "status", "plan", "--missing-commands"}, dir).out);
+  CHECK(missing == Strings{jobs[0], jobs[2]});
+  const auto gold_fit = fs::last_write_time(fs::path(rows[1]["fbrdf"]));
+  for (const auto& l : missing) CHECK(run_line(l) == 0);
+  CHECK_THAT(read_text(p + "/logs/task-2.log"), Contains("reused plastic"));  // its fit was cached
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+  CHECK(run_line(jobs[1]) == 0);  // a done task again: read back from the cache, not refitted
+  CHECK_THAT(read_text(p + "/logs/task-1.log"), Contains("reused gold"));
+  CHECK(fs::last_write_time(fs::path(rows[1]["fbrdf"])) == gold_fit);
+
+  sum = test::run_facet({"batch", "summary", "plan"}, dir);
+  INFO(sum.err);
+  REQUIRE(sum.status == 0);
+  rows = test::read_summary_csv(p + "/summary.csv");
+  REQUIRE(rows.size() == 3);
+  for (auto& r : rows) {
+    INFO(r["material"]);
+    CHECK(r["state"] == "done");
+    CHECK(std::stod(r["ratio"]) > 1);  // a fit smaller than its input
+    CHECK(std::stod(r["output_bytes"]) < std::stod(r["input_bytes"]));
+    CHECK(std::stod(r["nrmse_cos"]) > 0);
+  }
+  CHECK(rows[0]["material"] == "bad");
+  CHECK(rows[2]["reused"] == "yes");
+  const std::string md = read_text(p + "/summary.md");
+  CHECK_THAT(md, Contains("| gold | done |") && Contains("3 of 3 fits done"));
+  CHECK(fs::file_size(p + "/summary.png") > 0);
+}
+
+TEST_CASE("facet batch render: 4 parts, a missing part refused by the merge, then the image of one render", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_render");
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 12, "height": 12, "exposure": 1},
+  "integrator": {"spp": 4, "max_depth": 3, "seed": 5},
+  "materials": {"m": {"type": "diffuse", "reflectance": [0.6, 0.5, 0.3]}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}],
+  "environment": {"type": "studio"}
+})";
+  auto plan = test::run_facet({"batch", "render", "scene.json", "--parts", "4", "--spp", "10", "-o", "plan"}, dir);
+  INFO(plan.err);
+  REQUIRE(plan.status == 0);
+  const std::string p = dir + "/plan";
+  CHECK_THAT(read_text(p + "/tasks.sbatch"), Contains("#SBATCH --array=0-3\n"));
+  CHECK_THAT(read_text(p + "/submit.sh"), Contains("--dependency=afterok:\"$aid\""));
+  CHECK_THAT(read_text(p + "/final.sbatch"), Contains("batch merge '" + p + "'"));
+  const auto jobs = lines(read_text(p + "/jobs.txt"));
+  REQUIRE(jobs.size() == 4);
+  for (int i = 0; i < 3; ++i) CHECK(run_line(jobs[i]) == 0);
+  // Samples 10 = 3 + 3 + 2 + 2, in order.
+  render::ImageMetadata m2;
+  render::read_image(p + "/parts/part-2.exr", &m2);
+  CHECK(m2["facet:sample_ranges"] == "6-8");
+
+  const Strings before = test::folder_entries(p);
+  auto merge = test::run_facet({"batch", "merge", "plan"}, dir);
+  CHECK(merge.status == 1);
+  CHECK_THAT(merge.err, Contains("1 of 4 parts") && Contains("part 3 (samples 8-10): not run") &&
+                            Contains("nothing merged"));
+  CHECK(test::folder_entries(p) == before);  // no merged.exr, merged.png or temporary
+
+  CHECK(run_line(jobs[3]) == 0);
+  CHECK(run_line(jobs[3]) == 0);  // a done part is not rendered again
+  CHECK_THAT(read_text(p + "/logs/task-3.log"), Contains("already done"));
+  merge = test::run_facet({"batch", "merge", "plan"}, dir);
+  INFO(merge.err);
+  REQUIRE(merge.status == 0);
+  CHECK_THAT(merge.out, Contains("merged 4 parts: 12×12, 10 spp (samples 0-10)"));
+  auto single = test::run_facet({"render", "scene.json", "--spp", "10", "-o", "single"}, dir);
+  REQUIRE(single.status == 0);
+  test::check_merge_matches_single(p, 4, dir + "/single.exr", 10);
+}
+
+TEST_CASE("facet batch: bad inputs fail naming the file and what was wrong", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_bad");
+  fs::create_directories(dir + "/empty");
+  std::ofstream(dir + "/list.txt") << "# materials\n\nnone.bsdf\n";
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 4, "height": 4},
+  "integrator": {"spp": 2},
+  "materials": {"m": {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}]
+})";
+  struct Case {
+    const char* what;
+    Strings args, expect;
+  };
+  const Case cases[] = {
+      {"a folder without materials", {"batch", "fit", "empty", "-o", "p"}, {"empty", "no material files"}},
+      {"a list naming a missing file", {"batch", "fit", "list.txt", "-o", "p"}, {"list.txt:3", "none.bsdf", "no such file"}},
+      {"a missing input", {"batch", "fit", "gone", "-o", "p"}, {"gone", "no such file or folder"}},
+      {"an unknown preset", {"batch", "fit", "list.txt", "-o", "p", "--preset", "huge"}, {"huge"}},
+      {"more parts than samples", {"batch", "render", "scene.json", "--parts", "3", "--spp", "2", "-o", "p"},
+       {"--parts 3", "more parts than samples"}},
+      {"a folder that is not a plan", {"batch", "status", "empty"}, {"empty/plan.json", "not a facet batch folder"}},
+      {"--emit of something else", {"batch", "render", "scene.json", "--parts", "1", "-o", "p", "--emit", "pbs"}, {"--emit pbs"}},
+  };
+  for (const Case& c : cases) {
+    auto r = test::run_facet(c.args, dir);
+    INFO(c.what << ": " << r.err);
+    CHECK(r.status != 0);
+    for (const auto& e : c.expect) CHECK_THAT(r.err, Contains(e));
+    CHECK(!fs::exists(dir + "/p"));
+  }
+  // A task index past the plan's, and another plan into the same folder.
+  REQUIRE(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "r"}, dir).status == 0);
+  auto t = test::run_facet({"batch", "task", "r", "2"}, dir);
+  CHECK(t.status == 1);
+  CHECK_THAT(t.err, Contains("no task 2") && Contains("0 to 1"));
+  auto again = test::run_facet({"batch", "render", "scene.json", "--parts", "1", "-o", "r"}, dir);
+  CHECK(again.status == 1);
+  CHECK_THAT(again.err, Contains("holds another plan"));
+  CHECK(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "r"}, dir).status == 0);  // the same plan
+}
