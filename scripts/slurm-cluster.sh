@@ -10,16 +10,18 @@
 #                                        # waits for the node to be idle; prints the SLURM_CONF line
 #   export SLURM_CONF=DIR/slurm.conf     # then sbatch, squeue, sinfo, scontrol use this cluster
 #   scripts/slurm-cluster.sh stop DIR    # stops slurmctld, slurmd and munged (by their pid files)
+#   scripts/slurm-cluster.sh install     # only install what is missing (munge, slurmctld, slurmd,
+#                                        # slurm-client, parallel)
 #
 # Ports: FACET_SLURM_PORT (default 16817) and the next one, or the next free pair after it. It
 # must run as root (slurmd starts jobs as their user). A daemon that cannot start fails
 # this script with its log's last lines.
 set -euo pipefail
 
-usage() { echo "usage: $0 start|stop DIR" >&2; exit 2; }
-[ $# -eq 2 ] || usage
-action=$1
-dir=$2
+usage() { echo "usage: $0 start|stop DIR, or $0 install" >&2; exit 2; }
+action=${1:-}
+if [ "$action" = install ]; then [ $# -eq 1 ] || usage; else [ $# -eq 2 ] || usage; fi
+dir=${2:-}
 
 need_packages() {
   local missing=()
@@ -61,6 +63,7 @@ fail_with_log() {  # fail_with_log WHAT LOG
 }
 
 case "$action" in
+install) need_packages ;;
 start)
   [ "$(id -u)" -eq 0 ] || { echo "slurm-cluster: must run as root (slurmd runs jobs as their user)" >&2; exit 1; }
   need_packages

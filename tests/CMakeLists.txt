@@ -30,3 +30,16 @@ foreach(layer brdf compress renderer analysis app fuzz)
     set_tests_properties("${layer}: slow tests" PROPERTIES LABELS slow TIMEOUT 3000)
   endif()
 endforeach()
+
+# `facet batch` on a real scheduler: a single-node SLURM cluster that the test starts and stops
+# (scripts/slurm-cluster.sh: root; installs slurm-wlm's daemons, munge and GNU parallel when
+# missing), then the same plans through GNU parallel. Label "slurm": `ctest -L slurm`, .ci/run's
+# own stage. It is labelled "slow" too, so that the default suite (ctest -LE slow), which must
+# not start daemons or install packages, leaves it out.
+add_executable(facet_tests_batch ${CMAKE_CURRENT_SOURCE_DIR}/batch/test_batch_cluster.cpp
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/app/facet_cli.cpp)
+target_link_libraries(facet_tests_batch PRIVATE facet_test_main facet_analysis)
+target_compile_definitions(facet_tests_batch PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
+add_dependencies(facet_tests_batch facet)
+add_test(NAME "batch: SLURM cluster and GNU parallel" COMMAND facet_tests_batch "[slurm]")
+set_tests_properties("batch: SLURM cluster and GNU parallel" PROPERTIES LABELS "slurm;slow" TIMEOUT 900)
