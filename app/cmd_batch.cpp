@@ -140,15 +140,17 @@ void add_batch_command(CLI::App& app) {
     struct Args {
       std::string dir;
       long long index = -1;
-      int threads = 0;
+      int threads = -1;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("plan", a->dir, "the plan folder")->required();
     cmd->add_option("index", a->index, "task index (0-based; $SLURM_ARRAY_TASK_ID)")->required()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--threads", a->threads, "threads when not in a SLURM task (0: every core)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--threads", a->threads, "threads when not in a SLURM task (0: every core; default: the plan's --cpus-per-task)")
+        ->check(CLI::NonNegativeNumber);
     cmd->callback([a] {
       BatchPlan p = analysis::read_plan(a->dir);
-      std::cout << analysis::run_batch_task(p, size_t(a->index), capped_threads(a->threads)) << "\n";
+      const int threads = capped_threads(a->threads >= 0 ? a->threads : p.task.cpus);
+      std::cout << analysis::run_batch_task(p, size_t(a->index), threads) << "\n";
     });
   }
   {

@@ -277,7 +277,9 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     std::string jobs;
     for (size_t i = 0; i < n; ++i) jobs += p.task_command(i) + "\n";
     write_text_file_atomic(p.dir + "/jobs.txt", jobs);
-    std::string par = p.max_parallel > 0 ? str(" -j ", p.max_parallel) : "";
+    // At most --jobs tasks at once, else as many as the cores hold tasks of --cpus-per-task.
+    std::string par = p.max_parallel > 0 ? str(" -j ", p.max_parallel)
+                                         : str(" -j $(( $(nproc) / ", p.task.cpus, " > 0 ? $(nproc) / ", p.task.cpus, " : 1 ))");
     write_script(p.dir + "/run-local.sh",
                  str("#!/bin/bash\n# facet batch: run the ", what, " of ", p.dir,
                      "/plan.json on this machine through GNU parallel, then the ",
@@ -286,6 +288,9 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
                      "set -euo pipefail\njobs=",
                      sh(p.dir + "/jobs.txt"), "\nif [ \"${1:-}\" = --missing ]; then\n  jobs=", sh(p.dir + "/logs/missing-jobs.txt"), "\n  ", sh(p.facet),
                      " batch status ", sh(p.dir), " --missing-commands > \"$jobs\"\nfi\n",
+                     "parallel --version 2>/dev/null | grep -q 'GNU parallel' || {\n",
+                     "  echo \"run-local.sh: needs GNU parallel (apt-get install parallel; moreutils' parallel is another tool)\" >&2\n",
+                     "  exit 1\n}\n",
                      "parallel --will-cite", par, " --joblog ", sh(p.dir + "/logs/parallel.joblog"), " < \"$jobs\" || {\n  ",
                      sh(p.facet), " batch status ", sh(p.dir), "\n  exit 1\n}\n", final_cmd, " > ", sh(p.final_log_path()),
                      " 2>&1 || { cat ", sh(p.final_log_path()), "; exit 1; }\ncat ", sh(p.final_log_path()), "\n"));

@@ -14,7 +14,7 @@
 namespace facet::analysis {
 
 /// Run task `index` of the plan. Threads: $SLURM_CPUS_PER_TASK when set (a SLURM array
-/// task), else `threads` (0: every core). Writes results/<index>.json last on success; on
+/// task), else `threads` (0: every core; `facet batch task` passes the plan's --cpus-per-task). Writes results/<index>.json last on success; on
 /// failure writes results/<index>.failed with the error and rethrows. Returns one line for
 /// the log ("fitted ...", "reused ...", "rendered ...", "already done ...").
 std::string run_batch_task(const BatchPlan& plan, size_t index, int threads = 0);
