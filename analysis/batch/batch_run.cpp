@@ -208,7 +208,10 @@ std::string format_status(const BatchPlan& p, const std::vector<TaskStatus>& st,
 std::string missing_indices(const std::vector<TaskStatus>& st) {
   std::string s;
   for (const auto& t : st)
-    if (t.state != TaskState::Done) s += (s.empty() ? "" : ",") + std::to_string(t.index);
+    if (t.state != TaskState::Done) {
+      if (!s.empty()) s += ',';
+      s += std::to_string(t.index);
+    }
   return s;
 }
 
@@ -289,7 +292,10 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
       not_done += str("\n  task ", s.index, " ", t.name, ": ", task_state_name(s.state), s.state == TaskState::NotRun ? ", no log yet: " : ", log ", s.log,
                       s.detail.empty() ? "" : "\n    " + s.detail);
     }
-    for (size_t k = 0; k < row.size(); ++k) c += (k ? "," : "") + csv(row[k]);
+    for (size_t k = 0; k < row.size(); ++k) {
+      if (k) c += ',';
+      c += csv(row[k]);
+    }
     c += "\n";
   }
   m += str("\n", out.done, " of ", st.size(), " fits done; the fits took ", num(fit_s, 4), " s (sum of the fits' own times), the tasks ",

@@ -49,11 +49,17 @@ struct Cluster {
   std::string dir, conf, start_log;
   bool up = false;
   Cluster(const std::string& d, const std::string& scratch) : dir(d), conf(d + "/slurm.conf") {
-    Shell s = shell("'" + test::source_dir() + "/scripts/slurm-cluster.sh' start '" + dir + "'", scratch);
+    Shell s = shell(script() + " start '" + dir + "'", scratch);
     start_log = s.out;
     up = s.status == 0;
   }
-  ~Cluster() { std::system(("'" + test::source_dir() + "/scripts/slurm-cluster.sh' stop '" + dir + "'").c_str()); }
+  ~Cluster() { std::system((script() + " stop '" + dir + "'").c_str()); }
+  static std::string script() {
+    std::string s = "'";
+    s += test::source_dir();
+    s += "/scripts/slurm-cluster.sh'";
+    return s;
+  }
   std::string env() const { return "SLURM_CONF='" + conf + "' "; }
 };
 
@@ -61,7 +67,10 @@ struct Cluster {
 bool wait_for_jobs(const Cluster& c, const std::string& plan, int seconds, const std::string& scratch) {
   std::stringstream ids(read_text(plan + "/logs/submitted.txt"));
   std::string id, list;
-  while (ids >> id) list += (list.empty() ? "" : ",") + id;
+  while (ids >> id) {
+    if (!list.empty()) list += ',';
+    list += id;
+  }
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
   while (std::chrono::steady_clock::now() < end) {
     Shell q = shell(c.env() + "squeue -h -j " + list + " -o %i", scratch);
@@ -142,6 +151,10 @@ TEST_CASE("facet batch on a single-node SLURM cluster: a fit array with its summ
   INFO(rsub.out);
   REQUIRE(rsub.status == 0);
   CHECK_THAT(rsub.out, Contains("--dependency=afterok:"));
+  // Re-submitting while the array is queued or running is refused (it would run tasks twice).
+  Shell early = shell(c.env() + "'" + fits + "/submit.sh' --missing", dir);
+  CHECK(early.status == 1);
+  CHECK_THAT(early.out, Contains("still queued or running"));
 
   REQUIRE(wait_for_jobs(c, fits, 240, dir));
   // The broken material's task failed and is named with its log; the summary job ran after
