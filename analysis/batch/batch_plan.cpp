@@ -246,6 +246,95 @@ void write_script(const std::string& path, const std::string& text) {
   fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
 }
 
+// The scripts, as templates: @NAME@ is replaced by fill(). Every path in them is absolute and
+// single-quoted; they hold no logic beyond what a scheduler user would write by hand.
+const char* const kRunLocal = R"SH(#!/bin/bash
+# facet batch: run the @WHAT@ of @PLAN_FILE@ on this machine
+# through GNU parallel, then the @FINAL@ (only if every task succeeded).
+# --missing: only the tasks without a result (facet batch status).
+set -euo pipefail
+jobs=@JOBS@
+if [ "${1:-}" = --missing ]; then
+  jobs=@MISSING_JOBS@
+  @FACET@ batch status @PLAN@ --missing-commands > "$jobs"
+fi
+parallel --version 2>/dev/null | grep -q 'GNU parallel' || {
+  echo "run-local.sh: needs GNU parallel (apt-get install parallel; moreutils' parallel is another tool)" >&2
+  exit 1
+}
+parallel --will-cite -j @PARALLEL_JOBS@ --joblog @PARALLEL_LOG@ < "$jobs" || {
+  @FACET@ batch status @PLAN@
+  exit 1
+}
+@FINAL_CMD@ > @FINAL_LOG@ 2>&1 || { cat @FINAL_LOG@; exit 1; }
+cat @FINAL_LOG@
+)SH";
+
+const char* const kTasksSbatch = R"SH(#!/bin/bash
+# facet batch: the @WHAT@ as a SLURM job array, one array task per task of
+# @PLAN_FILE@: task i runs `facet batch task PLAN i`@CACHE_NOTE@.
+# --mem and --time: the cost model of analysis/batch/batch_plan.cpp for the largest input.
+#SBATCH --array=0-@LAST@@THROTTLE@
+@HEADER@set -euo pipefail
+exec @FACET@ -q batch task @PLAN@ "$SLURM_ARRAY_TASK_ID"
+)SH";
+
+const char* const kFinalSbatch = R"SH(#!/bin/bash
+# facet batch: the @FINAL@ of @PLAN_FILE@, submitted by submit.sh after the array.
+@HEADER@set -euo pipefail
+exec @FINAL_CMD@
+)SH";
+
+// The fits' summary runs after every array task ended (afterany): it tabulates the fits that
+// succeeded and names each failed one with its log (exit 1, so the scheduler shows it). The
+// merge runs only after every part succeeded (afterok), and refuses missing parts by itself.
+const char* const kSubmit = R"SH(#!/bin/bash
+# facet batch: submit the @WHAT@ (tasks.sbatch, a job array), then the @FINAL@
+# (final.sbatch, --dependency=@DEP@ on the array).
+# --missing: re-submit only the tasks without a result (facet batch status), then the @FINAL@ again.
+# Other arguments go to both sbatch calls (e.g. --partition=long, --time=120).
+set -euo pipefail
+plan=@PLAN@
+facet=@FACET@
+array=()
+if [ "${1:-}" = --missing ]; then
+  shift
+  # Tasks still queued or running have no result yet either: wait for them first.
+  if [ -s "$plan/logs/submitted.txt" ]; then
+    ids=$(tr ' ' '\n' < "$plan/logs/submitted.txt" | grep . | paste -sd, -)
+    queued=$(squeue -h -j "$ids" -o %i 2>/dev/null | paste -sd' ' - || true)
+    if [ -n "$queued" ]; then
+      echo "submit.sh --missing: jobs of this plan are still queued or running ($queued); wait for them or scancel them" >&2
+      exit 1
+    fi
+  fi
+  missing=$("$facet" batch status "$plan" --missing-indices)
+  if [ -z "$missing" ]; then array=(none); else array=(--array="$missing"); fi
+fi
+dep=()
+if [ "${array[*]:-}" != none ]; then
+  aid=$(sbatch --parsable "${array[@]}" "$@" "$plan/tasks.sbatch")
+  aid=${aid%%;*}
+  dep=(--dependency=@DEP@:"$aid" --kill-on-invalid-dep=yes)
+  echo "submitted job array $aid ($plan/tasks.sbatch${array[0]:+ ${array[0]}})"
+else
+  echo "every task has its result; submitting only the @FINAL@"
+fi
+fid=$(sbatch --parsable "${dep[@]}" "$@" "$plan/final.sbatch")
+fid=${fid%%;*}
+echo "submitted @FINAL@ job $fid ($plan/final.sbatch${dep[0]:+, ${dep[0]}})"
+echo "${aid:-} $fid" >> "$plan/logs/submitted.txt"
+echo "follow: squeue -j ${aid:+$aid,}$fid; then: $facet batch status $plan"
+)SH";
+
+std::string fill(std::string t, const std::map<std::string, std::string>& values) {
+  for (const auto& [key, value] : values) {
+    const std::string k = "@" + key + "@";
+    for (size_t at = t.find(k); at != std::string::npos; at = t.find(k, at + value.size())) t.replace(at, k.size(), value);
+  }
+  return t;
+}
+
 }  // namespace
 
 void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
@@ -269,83 +358,40 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     if (ec) fail(p.dir + sub, ": cannot create the folder (", ec.message(), ")");
   }
   write_text_file_atomic(plan_file, to_json(p).dump(1) + "\n");
-  const size_t n = p.size();
-  const std::string what = p.kind == BatchKind::Fit ? str(n, " fits (preset ", p.preset, ")")
-                                                    : str(n, " parts of a ", p.spp, "-spp render of ", p.scene);
-  const std::string final_cmd = str(sh(p.facet), " -q batch ", p.kind == BatchKind::Fit ? "summary " : "merge ", sh(p.dir));
+  const bool fit = p.kind == BatchKind::Fit;
+  const std::string prefix = fit ? "facet-fit" : "facet-render";
+  std::map<std::string, std::string> v = {
+      {"WHAT", fit ? str(p.size(), " fits (preset ", p.preset, ")") : str(p.size(), " parts of a ", p.spp, "-spp render")},
+      {"PLAN", sh(p.dir)},
+      {"PLAN_FILE", p.dir + "/plan.json"},
+      {"PARALLEL_LOG", sh(p.dir + "/logs/parallel.joblog")},
+      {"FACET", sh(p.facet)},
+      {"FINAL", fit ? "summary" : "merge"},
+      {"FINAL_CMD", str(sh(p.facet), " -q batch ", fit ? "summary " : "merge ", sh(p.dir))},
+      {"FINAL_LOG", sh(p.final_log_path())},
+      {"DEP", fit ? "afterany" : "afterok"},
+  };
   if (emit_list) {
     std::string jobs;
-    for (size_t i = 0; i < n; ++i) jobs += p.task_command(i) + "\n";
+    for (size_t i = 0; i < p.size(); ++i) jobs += p.task_command(i) + "\n";
     write_text_file_atomic(p.dir + "/jobs.txt", jobs);
+    v["JOBS"] = sh(p.dir + "/jobs.txt");
+    v["MISSING_JOBS"] = sh(p.dir + "/logs/missing-jobs.txt");
     // At most --jobs tasks at once, else as many as the cores hold tasks of --cpus-per-task.
-    std::string par = p.max_parallel > 0 ? str(" -j ", p.max_parallel)
-                                         : str(" -j $(( $(nproc) / ", p.task.cpus, " > 0 ? $(nproc) / ", p.task.cpus, " : 1 ))");
-    write_script(p.dir + "/run-local.sh",
-                 str("#!/bin/bash\n# facet batch: run the ", what, " of ", p.dir,
-                     "/plan.json on this machine through GNU parallel, then the ",
-                     p.kind == BatchKind::Fit ? "summary" : "merge",
-                     " (only if every task succeeded).\n# --missing: only the tasks without a result (facet batch status).\n"
-                     "set -euo pipefail\njobs=",
-                     sh(p.dir + "/jobs.txt"), "\nif [ \"${1:-}\" = --missing ]; then\n  jobs=", sh(p.dir + "/logs/missing-jobs.txt"), "\n  ", sh(p.facet),
-                     " batch status ", sh(p.dir), " --missing-commands > \"$jobs\"\nfi\n",
-                     "parallel --version 2>/dev/null | grep -q 'GNU parallel' || {\n",
-                     "  echo \"run-local.sh: needs GNU parallel (apt-get install parallel; moreutils' parallel is another tool)\" >&2\n",
-                     "  exit 1\n}\n",
-                     "parallel --will-cite", par, " --joblog ", sh(p.dir + "/logs/parallel.joblog"), " < \"$jobs\" || {\n  ",
-                     sh(p.facet), " batch status ", sh(p.dir), "\n  exit 1\n}\n", final_cmd, " > ", sh(p.final_log_path()),
-                     " 2>&1 || { cat ", sh(p.final_log_path()), "; exit 1; }\ncat ", sh(p.final_log_path()), "\n"));
+    v["PARALLEL_JOBS"] = p.max_parallel > 0
+                             ? std::to_string(p.max_parallel)
+                             : str("$(( $(nproc) / ", p.task.cpus, " > 0 ? $(nproc) / ", p.task.cpus, " : 1 ))");
+    write_script(p.dir + "/run-local.sh", fill(kRunLocal, v));
   }
   if (emit_slurm) {
-    const std::string prefix = p.kind == BatchKind::Fit ? "facet-fit" : "facet-render";
-    std::string throttle = p.max_parallel > 0 ? str("%", p.max_parallel) : "";
-    write_script(p.dir + "/tasks.sbatch",
-                 str("#!/bin/bash\n# facet batch: the ", what, " as a SLURM job array, one array task per plan task\n",
-                     "# (", p.dir, "/plan.json). Task i runs `facet batch task PLAN i`", 
-                     p.kind == BatchKind::Fit ? ", fitting through the plan's content-addressed cache (a re-run of a done fit\n"
-                                                "# only reads it back)"
-                                              : "",
-                     ". --mem and --time: the cost model of analysis/batch/batch_plan.cpp\n# for the largest input.\n",
-                     "#SBATCH --array=0-", n - 1, throttle, "\n",
-                     sbatch_header(p, prefix, p.task, p.dir + "/logs/task-%a.log"),
-                     "set -euo pipefail\nexec ", sh(p.facet), " -q batch task ", sh(p.dir), " \"$SLURM_ARRAY_TASK_ID\"\n"));
-    write_script(p.dir + "/final.sbatch",
-                 str("#!/bin/bash\n# facet batch: the ", p.kind == BatchKind::Fit ? "summary of the fits" : "merge of the parts",
-                     " of ", p.dir, "/plan.json, submitted by submit.sh after the array.\n",
-                     sbatch_header(p, prefix + (p.kind == BatchKind::Fit ? "-summary" : "-merge"), p.final_step,
-                                   p.final_log_path()),
-                     "set -euo pipefail\nexec ", final_cmd, "\n"));
-    // The fits' summary runs after every array task ended (afterany): it tabulates the fits
-    // that succeeded and names each failed one with its log (exit 1). The merge runs only
-    // after every part succeeded (afterok) and refuses missing parts by itself too.
-    const char* dep = p.kind == BatchKind::Fit ? "afterany" : "afterok";
-    write_script(p.dir + "/submit.sh",
-                 str("#!/bin/bash\n# facet batch: submit the ", what, " (tasks.sbatch, a job array) and then\n# the ",
-                     p.kind == BatchKind::Fit ? "summary" : "merge", " (final.sbatch, --dependency=", dep,
-                     " on the array).\n# --missing: re-submit only the tasks without a result (facet batch status), then the ",
-                     p.kind == BatchKind::Fit ? "summary" : "merge",
-                     " again.\n# Other arguments go to both sbatch calls (e.g. --partition=long, --time=120).\n",
-                     "set -euo pipefail\nplan=", sh(p.dir), "\nfacet=", sh(p.facet),
-                     "\narray=()\nif [ \"${1:-}\" = --missing ]; then\n  shift\n",
-                     "  # Tasks still queued or running have no result yet either: wait for them first.\n",
-                     "  if [ -s \"$plan/logs/submitted.txt\" ]; then\n",
-                     "    ids=$(tr ' ' '\\n' < \"$plan/logs/submitted.txt\" | grep . | paste -sd, -)\n",
-                     "    queued=$(squeue -h -j \"$ids\" -o %i 2>/dev/null | paste -sd' ' - || true)\n",
-                     "    if [ -n \"$queued\" ]; then\n",
-                     "      echo \"submit.sh --missing: jobs of this plan are still queued or running ($queued); wait for them or scancel them\" >&2\n",
-                     "      exit 1\n    fi\n  fi\n",
-                     "  missing=$(\"$facet\" batch status \"$plan\" --missing-indices)\n",
-                     "  if [ -z \"$missing\" ]; then array=(none); else array=(--array=\"$missing\"); fi\nfi\n",
-                     "dep=()\nif [ \"${array[*]:-}\" != none ]; then\n",
-                     "  aid=$(sbatch --parsable \"${array[@]}\" \"$@\" \"$plan/tasks.sbatch\")\n  aid=${aid%%;*}\n",
-                     "  dep=(--dependency=", dep, ":\"$aid\" --kill-on-invalid-dep=yes)\n",
-                     "  echo \"submitted job array $aid ($plan/tasks.sbatch", "${array[0]:+ ${array[0]}}", ")\"\n",
-                     "else\n  echo \"every task has its result; submitting only the ",
-                     p.kind == BatchKind::Fit ? "summary" : "merge", "\"\nfi\n",
-                     "fid=$(sbatch --parsable \"${dep[@]}\" \"$@\" \"$plan/final.sbatch\")\nfid=${fid%%;*}\n",
-                     "echo \"submitted ", p.kind == BatchKind::Fit ? "summary" : "merge",
-                     " job $fid ($plan/final.sbatch", "${dep[0]:+, ${dep[0]}}", ")\"\n",
-                     "echo \"${aid:-} $fid\" >> \"$plan/logs/submitted.txt\"\n",
-                     "echo \"follow: squeue -j ${aid:+$aid,}$fid; then: $facet batch status $plan\"\n"));
+    v["LAST"] = std::to_string(p.size() - 1);
+    v["THROTTLE"] = p.max_parallel > 0 ? str("%", p.max_parallel) : "";
+    v["CACHE_NOTE"] = fit ? ", fitting through the plan's content-\n# addressed cache (cache/: a re-run of a done fit only reads it back)" : "";
+    v["HEADER"] = sbatch_header(p, prefix, p.task, p.dir + "/logs/task-%a.log");
+    write_script(p.dir + "/tasks.sbatch", fill(kTasksSbatch, v));
+    v["HEADER"] = sbatch_header(p, prefix + (fit ? "-summary" : "-merge"), p.final_step, p.final_log_path());
+    write_script(p.dir + "/final.sbatch", fill(kFinalSbatch, v));
+    write_script(p.dir + "/submit.sh", fill(kSubmit, v));
   }
 }
 
