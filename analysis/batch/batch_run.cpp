@@ -314,6 +314,7 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
       << "set terminal pngcairo size " << width << ",800 noenhanced font 'Sans,10' background rgb 'white'\n"
       << "set output outfile\nset multiplot layout 2,1 title " << gnuplot_text(str("facet batch fit: ", out.done, " of ", st.size(), " materials, preset ", p.preset)) << "\n"
       << "set style fill solid 0.7\nset boxwidth 0.7\nset grid ytics\nset logscale y\nset xrange [-0.6:" << st.size() - 0.4 << "]\n"
+      << "set lmargin at screen 0.09\nset rmargin at screen 0.90\n"  // the panels' x axes line up
       << "set format x ''\nset ylabel 'compression ratio (like for like)'\n"
       << "plot " << gnuplot_path(stem + ".dat") << " using 1:2 with boxes lc rgb '#3b6ea5' notitle\n"
       << "set xtics rotate by -45 scale 0\nset format x '%g'\nset ylabel 'nrmse_cos (validation pairs)'\n"
