@@ -8,7 +8,10 @@ file(GLOB FACET_FUZZ_RENDERER_SOURCES CONFIGURE_DEPENDS
   ${_r}/scene/*.cpp ${_r}/geometry/*.cpp ${_r}/lights/*.cpp ${_r}/materials/*.cpp ${_r}/spectrum/*.cpp
   ${_r}/image/*.cpp ${_r}/merge/*.cpp ${_r}/embree_device.cpp
   ${PROJECT_SOURCE_DIR}/analysis/compare/image_compare.cpp ${PROJECT_SOURCE_DIR}/analysis/compare/error_stats.cpp)
-add_library(facet_renderer_parsers STATIC ${FACET_FUZZ_RENDERER_SOURCES})
+# The image module (OpenImageIO) is linked in, not loaded with dlopen: every byte the EXR
+# target feeds goes through instrumented code in the fuzzer's own executable.
+add_library(facet_renderer_parsers STATIC ${FACET_FUZZ_RENDERER_SOURCES} ${_r}/image/oiio/image_io_oiio.cpp)
+target_compile_definitions(facet_renderer_parsers PUBLIC FACET_IMAGE_IO_STATIC)
 target_link_libraries(facet_renderer_parsers PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
   tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 

@@ -2,5 +2,16 @@
 # output. Comparing renders, figures and the main job are a layer up, in analysis/.
 file(GLOB FACET_RENDERER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_library(facet_renderer STATIC ${FACET_RENDERER_SOURCES})
-target_link_libraries(facet_renderer PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
-  tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+target_link_libraries(facet_renderer PUBLIC facet_compress facet_brdf embree
+  tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+
+# The image module: OpenImageIO behind renderer/image/image_io_module.h, loaded with dlopen on
+# the first image read or write (so that commands touching no image never map OpenImageIO and
+# its dependencies). It sits beside the executables in bin/, where the loader looks first.
+add_library(facet_image_io MODULE image/oiio/image_io_oiio.cpp)
+target_include_directories(facet_image_io PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(facet_image_io PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(facet_image_io PROPERTIES PREFIX "lib" OUTPUT_NAME facet_image_io
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin CXX_VISIBILITY_PRESET hidden)
+# Whatever links the renderer can read and write images once it is built.
+add_dependencies(facet_renderer facet_image_io)

@@ -13,14 +13,16 @@ foreach(layer brdf compress renderer analysis app fuzz)
     add_executable(facet_tests_${layer} ${_tests})
     if(layer STREQUAL "app")
       # The command line: runs the built `facet` (fixtures through the renderer's libraries).
-      target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_analysis)
+      # OpenImageIO directly: fixtures written around facet's own image code (the image module).
+      target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_analysis OpenImageIO::OpenImageIO)
       target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
       add_dependencies(facet_tests_app facet)
     elseif(layer STREQUAL "fuzz")
       # The fuzz targets themselves (fuzz/target_*.cpp), replayed on fuzz/corpus and fuzz/regression.
       file(GLOB _fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/target_*.cpp)
       target_sources(facet_tests_fuzz PRIVATE ${_fuzz_targets} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_util.cpp)
-      target_link_libraries(facet_tests_fuzz PRIVATE facet_test_main facet_analysis)
+      # OpenImageIO directly: target_exr sets its thread count (the same library the image module uses).
+      target_link_libraries(facet_tests_fuzz PRIVATE facet_test_main facet_analysis OpenImageIO::OpenImageIO)
     else()
       target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
     endif()

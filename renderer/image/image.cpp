@@ -1,9 +1,9 @@
-// Image files through OpenImageIO (see image.h): single- and multi-layer float EXR (OpenEXR
-// channel names "R", "variance.R", ...), 8-bit PNG, and reading any format OIIO knows.
+// Image files (see image.h): single- and multi-layer float EXR (OpenEXR channel names "R",
+// "variance.R", ...), 8-bit PNG, and reading any format OpenImageIO knows. This file holds
+// what facet decides (size limits, channels, tone mapping, temporary-then-rename writes); the
+// files themselves are opened, decoded and written by the image module, loaded on first use
+// (image_io_module.h), so that OpenImageIO is mapped only by processes that touch images.
 #include "renderer/image/image.h"
-
-#include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,31 +13,25 @@
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "renderer/image/image_io_module.h"
 
 namespace facet::render {
 
 namespace {
 
-void write_with_oiio(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
-                     const void* data) {
-  std::string tmp = temp_sibling(path);
-  auto out = OIIO::ImageOutput::create(tmp);
-  if (!out) fail(path, ": cannot create an image writer: ", OIIO::geterror());
-  if (!out->open(tmp, spec)) fail(path, ": cannot open for writing: ", out->geterror());
-  if (!out->write_image(type, data)) {
-    std::string err = out->geterror();
-    out->close();
-    std::remove(tmp.c_str());
-    fail(path, ": write failed: ", err);
-  }
-  if (!out->close()) {
-    std::remove(tmp.c_str());
-    fail(path, ": close failed: ", out->geterror());
+// Write through the image module to a temporary beside `path`, then rename it into place.
+void write_atomic(const std::string& path, image_io::WriteRequest request) {
+  const image_io::Module& io = image_io::module();
+  request.path = temp_sibling(path);
+  std::string err;
+  if (!io.write(request, &err)) {
+    std::remove(request.path.c_str());
+    fail(path, ": ", err);
   }
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
+  std::filesystem::rename(request.path, path, ec);
   if (ec) {
-    std::remove(tmp.c_str());
+    std::remove(request.path.c_str());
     fail(path, ": cannot move the written image into place: ", ec.message());
   }
 }
@@ -59,12 +53,16 @@ float srgb_encode(float v) {
 
 void write_exr(const std::string& path, const Image& image, const ImageMetadata& meta, bool half) {
   check_image(path, image);
-  OIIO::ImageSpec spec(image.width, image.height, image.channels,
-                       half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-  if (image.channels == 4) spec.alpha_channel = 3;
-  spec.attribute("compression", "zip");
-  for (const auto& [k, v] : meta) spec.attribute(k, v);
-  write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, image.pixels.data());
+  image_io::WriteRequest q;
+  q.width = image.width;
+  q.height = image.height;
+  q.nchannels = image.channels;
+  q.alpha_channel = image.channels == 4 ? 3 : -1;
+  q.stored = half ? image_io::PixelType::half : image_io::PixelType::float32;
+  q.compression = "zip";
+  q.meta = meta;
+  q.data = image.pixels.data();
+  write_atomic(path, std::move(q));
 }
 
 static void write_png_bytes(const std::string& path, const Image& image, bool tonemap, float exposure) {
@@ -79,9 +77,14 @@ static void write_png_bytes(const std::string& path, const Image& image, bool to
       if (!std::isfinite(v)) v = 0.f;
       bytes[i * image.channels + c] = static_cast<unsigned char>(std::lround(v * 255.f));
     }
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::UINT8);
-  if (image.channels == 4) spec.alpha_channel = 3;
-  write_with_oiio(path, spec, OIIO::TypeDesc::UINT8, bytes.data());
+  image_io::WriteRequest q;
+  q.width = image.width;
+  q.height = image.height;
+  q.nchannels = image.channels;
+  q.alpha_channel = image.channels == 4 ? 3 : -1;
+  q.stored = q.given = image_io::PixelType::uint8;
+  q.data = bytes.data();
+  write_atomic(path, std::move(q));
 }
 
 void write_png_srgb(const std::string& path, const Image& image, float exposure) {
@@ -169,80 +172,73 @@ void check_dimensions(const std::string& path, int64_t w, int64_t h, int64_t n, 
          ":1 compression: a corrupt or forged header");
 }
 
-void check_size(const std::string& path, const OIIO::ImageSpec& spec) {
+void check_size(const std::string& path, const image_io::FileSpec& spec) {
   const int64_t w = spec.width, h = spec.height;
   if (spec.depth > 1) fail(path, ": a volume image (depth ", spec.depth, "); expected a flat image");
   if (spec.deep) fail(path, ": a deep image; expected a flat image");
-  check_dimensions(path, w, h, spec.nchannels, std::max<uint64_t>(1, spec.pixel_bytes(true)));
+  check_dimensions(path, w, h, spec.nchannels, std::max<uint64_t>(1, spec.pixel_bytes));
 }
 
-// The reader the file name's extension names, opened; no fallback to every other format
-// reader on failure (OpenImageIO's open() tries them all, each allocating, so that one bad
-// file costs ~0.1 s), and the error is that reader's.
-std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
-  int64_t w = 0, h = 0;
-  int channels = 0;
-  if (exr_window(path, w, h, channels))  // at least 2 bytes (half) per channel value
-    check_dimensions(path, w, h, std::max(channels, 1), 2 * uint64_t(std::max(channels, 1)));
-  auto in = OIIO::ImageInput::create(path);
-  if (!in) {  // no reader for the extension: let OpenImageIO look at the content
-    in = OIIO::ImageInput::open(path);
-    if (!in) fail(path, ": cannot read image: ", OIIO::geterror());
-    return in;
+// An open image file of the module, closed when it goes out of scope.
+class OpenImage {
+ public:
+  // The reader the file name's extension names, opened; no fallback to every other format
+  // reader on failure (OpenImageIO's open() tries them all, each allocating, so that one bad
+  // file costs ~0.1 s), and the error is that reader's. The EXR header's size is checked
+  // before OpenImageIO sees the file, the spec's before any pixel is decoded.
+  explicit OpenImage(const std::string& path) : io_(image_io::module()), path_(path) {
+    int64_t w = 0, h = 0;
+    int channels = 0;
+    if (exr_window(path, w, h, channels))  // at least 2 bytes (half) per channel value
+      check_dimensions(path, w, h, std::max(channels, 1), 2 * uint64_t(std::max(channels, 1)));
+    std::string err;
+    reader_ = io_.open(path.c_str(), &spec_, &err);
+    if (!reader_) fail(path, ": cannot read image: ", err);
+    check_size(path, spec_);
   }
-  OIIO::ImageSpec spec;
-  if (!in->open(path, spec)) {
-    std::string err = in->geterror();
-    fail(path, ": cannot read image: ", err.empty() ? "not a valid " + std::string(in->format_name()) + " file" : err);
-  }
-  return in;
-}
+  ~OpenImage() { io_.close(reader_); }
+  OpenImage(const OpenImage&) = delete;
+  OpenImage& operator=(const OpenImage&) = delete;
 
-void copy_metadata(const OIIO::ImageSpec& spec, ImageMetadata* meta) {
-  if (meta)
-    for (const auto& p : spec.extra_attribs) (*meta)[p.name().string()] = p.get_string();
-}
+  const image_io::FileSpec& spec() const { return spec_; }
+  /// Every channel as float, interleaved.
+  std::vector<float> pixels() {
+    std::vector<float> raw(size_t(spec_.width) * spec_.height * spec_.nchannels);
+    std::string err;
+    if (!io_.read_pixels(reader_, raw.data(), &err)) fail(path_, ": cannot decode image: ", err);
+    return raw;
+  }
+
+ private:
+  const image_io::Module& io_;
+  std::string path_;
+  image_io::FileSpec spec_;
+  image_io::Reader* reader_ = nullptr;
+};
 
 std::string layer_channel(const std::string& layer, char c) {
   return layer.empty() ? std::string(1, c) : layer + "." + c;
 }
 
 /// Open an image, check its size, decode every channel as float and collect the metadata.
-std::vector<float> read_all_channels(const std::string& path, OIIO::ImageSpec& spec, ImageMetadata* meta) {
-  auto in = open_image(path);
-  spec = in->spec();
-  check_size(path, spec);
-  std::vector<float> raw(size_t(spec.width) * spec.height * spec.nchannels);
-  bool ok;
-  if (spec.tile_width == 0 && spec.channelformats.empty() && spec.depth <= 1) {
-    // Scanlines of one pixel type: read them natively and convert here. (read_image would
-    // allocate a 64 MB conversion buffer per call, whatever the image's size.)
-    std::vector<unsigned char> native(size_t(spec.image_bytes(true)));
-    ok = in->read_native_scanlines(0, 0, spec.y, spec.y + spec.height, spec.z, 0, spec.nchannels, native.data()) &&
-         OIIO::convert_image(spec.nchannels, spec.width, spec.height, 1, native.data(), spec.format, OIIO::AutoStride,
-                             OIIO::AutoStride, OIIO::AutoStride, raw.data(), OIIO::TypeDesc::FLOAT, OIIO::AutoStride,
-                             OIIO::AutoStride, OIIO::AutoStride);
-  } else {
-    ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data());
-  }
-  if (!ok) fail(path, ": cannot decode image: ", in->geterror());
-  copy_metadata(spec, meta);
-  in->close();
+std::vector<float> read_all_channels(const std::string& path, image_io::FileSpec& spec, ImageMetadata* meta) {
+  OpenImage in(path);
+  spec = in.spec();
+  std::vector<float> raw = in.pixels();
+  if (meta)
+    for (const auto& [k, v] : spec.meta) (*meta)[k] = v;
   return raw;
 }
 
 }  // namespace
 
 ImageHeader read_image_header(const std::string& path) {
-  auto in = open_image(path);
-  const OIIO::ImageSpec& spec = in->spec();
-  check_size(path, spec);
+  OpenImage in(path);
   ImageHeader h;
-  h.width = spec.width;
-  h.height = spec.height;
-  h.channels = spec.channelnames;
-  copy_metadata(spec, &h.meta);
-  in->close();
+  h.width = in.spec().width;
+  h.height = in.spec().height;
+  h.channels = in.spec().channel_names;
+  h.meta = in.spec().meta;
   return h;
 }
 
@@ -257,37 +253,40 @@ void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& laye
     check_image(path, *l.image, true);
     n += int(l.channels.size());
   }
-  OIIO::ImageSpec spec(first.width, first.height, n, OIIO::TypeDesc::FLOAT);
-  spec.channelnames.clear();
-  spec.alpha_channel = -1;  // no channel is alpha (OIIO would take the 4th)
+  image_io::WriteRequest q;
+  q.width = first.width;
+  q.height = first.height;
+  q.nchannels = n;
+  q.alpha_channel = -1;  // no channel is alpha (OpenImageIO would take the 4th)
   for (const auto& l : layers)
-    for (char c : l.channels) spec.channelnames.push_back(layer_channel(l.name, c));
-  spec.attribute("compression", "zip");
-  for (const auto& [k, v] : meta) spec.attribute(k, v);
+    for (char c : l.channels) q.channel_names.push_back(layer_channel(l.name, c));
+  q.compression = "zip";
+  q.meta = meta;
   std::vector<float> data(first.pixel_count() * n);
   for (size_t p = 0; p < first.pixel_count(); ++p) {
     size_t o = p * n;
     for (const auto& l : layers)
       for (int c = 0; c < l.image->channels; ++c) data[o++] = l.image->pixels[p * l.image->channels + c];
   }
-  write_with_oiio(path, spec, OIIO::TypeDesc::FLOAT, data.data());
+  q.data = data.data();
+  write_atomic(path, std::move(q));
 }
 
 std::vector<Image> read_exr_channels(const std::string& path, const std::vector<ExrLayerRequest>& layers,
                                      ImageMetadata* meta) {
-  OIIO::ImageSpec spec;
+  image_io::FileSpec spec;
   std::vector<float> raw = read_all_channels(path, spec, meta);
   std::vector<Image> out;
   for (const auto& layer : layers) {
     std::vector<int> index;
     for (char c : layer.channels) {
       std::string name = layer_channel(layer.name, c);
-      auto it = std::find(spec.channelnames.begin(), spec.channelnames.end(), name);
-      if (it == spec.channelnames.end()) {
+      auto it = std::find(spec.channel_names.begin(), spec.channel_names.end(), name);
+      if (it == spec.channel_names.end()) {
         if (layer.optional) break;
         fail(path, ": no channel ", name, layer.name.empty() ? "" : str(" (layer '", layer.name, "')"));
       }
-      index.push_back(int(it - spec.channelnames.begin()));
+      index.push_back(int(it - spec.channel_names.begin()));
     }
     if (index.size() < layer.channels.size()) {  // an optional layer the file lacks
       out.emplace_back();
@@ -319,7 +318,7 @@ Image read_image(const std::string& path, ImageMetadata* meta, int min_channels)
            "); expected at least ", min_channels, min_channels == 3 ? " (R, G, B)" : "");
     }
   }
-  OIIO::ImageSpec spec;
+  image_io::FileSpec spec;
   std::vector<float> raw = read_all_channels(path, spec, meta);
   int src_channels = spec.nchannels;
   bool alpha = spec.alpha_channel >= 0 && src_channels >= 4;

@@ -30,7 +30,8 @@ std::string slurp(const std::string& path) {
 
 std::string facet_executable() { return FACET_EXECUTABLE; }
 
-CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd) {
+CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd,
+                    const std::vector<std::string>& extra_env) {
   // The captured streams live outside `cwd`, so that tests can list cwd's entries afterwards.
   static int calls = 0;
   fs::path logs = fs::path(cwd).parent_path() / (fs::path(cwd).filename().string() + ".logs");
@@ -44,6 +45,17 @@ CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
 
+  std::vector<std::string> env_s = extra_env;
+  for (char** e = environ; *e; ++e) {
+    std::string entry = *e, name = entry.substr(0, entry.find('='));
+    bool overridden = std::any_of(extra_env.begin(), extra_env.end(),
+                                  [&](const std::string& x) { return x.compare(0, name.size() + 1, name + "=") == 0; });
+    if (!overridden) env_s.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -51,7 +63,7 @@ CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd
   posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
   pid_t pid = 0;
-  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + argv_s[0] + ": " + std::strerror(rc));
   int status = 0;

@@ -17,8 +17,10 @@ struct CliResult {
 /// The path of the `facet` executable under test.
 std::string facet_executable();
 
-/// Run `facet -q ARGS...` in `cwd` (progress bars off, stdin from /dev/null).
-CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd);
+/// Run `facet -q ARGS...` in `cwd` (progress bars off, stdin from /dev/null), with the test's
+/// environment plus `extra_env` ("NAME=value" entries, which take precedence).
+CliResult run_facet(const std::vector<std::string>& args, const std::string& cwd,
+                    const std::vector<std::string>& extra_env = {});
 
 /// The names of the entries of a folder, sorted (to check that a failed command left nothing
 /// behind: no output, no temporary).
