@@ -1,33 +1,53 @@
-// Renderer throughput (issue 4's benchmark): the path tracer's rays per second on a diffuse
-// scene next to the raw Embree throughput of the same scene's rays, measured in the same run:
+// Renderer throughput per material (issues 4 and 12): samples and rays per second of the path
+// tracer on a scene with each material, next to the raw Embree throughput of the same
+// material's rays, and the process's peak memory with that material, in one run:
 //   - "replay": a recording of the renderer's own rays (camera, bounce and shadow rays, traced
 //     by the same path tracer over the whole image at a few samples per pixel, in the
 //     renderer's tile/pixel/sample order), replayed through bare rtcIntersect1/rtcOccluded1
-//     calls — the like-for-like figure that the ≥ 60 % target refers to;
+//     calls — the like-for-like figure that the targets refer to (issue 12: >= 70 %). It is
+//     recorded again for each material: the rays depend on what the material scatters;
 //   - "random": origins on the surfaces, uniformly random directions (rtcIntersect1) — in an
 //     open scene most of them leave without a hit and cost Embree little;
 //   - camera rays alone (coherent primary rays).
-// The raw figures bracket the render (raw, render, raw) so that load on the machine affects
-// both alike, in --repeat rounds of which the median is reported. Then samples per second with the first shape's material replaced by each
-// material given on the command line.
+// The raw figures bracket each render (raw, render, raw) so that load on the machine affects
+// both alike, in --repeat rounds of which the median (by ratio) is reported.
 //
-// Two diffuse scenes: scenes/default.json (3,676 triangles: Embree's work per ray is small, so
-// the per-path shading work weighs most) and scenes/dense.json (the same with the bunny
+// Materials: the scene's own (as the scene file names them), then shapes[0]'s material replaced
+// by each material given on the command line, in that order; each replaced one is released
+// before the next is loaded. Peak memory is the process's peak resident set (VmHWM) from the
+// material's loading to the end of a first render with it, before the benchmark's own ray
+// buffers exist (the peak is reset before each material: /proc/self/clear_refs "5"): the
+// scene, Embree's BVH, the material (for the scene's own, the whole scene's loading), the
+// render's buffers and the code.
+//
+// Default: the main job's scene, scenes/morpho.json, with its measured Morpho material
+// (out/morpho.bsdf) and with its compressed fit (out/morpho.fbrdf); make them with
+//   build/bin/facet measure --model morpho --preset database -o out/morpho.bsdf   (~1 min)
+//   build/bin/facet fit out/morpho.bsdf -o out/morpho.fbrdf                       (~1-2 min)
+// Other scenes: scenes/default.json (3,676 triangles, diffuse) and scenes/dense.json (the bunny
 // Loop-subdivided to 940,544 triangles, the size class of the paper's Buddha).
 //
+// pbrt-v4's figures, for the samples/s target (issue 12: facet >= 3x pbrt-v4; measured there,
+// not by this benchmark): unit sphere on a diffuse disk under a uniform D65 environment, 256²,
+// 64 spp, CPU, 2 threads, the same .bsdf files: pbrt-v4 0.29–0.31 M samples/s with the
+// anisotropic Morpho file, where facet rendered 0.63–0.77 M samples/s.
+//
 // Run from the repository root:
-//   build/bin/bench_render [--scene scenes/default.json|scenes/dense.json] [--spp 32] [--threads 0] [--rays 2000000] [--repeat 3]
-//                [--measured FILE.bsdf|.binary]... [--analytic "TYPE key=value ..."]...
-//                [--fbrdf FILE.fbrdf]...
+//   build/bin/bench_render [--scene scenes/morpho.json] [--spp 16] [--threads 0] [--rays 2000000] [--repeat 3]
+//                [--measured FILE.bsdf|.binary]... [--analytic "TYPE key=value ..."]... [--fbrdf FILE.fbrdf]...
+//   (with the default scene and no material given: --fbrdf out/morpho.fbrdf --analytic "lambertian albedo=0.5")
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <malloc.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -173,14 +193,98 @@ double raw_rays_per_second(const Scene& scene, const std::vector<TracedRay>& ray
 
 struct Variant {
   std::string label;
-  BrdfPtr brdf;
+  BrdfPtr brdf;  ///< null: the scene's own material
 };
+
+/// The figures of one material: medians over the rounds.
+struct Figures {
+  std::string label;
+  double samples_per_second = 0, rays_per_second = 0, rays_per_sample = 0;
+  double raw_replay = 0, raw_random = 0, raw_camera = 0, ratio_replay = 0;
+  double replay_shadow = 0, replay_hit = 0;
+  size_t replay_rays = 0;
+  uint64_t nan_samples = 0;
+  double peak_mb = -1;  ///< −1: not measurable here
+};
+
+/// The kernel's peak resident set of this process (VmHWM), MB; −1 if /proc lacks it.
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1;
+}
+
+/// Reset the peak resident set to the present one (Linux >= 4.0); false if the kernel refuses.
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return bool(out);
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+Figures bench_material(const Scene& scene, const std::string& label, size_t nrays, int threads, int repeat,
+                       const RenderOptions& ro) {
+  Figures f;
+  f.label = label;
+  // A first render (also the warm-up), before the benchmark's own ray buffers exist: the peak
+  // memory is that of loading the material and rendering with it.
+  render::render(scene, ro);
+  f.peak_mb = peak_rss_mb();
+  auto replay = record_renderer_rays(scene, nrays, ro.tile_size);
+  size_t shadow = 0;
+  for (const auto& r : replay) shadow += r.shadow;
+  auto random = make_random_rays(scene, nrays);
+  raw_rays_per_second(scene, replay, threads, nullptr);  // warm-up
+  // Rounds of (raw replay, raw random, render, raw random, raw replay): each round's ratio
+  // uses the raw figures that bracket its render, and the median round is reported, so
+  // that a burst of load from other jobs moves one round, not the figure.
+  struct Round {
+    double replay, random, ratio;
+    RenderResult r;
+  };
+  std::vector<Round> rounds;
+  for (int k = 0; k < repeat; ++k) {
+    double replay1 = raw_rays_per_second(scene, replay, threads, &f.replay_hit);
+    double random1 = raw_rays_per_second(scene, random, threads, nullptr);
+    RenderResult rr = render::render(scene, ro);
+    double random2 = raw_rays_per_second(scene, random, threads, nullptr);
+    double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
+    double rep = 0.5 * (replay1 + replay2), ran = 0.5 * (random1 + random2);
+    std::printf("  %s, round %d: raw replay %.2f M rays/s, renderer %.2f M rays/s (%.0f%%), %.3f M samples/s\n",
+                label.c_str(), k + 1, rep * 1e-6, rr.rays_per_second * 1e-6, 100 * rr.rays_per_second / rep,
+                rr.samples_per_second * 1e-6);
+    rr.image = rr.variance = rr.luminance_variance = rr.mask = rr.cos_view = rr.cos_light = Image();
+    rounds.push_back({rep, ran, rr.rays_per_second / rep, std::move(rr)});
+  }
+  std::sort(rounds.begin(), rounds.end(), [](const Round& a, const Round& b) { return a.ratio < b.ratio; });
+  const Round& med = rounds[rounds.size() / 2];
+  f.samples_per_second = med.r.samples_per_second;
+  f.rays_per_second = med.r.rays_per_second;
+  f.rays_per_sample = double(med.r.rays) / double(med.r.samples);
+  f.raw_replay = med.replay;
+  f.raw_random = med.random;
+  f.ratio_replay = med.ratio;
+  f.nan_samples = med.r.nan_samples;
+  f.raw_camera = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, nullptr);
+  f.replay_rays = replay.size();
+  f.replay_shadow = double(shadow) / double(replay.size());
+  return f;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scene_path = "scenes/default.json";  // run from the repository root
-  int spp = 32, threads = 0, repeat = 3;
+  std::string scene_path = "scenes/morpho.json";  // run from the repository root
+  bool default_scene = true;
+  int spp = 16, threads = 0, repeat = 3;
   size_t nrays = 2'000'000;
   std::vector<std::pair<std::string, std::string>> materials;  // (kind, argument)
   for (int i = 1; i < argc; ++i) {
@@ -192,7 +296,7 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--scene") scene_path = next();
+    if (a == "--scene") scene_path = next(), default_scene = false;
     else if (a == "--spp") spp = std::stoi(next());
     else if (a == "--threads") threads = std::stoi(next());
     else if (a == "--rays") nrays = size_t(std::stoll(next()));
@@ -204,8 +308,12 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (default_scene && materials.empty())
+    materials = {{"fbrdf", "out/morpho.fbrdf"}, {"analytic", "lambertian albedo=0.5"}};
   try {
     if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
+    std::printf("load average at start: %s\n", load_average().c_str());
+    const bool peaks = reset_peak_rss();
     SceneOptions so;
     so.spp = spp;
     so.threads = threads;
@@ -214,83 +322,61 @@ int main(int argc, char** argv) {
                 scene.film.width, scene.film.height, spp, threads);
     RenderOptions ro;
     ro.progress = false;
-    auto replay = record_renderer_rays(scene, nrays, ro.tile_size);
-    size_t shadow = 0;
-    for (const auto& r : replay) shadow += r.shadow;
-    auto random = make_random_rays(scene, nrays);
-    raw_rays_per_second(scene, replay, threads, nullptr);  // warm-up
-    double replay_hit = 0, random_hit = 0;
-    // Rounds of (raw replay, raw random, render, raw random, raw replay): each round's ratio
-    // uses the raw figures that bracket its render, and the median round is reported, so
-    // that a burst of load from other jobs moves one round, not the figure.
-    struct Round {
-      double replay, random, render_rays, ratio;
-      RenderResult r;
-    };
-    std::vector<Round> rounds;
-    for (int k = 0; k < repeat; ++k) {
-      double replay1 = raw_rays_per_second(scene, replay, threads, &replay_hit);
-      double random1 = raw_rays_per_second(scene, random, threads, &random_hit);
-      RenderResult rr = render::render(scene, ro);
-      double random2 = raw_rays_per_second(scene, random, threads, nullptr);
-      double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
-      double rep = 0.5 * (replay1 + replay2), ran = 0.5 * (random1 + random2);
-      rounds.push_back({rep, ran, rr.rays_per_second, rr.rays_per_second / rep, rr});
-      std::printf("  round %d: raw replay %.2f M rays/s, renderer %.2f M rays/s: %.0f%%\n", k + 1, rep * 1e-6,
-                  rr.rays_per_second * 1e-6, 100 * rr.rays_per_second / rep);
-    }
-    std::sort(rounds.begin(), rounds.end(), [](const Round& a, const Round& b) { return a.ratio < b.ratio; });
-    const Round& med = rounds[rounds.size() / 2];
-    const RenderResult& r = med.r;
-    double raw_replay = med.replay, raw_random = med.random;
-    double cam_hit = 0;
-    double cam = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, &cam_hit);
-    std::printf("median of %d rounds:\n", repeat);
-    std::printf("raw Embree, the renderer's rays replayed:  %6.2f M rays/s (%zu rays, %.0f%% shadow rays, %.0f%% hit or "
-                "occluded)\n",
-                raw_replay * 1e-6, replay.size(), 100.0 * shadow / replay.size(), 100 * replay_hit);
-    std::printf("raw Embree, random directions on surfaces: %6.2f M rays/s (%.0f%% hit)\n", raw_random * 1e-6,
-                100 * random_hit);
-    std::printf("raw Embree, camera rays:                   %6.2f M rays/s (%.0f%% hit)\n", cam * 1e-6, 100 * cam_hit);
-    std::printf("renderer (diffuse scene):                  %6.2f M rays/s; %.3f M samples/s; %.2f rays/sample; %.2f s\n",
-                r.rays_per_second * 1e-6, r.samples_per_second * 1e-6, double(r.rays) / r.samples, r.seconds);
-    std::printf("renderer / raw replayed rays:  %.0f%%   (issue 4's target: >= 60%%)\n",
-                100 * r.rays_per_second / raw_replay);
-    std::printf("renderer / raw random rays:    %.0f%%\n", 100 * r.rays_per_second / raw_random);
+    const int mat = scene.shapes[0].material;
+    if (mat < 0) fail("the scene's first shape has no material to bench");
+    const std::string& mat_name = scene.materials[mat].name;
 
-    std::vector<Variant> variants;
+    std::vector<Figures> figures;
+    {
+      std::string label = scene.materials[mat].type + " (" + mat_name + ", the scene's)";
+      Figures f = bench_material(scene, label, nrays, threads, repeat, ro);
+      if (!peaks) f.peak_mb = -1;
+      figures.push_back(f);
+    }
     LoadOptions lo;
     lo.lambda_min = scene.film.lambda_min;
     lo.lambda_max = scene.film.lambda_max;
     for (const auto& [kind, arg] : materials) {
+      scene.materials[mat].brdf.reset();  // the previous material leaves before the next is loaded
+      malloc_trim(0);
+      reset_peak_rss();
+      std::string label;
       if (kind == "measured") {
-        variants.push_back({"measured " + arg, load_measured(arg, lo)});
+        label = "measured " + arg;
+        scene.materials[mat].brdf = load_measured(arg, lo);
       } else if (kind == "fbrdf") {
-        variants.push_back({"factored " + arg, compress::load_fbrdf(arg)});
+        label = "compressed " + arg;
+        scene.materials[mat].brdf = compress::load_fbrdf(arg);
       } else {
         std::istringstream is(arg);
         std::string type, kv;
         is >> type;
         std::vector<std::string> kvs;
         while (is >> kv) kvs.push_back(kv);
-        variants.push_back({"analytic " + arg, make_model(type, ModelParams::parse(kvs, "--analytic"))});
+        label = "analytic " + arg;
+        scene.materials[mat].brdf = make_model(type, ModelParams::parse(kvs, "--analytic"));
       }
+      Figures f = bench_material(scene, label, nrays, threads, repeat, ro);
+      if (!peaks) f.peak_mb = -1;
+      figures.push_back(f);
     }
-    if (!variants.empty()) {
-      int mat = scene.shapes[0].material;
-      if (mat < 0) fail("the scene's first shape has no material to replace");
-      BrdfPtr original = scene.materials[mat].brdf;
-      std::printf("samples per second with shapes[0]'s material replaced:\n");
-      std::printf("  %-48s %.3f M samples/s (%.2f M rays/s)\n", ("diffuse (" + scene.materials[mat].name + ")").c_str(),
-                  r.samples_per_second * 1e-6, r.rays_per_second * 1e-6);
-      for (const auto& v : variants) {
-        scene.materials[mat].brdf = v.brdf;
-        RenderResult rv = render::render(scene, ro);
-        std::printf("  %-48s %.3f M samples/s (%.2f M rays/s, %llu NaN)\n", v.label.c_str(), rv.samples_per_second * 1e-6,
-                    rv.rays_per_second * 1e-6, (unsigned long long)rv.nan_samples);
-      }
-      scene.materials[mat].brdf = original;
+
+    std::printf("\nmedian of %d rounds, shapes[0]'s material (%s) as given; load average at end: %s\n", repeat,
+                mat_name.c_str(), load_average().c_str());
+    std::printf("%-44s %10s %10s %9s %11s %9s %11s %11s %9s\n", "material", "M smp/s", "M rays/s", "rays/smp",
+                "raw replay", "% of raw", "raw random", "raw camera", "peak MB");
+    for (const Figures& f : figures) {
+      std::printf("%-44s %10.3f %10.2f %9.2f %11.2f %8.0f%% %11.2f %11.2f %9.0f\n", f.label.c_str(),
+                  f.samples_per_second * 1e-6, f.rays_per_second * 1e-6, f.rays_per_sample, f.raw_replay * 1e-6,
+                  100 * f.ratio_replay, f.raw_random * 1e-6, f.raw_camera * 1e-6, f.peak_mb);
+      if (f.nan_samples) std::printf("  (%llu NaN samples)\n", (unsigned long long)f.nan_samples);
     }
+    std::printf("replayed rays per material: ");
+    for (const Figures& f : figures)
+      std::printf("%s%zu (%.0f%% shadow, %.0f%% hit or occluded)", &f == &figures[0] ? "" : "; ", f.replay_rays,
+                  100 * f.replay_shadow, 100 * f.replay_hit);
+    std::printf("\n%% of raw: the renderer's rays/s over bare Embree's on the same rays (issue 12's target: >= 70%%)\n");
+    if (!peaks) std::printf("peak memory: /proc/self/clear_refs refused, not measured\n");
   } catch (const Error& e) {
     std::fprintf(stderr, "bench_render: error: %s\n", e.what());
     return 1;
