@@ -2,7 +2,6 @@
 #include "renderer/integrator/path_tracer.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -26,10 +25,8 @@ bool is_black(const SampledSpectrum& s) {
 
 }  // namespace
 
-PathTracer::PathTracer(const Scene& scene) : scene_(scene) {
+PathTracer::PathTracer(const Scene& scene, LightEstimators estimators) : scene_(scene), estimators_(estimators) {
   num_lights_ = int(scene.area_lights.size()) + (scene.environment ? 1 : 0);
-  for (size_t m = 0; m < scene.materials.size() && m < size_t(kDiffuseCache); ++m)
-    diffuse_.push_back(dynamic_cast<const DiffuseBrdf*>(scene.materials[m].brdf.get()));
 }
 
 // Lights are chosen uniformly: simple, and exact for the densities MIS needs.
@@ -53,33 +50,22 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
   Vec3 o = origin, d = direction;
   float prev_pdf = 0.f;  // solid-angle density of the BRDF sample that made this ray
   const auto& settings = scene_.integrator;
-  // The BRDF value for wi and wo both above the surface (as at every call below). Diffuse
-  // materials: computed once per path with the floats DiffuseBrdf::eval computes.
-  uint32_t diffuse_done = 0;  // bit m: diffuse_f[m] holds material m's ρ(λ)/π
-  std::array<SampledSpectrum, kDiffuseCache> diffuse_f;
+  // Light found by a BRDF-sampled ray (after the camera ray) and by next-event estimation: how
+  // much of each a path adds (MIS weights, or one strategy alone: LightEstimators).
+  const bool use_brdf_hits = estimators_ != LightEstimators::light_only;
+  const bool use_nee = estimators_ != LightEstimators::brdf_only;
+  const bool mis = estimators_ == LightEstimators::mis;
   EnvSpectra env_spectra;
   if (scene_.environment) scene_.environment->bind(lambda, env_spectra);
-  auto eval_brdf = [&](const Brdf& brdf, int material, const Vec3& wi, const Vec3& wo, SampledSpectrum& out) {
-    const DiffuseBrdf* diffuse = material < int(diffuse_.size()) ? diffuse_[material] : nullptr;
-    if (!diffuse) {
-      brdf.eval(wi, wo, lambda, out);
-      return;
-    }
-    if (!(diffuse_done & (1u << material))) {
-      for (int k = 0; k < kWavelengths; ++k) diffuse_f[material][k] = diffuse->reflectance(lambda[k]) * kInvPi;
-      diffuse_done |= 1u << material;
-    }
-    out = diffuse_f[material];
-  };
 
   for (int depth = 0;; ++depth) {
     if (log_) log_->push_back({o, d, std::numeric_limits<float>::infinity(), false});
     RayHit hit = scene_.embree->intersect(o, d);
     ++out.rays;
     if (!hit.hit) {
-      if (scene_.environment) {
+      if (scene_.environment && (depth == 0 || use_brdf_hits)) {
         float w = 1.f;
-        if (depth == 0) {
+        if (depth == 0 || !mis) {
           scene_.environment->eval(d, env_spectra, tmp);
         } else {
           float pdf_env = scene_.environment->eval_pdf(d, env_spectra, tmp);
@@ -97,11 +83,11 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
       out.first_material = shape.material;
       out.cos_view = std::abs(dot(wi_world, sp.frame.n));
     }
-    if (shape.light >= 0) {
+    if (shape.light >= 0 && (depth == 0 || use_brdf_hits)) {
       const AreaLight& light = scene_.area_lights[shape.light];
       light.eval(sp.ng, wi_world, lambda, tmp);
       float w = 1.f;
-      if (depth > 0) {
+      if (depth > 0 && mis) {
         float cos_l = std::abs(dot(sp.ng, wi_world));
         float pdf_light = cos_l > 0 ? light_probability(shape.light) * light.pdf_area() * hit.t * hit.t / cos_l : 0.f;
         w = power_heuristic(prev_pdf, pdf_light);
@@ -124,7 +110,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     Vec3 ng = dot(sp.ng, wi_world) >= 0 ? sp.ng : -sp.ng;
 
     // Next-event estimation.
-    if (num_lights_ > 0) {
+    if (num_lights_ > 0 && use_nee) {
       LightChoice lc = choose_light(rng.uniform());
       float u_tri = rng.uniform();
       Vec2 u = rng.uniform2();
@@ -167,7 +153,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
           out.has_cos_light = true;
         }
         if (wo.z > 0 && dot(wl, ng) > 0 && !is_black(le)) {
-          eval_brdf(brdf, shape.material, wi, wo, f);
+          brdf.eval(wi, wo, lambda, f);
           if (!is_black(f)) {
             // The shadow ray runs between the two offset points: from the surface point moved
             // off its surface, to the light point moved off the light towards it. (Its
@@ -186,7 +172,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
             ++out.rays;
             if (log_) log_->push_back({po, dir, tfar, true});
             if (tfar > 0 && !scene_.embree->occluded(po, dir, 0.f, tfar)) {
-              float w = power_heuristic(pdf_light, brdf.pdf(wi, wo));
+              float w = mis ? power_heuristic(pdf_light, brdf.pdf(wi, wo)) : 1.f;
               float c = wo.z * w / pdf_light;
               for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * f[k] * le[k] * c;
             }
@@ -200,7 +186,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     if (!(bs.pdf > 0) || !std::isfinite(bs.pdf) || bs.wo.z <= 0) break;
     Vec3 wo_world = frame.to_world(bs.wo);
     if (dot(wo_world, ng) <= 0) break;  // below the geometric surface: shading-normal leak
-    eval_brdf(brdf, shape.material, wi, bs.wo, f);
+    brdf.eval(wi, bs.wo, lambda, f);
     float c = bs.wo.z / bs.pdf;
     float max_beta = 0.f;
     for (int k = 0; k < kWavelengths; ++k) {

@@ -3,14 +3,15 @@
 // a maximum depth. One path carries four hero wavelengths (REFERENCES.md §6); the BRDF
 // interface's sampling density does not depend on λ, so the four share every direction.
 // Shading frames come from the shape's shading normal and tangent; one-sided materials are
-// black from behind, two-sided ones (Brdf::two_sided) are mirrored to the front.
+// black from behind, two-sided ones (Brdf::two_sided) are mirrored to the front. Every
+// material, diffuse included, is reached only through the Brdf interface (eval at the four
+// wavelengths at once, sample, pdf).
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "renderer/integrator/rng.h"
-#include "renderer/materials/diffuse.h"
 #include "renderer/scene/scene.h"
 #include "renderer/spectrum/wavelengths.h"
 
@@ -35,9 +36,19 @@ struct TracedRay {
   bool shadow;
 };
 
+/// Which estimators of emitted light a path adds. Renders use both, weighted by MIS; each alone
+/// is an unbiased estimator of the same image (light sampling covers every light, BRDF
+/// sampling every direction), which is what tests/renderer/test_mis.cpp checks per light type:
+/// that the MIS weights of the two strategies sum to one.
+enum class LightEstimators {
+  mis,          ///< next-event estimation and BRDF-sampled hits of lights, power heuristic
+  light_only,   ///< next-event estimation alone, weight 1; BRDF-sampled hits of lights add nothing
+  brdf_only,    ///< BRDF-sampled hits of lights alone, weight 1; no shadow rays
+};
+
 class PathTracer {
  public:
-  explicit PathTracer(const Scene& scene);
+  explicit PathTracer(const Scene& scene, LightEstimators estimators = LightEstimators::mis);
   PathSample trace(const Vec3& origin, const Vec3& dir, const SampledSpectrum& lambda, Pcg32& rng) const;
   /// Append every ray traced from now on to `log` (nullptr: stop). For one thread only: the
   /// log is not synchronised.
@@ -52,12 +63,8 @@ class PathTracer {
   float light_probability(int area_index) const;  ///< −1: environment
 
   const Scene& scene_;
+  LightEstimators estimators_;
   int num_lights_ = 0;
-  /// Per material (the first kDiffuseCache): the scene's diffuse material, or nullptr. Its
-  /// value ρ(λ)/π does not depend on the directions above the surface, so trace() evaluates
-  /// it once per path and material instead of at every NEE and bounce.
-  static constexpr int kDiffuseCache = 32;
-  std::vector<const DiffuseBrdf*> diffuse_;
   std::vector<TracedRay>* log_ = nullptr;
 };
 
