@@ -194,7 +194,12 @@ class OpenImage {
     std::string err;
     reader_ = io_.open(path.c_str(), &spec_, &err);
     if (!reader_) fail(path, ": cannot read image: ", err);
-    check_size(path, spec_);
+    try {
+      check_size(path, spec_);
+    } catch (...) {  // the destructor of a half-constructed object does not run
+      io_.close(reader_);
+      throw;
+    }
   }
   ~OpenImage() { io_.close(reader_); }
   OpenImage(const OpenImage&) = delete;

@@ -27,12 +27,10 @@ enum class PixelType { uint8, half, float32 };
 struct FileSpec {
   int width = 0, height = 0, depth = 1, nchannels = 0;
   bool deep = false;
-  bool scanlines_one_type = true;  ///< untiled, flat, every channel of one pixel type
-  uint64_t pixel_bytes = 0;        ///< bytes of one pixel, all channels, as stored natively
+  uint64_t pixel_bytes = 0;  ///< bytes of one pixel, all channels, as stored natively
   int alpha_channel = -1;
   std::vector<std::string> channel_names;
   ImageMetadata meta;
-  std::string format_name;  ///< the reader's name ("openexr", "png", ...)
 };
 
 /// One image to write to `path` (a temporary: the caller renames it into place).

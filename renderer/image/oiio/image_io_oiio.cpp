@@ -51,13 +51,11 @@ Reader* open_file(const char* path, FileSpec* out, std::string* error) noexcept 
   s.depth = spec.depth;
   s.nchannels = spec.nchannels;
   s.deep = spec.deep;
-  s.scanlines_one_type = spec.tile_width == 0 && spec.channelformats.empty() && spec.depth <= 1;
   s.pixel_bytes = spec.pixel_bytes(true);
   s.alpha_channel = spec.alpha_channel;
   s.channel_names = spec.channelnames;
   s.meta.clear();
   for (const auto& p : spec.extra_attribs) s.meta[p.name().string()] = p.get_string();
-  s.format_name = in->format_name();
   return new Reader{std::move(in)};
 } catch (const std::exception& e) {
   *error = e.what();
