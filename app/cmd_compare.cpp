@@ -93,6 +93,7 @@ void add_compare_command(CLI::App& app) {
                   "must be independent facet renders: another seed or disjoint sample ranges)");
   cmd->add_option("--exposure", a.exposure, "exposure (stops) for A and B in the side-by-side figure")->capture_default_str();
   cmd->callback([] {
+    render::require_image_io();  // a missing image module fails now, not after the work
     using namespace render;
     using namespace analysis;
     // Every output is checked before anything is read or written: not a folder, its folder

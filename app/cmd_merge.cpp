@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/image.h"
 #include "brdf/util/error.h"
 #include "renderer/image/output_files.h"
 #include "renderer/image/render_files.h"
@@ -25,6 +26,7 @@ void add_merge_command(CLI::App& app) {
       ->expected(1, -1);
   cmd->add_option("-o,--output", args->output, "output path without extension (writes OUT.exr and OUT.png)")->required();
   cmd->callback([args] {
+    render::require_image_io();  // a missing image module fails now, not after the work
     // The outputs first: writable, and neither of them one of the parts.
     const std::string stem = render::render_stem(args->output);
     render::check_render_outputs(stem, "-o");

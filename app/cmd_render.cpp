@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/image.h"
 #include "brdf/util/progress.h"
 #include "renderer/image/render_files.h"
 #include "renderer/render.h"
@@ -35,6 +36,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--width", args->width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
   cmd->add_option("--height", args->height, "image height (default: the scene's)")->check(CLI::Range(1, 16384));
   cmd->callback([args] {
+    render::require_image_io();  // a missing image module fails now, not after the work
     render::SceneOptions so;
     if (args->spp > 0) so.spp = args->spp;
     if (args->threads >= 0) so.threads = capped_threads(args->threads);

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/image.h"
 #include "brdf/util/progress.h"
 #include "compress/presets.h"
 #include "analysis/run/scene_run.h"
@@ -32,6 +33,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--threads", opt.threads, "threads (0: every core; more than the machine has: capped)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([] {
+    render::require_image_io();  // a missing image module fails now, not after the work
     opt.threads = capped_threads(opt.threads);
     opt.progress = progress_enabled();
     auto report = analysis::run_scene(opt);

@@ -337,4 +337,6 @@ Image read_image(const std::string& path, ImageMetadata* meta, int min_channels)
   return img;
 }
 
+void require_image_io() { (void)image_io::module(); }
+
 }  // namespace facet::render

@@ -26,6 +26,11 @@ struct Image {
 using ImageMetadata = std::map<std::string, std::string>;
 
 /// Linear EXR (half or float channels) with metadata. Throws facet::Error naming the path.
+/// Load the image module (libfacet_image_io.so, image_io_module.h) now: commands that will
+/// write images call it first, so a missing module fails before hours of rendering, not
+/// after. Throws facet::Error naming every path tried.
+void require_image_io();
+
 void write_exr(const std::string& path, const Image& image, const ImageMetadata& meta = {},
                bool half = false);
 /// 8-bit sRGB PNG: linear values × 2^exposure, then the sRGB transfer curve, clamped to [0,1].
