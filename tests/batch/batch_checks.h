@@ -17,6 +17,14 @@
 
 namespace facet::test {
 
+/// A whole text file (empty if it cannot be read).
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 /// summary.csv as rows of column → value (the tests' fields hold no commas or quotes).
 inline std::vector<std::map<std::string, std::string>> read_summary_csv(const std::string& path) {
   std::ifstream in(path);

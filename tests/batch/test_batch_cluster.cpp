@@ -23,15 +23,9 @@ using namespace facet;
 using Catch::Contains;
 using Strings = std::vector<std::string>;
 namespace fs = std::filesystem;
+using test::read_text;
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct Shell {
   int status;
