@@ -36,6 +36,9 @@ const Strings kTrace{"LD_DEBUG=libs"};
 
 }  // namespace
 
+// The sanitizer build links the module in (renderer/CMakeLists.txt says why): these two cases
+// are about the loaded module and run in the Release build, where it is loaded.
+#ifndef FACET_IMAGE_IO_STATIC
 TEST_CASE("image module: --help and info load neither it nor OpenImageIO, a render writing an EXR loads both", "[app]") {
   std::string dir = test::scratch_dir("cli_image_module");
   auto m = test::run_facet({"measure", "--model", "ggx_conductor", "--param", "alpha=0.3", "--preset", "small",
@@ -91,3 +94,4 @@ TEST_CASE("image module: a missing module fails the render naming the path tried
                         Contains("No such file or directory"));
   CHECK(test::folder_entries(dir) == Strings{"scene.json"});
 }
+#endif  // FACET_IMAGE_IO_STATIC
