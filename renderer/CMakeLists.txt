@@ -14,7 +14,7 @@ if(FACET_SANITIZE)
   # ("Tracer caught signal 11") in some of the processes that dlopen'ed OpenImageIO, which
   # fails tests at random; linked in, OpenImageIO is traced like any other library.
   target_sources(facet_renderer PRIVATE image/oiio/image_io_oiio.cpp)
-  target_compile_definitions(facet_renderer PUBLIC FACET_IMAGE_IO_STATIC)
+  target_compile_definitions(facet_renderer PRIVATE FACET_IMAGE_IO_STATIC)
   target_link_libraries(facet_renderer PUBLIC OpenImageIO::OpenImageIO)
 else()
   add_library(facet_image_io MODULE image/oiio/image_io_oiio.cpp)

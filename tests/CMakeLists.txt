@@ -15,6 +15,9 @@ foreach(layer brdf compress renderer analysis app fuzz)
       # The command line: runs the built `facet` (fixtures through the renderer's libraries).
       # OpenImageIO directly: fixtures written around facet's own image code (the image module).
       target_link_libraries(facet_tests_app PRIVATE facet_test_main facet_analysis OpenImageIO::OpenImageIO)
+      if(FACET_SANITIZE)  # the image module is linked in there (renderer/CMakeLists.txt)
+        target_compile_definitions(facet_tests_app PRIVATE FACET_IMAGE_IO_STATIC)
+      endif()
       target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
       add_dependencies(facet_tests_app facet)
     elseif(layer STREQUAL "fuzz")
