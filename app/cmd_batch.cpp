@@ -58,16 +58,15 @@ void print_plan(const BatchPlan& p, const Emit& e) {
   std::cout << "status: " << p.facet << " batch status " << p.dir << "\n";
 }
 
-void add_sched_options(CLI::App* cmd, std::vector<std::string>& emit, int& jobs, int& cpus, int64_t& mem,
-                       int64_t& minutes, std::vector<std::string>& sbatch) {
+void add_sched_options(CLI::App* cmd, std::vector<std::string>& emit, analysis::SchedulerOptions& sched) {
   cmd->add_option("--emit", emit, "what to write: slurm (sbatch scripts, submit.sh), list (jobs.txt, run-local.sh); default both")
       ->delimiter(',');
-  cmd->add_option("--jobs", jobs, "at most this many tasks at once (SLURM array throttle %N, parallel -j N); 0: no limit")
+  cmd->add_option("--jobs", sched.max_parallel, "at most this many tasks at once (SLURM array throttle %N, parallel -j N); 0: no limit")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--cpus-per-task", cpus, "CPUs per task (sbatch --cpus-per-task; the task's threads)")->check(CLI::Range(1, 4096));
-  cmd->add_option("--mem", mem, "memory per task in MB (sbatch --mem)")->check(CLI::PositiveNumber);
-  cmd->add_option("--time", minutes, "time limit per task in minutes (sbatch --time)")->check(CLI::PositiveNumber);
-  cmd->add_option("--sbatch", sbatch, "an extra #SBATCH line for the scripts, e.g. --sbatch=--partition=long (repeatable)");
+  cmd->add_option("--cpus-per-task", sched.cpus, "CPUs per task (sbatch --cpus-per-task; the task's threads)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--mem", sched.mem_mb, "memory per task in MB (sbatch --mem)")->check(CLI::PositiveNumber);
+  cmd->add_option("--time", sched.minutes, "time limit per task in minutes (sbatch --time)")->check(CLI::PositiveNumber);
+  cmd->add_option("--sbatch", sched.sbatch_args, "an extra #SBATCH line for the scripts, e.g. --sbatch=--partition=long (repeatable)");
 }
 
 }  // namespace
@@ -79,10 +78,9 @@ void add_batch_command(CLI::App& app) {
   {
     auto* cmd = batch->add_subcommand("fit", "plan the fits of many material files as a job array plus a summary");
     struct Args {
-      std::vector<std::string> inputs, emit, sbatch;
+      std::vector<std::string> inputs, emit;
       std::string out, preset = "default";
-      int jobs = 0, cpus = 2;
-      int64_t mem = 0, minutes = 0;
+      analysis::SchedulerOptions sched;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("inputs", a->inputs, "folders of .bsdf/.binary files, lists of files (one a line), or files")
@@ -91,16 +89,12 @@ void add_batch_command(CLI::App& app) {
     cmd->add_option("-o,--output", a->out, "the plan folder (logs, results, cache and summary go in it)")->required();
     cmd->add_option("--preset", a->preset, "fit preset (paper | tiny | default | fine)")
         ->check(CLI::IsMember(compress::preset_names()));
-    add_sched_options(cmd, a->emit, a->jobs, a->cpus, a->mem, a->minutes, a->sbatch);
+    add_sched_options(cmd, a->emit, a->sched);
     cmd->callback([a] {
       Emit e = parse_emit(a->emit);
       analysis::FitPlanOptions o;
       o.preset = a->preset;
-      o.cpus = a->cpus;
-      o.max_parallel = a->jobs;
-      o.mem_mb = a->mem;
-      o.minutes = a->minutes;
-      o.sbatch_args = a->sbatch;
+      o.sched = a->sched;
       BatchPlan p = analysis::make_fit_plan(analysis::collect_fit_inputs(a->inputs), a->out, this_executable(), o);
       analysis::write_plan(p, e.slurm, e.list);
       print_plan(p, e);
@@ -110,26 +104,23 @@ void add_batch_command(CLI::App& app) {
     auto* cmd = batch->add_subcommand("render", "plan one render split into sample ranges as a job array plus its merge");
     struct Args {
       std::string scene, out;
-      std::vector<std::string> emit, sbatch;
-      int parts = 0, jobs = 0, cpus = 2;
-      int64_t spp = 0, mem = 4096, minutes = 60;
+      std::vector<std::string> emit;
+      int parts = 0;
+      int64_t spp = 0;
+      analysis::SchedulerOptions sched = analysis::RenderPlanOptions{}.sched;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("scene", a->scene, "scene file (JSON, scenes/README.md)")->required()->check(CLI::ExistingFile);
     cmd->add_option("--parts", a->parts, "number of parts (array tasks)")->required()->check(CLI::Range(1, 100000));
     cmd->add_option("--spp", a->spp, "samples per pixel of the whole render (default: the scene's)")->check(CLI::Range(1, 1 << 24));
     cmd->add_option("-o,--output", a->out, "the plan folder (parts/, logs/, merged.exr + merged.png)")->required();
-    add_sched_options(cmd, a->emit, a->jobs, a->cpus, a->mem, a->minutes, a->sbatch);
+    add_sched_options(cmd, a->emit, a->sched);
     cmd->callback([a] {
       Emit e = parse_emit(a->emit);
       analysis::RenderPlanOptions o;
       o.parts = a->parts;
       o.spp = a->spp;
-      o.cpus = a->cpus;
-      o.max_parallel = a->jobs;
-      o.mem_mb = a->mem;
-      o.minutes = a->minutes;
-      o.sbatch_args = a->sbatch;
+      o.sched = a->sched;
       BatchPlan p = analysis::make_render_plan(a->scene, a->out, this_executable(), o);
       analysis::write_plan(p, e.slurm, e.list);
       print_plan(p, e);

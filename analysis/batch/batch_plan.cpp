@@ -149,8 +149,8 @@ BatchPlan make_fit_plan(const std::vector<std::string>& inputs, const std::strin
   p.dir = absolute(dir);
   p.facet = absolute(facet_exe);
   p.preset = o.preset;
-  p.max_parallel = o.max_parallel;
-  p.sbatch_args = o.sbatch_args;
+  p.max_parallel = o.sched.max_parallel;
+  p.sbatch_args = o.sched.sbatch_args;
   std::map<std::string, int> stems;
   for (const auto& in : inputs) stems[fs::path(in).stem().string()]++;
   uint64_t largest = 0;
@@ -164,9 +164,9 @@ BatchPlan make_fit_plan(const std::vector<std::string>& inputs, const std::strin
     p.fits.push_back(t);
   }
   p.task = fit_request(o.preset, largest);
-  p.task.cpus = o.cpus;
-  if (o.mem_mb > 0) p.task.mem_mb = o.mem_mb;
-  if (o.minutes > 0) p.task.minutes = o.minutes;
+  p.task.cpus = o.sched.cpus;
+  if (o.sched.mem_mb > 0) p.task.mem_mb = o.sched.mem_mb;
+  if (o.sched.minutes > 0) p.task.minutes = o.sched.minutes;
   p.final_step = {1, 1024, 10};
   return p;
 }
@@ -199,10 +199,10 @@ BatchPlan make_render_plan(const std::string& scene, const std::string& dir, con
   p.scene = absolute(scene);
   p.spp = s.integrator.spp;
   p.parts = split_samples(p.spp, o.parts);
-  p.task = {o.cpus, o.mem_mb, o.minutes};
-  p.final_step = {1, std::max<int64_t>(1024, o.mem_mb), 30};
-  p.max_parallel = o.max_parallel;
-  p.sbatch_args = o.sbatch_args;
+  p.task = {o.sched.cpus, o.sched.mem_mb, o.sched.minutes};
+  p.final_step = {1, std::max<int64_t>(1024, o.sched.mem_mb), 30};
+  p.max_parallel = o.sched.max_parallel;
+  p.sbatch_args = o.sched.sbatch_args;
   return p;
 }
 

@@ -77,11 +77,16 @@ std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args
 /// The cluster request of one fit (cost model in batch_plan.cpp, measured).
 TaskRequest fit_request(const std::string& preset, uint64_t input_bytes);
 
+/// What every task asks the scheduler for, as the command line gives it.
+struct SchedulerOptions {
+  int cpus = 2, max_parallel = 0;
+  int64_t mem_mb = 0, minutes = 0;  ///< fits: 0 is from the cost model (the largest input's)
+  std::vector<std::string> sbatch_args;
+};
+
 struct FitPlanOptions {
   std::string preset = "default";
-  int cpus = 2, max_parallel = 0;
-  int64_t mem_mb = 0, minutes = 0;  ///< 0: from the cost model (the largest input's)
-  std::vector<std::string> sbatch_args;
+  SchedulerOptions sched;
 };
 BatchPlan make_fit_plan(const std::vector<std::string>& inputs, const std::string& dir, const std::string& facet_exe,
                         const FitPlanOptions& options);
@@ -89,9 +94,7 @@ BatchPlan make_fit_plan(const std::vector<std::string>& inputs, const std::strin
 struct RenderPlanOptions {
   int parts = 4;
   int64_t spp = 0;  ///< 0: the scene's
-  int cpus = 2, max_parallel = 0;
-  int64_t mem_mb = 4096, minutes = 60;
-  std::vector<std::string> sbatch_args;
+  SchedulerOptions sched{2, 0, 4096, 60, {}};
 };
 /// `spp` samples split into `parts` consecutive ranges as equal as they can be.
 BatchPlan make_render_plan(const std::string& scene, const std::string& dir, const std::string& facet_exe,
