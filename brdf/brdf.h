@@ -13,6 +13,11 @@
 //    hero wavelengths); eval_bands() evaluates every native band at once (for fitting).
 //  - sample() draws wo given wi with a solid-angle pdf that pdf(wi, wo) reproduces; the pdf
 //    does not depend on wavelength.
+//  - eval_pdf() and sample_eval() are the renderer's calls (as pbrt-v4's BSDF::f with PDF and
+//    Sample_f, Mitsuba 3's eval_pdf and sample): the same values as eval() with pdf(), and as
+//    sample() with eval() of the sampled direction, in one call, so that a model shares what
+//    the two have in common (a measured file's table inversion, a half vector's angles). The
+//    defaults make the two calls.
 //  - All methods are const and thread-safe.
 #pragma once
 
@@ -61,6 +66,13 @@ class Brdf {
   virtual BrdfSample sample(const Vec3& wi, Vec2 u) const = 0;
   /// Solid-angle density with which sample(wi, ·) produces wo.
   virtual float pdf(const Vec3& wi, const Vec3& wo) const = 0;
+
+  /// eval() into f and pdf() returned, in one call (next-event estimation needs both).
+  virtual float eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+                         std::span<float> f) const;
+  /// sample(), and eval() of the sampled direction into f (left unset if the sample failed).
+  virtual BrdfSample sample_eval(const Vec3& wi, Vec2 u, std::span<const float> lambda,
+                                 std::span<float> f) const;
 
   /// False where the data hold no measurement for this pair (MERL's negative cells): eval
   /// returns 0 there for rendering, and a fitter must skip the pair rather than fit that 0.

@@ -8,6 +8,7 @@
 #include "brdf/sampling.h"
 #include "brdf/spectrum.h"
 #include "brdf/util/error.h"
+#include "brdf/util/fast_trig.h"
 #include "compress/resample.h"
 
 namespace facet::compress {
@@ -65,10 +66,15 @@ Vec3 raise_to_fit_domain(const Vec3& w) {
 bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup& l) {
   if (!(wi_in.z > 0) || !(wo_in.z > 0)) return false;
   Vec3 wi = raise_to_fit_domain(wi_in), wo = raise_to_fit_domain(wo_in);
-  HalfDiff a = dirs_to_half_diff(wi, wo);
-  l.th = g.theta_h.lerp(a.theta_h);
-  l.ph = g.phi_h.lerp(a.phi_h);
-  l.td = g.theta_d.lerp(a.theta_d);
+  // θh, φh and θd of dirs_to_half_diff without its two rotations: θd is the angle between wi
+  // and h, taken by the same robust 2·asin(|wi − h|/2). (φd: the grid's φd axis has one node.)
+  Vec3 h = normalize(wi + wo);
+  if (h.x == 0 && h.y == 0 && h.z == 0) h = {0, 0, 1};
+  Vec3 dh = wi - h;
+  float theta_d = 2.f * std::asin(std::min(1.f, 0.5f * std::sqrt(dot(dh, dh))));
+  l.th = g.theta_h.lerp(theta_of(h));
+  l.ph = g.phi_h.lerp(std::atan2(h.y, h.x));
+  l.td = g.theta_d.lerp(theta_d);
   l.gi = g.g.lerp(theta_of(wi));
   l.go = g.g.lerp(theta_of(wo));
   if (g.g_phi.n > 1) {
@@ -137,6 +143,7 @@ double d_cos_integral(const std::vector<double>& D, const GridSpec& g) {
 
 FactoredBrdf::FactoredBrdf(FactoredModel model) : model_(std::move(model)) {
   model_.validate("factored model");
+  if (model_.kind == BandKind::Spectral) band_index_ = IntervalIndex(model_.wavelengths);
   build_sampler();
 }
 
@@ -186,8 +193,21 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
   }
   int last0 = -1, last1 = -1;
   float v0 = 0, v1 = 0;
+  const std::vector<float>& wl = model_.wavelengths;
+  const int nb = int(wl.size());
   for (size_t k = 0; k < lambda.size(); ++k) {
-    BandLerp bl = band_lerp(model_.wavelengths, lambda[k]);
+    // band_lerp(wl, λ), its search in O(1).
+    BandLerp bl;
+    const float l = lambda[k];
+    if (nb > 1 && l > wl[0]) {
+      if (l >= wl[nb - 1]) {
+        bl.i0 = bl.i1 = nb - 1;
+      } else {
+        bl.i0 = int(band_index_.interval(l));
+        bl.i1 = bl.i0 + 1;
+        bl.t = std::clamp((l - wl[bl.i0]) / (wl[bl.i1] - wl[bl.i0]), 0.f, 1.f);
+      }
+    }
     if (bl.i0 != last0) v0 = bl.i0 == last1 ? v1 : band(bl.i0);
     last0 = bl.i0;
     v1 = bl.i1 == bl.i0 ? v0 : band(bl.i1);
@@ -238,6 +258,22 @@ void FactoredBrdf::build_sampler() {
       total += w[size_t(i) * np_ + j];
     }
   }
+  // The tables sample() and pdf_h() read instead of trigonometry: sin² of the row edges, each
+  // row's 1 / (∫ cos θ sin θ dθ · Δφ), and the column edges' directions.
+  sin2_edges_.resize(theta_edges_.size());
+  for (size_t i = 0; i < theta_edges_.size(); ++i) sin2_edges_[i] = float(std::sin(theta_edges_[i]) * std::sin(theta_edges_[i]));
+  sin2_edges_.front() = std::max(0.f, sin2_edges_.front());
+  row_scale_.assign(size_t(nt_), 0.f);
+  for (int i = 0; i < nt_; ++i) {
+    double band = 0.5 * (double(sin2_edges_[i + 1]) - double(sin2_edges_[i]));
+    row_scale_[i] = band > 0 ? float(1.0 / (band * dphi)) : 0.f;
+  }
+  col_cos_.resize(size_t(np_) + 1);
+  col_sin_.resize(size_t(np_) + 1);
+  for (int j = 0; j <= np_; ++j) {
+    col_cos_[j] = float(std::cos(j * dphi));
+    col_sin_[j] = float(std::sin(j * dphi));
+  }
   cdf_.assign(cell_pdf_.size(), 1.f);
   if (!(total > 0) || !std::isfinite(total)) {
     w_diffuse_ = 1.f;  // no specular term: cosine sampling only
@@ -254,19 +290,25 @@ void FactoredBrdf::build_sampler() {
   w_diffuse_ = float(std::clamp(wd, 0.05, 0.95));
 }
 
+int FactoredBrdf::phi_cell(const Vec3& h) const {
+  float phi = std::atan2(h.y, h.x);
+  phi += float(phi < 0) * (2 * kPi);
+  int j = std::clamp(int(phi * (float(np_) / (2 * kPi))), 0, np_ - 1);
+  // Settle the column against the edge directions the sampler draws between (rounding of
+  // atan2 near an edge): h before edge j has a negative cross product with it.
+  auto side = [&](int e) { return col_cos_[e] * h.y - col_sin_[e] * h.x; };
+  if (j > 0 && side(j) < 0) --j;
+  else if (j + 1 < np_ && side(j + 1) >= 0) ++j;
+  return j;
+}
+
 float FactoredBrdf::pdf_h(const Vec3& h) const {
   if (!(h.z > 0) || w_diffuse_ >= 1.f) return 0.f;
-  double theta = theta_of(h);
-  double phi = std::atan2(h.y, h.x);
-  if (phi < 0) phi += 2 * kPiD;
-  int i = int(std::upper_bound(theta_edges_.begin(), theta_edges_.end(), theta) - theta_edges_.begin()) - 1;
+  // The θ row from sin²θ (increasing on [0, π/2]) against the rows' sin² edges: no asin.
+  float s2 = h.x * h.x + h.y * h.y;
+  int i = int(std::upper_bound(sin2_edges_.begin(), sin2_edges_.end(), s2) - sin2_edges_.begin()) - 1;
   i = std::clamp(i, 0, nt_ - 1);
-  double dphi = 2 * kPiD / np_;
-  int j = std::clamp(int(phi / dphi), 0, np_ - 1);
-  double a = theta_edges_[i], b = theta_edges_[i + 1];
-  double band = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
-  if (!(band > 0)) return 0.f;
-  return float(cell_pdf_[size_t(i) * np_ + j] * std::cos(theta) / (band * dphi));
+  return cell_pdf_[size_t(i) * np_ + phi_cell(h)] * h.z * row_scale_[i];
 }
 
 BrdfSample FactoredBrdf::sample(const Vec3& wi_in, Vec2 u) const {
@@ -286,12 +328,14 @@ BrdfSample FactoredBrdf::sample(const Vec3& wi_in, Vec2 u) const {
     float lo = k ? cdf_[k - 1] : 0.f;
     float r = cell_pdf_[k] > 0 ? std::clamp((x - lo) / cell_pdf_[k], 0.f, 1.f) : 0.5f;
     int i = int(k / size_t(np_)), j = int(k % size_t(np_));
-    double a = theta_edges_[i], b = theta_edges_[i + 1];
-    double sa = std::sin(a) * std::sin(a), sb = std::sin(b) * std::sin(b);
-    double theta = std::asin(std::sqrt(std::clamp(sa + r * (sb - sa), 0.0, 1.0)));
-    theta = std::clamp(theta, a, b);
-    double phi = (j + double(u.y)) * (2 * kPiD / np_);
-    Vec3 h = spherical_direction(float(theta), float(phi));
+    // sin²θ uniform between the row's edges, φ uniform across the column.
+    float sa = sin2_edges_[i], sb = sin2_edges_[i + 1];
+    float s2 = std::clamp(sa + r * (sb - sa), sa, sb);
+    float st = std::sqrt(s2), ct = std::sqrt(std::max(0.f, 1.f - s2));
+    float delta = u.y * (2 * kPi / float(np_)), sd, cd;  // ≤ 2π/32 < π/4 (np_ ≥ 32)
+    sincos_quarter(delta, sd, cd);
+    float cp = col_cos_[j] * cd - col_sin_[j] * sd, sp = col_sin_[j] * cd + col_cos_[j] * sd;
+    Vec3 h{st * cp, st * sp, ct};
     if (!(dot(wi, h) > 0)) return {};
     wo = normalize(reflect(wi, h));
   }

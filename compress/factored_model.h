@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "brdf/brdf.h"
+#include "brdf/util/interval_index.h"
 #include "compress/grid.h"
 
 namespace facet::compress {
@@ -97,6 +98,7 @@ class FactoredBrdf final : public Brdf {
  private:
   void build_sampler();
   float pdf_h(const Vec3& h) const;
+  int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
 
   FactoredModel model_;
@@ -105,7 +107,11 @@ class FactoredBrdf final : public Brdf {
   std::vector<double> theta_edges_;
   std::vector<float> cell_pdf_;       ///< probability of each cell
   std::vector<float> cdf_;            ///< cumulative over cells (row-major θ then φ)
+  std::vector<float> sin2_edges_;     ///< sin² of theta_edges_ (increasing)
+  std::vector<float> row_scale_;      ///< per θ row: 1 / (∫ cos θ sin θ dθ · Δφ)
+  std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the np_ + 1 column edges
   float w_diffuse_ = 1.f;
+  IntervalIndex band_index_;  ///< over model_.wavelengths (spectral models)
 };
 
 }  // namespace facet::compress

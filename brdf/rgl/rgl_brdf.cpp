@@ -76,23 +76,61 @@ void RglBrdf::mirror(Vec3& wi, Vec3* wo, float& sx, float& sy) const {
   }
 }
 
-bool RglBrdf::lookup(Vec3 wi, Vec3 wo, Lookup& q) const {
+bool RglBrdf::pair_of(Vec3 wi, Vec3 wo, Pair& p) const {
   if (!(wi.z > 0.f && wo.z > 0.f) || !finite_dirs(wi, wo)) return false;
   float sx, sy;
   mirror(wi, &wo, sx, sy);
-  Vec3 wm = normalize(wi + wo);
+  p.wi = wi;
+  p.wm = normalize(wi + wo);
   float theta_i = theta_of(wi), phi_i = std::atan2(wi.y, wi.x);
-  float theta_m = theta_of(wm), phi_m = std::atan2(wm.y, wm.x);
-  Vec2 u_wi{rgl_theta_to_u(theta_i), rgl_phi_to_u(phi_i)};
-  Vec2 u_wm{rgl_theta_to_u(theta_m), rgl_phi_to_u(isotropic_ ? phi_m - phi_i : phi_m)};
-  u_wm.y -= std::floor(u_wm.y);
-  q.param[0] = phi_i;
-  q.param[1] = theta_i;
-  q.sample = vndf_.invert(u_wm, q.param).first;
+  p.theta_m = theta_of(p.wm);
+  float phi_m = std::atan2(p.wm.y, p.wm.x);
+  p.u_wi = {rgl_theta_to_u(theta_i), rgl_phi_to_u(phi_i)};
+  p.u_wm = {rgl_theta_to_u(p.theta_m), rgl_phi_to_u(isotropic_ ? phi_m - phi_i : phi_m)};
+  p.u_wm.y -= std::floor(p.u_wm.y);
+  p.param[0] = phi_i;
+  p.param[1] = theta_i;
+  return true;
+}
+
+bool RglBrdf::factor_of(Vec2 u_wi, Vec2 u_wm, float& factor) const {
   float sigma = sigma_.eval(u_wi, nullptr);
   if (!(sigma > 0.f)) return false;  // a zero projected area (powitacq: inf)
-  q.factor = ndf_.eval(u_wm, nullptr) / (4.f * sigma);
+  factor = ndf_.eval(u_wm, nullptr) / (4.f * sigma);
   return true;
+}
+
+bool RglBrdf::lookup(Vec3 wi, Vec3 wo, Lookup& q) const {
+  Pair p;
+  if (!pair_of(wi, wo, p)) return false;
+  q.param[0] = p.param[0];
+  q.param[1] = p.param[1];
+  q.sample = vndf_.invert(p.u_wm, p.param).first;
+  return factor_of(p.u_wi, p.u_wm, q.factor);
+}
+
+float RglBrdf::pdf_of(const Pair& p, Vec2 sample, float vndf_pdf) const {
+  float lum_pdf = luminance_.eval(sample, p.param);
+  float sin_theta_m = std::sin(p.theta_m);  // powitacq: sqrt(1 − z²), imprecise near the pole
+  float pdf = vndf_pdf * lum_pdf / warp_jacobian(p.u_wm.x, sin_theta_m, dot(p.wi, p.wm));
+  return std::isfinite(pdf) && pdf > 0.f ? pdf : 0.f;
+}
+
+void RglBrdf::spectra(Vec2 sample, const float* param, float scale, std::span<const float> lambda,
+                      std::span<float> out) const {
+  if (rgb_) {
+    float c[3];
+    values_.eval_last_nodes(sample, param, c);
+    for (float& v : c) v = std::max(0.f, v) * scale;
+    for (size_t k = 0; k < lambda.size(); ++k) {
+      float b[3];
+      rgb_basis(lambda[k], b);
+      out[k] = b[0] * c[0] + b[1] * c[1] + b[2] * c[2];
+    }
+    return;
+  }
+  values_.eval_last(sample, param, lambda, out);
+  for (size_t k = 0; k < lambda.size(); ++k) out[k] *= scale;
 }
 
 void RglBrdf::eval_cos_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const {
@@ -118,23 +156,24 @@ void RglBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda
     std::fill(out.begin(), out.end(), 0.f);
     return;
   }
-  float scale = q.factor / std::max(wo.z, kMinCosOut);
-  if (rgb_) {
-    float c[3];
-    values_.eval_last_nodes(q.sample, q.param, c);
-    for (float& v : c) v = std::max(0.f, v) * scale;
-    for (size_t k = 0; k < lambda.size(); ++k) {
-      float b[3];
-      rgb_basis(lambda[k], b);
-      out[k] = b[0] * c[0] + b[1] * c[1] + b[2] * c[2];
-    }
-    return;
-  }
-  values_.eval_last(q.sample, q.param, lambda, out);
-  for (size_t k = 0; k < lambda.size(); ++k) out[k] *= scale;
+  spectra(q.sample, q.param, q.factor / std::max(wo.z, kMinCosOut), lambda, out);
 }
 
-BrdfSample RglBrdf::sample(const Vec3& wi_in, Vec2 u) const {
+float RglBrdf::eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+                        std::span<float> f) const {
+  Pair p;
+  std::fill(f.begin(), f.end(), 0.f);
+  if (!pair_of(wi, wo, p)) return 0.f;
+  auto [s, vndf_pdf] = vndf_.invert(p.u_wm, p.param);
+  float factor;
+  if (factor_of(p.u_wi, p.u_wm, factor)) spectra(s, p.param, factor / std::max(wo.z, kMinCosOut), lambda, f);
+  return pdf_of(p, s, vndf_pdf);
+}
+
+BrdfSample RglBrdf::sample(const Vec3& wi, Vec2 u) const { return sample_eval(wi, u, {}, {}); }
+
+BrdfSample RglBrdf::sample_eval(const Vec3& wi_in, Vec2 u, std::span<const float> lambda,
+                                std::span<float> f) const {
   if (!(wi_in.z > 0.f) || !finite_dirs(wi_in, wi_in)) return {};
   Vec3 wi = wi_in;
   float sx, sy;
@@ -152,27 +191,24 @@ BrdfSample RglBrdf::sample(const Vec3& wi_in, Vec2 u) const {
   if (!(wo.z > 0.f)) return {};
   float pdf = vndf_pdf * lum_pdf / warp_jacobian(u_wm.x, sin_theta_m, d);
   if (!(pdf > 0.f) || !std::isfinite(pdf)) return {};
+  if (!lambda.empty()) {
+    // fr at wo from s, the table position the sample came from (eval() finds the same one,
+    // to rounding, by inverting the vndf warp at wo's half vector).
+    float factor;
+    Vec2 u_wi{rgl_theta_to_u(theta_i), rgl_phi_to_u(phi_i)};
+    if (factor_of(u_wi, u_wm, factor)) spectra(s, param, factor / std::max(wo.z, kMinCosOut), lambda, f);
+    else std::fill(f.begin(), f.end(), 0.f);
+  }
   wo.x = mulsign_neg(wo.x, sx);
   wo.y = mulsign_neg(wo.y, sy);
   return {wo, pdf};
 }
 
-float RglBrdf::pdf(const Vec3& wi_in, const Vec3& wo_in) const {
-  if (!(wi_in.z > 0.f && wo_in.z > 0.f) || !finite_dirs(wi_in, wo_in)) return 0.f;
-  Vec3 wi = wi_in, wo = wo_in;
-  float sx, sy;
-  mirror(wi, &wo, sx, sy);
-  Vec3 wm = normalize(wi + wo);
-  float theta_i = theta_of(wi), phi_i = std::atan2(wi.y, wi.x);
-  float theta_m = theta_of(wm), phi_m = std::atan2(wm.y, wm.x);
-  Vec2 u_wm{rgl_theta_to_u(theta_m), rgl_phi_to_u(isotropic_ ? phi_m - phi_i : phi_m)};
-  u_wm.y -= std::floor(u_wm.y);
-  float param[2] = {phi_i, theta_i};
-  auto [s, vndf_pdf] = vndf_.invert(u_wm, param);
-  float lum_pdf = luminance_.eval(s, param);
-  float sin_theta_m = std::sin(theta_m);  // powitacq: sqrt(1 − z²), imprecise near the pole
-  float pdf = vndf_pdf * lum_pdf / warp_jacobian(u_wm.x, sin_theta_m, dot(wi, wm));
-  return std::isfinite(pdf) && pdf > 0.f ? pdf : 0.f;
+float RglBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
+  Pair p;
+  if (!pair_of(wi, wo, p)) return 0.f;
+  auto [s, vndf_pdf] = vndf_.invert(p.u_wm, p.param);
+  return pdf_of(p, s, vndf_pdf);
 }
 
 BrdfPtr load_rgl(const std::string& path, const LoadOptions& options) {

@@ -33,6 +33,12 @@ class RglBrdf final : public Brdf {
   void eval_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const override;
   BrdfSample sample(const Vec3& wi, Vec2 u) const override;
   float pdf(const Vec3& wi, const Vec3& wo) const override;
+  /// One inversion of the vndf warp for both (eval() and pdf() each make one).
+  float eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+                 std::span<float> f) const override;
+  /// fr at the sampled direction from the sample's own table position: no inversion at all.
+  BrdfSample sample_eval(const Vec3& wi, Vec2 u, std::span<const float> lambda,
+                         std::span<float> f) const override;
 
   /// powitacq's value, fr·cosθo, at every held band (RGB: the three clipped channels).
   void eval_cos_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const;
@@ -49,8 +55,25 @@ class RglBrdf final : public Brdf {
     Vec2 sample;     ///< position in the data tables
     float factor;    ///< ndf(u_wm) / (4 σ(u_wi))
   };
+  /// A direction pair in the tables' terms: wi and the half vector mirrored into the file's
+  /// φi range, their angles and square positions.
+  struct Pair {
+    Vec3 wi, wm;
+    float param[2];  ///< (φi, θi)
+    Vec2 u_wi, u_wm;
+    float theta_m;
+  };
+  /// false if either direction is below the horizon or not finite.
+  bool pair_of(Vec3 wi, Vec3 wo, Pair& p) const;
   /// Everything eval needs that does not depend on the band; false if fr = 0.
   bool lookup(Vec3 wi, Vec3 wo, Lookup& q) const;
+  /// ndf(u_wm) / (4 σ(u_wi)); false if σ = 0 (then fr = 0).
+  bool factor_of(Vec2 u_wi, Vec2 u_wm, float& factor) const;
+  /// fr at lambda from a table position: values × scale (RGB: clipped, then upsampled).
+  void spectra(Vec2 sample, const float* param, float scale, std::span<const float> lambda,
+               std::span<float> out) const;
+  /// The solid-angle density of sample() from the vndf warp's density at the table position.
+  float pdf_of(const Pair& p, Vec2 sample, float vndf_pdf) const;
   /// Mirror wi (and wo) into the φi range the file covers (reduction 2, 4); returns the signs.
   void mirror(Vec3& wi, Vec3* wo, float& sx, float& sy) const;
 

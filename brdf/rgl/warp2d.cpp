@@ -43,6 +43,9 @@ Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
   size_t slices = 1;
   for (int d = D - 1; d >= 0; --d) {
     if (params_[d].empty()) fail("Warp2D: parameter ", d, " has no values");
+    for (size_t k = 1; k < params_[d].size(); ++k)
+      if (!(params_[d][k] >= params_[d][k - 1])) fail("Warp2D: parameter ", d, " values are not ascending");
+    index_[d] = IntervalIndex(params_[d]);
     param_step_[d] = params_[d].size() > 1 ? slices : 0;
     slices *= params_[d].size();
   }
@@ -99,7 +102,7 @@ typename Warp2D<D>::ParamPos Warp2D<D>::locate(const float* param) const {
       continue;
     }
     float x = param[d];
-    uint32_t i = find_interval(n, [&](uint32_t k) { return v[k] <= x; });
+    uint32_t i = index_[d].interval(x);
     float t = (x - v[i]) / (v[i + 1] - v[i]);
     t = t > 0.f ? std::min(t, 1.f) : 0.f;  // clamp to the ends (and NaN → the first value)
     pp.w1[d] = t;
@@ -203,18 +206,39 @@ void Warp2D<D>::eval_last_each(Vec2 pos, const float* param_first, size_t count,
   size_t off = size_t(iy) * width_ + ix;
   const bool several = params_[D - 1].size() > 1;
   float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
-  for (size_t k = 0; k < count; ++k) {
-    ParamPos pp = base;
-    if (several) {
-      uint32_t i;
-      float t;
-      bracket(k, i, t);
-      pp.w1[D - 1] = t;
-      pp.w0[D - 1] = 1.f - t;
-      pp.slice += param_step_[D - 1] * i;
+  // In chunks of up to 8 values of the last parameter: first every chunk's positions, and a
+  // prefetch of the two table rows of each of its 2^D slices, then the interpolation. A large
+  // table (a spectral file: 195 bands, 100 MB) misses the cache on nearly every one of these
+  // 2^(D+1)·count rows; requested together, the misses overlap instead of queuing behind the
+  // arithmetic of the values before them.
+  constexpr size_t kChunk = 8;
+  ParamPos pps[kChunk];
+  for (size_t k0 = 0; k0 < count; k0 += kChunk) {
+    const size_t m = std::min(kChunk, count - k0);
+    for (size_t j = 0; j < m; ++j) {
+      ParamPos& pp = pps[j];
+      pp = base;
+      if (several) {
+        uint32_t i;
+        float t;
+        bracket(k0 + j, i, t);
+        pp.w1[D - 1] = t;
+        pp.w0[D - 1] = 1.f - t;
+        pp.slice += param_step_[D - 1] * i;
+      }
+      for (uint32_t c = 0; c < (1u << D); ++c) {
+        size_t slice = pp.slice;
+        for (int d = 0; d < D; ++d)
+          if (c >> d & 1) slice += param_step_[d];
+        const float* row = data_.data() + slice * n + off;
+        __builtin_prefetch(row);
+        __builtin_prefetch(row + width_);
+      }
     }
-    auto [v00, v10, v01, v11] = corners(off, n, pp);
-    out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
+    for (size_t j = 0; j < m; ++j) {
+      auto [v00, v10, v01, v11] = corners(off, n, pps[j]);
+      out[k0 + j] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
+    }
   }
 }
 
@@ -224,10 +248,9 @@ void Warp2D<D>::eval_last(Vec2 pos, const float* param_first, std::span<const fl
   requires(D >= 1)
 {
   const std::vector<float>& v = params_[D - 1];
-  uint32_t nv = static_cast<uint32_t>(v.size());
   eval_last_each(pos, param_first, last.size(), out.data(), [&](size_t k, uint32_t& i, float& t) {
     float l = last[k];
-    i = find_interval(nv, [&](uint32_t j) { return v[j] <= l; });
+    i = index_[D - 1].interval(l);
     t = (l - v[i]) / (v[i + 1] - v[i]);
     t = t > 0.f ? std::min(t, 1.f) : 0.f;
   });

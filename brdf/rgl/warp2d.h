@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "brdf/util/interval_index.h"
 #include "brdf/vec.h"
 
 namespace facet {
@@ -107,6 +108,7 @@ class Warp2D {
   uint32_t width_ = 0, height_ = 0;
   float inv_patch_x_ = 0, inv_patch_y_ = 0, patch_x_ = 0, patch_y_ = 0;
   std::array<std::vector<float>, D> params_;
+  std::array<IntervalIndex, D> index_;  ///< O(1) find_interval over each parameter's values
   std::array<size_t, D> param_step_{};  ///< stride of each parameter, in slices (0 if size 1)
   std::vector<float> data_, marginal_cdf_, conditional_cdf_;
 };

@@ -153,7 +153,8 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
           out.has_cos_light = true;
         }
         if (wo.z > 0 && dot(wl, ng) > 0 && !is_black(le)) {
-          brdf.eval(wi, wo, lambda, f);
+          // MIS needs the BRDF's density of wo too: one call for both.
+          float brdf_pdf = mis ? brdf.eval_pdf(wi, wo, lambda, f) : (brdf.eval(wi, wo, lambda, f), 0.f);
           if (!is_black(f)) {
             // The shadow ray runs between the two offset points: from the surface point moved
             // off its surface, to the light point moved off the light towards it. (Its
@@ -172,7 +173,7 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
             ++out.rays;
             if (log_) log_->push_back({po, dir, tfar, true});
             if (tfar > 0 && !scene_.embree->occluded(po, dir, 0.f, tfar)) {
-              float w = mis ? power_heuristic(pdf_light, brdf.pdf(wi, wo)) : 1.f;
+              float w = mis ? power_heuristic(pdf_light, brdf_pdf) : 1.f;
               float c = wo.z * w / pdf_light;
               for (int k = 0; k < kWavelengths; ++k) out.radiance[k] += beta[k] * f[k] * le[k] * c;
             }
@@ -182,11 +183,10 @@ PathSample PathTracer::trace(const Vec3& origin, const Vec3& direction, const Sa
     }
 
     // Continue the path by sampling the BRDF.
-    BrdfSample bs = brdf.sample(wi, rng.uniform2());
+    BrdfSample bs = brdf.sample_eval(wi, rng.uniform2(), lambda, f);
     if (!(bs.pdf > 0) || !std::isfinite(bs.pdf) || bs.wo.z <= 0) break;
     Vec3 wo_world = frame.to_world(bs.wo);
     if (dot(wo_world, ng) <= 0) break;  // below the geometric surface: shading-normal leak
-    brdf.eval(wi, bs.wo, lambda, f);
     float c = bs.wo.z / bs.pdf;
     float max_beta = 0.f;
     for (int k = 0; k < kWavelengths; ++k) {

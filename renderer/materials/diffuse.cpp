@@ -45,4 +45,17 @@ float DiffuseBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
   return wi.z > 0 ? cosine_hemisphere_pdf(wo.z) : 0.f;
 }
 
+float DiffuseBrdf::eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
+                            std::span<float> f) const {
+  DiffuseBrdf::eval(wi, wo, lambda, f);
+  return DiffuseBrdf::pdf(wi, wo);
+}
+
+BrdfSample DiffuseBrdf::sample_eval(const Vec3& wi, Vec2 u, std::span<const float> lambda,
+                                    std::span<float> f) const {
+  BrdfSample s = DiffuseBrdf::sample(wi, u);
+  if (s.pdf > 0) DiffuseBrdf::eval(wi, s.wo, lambda, f);
+  return s;
+}
+
 }  // namespace facet::render

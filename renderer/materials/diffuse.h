@@ -19,6 +19,8 @@ class DiffuseBrdf final : public Brdf {
   void eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda, std::span<float> out) const override;
   BrdfSample sample(const Vec3& wi, Vec2 u) const override;
   float pdf(const Vec3& wi, const Vec3& wo) const override;
+  float eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda, std::span<float> f) const override;
+  BrdfSample sample_eval(const Vec3& wi, Vec2 u, std::span<const float> lambda, std::span<float> f) const override;
   bool two_sided() const override { return two_sided_; }
   float reflectance(float lambda) const;
 
