@@ -108,6 +108,7 @@ std::string run_batch_task(const BatchPlan& p, size_t i, int threads_in) {
       if (fs::exists(result) && part_problem(p, i).empty())
         return str("already done: ", p.part_stem(i), ".exr (samples ", p.parts[i].first_sample, "-",
                    p.parts[i].first_sample + p.parts[i].spp, ")");
+      render::require_image_io();  // a missing image module fails the task now, not after the render
       render::SceneOptions so;
       so.spp = int(p.parts[i].spp);
       so.output = p.part_stem(i);

@@ -94,4 +94,26 @@ TEST_CASE("image module: a missing module fails the render naming the path tried
                         Contains("No such file or directory"));
   CHECK(test::folder_entries(dir) == Strings{"scene.json"});
 }
+TEST_CASE("image module: a batch render task without the module fails naming the path, and writes no part", "[app]") {
+  std::string dir = test::scratch_dir("cli_image_module_batch");
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 4, "height": 4},
+  "integrator": {"spp": 2, "max_depth": 2},
+  "materials": {"m": {"type": "diffuse", "reflectance": 0.5}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}],
+  "environment": {"type": "studio"}
+})";
+  REQUIRE(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "plan"}, dir).status == 0);
+  const std::string missing = dir + "/no/libfacet_image_io.so";
+  auto r = test::run_facet({"batch", "task", "plan", "0"}, dir, {"FACET_IMAGE_IO_MODULE=" + missing});
+  CHECK(r.status == 1);
+  std::ifstream failed(dir + "/plan/results/0.failed");
+  REQUIRE(failed.good());
+  std::stringstream why;
+  why << failed.rdbuf();
+  CHECK_THAT(why.str(), Contains("cannot load facet's image module") && Contains(missing));
+  CHECK_FALSE(std::ifstream(dir + "/plan/parts/part-0.exr").good());
+  CHECK_FALSE(std::ifstream(dir + "/plan/results/0.json").good());
+}
 #endif  // FACET_IMAGE_IO_STATIC
