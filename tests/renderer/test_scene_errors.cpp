@@ -127,13 +127,17 @@ TEST_CASE("list_measured_materials resolves paths against the scene file") {
 TEST_CASE("the bundled scenes parse") {
   // Scenes whose materials are all available in every build (the Morpho scene needs a
   // measured file made by `facet measure`, see scenes/README.md).
-  for (const char* name : {"default.json", "furnace.json", "dense.json"}) {
+  for (const char* name : {"default.json", "furnace.json", "dense.json", "area_light.json"}) {
     INFO(name);
     Scene s = load_scene(test::source_dir() + "/scenes/" + name, test::overrides(1, 0, 8));
     CHECK(s.shapes.size() >= 1);
     CHECK(s.triangle_count() > 0);
     // The dense scene's bunny: 3,674 triangles × 4⁴, plus the ground's 2.
     if (std::string(name) == "dense.json") CHECK(s.triangle_count() == 3674u * 256u + 2u);
+    if (std::string(name) == "area_light.json") {  // lit by its disk light alone
+      CHECK(s.area_lights.size() == 1);
+      CHECK_FALSE(s.environment);
+    }
   }
   auto files = list_measured_materials(test::source_dir() + "/scenes/morpho.json");
   CHECK(files.size() == 1);
