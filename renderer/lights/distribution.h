@@ -51,7 +51,11 @@ class AliasTable {
   uint32_t sample(uint32_t bits, float u_coin) const { return sample(bins_.data(), uint32_t(bins_.size()), bits, u_coin); }
   static uint32_t sample(const Bin* bins, uint32_t n, uint32_t bits, float u_coin) {
     uint32_t i = uint32_t((uint64_t(bits) * n) >> 32);
-    return u_coin < bins[i].keep ? i : bins[i].alias;
+    // A select, not a branch: the coin is a fair one for half-kept bins, which a branch
+    // predictor gets wrong half of the time (it was a fifth of the environment sampler's cost).
+    const Bin b = bins[i];
+    const uint32_t keep = 0u - uint32_t(u_coin < b.keep);
+    return (i & keep) | (b.alias & ~keep);
   }
   /// The table of n ≥ 1 weights into bins[0, n) and their probabilities into prob[0, n);
   /// returns the sum of the (sanitised) weights, 0 if all were zero (then uniform).
