@@ -14,11 +14,6 @@ double Axis::to_x(double u) const {
   return lo + (double(hi) - lo) * s;
 }
 
-double Axis::to_u(double x) const {
-  double s = (x - lo) / (double(hi) - lo);
-  if (spacing == Spacing::Sqrt) return std::sqrt(std::max(0.0, s));
-  return s;
-}
 
 double Axis::node(int i) const {
   if (nodes == Nodes::Endpoints) return n <= 1 ? lo : to_x(double(i) / (n - 1));
@@ -40,35 +35,6 @@ double Axis::cell_width(int i) const {
   double a, b;
   cell_edges(i, a, b);
   return b - a;
-}
-
-Lerp Axis::lerp(float x) const {
-  Lerp r;
-  if (n <= 1 || !std::isfinite(x)) return r;
-  double c;  // continuous node coordinate
-  if (periodic) {
-    double period = double(hi) - lo;
-    double s = std::fmod(double(x) - lo, period);
-    if (s < 0) s += period;
-    c = s / period * n - 0.5;  // uniform only (validated)
-    if (c < 0) c += n;
-    int i0 = std::min(int(c), n - 1);
-    r.i0 = i0;
-    r.i1 = (i0 + 1) % n;
-    r.t = float(std::clamp(c - i0, 0.0, 1.0));
-    return r;
-  }
-  double u = to_u(std::clamp(double(x), double(lo), double(hi)));
-  c = nodes == Nodes::Endpoints ? u * (n - 1) : u * n - 0.5;
-  if (c <= 0) return r;
-  if (c >= n - 1) {
-    r.i0 = r.i1 = n - 1;
-    return r;
-  }
-  r.i0 = int(c);
-  r.i1 = r.i0 + 1;
-  r.t = float(c - r.i0);
-  return r;
 }
 
 std::string Axis::describe() const {

@@ -6,6 +6,8 @@
 // between nodes in the axis's own coordinate u; a periodic axis (φh, period hi − lo) wraps.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -42,6 +44,47 @@ struct Axis {
   double to_x(double u) const;
   double to_u(double x) const;
 };
+
+// Inline: called seven times per evaluation of the factored model; out of line, its small
+// struct result went through the stack and stalled on the store-to-load forwarding.
+inline double Axis::to_u(double x) const {
+  double s = (x - lo) / (double(hi) - lo);
+  if (spacing == Spacing::Sqrt) return std::sqrt(std::max(0.0, s));
+  return s;
+}
+
+inline Lerp Axis::lerp(float x) const {
+  Lerp r;
+  if (n <= 1 || !std::isfinite(x)) return r;
+  double c;  // continuous node coordinate
+  if (periodic) {
+    // x − lo reduced into [0, period): a floor, not std::fmod (exact but iterative, the
+    // costliest step of a lookup; the two differ by a rounding of x − lo in double).
+    double period = double(hi) - lo;
+    double s = double(x) - lo;
+    s -= period * std::floor(s / period);
+    if (s < 0) s += period;
+    if (s >= period) s -= period;
+    c = s / period * n - 0.5;  // uniform only (validated)
+    if (c < 0) c += n;
+    int i0 = std::min(int(c), n - 1);
+    r.i0 = i0;
+    r.i1 = (i0 + 1) % n;
+    r.t = float(std::clamp(c - i0, 0.0, 1.0));
+    return r;
+  }
+  double u = to_u(std::clamp(double(x), double(lo), double(hi)));
+  c = nodes == Nodes::Endpoints ? u * (n - 1) : u * n - 0.5;
+  if (c <= 0) return r;
+  if (c >= n - 1) {
+    r.i0 = r.i1 = n - 1;
+    return r;
+  }
+  r.i0 = int(c);
+  r.i1 = r.i0 + 1;
+  r.t = float(c - r.i0);
+  return r;
+}
 
 /// The 4-D grid: samples at the nodes of (θh, φh, θd, φd), flat index
 /// ((ih·nφh + jh)·nθd + id)·nφd + kd; plus the axes of the G table: elevation θ (g) and, for
