@@ -28,9 +28,13 @@
 // Loop-subdivided to 940,544 triangles, the size class of the paper's Buddha).
 //
 // pbrt-v4's figures, for the samples/s target (issue 12: facet >= 3x pbrt-v4; measured there,
-// not by this benchmark): unit sphere on a diffuse disk under a uniform D65 environment, 256²,
-// 64 spp, CPU, 2 threads, the same .bsdf files: pbrt-v4 0.29–0.31 M samples/s with the
-// anisotropic Morpho file, where facet rendered 0.63–0.77 M samples/s.
+// not by this benchmark, whose machines have no pbrt-v4): unit sphere on a diffuse disk under a
+// uniform D65 environment, 256², 64 spp, CPU, 2 threads, the same .bsdf files: pbrt-v4
+// 0.29–0.31 M samples/s with the anisotropic Morpho file, where facet then rendered 0.63–0.77 M
+// samples/s. bench/scenes/pbrt_sphere.json is that scene as described (its camera is ours):
+//   build/bin/bench_render --scene bench/scenes/pbrt_sphere.json --fbrdf out/morpho.fbrdf --spp 64
+// Compare facet's figures there before and after a change, on one machine, rather than with
+// pbrt-v4's recorded ones: the framing and the machine both move samples/s.
 //
 // Run from the repository root:
 //   build/bin/bench_render [--scene scenes/morpho.json] [--spp 16] [--threads 0] [--rays 2000000] [--repeat 3]
@@ -371,6 +375,17 @@ int main(int argc, char** argv) {
                   100 * f.ratio_replay, f.raw_random * 1e-6, f.raw_camera * 1e-6, f.peak_mb);
       if (f.nan_samples) std::printf("  (%llu NaN samples)\n", (unsigned long long)f.nan_samples);
     }
+    // Where a sample's time goes: its rays at bare Embree's rate, and the rest (shading,
+    // sampling, film) — what the % of raw leaves to the renderer's own code.
+    std::printf("\nper sample, in ns of one core (wall time x %d threads):\n", threads);
+    std::printf("%-44s %12s %12s %12s %14s\n", "material", "ns/sample", "Embree ns", "other ns", "other/Embree");
+    for (const Figures& f : figures) {
+      const double total = threads / f.samples_per_second * 1e9;
+      const double embree = threads * f.rays_per_sample / f.raw_replay * 1e9;
+      std::printf("%-44s %12.0f %12.0f %12.0f %13.2fx\n", f.label.c_str(), total, embree, total - embree,
+                  (total - embree) / embree);
+    }
+    std::printf("(>= 70%% of raw needs other/Embree <= 0.43)\n");
     std::printf("replayed rays per material: ");
     for (const Figures& f : figures)
       std::printf("%s%zu (%.0f%% shadow, %.0f%% hit or occluded)", &f == &figures[0] ? "" : "; ", f.replay_rays,
