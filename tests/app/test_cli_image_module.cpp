@@ -15,6 +15,9 @@ using namespace facet;
 using Catch::Contains;
 using Strings = std::vector<std::string>;
 
+// The sanitizer build links the module in (renderer/CMakeLists.txt says why): these cases are
+// about the loaded module and run in the Release build, where it is loaded.
+#ifndef FACET_IMAGE_IO_STATIC
 namespace {
 
 /// The libraries whose initialisers ran, from an LD_DEBUG=libs log ("calling init: PATH").
@@ -34,11 +37,20 @@ bool any_contains(const Strings& libs, const std::string& name) {
 
 const Strings kTrace{"LD_DEBUG=libs"};
 
+/// A 4×4 scene of one diffuse sphere, 2 spp (two parts for a batch render), as dir/scene.json.
+void write_tiny_scene(const std::string& dir) {
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 4, "height": 4},
+  "integrator": {"spp": 2, "max_depth": 2},
+  "materials": {"m": {"type": "diffuse", "reflectance": 0.5}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}],
+  "environment": {"type": "studio"}
+})";
+}
+
 }  // namespace
 
-// The sanitizer build links the module in (renderer/CMakeLists.txt says why): these two cases
-// are about the loaded module and run in the Release build, where it is loaded.
-#ifndef FACET_IMAGE_IO_STATIC
 TEST_CASE("image module: --help and info load neither it nor OpenImageIO, a render writing an EXR loads both", "[app]") {
   std::string dir = test::scratch_dir("cli_image_module");
   auto m = test::run_facet({"measure", "--model", "ggx_conductor", "--param", "alpha=0.3", "--preset", "small",
@@ -78,14 +90,7 @@ TEST_CASE("image module: --help and info load neither it nor OpenImageIO, a rend
 
 TEST_CASE("image module: a missing module fails the render naming the path tried, and writes nothing", "[app]") {
   std::string dir = test::scratch_dir("cli_image_module_missing");
-  std::ofstream(dir + "/scene.json") << R"({
-  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
-  "film": {"width": 4, "height": 4},
-  "integrator": {"spp": 1, "max_depth": 2},
-  "materials": {"m": {"type": "diffuse", "reflectance": 0.5}},
-  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}],
-  "environment": {"type": "studio"}
-})";
+  write_tiny_scene(dir);
   const std::string missing = dir + "/no/libfacet_image_io.so";
   auto r = test::run_facet({"render", "scene.json", "-o", "img", "--threads", "1"}, dir,
                            {"FACET_IMAGE_IO_MODULE=" + missing});
@@ -96,14 +101,7 @@ TEST_CASE("image module: a missing module fails the render naming the path tried
 }
 TEST_CASE("image module: a batch render task without the module fails naming the path, and writes no part", "[app]") {
   std::string dir = test::scratch_dir("cli_image_module_batch");
-  std::ofstream(dir + "/scene.json") << R"({
-  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
-  "film": {"width": 4, "height": 4},
-  "integrator": {"spp": 2, "max_depth": 2},
-  "materials": {"m": {"type": "diffuse", "reflectance": 0.5}},
-  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}],
-  "environment": {"type": "studio"}
-})";
+  write_tiny_scene(dir);
   REQUIRE(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "plan"}, dir).status == 0);
   const std::string missing = dir + "/no/libfacet_image_io.so";
   auto r = test::run_facet({"batch", "task", "plan", "0"}, dir, {"FACET_IMAGE_IO_MODULE=" + missing});
