@@ -292,6 +292,7 @@ void FactoredBrdf::build_sampler() {
 
 int FactoredBrdf::phi_cell(const Vec3& h) const {
   float phi = std::atan2(h.y, h.x);
+  if (!(phi == phi)) return 0;  // a NaN direction: any column (the float → int cast would be UB)
   phi += float(phi < 0) * (2 * kPi);
   int j = std::clamp(int(phi * (float(np_) / (2 * kPi))), 0, np_ - 1);
   // Settle the column against the edge directions the sampler draws between (rounding of

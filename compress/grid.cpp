@@ -69,6 +69,9 @@ void validate_grid(const GridSpec& g, const std::string& what) {
   // around it (period π/k), or it jumps at φh = ±π and ∫D cos (d_cos_integral) has no simple form.
   if (!g.phi_h.periodic) fail(what, ": grid axis phi_h must be periodic (the half vector's azimuth wraps)");
   double periods = 2 * kPiD / (double(g.phi_h.hi) - g.phi_h.lo);
+  if (!(periods <= 8192))  // k ≤ 4096: as many periods as an axis may have nodes
+    fail(what, ": grid axis phi_h has period ", g.phi_h.hi - g.phi_h.lo, " (range [", g.phi_h.lo, ", ", g.phi_h.hi,
+         "]), shorter than pi/4096");
   if (std::abs(periods - std::round(periods)) > 1e-4 * periods)
     fail(what, ": grid axis phi_h has period ", g.phi_h.hi - g.phi_h.lo, " (range [", g.phi_h.lo, ", ", g.phi_h.hi,
          "]), which does not divide 2 pi (", periods, " periods; expected pi/k for a whole k)");

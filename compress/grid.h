@@ -59,10 +59,14 @@ inline Lerp Axis::lerp(float x) const {
   double c;  // continuous node coordinate
   if (periodic) {
     // x − lo reduced into [0, period): a floor, not std::fmod (exact but iterative, the
-    // costliest step of a lookup; the two differ by a rounding of x − lo in double).
+    // costliest step of a lookup). While the quotient is below 2^30 the floor is exact and
+    // the product's rounding is below 1e-7 periods, which the two steps after it take out;
+    // beyond (a file's absurdly short period, found by fuzzing), fmod.
     double period = double(hi) - lo;
     double s = double(x) - lo;
-    s -= period * std::floor(s / period);
+    const double q = s / period;
+    if (std::abs(q) < 1073741824.0) s -= period * std::floor(q);
+    else s = std::fmod(s, period);
     if (s < 0) s += period;
     if (s >= period) s -= period;
     c = s / period * n - 0.5;  // uniform only (validated)
