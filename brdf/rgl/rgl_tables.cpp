@@ -86,7 +86,11 @@ void check_grid(const std::string& where, const char* name, const std::vector<fl
 
 int RglTables::reduction() const {
   if (isotropic()) return 1;
-  return static_cast<int>(std::rint(2.0 * kPiD / (double(phi_i.back()) - phi_i.front())));
+  // 0 for a span that is no whole fraction of the circle anywhere near 1, 2 or 4 (a corrupt
+  // file's tiny span would overflow the cast; found by fuzzing): check_rgl_tables refuses it.
+  const double r = 2.0 * kPiD / (double(phi_i.back()) - phi_i.front());
+  if (!(r >= 0.5 && r <= 64.0)) return 0;
+  return static_cast<int>(std::rint(r));
 }
 
 std::pair<uint32_t, uint32_t> rgl_band_range(const std::vector<float>& bands, float lambda_min,
