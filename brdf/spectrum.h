@@ -45,6 +45,9 @@ struct BandLerp {
   float t = 0;
 };
 BandLerp band_lerp(std::span<const float> bands, float lambda);
+class IntervalIndex;
+/// The same, its search in O(1) through an index built over `bands` (util/interval_index.h).
+BandLerp band_lerp(std::span<const float> bands, float lambda, const IntervalIndex& index);
 
 /// Nominal channel wavelengths of RGB data (the dominant wavelengths of the sRGB primaries):
 /// labels of the R, G, B bands (bands(), .fbrdf files), not where the spectrum is sampled.

@@ -193,21 +193,8 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
   }
   int last0 = -1, last1 = -1;
   float v0 = 0, v1 = 0;
-  const std::vector<float>& wl = model_.wavelengths;
-  const int nb = int(wl.size());
   for (size_t k = 0; k < lambda.size(); ++k) {
-    // band_lerp(wl, λ), its search in O(1).
-    BandLerp bl;
-    const float l = lambda[k];
-    if (nb > 1 && l > wl[0]) {
-      if (l >= wl[nb - 1]) {
-        bl.i0 = bl.i1 = nb - 1;
-      } else {
-        bl.i0 = int(band_index_.interval(l));
-        bl.i1 = bl.i0 + 1;
-        bl.t = std::clamp((l - wl[bl.i0]) / (wl[bl.i1] - wl[bl.i0]), 0.f, 1.f);
-      }
-    }
+    BandLerp bl = band_lerp(model_.wavelengths, lambda[k], band_index_);
     if (bl.i0 != last0) v0 = bl.i0 == last1 ? v1 : band(bl.i0);
     last0 = bl.i0;
     v1 = bl.i1 == bl.i0 ? v0 : band(bl.i1);
