@@ -8,7 +8,10 @@
 //     recorded again for each material: the rays depend on what the material scatters;
 //   - "random": origins on the surfaces, uniformly random directions (rtcIntersect1) — in an
 //     open scene most of them leave without a hit and cost Embree little;
-//   - camera rays alone (coherent primary rays).
+//   - camera rays alone (coherent primary rays);
+//   - the BRDF calls of the recorded paths (eval, eval_pdf, sample_eval with their arguments),
+//     replayed through the materials alone: the per-sample split of the time into Embree, the
+//     materials and the rest, and the ceiling that the materials' own cost puts on the % of raw.
 // The raw figures bracket each render (raw, render, raw) so that load on the machine affects
 // both alike, in --repeat rounds of which the median (by ratio) is reported.
 //
@@ -115,10 +118,70 @@ std::vector<TracedRay> make_camera_rays(const Scene& scene, size_t n) {
   return rays;
 }
 
+// One BRDF call of the path tracer, as recorded for the BRDF replay.
+struct BrdfCall {
+  enum Kind : uint8_t { Eval, EvalPdf, SampleEval };
+  const Brdf* brdf;
+  Kind kind;
+  Vec3 wi, wo;  ///< wo: the evaluated direction (Eval, EvalPdf)
+  Vec2 u;       ///< the sample's random numbers (SampleEval)
+  SampledSpectrum lambda;
+};
+
+// A material that forwards every call to the one it wraps and logs the calls the path tracer
+// makes per path vertex (eval, eval_pdf, sample_eval), so that they can be replayed through
+// the material alone: what the material costs the render, apart from Embree and the tracer.
+class RecordingBrdf final : public Brdf {
+ public:
+  RecordingBrdf(BrdfPtr inner, std::vector<BrdfCall>* log) : inner_(std::move(inner)), log_(log) {}
+  std::string describe() const override { return inner_->describe(); }
+  std::span<const float> bands() const override { return inner_->bands(); }
+  BandKind band_kind() const override { return inner_->band_kind(); }
+  void eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda, std::span<float> out) const override {
+    log(BrdfCall::Eval, wi, wo, {}, lambda);
+    inner_->eval(wi, wo, lambda, out);
+  }
+  void eval_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const override {
+    inner_->eval_bands(wi, wo, out);
+  }
+  BrdfSample sample(const Vec3& wi, Vec2 u) const override { return inner_->sample(wi, u); }
+  float pdf(const Vec3& wi, const Vec3& wo) const override { return inner_->pdf(wi, wo); }
+  float eval_pdf(const Vec3& wi, const Vec3& wo, std::span<const float> lambda, std::span<float> f) const override {
+    log(BrdfCall::EvalPdf, wi, wo, {}, lambda);
+    return inner_->eval_pdf(wi, wo, lambda, f);
+  }
+  BrdfSample sample_eval(const Vec3& wi, Vec2 u, std::span<const float> lambda, std::span<float> f) const override {
+    log(BrdfCall::SampleEval, wi, {}, u, lambda);
+    return inner_->sample_eval(wi, u, lambda, f);
+  }
+  bool has_data(const Vec3& wi, const Vec3& wo) const override { return inner_->has_data(wi, wo); }
+  bool two_sided() const override { return inner_->two_sided(); }
+  std::optional<float> ndf(const Vec3& h) const override { return inner_->ndf(h); }
+
+ private:
+  void log(BrdfCall::Kind kind, const Vec3& wi, const Vec3& wo, Vec2 u, std::span<const float> lambda) const {
+    if (!log_ || lambda.size() != size_t(kWavelengths)) return;
+    BrdfCall c{inner_.get(), kind, wi, wo, u, {}};
+    std::copy(lambda.begin(), lambda.end(), c.lambda.begin());
+    log_->push_back(c);
+  }
+  BrdfPtr inner_;
+  std::vector<BrdfCall>* log_;
+};
+
+// The renderer's own rays and BRDF calls.
+struct Recording {
+  std::vector<TracedRay> rays;
+  std::vector<BrdfCall> calls;
+  uint64_t samples = 0;
+};
+
 // The renderer's own rays: the path tracer run with a ray log over the whole image, tile by
 // tile, pixel by pixel, `spp` samples each — the order render() traces them in (per thread) —
 // with the same per-sample seeding. `spp` is chosen from a pilot so that about n rays result.
-std::vector<TracedRay> record_renderer_rays(const Scene& scene, size_t n, int tile_size) {
+// Every material is wrapped in a RecordingBrdf meanwhile, so the same paths log their BRDF
+// calls too; the scene's materials are restored before this returns.
+Recording record_renderer(Scene& scene, size_t n, int tile_size) {
   const int w = scene.film.width, h = scene.film.height;
   PinholeCamera camera(scene.camera, w, h);
   WavelengthSampler wavelengths(scene.film.lambda_min, scene.film.lambda_max);
@@ -135,9 +198,15 @@ std::vector<TracedRay> record_renderer_rays(const Scene& scene, size_t n, int ti
   for (uint64_t p = 0; p < uint64_t(w) * h; p += 7, ++pilot_samples) pilot_rays += sample(int(p % w), int(p / w), 0);
   double per_pixel = std::max(1.0, double(pilot_rays) / double(std::max<uint64_t>(1, pilot_samples)));
   int spp = std::max(1, int(std::lround(double(n) / (per_pixel * w * h))));
-  std::vector<TracedRay> log;
-  log.reserve(size_t(1.1 * per_pixel * w * h * spp) + 1024);
-  tracer.set_ray_log(&log);
+  Recording rec;
+  rec.rays.reserve(size_t(1.1 * per_pixel * w * h * spp) + 1024);
+  rec.calls.reserve(rec.rays.capacity());
+  std::vector<BrdfPtr> originals;
+  for (Material& m : scene.materials) {
+    originals.push_back(m.brdf);
+    if (m.brdf) m.brdf = std::make_shared<RecordingBrdf>(m.brdf, &rec.calls);
+  }
+  tracer.set_ray_log(&rec.rays);
   const int ts = std::max(1, tile_size), tiles_x = (w + ts - 1) / ts, tiles_y = (h + ts - 1) / ts;
   for (int tile = 0; tile < tiles_x * tiles_y; ++tile) {
     int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
@@ -146,7 +215,36 @@ std::vector<TracedRay> record_renderer_rays(const Scene& scene, size_t n, int ti
         for (int s = 0; s < spp; ++s) sample(x, y, s);
   }
   tracer.set_ray_log(nullptr);
-  return log;
+  for (size_t i = 0; i < scene.materials.size(); ++i) scene.materials[i].brdf = originals[i];
+  rec.samples = uint64_t(w) * h * uint64_t(spp);
+  return rec;
+}
+
+// The recorded BRDF calls replayed alone, in their order, in parallel over consecutive blocks
+// of 4096: calls per second of the materials with nothing else running between them.
+double brdf_calls_per_second(const std::vector<BrdfCall>& calls, int threads) {
+  std::atomic<uint64_t> keep{0};  // blocks whose results add up to > 0: every call's result is used
+  auto start = std::chrono::steady_clock::now();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, calls.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      SampledSpectrum f{};
+      float acc = 0;
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const BrdfCall& c = calls[i];
+        switch (c.kind) {
+          case BrdfCall::Eval: c.brdf->eval(c.wi, c.wo, c.lambda, f); break;
+          case BrdfCall::EvalPdf: acc += c.brdf->eval_pdf(c.wi, c.wo, c.lambda, f); break;
+          case BrdfCall::SampleEval: acc += c.brdf->sample_eval(c.wi, c.u, c.lambda, f).pdf; break;
+        }
+        acc += f[0];
+      }
+      keep += acc > 0;
+    });
+  });
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (keep.load() == 0 && !calls.empty()) std::printf("  (every replayed BRDF call returned zero)\n");
+  return double(calls.size()) / s;
 }
 
 // Bare Embree: one rtcIntersect1 or rtcOccluded1 per ray, every field set as the renderer
@@ -207,6 +305,7 @@ struct Figures {
   double raw_replay = 0, raw_random = 0, raw_camera = 0, ratio_replay = 0;
   double replay_shadow = 0, replay_hit = 0;
   size_t replay_rays = 0;
+  double brdf_calls_per_second = 0, brdf_calls_per_sample = 0, rays_per_recorded_sample = 0;
   uint64_t nan_samples = 0;
   double peak_mb = -1;  ///< −1: not measurable here
 };
@@ -234,7 +333,7 @@ std::string load_average() {
   return a + " " + b + " " + c;
 }
 
-Figures bench_material(const Scene& scene, const std::string& label, size_t nrays, int threads, int repeat,
+Figures bench_material(Scene& scene, const std::string& label, size_t nrays, int threads, int repeat,
                        const RenderOptions& ro) {
   Figures f;
   f.label = label;
@@ -242,7 +341,8 @@ Figures bench_material(const Scene& scene, const std::string& label, size_t nray
   // memory is that of loading the material and rendering with it.
   render::render(scene, ro);
   f.peak_mb = peak_rss_mb();
-  auto replay = record_renderer_rays(scene, nrays, ro.tile_size);
+  Recording rec = record_renderer(scene, nrays, ro.tile_size);
+  const std::vector<TracedRay>& replay = rec.rays;
   size_t shadow = 0;
   for (const auto& r : replay) shadow += r.shadow;
   auto random = make_random_rays(scene, nrays);
@@ -251,7 +351,7 @@ Figures bench_material(const Scene& scene, const std::string& label, size_t nray
   // uses the raw figures that bracket its render, and the median round is reported, so
   // that a burst of load from other jobs moves one round, not the figure.
   struct Round {
-    double replay, random, ratio;
+    double replay, random, ratio, brdf;
     RenderResult r;
   };
   std::vector<Round> rounds;
@@ -261,12 +361,13 @@ Figures bench_material(const Scene& scene, const std::string& label, size_t nray
     RenderResult rr = render::render(scene, ro);
     double random2 = raw_rays_per_second(scene, random, threads, nullptr);
     double replay2 = raw_rays_per_second(scene, replay, threads, nullptr);
+    double brdf = brdf_calls_per_second(rec.calls, threads);
     double rep = 0.5 * (replay1 + replay2), ran = 0.5 * (random1 + random2);
     std::printf("  %s, round %d: raw replay %.2f M rays/s, renderer %.2f M rays/s (%.0f%%), %.3f M samples/s\n",
                 label.c_str(), k + 1, rep * 1e-6, rr.rays_per_second * 1e-6, 100 * rr.rays_per_second / rep,
                 rr.samples_per_second * 1e-6);
     rr.image = rr.variance = rr.luminance_variance = rr.mask = rr.cos_view = rr.cos_light = Image();
-    rounds.push_back({rep, ran, rr.rays_per_second / rep, std::move(rr)});
+    rounds.push_back({rep, ran, rr.rays_per_second / rep, brdf, std::move(rr)});
   }
   std::sort(rounds.begin(), rounds.end(), [](const Round& a, const Round& b) { return a.ratio < b.ratio; });
   const Round& med = rounds[rounds.size() / 2];
@@ -276,6 +377,9 @@ Figures bench_material(const Scene& scene, const std::string& label, size_t nray
   f.raw_replay = med.replay;
   f.raw_random = med.random;
   f.ratio_replay = med.ratio;
+  f.brdf_calls_per_second = med.brdf;
+  f.brdf_calls_per_sample = double(rec.calls.size()) / double(std::max<uint64_t>(1, rec.samples));
+  f.rays_per_recorded_sample = double(rec.rays.size()) / double(std::max<uint64_t>(1, rec.samples));
   f.nan_samples = med.r.nan_samples;
   f.raw_camera = raw_rays_per_second(scene, make_camera_rays(scene, nrays), threads, nullptr);
   f.replay_rays = replay.size();
@@ -377,15 +481,24 @@ int main(int argc, char** argv) {
     }
     // Where a sample's time goes: its rays at bare Embree's rate, and the rest (shading,
     // sampling, film) — what the % of raw leaves to the renderer's own code.
-    std::printf("\nper sample, in ns of one core (wall time x %d threads):\n", threads);
-    std::printf("%-44s %12s %12s %12s %14s\n", "material", "ns/sample", "Embree ns", "other ns", "other/Embree");
+    std::printf("\nper sample, in ns of one core (wall time x %d threads): its rays at bare Embree's rate, its\n"
+                "BRDF calls (eval, eval_pdf, sample_eval, recorded with the rays) replayed alone, and the rest\n"
+                "(camera, wavelengths, frames, lights, film):\n", threads);
+    std::printf("%-44s %10s %10s %10s %10s %13s %14s\n", "material", "ns/sample", "Embree ns", "BRDF ns", "rest ns",
+                "other/Embree", "raw % ceiling");
     for (const Figures& f : figures) {
       const double total = threads / f.samples_per_second * 1e9;
       const double embree = threads * f.rays_per_sample / f.raw_replay * 1e9;
-      std::printf("%-44s %12.0f %12.0f %12.0f %13.2fx\n", f.label.c_str(), total, embree, total - embree,
-                  (total - embree) / embree);
+      const double brdf = f.brdf_calls_per_second > 0 ? threads * f.brdf_calls_per_sample / f.brdf_calls_per_second * 1e9 : 0;
+      std::printf("%-44s %10.0f %10.0f %10.0f %10.0f %12.2fx %13.0f%%\n", f.label.c_str(), total, embree, brdf,
+                  total - embree - brdf, (total - embree) / embree, 100 * embree / (embree + brdf));
     }
-    std::printf("(>= 70%% of raw needs other/Embree <= 0.43)\n");
+    std::printf("(>= 70%% of raw needs other/Embree <= 0.43; the ceiling is the %% of raw with the rest free,\n"
+                " the material's calls costing what they cost alone)\n");
+    std::printf("BRDF calls per sample: ");
+    for (const Figures& f : figures)
+      std::printf("%s%.2f (%.2f rays)", &f == &figures[0] ? "" : "; ", f.brdf_calls_per_sample, f.rays_per_recorded_sample);
+    std::printf("\n");
     std::printf("replayed rays per material: ");
     for (const Figures& f : figures)
       std::printf("%s%zu (%.0f%% shadow, %.0f%% hit or occluded)", &f == &figures[0] ? "" : "; ", f.replay_rays,
