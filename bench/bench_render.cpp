@@ -37,7 +37,10 @@
 // samples/s. bench/scenes/pbrt_sphere.json is that scene as described (its camera is ours):
 //   build/bin/bench_render --scene bench/scenes/pbrt_sphere.json --fbrdf out/morpho.fbrdf --spp 64
 // Compare facet's figures there before and after a change, on one machine, rather than with
-// pbrt-v4's recorded ones: the framing and the machine both move samples/s.
+// pbrt-v4's recorded ones: the framing and the machine both move samples/s. On one machine
+// (2026-12-17, 2 threads, alternating runs), the code the issue measured (f653f59) renders this
+// scene with the measured file at 1.50–1.70 M samples/s (median 1.62) and a0d509f at 1.64–1.83
+// (median 1.77): 1.09x, so about 2.2–2.9x pbrt-v4's recorded figure (1.09 x 0.63–0.77 / 0.29–0.31).
 //
 // Run from the repository root:
 //   build/bin/bench_render [--scene scenes/morpho.json] [--spp 16] [--threads 0] [--rays 2000000] [--repeat 3]
