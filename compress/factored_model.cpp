@@ -63,23 +63,33 @@ Vec3 raise_to_fit_domain(const Vec3& w) {
 }
 }  // namespace
 
+namespace {
+// theta_of (brdf/vec.h), 2·asin(|w − z|/2), with the polynomial asin.
+inline float theta_poly(const Vec3& w) {
+  float dx = w.x, dy = w.y, dz = w.z - 1.f;
+  return 2.f * asin01_poly(0.5f * std::sqrt(dx * dx + dy * dy + dz * dz));
+}
+}  // namespace
+
 bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup& l) {
   if (!(wi_in.z > 0) || !(wo_in.z > 0)) return false;
   Vec3 wi = raise_to_fit_domain(wi_in), wo = raise_to_fit_domain(wo_in);
   // θh, φh and θd of dirs_to_half_diff without its two rotations: θd is the angle between wi
   // and h, taken by the same robust 2·asin(|wi − h|/2). (φd: the grid's φd axis has one node.)
+  // The angles come from the polynomial asin and atan2 of brdf/util/fast_trig.h (a few float
+  // ulps, as libm's): libm's calls were a third of the lookup's time.
   Vec3 h = normalize(wi + wo);
   if (h.x == 0 && h.y == 0 && h.z == 0) h = {0, 0, 1};
   Vec3 dh = wi - h;
-  float theta_d = 2.f * std::asin(std::min(1.f, 0.5f * std::sqrt(dot(dh, dh))));
-  l.th = g.theta_h.lerp(theta_of(h));
-  l.ph = g.phi_h.lerp(std::atan2(h.y, h.x));
+  float theta_d = 2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh)));
+  l.th = g.theta_h.lerp(theta_poly(h));
+  l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
   l.td = g.theta_d.lerp(theta_d);
-  l.gi = g.g.lerp(theta_of(wi));
-  l.go = g.g.lerp(theta_of(wo));
+  l.gi = g.g.lerp(theta_poly(wi));
+  l.go = g.g.lerp(theta_poly(wo));
   if (g.g_phi.n > 1) {
-    l.gpi = g.g_phi.lerp(std::atan2(wi.y, wi.x));
-    l.gpo = g.g_phi.lerp(std::atan2(wo.y, wo.x));
+    l.gpi = g.g_phi.lerp(atan2_poly(wi.y, wi.x));
+    l.gpo = g.g_phi.lerp(atan2_poly(wo.y, wo.x));
   }
   l.inv_cc = 1.f / (std::max(wi.z, 1e-6f) * std::max(wo.z, 1e-6f));
   return true;
@@ -261,6 +271,7 @@ void FactoredBrdf::build_sampler() {
     col_cos_[j] = float(std::cos(j * dphi));
     col_sin_[j] = float(std::sin(j * dphi));
   }
+  row_index_ = IntervalIndex(sin2_edges_);
   cdf_.assign(cell_pdf_.size(), 1.f);
   if (!(total > 0) || !std::isfinite(total)) {
     w_diffuse_ = 1.f;  // no specular term: cosine sampling only
@@ -273,12 +284,17 @@ void FactoredBrdf::build_sampler() {
     cdf_[k] = float(acc);
   }
   cdf_.back() = 1.f;
+  // The cell a uniform x falls in, in O(1): with 0 put before the CDF, the interval holding x
+  // is the first cell whose CDF exceeds x (std::upper_bound's answer, exactly).
+  std::vector<float> with_zero(cdf_.size() + 1, 0.f);
+  std::copy(cdf_.begin(), cdf_.end(), with_zero.begin() + 1);
+  cell_index_ = IntervalIndex(with_zero);
   double wd = a_d + a_s > 0 ? a_d / (a_d + a_s) : 0.5;
   w_diffuse_ = float(std::clamp(wd, 0.05, 0.95));
 }
 
 int FactoredBrdf::phi_cell(const Vec3& h) const {
-  float phi = std::atan2(h.y, h.x);
+  float phi = atan2_poly(h.y, h.x);
   if (!(phi == phi)) return 0;  // a NaN direction: any column (the float → int cast would be UB)
   phi += float(phi < 0) * (2 * kPi);
   int j = std::clamp(int(phi * (float(np_) / (2 * kPi))), 0, np_ - 1);
@@ -294,8 +310,7 @@ float FactoredBrdf::pdf_h(const Vec3& h) const {
   if (!(h.z > 0) || w_diffuse_ >= 1.f) return 0.f;
   // The θ row from sin²θ (increasing on [0, π/2]) against the rows' sin² edges: no asin.
   float s2 = h.x * h.x + h.y * h.y;
-  int i = int(std::upper_bound(sin2_edges_.begin(), sin2_edges_.end(), s2) - sin2_edges_.begin()) - 1;
-  i = std::clamp(i, 0, nt_ - 1);
+  int i = std::clamp(int(row_index_.interval(s2)), 0, nt_ - 1);
   return cell_pdf_[size_t(i) * np_ + phi_cell(h)] * h.z * row_scale_[i];
 }
 
@@ -310,8 +325,7 @@ BrdfSample FactoredBrdf::sample(const Vec3& wi_in, Vec2 u) const {
     wo = sample_cosine_hemisphere(u);
   } else {
     float x = std::min((u.x - w_diffuse_) / (1 - w_diffuse_), 0.99999994f);
-    size_t k = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), x) - cdf_.begin());
-    k = std::min(k, cdf_.size() - 1);
+    size_t k = std::min(size_t(cell_index_.interval(x)), cdf_.size() - 1);
     while (k > 0 && cell_pdf_[k] == 0) --k;  // never land on an empty cell
     float lo = k ? cdf_[k - 1] : 0.f;
     float r = cell_pdf_[k] > 0 ? std::clamp((x - lo) / cell_pdf_[k], 0.f, 1.f) : 0.5f;

@@ -112,6 +112,8 @@ class FactoredBrdf final : public Brdf {
   std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the np_ + 1 column edges
   float w_diffuse_ = 1.f;
   IntervalIndex band_index_;  ///< over model_.wavelengths (spectral models)
+  IntervalIndex cell_index_;  ///< over (0, cdf_...): interval k is upper_bound(cdf_)'s cell k
+  IntervalIndex row_index_;   ///< over sin2_edges_: the θ row of a sin²θ
 };
 
 }  // namespace facet::compress

@@ -4,6 +4,7 @@
 // beyond both ends, NaN and infinities.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -56,4 +57,40 @@ TEST_CASE("IntervalIndex finds the interval the binary search finds", "[brdf]") 
   }
   // One value: the only interval there is.
   CHECK(IntervalIndex(std::vector<float>{1.f}).interval(5.f) == 0);
+}
+
+// The factored model's half-vector sampler (compress/factored_model.cpp) picks its cell with
+// an IntervalIndex over (0, cdf...): the interval holding x must be std::upper_bound's cell
+// (the first whose CDF exceeds x), capped at the last, for CDFs with runs of empty cells (flat
+// stretches, as a lobe's zero cells give) and one dominant cell.
+TEST_CASE("IntervalIndex over a CDF with 0 in front gives upper_bound's cell", "[brdf]") {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (int r = 0; r < 30; ++r) {
+    const int n = 2 + int(u(rng) * 3000);
+    std::vector<double> w(size_t(n), 0.0);
+    for (auto& x : w) x = u(rng) < 0.6f ? 0.0 : std::pow(double(u(rng)), 8.0);
+    w[size_t(u(rng) * float(n - 1))] += r % 3 == 0 ? 1e4 : 1.0;  // a peak
+    double total = 0;
+    for (double x : w) total += x;
+    std::vector<float> cdf(w.size());
+    double acc = 0;
+    for (size_t k = 0; k < w.size(); ++k) cdf[k] = float((acc += w[k]) / total);
+    cdf.back() = 1.f;
+    std::vector<float> with_zero(cdf.size() + 1, 0.f);
+    std::copy(cdf.begin(), cdf.end(), with_zero.begin() + 1);
+    IntervalIndex index(with_zero);
+    std::vector<float> queries{0.f, 0.99999994f};
+    for (float c : cdf) {
+      queries.push_back(c);
+      queries.push_back(std::nextafter(c, 0.f));
+      queries.push_back(std::min(0.99999994f, std::nextafter(c, 1.f)));
+    }
+    for (int i = 0; i < 5000; ++i) queries.push_back(std::min(0.99999994f, u(rng)));
+    for (float x : queries) {
+      size_t expected = std::min(size_t(std::upper_bound(cdf.begin(), cdf.end(), x) - cdf.begin()), cdf.size() - 1);
+      INFO(n << " cells, x = " << x);
+      REQUIRE(index.interval(x) == expected);
+    }
+  }
 }
