@@ -25,34 +25,10 @@ float SpectrumTable::operator()(float lambda) const {
   return (1 - b.t) * value_[b.i0] + b.t * value_[b.i1];
 }
 
-namespace {
-// band_lerp around its search: `below(λ)` is the largest i with bands[i] ≤ λ, for λ strictly
-// inside the bands.
-template <class Below>
-BandLerp band_lerp_with(std::span<const float> bands, float lambda, const Below& below) {
-  BandLerp r;
-  int n = static_cast<int>(bands.size());
-  if (n <= 1 || !(lambda > bands[0])) return r;  // also catches NaN
-  if (lambda >= bands[n - 1]) {
-    r.i0 = r.i1 = n - 1;
-    return r;
-  }
-  r.i0 = below(lambda);
-  r.i1 = r.i0 + 1;
-  r.t = (lambda - bands[r.i0]) / (bands[r.i1] - bands[r.i0]);
-  r.t = std::clamp(r.t, 0.f, 1.f);
-  return r;
-}
-}  // namespace
-
 BandLerp band_lerp(std::span<const float> bands, float lambda) {
-  return band_lerp_with(bands, lambda, [&](float l) {
+  return detail::band_lerp_with(bands, lambda, [&](float l) {
     return static_cast<int>(std::upper_bound(bands.begin(), bands.end(), l) - bands.begin()) - 1;
   });
-}
-
-BandLerp band_lerp(std::span<const float> bands, float lambda, const IntervalIndex& index) {
-  return band_lerp_with(bands, lambda, [&](float l) { return static_cast<int>(index.interval(l)); });
 }
 
 void rgb_basis(float lambda, float out[3]) {

@@ -17,9 +17,12 @@
 // sRGB red came back under D65 as (0.92, 0.10, −0.03), green as (0.14, 0.82, 0.12).
 #pragma once
 
+#include <algorithm>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "brdf/util/interval_index.h"
 
 namespace facet {
 
@@ -45,9 +48,32 @@ struct BandLerp {
   float t = 0;
 };
 BandLerp band_lerp(std::span<const float> bands, float lambda);
-class IntervalIndex;
+
+namespace detail {
+// band_lerp around its search: `below(λ)` is the largest i with bands[i] ≤ λ, for λ strictly
+// inside the bands.
+template <class Below>
+inline BandLerp band_lerp_with(std::span<const float> bands, float lambda, const Below& below) {
+  BandLerp r;
+  int n = static_cast<int>(bands.size());
+  if (n <= 1 || !(lambda > bands[0])) return r;  // also catches NaN
+  if (lambda >= bands[n - 1]) {
+    r.i0 = r.i1 = n - 1;
+    return r;
+  }
+  r.i0 = below(lambda);
+  r.i1 = r.i0 + 1;
+  r.t = (lambda - bands[r.i0]) / (bands[r.i1] - bands[r.i0]);
+  r.t = std::clamp(r.t, 0.f, 1.f);
+  return r;
+}
+}  // namespace detail
+
 /// The same, its search in O(1) through an index built over `bands` (util/interval_index.h).
-BandLerp band_lerp(std::span<const float> bands, float lambda, const IntervalIndex& index);
+/// Inline: the factored model calls it at each of the four wavelengths per evaluation.
+inline BandLerp band_lerp(std::span<const float> bands, float lambda, const IntervalIndex& index) {
+  return detail::band_lerp_with(bands, lambda, [&](float l) { return static_cast<int>(index.interval(l)); });
+}
 
 /// Nominal channel wavelengths of RGB data (the dominant wavelengths of the sRGB primaries):
 /// labels of the R, G, B bands (bands(), .fbrdf files), not where the spectrum is sampled.

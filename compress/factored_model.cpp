@@ -106,13 +106,18 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
 }
 }  // namespace
 
-float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
+namespace {
+// eval_tables, inline: FactoredBrdf::eval calls it for eight bands per evaluation.
+inline float eval_band(const BandTables& t, const GridSpec& g, const Lookup& l) {
   const int np = g.g_phi.n;
   const float gg = np == 1 ? lerp1(t.G, l.gi) * lerp1(t.G, l.go)
                            : lerp_d(t.G, np, l.gi, l.gpi) * lerp_d(t.G, np, l.go, l.gpo);
   float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) * gg * l.inv_cc;
   return std::min(t.rho_d + spec, t.fr_max);
 }
+}  // namespace
+
+float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) { return eval_band(t, g, l); }
 
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h) {
   return lerp_d(D, g.phi_h.n, g.theta_h.lerp(theta_h), g.phi_h.lerp(phi_h));
@@ -191,7 +196,7 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
     std::fill(out.begin(), out.end(), 0.f);
     return;
   }
-  auto band = [&](int b) { return eval_tables(model_.bands[size_t(b)], model_.grid, l); };
+  auto band = [&](int b) { return eval_band(model_.bands[size_t(b)], model_.grid, l); };
   if (model_.kind == BandKind::Rgb && model_.bands.size() == 3) {
     float c[3] = {band(0), band(1), band(2)};
     for (size_t k = 0; k < lambda.size(); ++k) {

@@ -73,7 +73,7 @@ inline Lerp Axis::lerp(float x) const {
     if (c < 0) c += n;
     int i0 = std::min(int(c), n - 1);
     r.i0 = i0;
-    r.i1 = (i0 + 1) % n;
+    r.i1 = i0 + 1 < n ? i0 + 1 : 0;  // (i0 + 1) mod n, without the integer division
     r.t = float(std::clamp(c - i0, 0.0, 1.0));
     return r;
   }
