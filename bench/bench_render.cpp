@@ -482,8 +482,8 @@ int main(int argc, char** argv) {
                   100 * f.ratio_replay, f.raw_random * 1e-6, f.raw_camera * 1e-6, f.peak_mb);
       if (f.nan_samples) std::printf("  (%llu NaN samples)\n", (unsigned long long)f.nan_samples);
     }
-    // Where a sample's time goes: its rays at bare Embree's rate, and the rest (shading,
-    // sampling, film) — what the % of raw leaves to the renderer's own code.
+    // Where a sample's time goes: its rays at bare Embree's rate, its BRDF calls as the replay
+    // times them, and the rest — what the % of raw leaves to the renderer's own code.
     std::printf("\nper sample, in ns of one core (wall time x %d threads): its rays at bare Embree's rate, its\n"
                 "BRDF calls (eval, eval_pdf, sample_eval, recorded with the rays) replayed alone, and the rest\n"
                 "(camera, wavelengths, frames, lights, film):\n", threads);

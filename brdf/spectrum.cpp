@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "brdf/util/error.h"
-#include "brdf/util/interval_index.h"
 
 namespace facet {
 

@@ -61,9 +61,7 @@ Vec3 raise_to_fit_domain(const Vec3& w) {
   float r = std::sqrt(w.x * w.x + w.y * w.y), s = std::sqrt(1 - kGrazingCos * kGrazingCos);
   return r > 0 ? Vec3{w.x * s / r, w.y * s / r, kGrazingCos} : Vec3{s, 0.f, kGrazingCos};
 }
-}  // namespace
 
-namespace {
 // theta_of (brdf/vec.h), 2·asin(|w − z|/2), with the polynomial asin.
 inline float theta_poly(const Vec3& w) {
   float dx = w.x, dy = w.y, dz = w.z - 1.f;
@@ -104,9 +102,7 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
   float b = (1 - ph.t) * D[th.i1 * nphi + ph.i0] + ph.t * D[th.i1 * nphi + ph.i1];
   return (1 - th.t) * a + th.t * b;
 }
-}  // namespace
 
-namespace {
 // eval_tables, inline: FactoredBrdf::eval calls it for eight bands per evaluation.
 inline float eval_band(const BandTables& t, const GridSpec& g, const Lookup& l) {
   const int np = g.g_phi.n;
