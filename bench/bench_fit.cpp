@@ -18,6 +18,8 @@
 //          (synthetic: N bands instead of 195)
 //          --grid TH,PH,TD,PD,G[,GPHI] --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1 --chains N
 //          --wi-exp Q (wI^Q) --wc-p P
+//          --lobes K --rounds R --round-sweeps S (every preset: K lobes, R back-fitting rounds of S sweeps)
+//          --f-phi 0|1 (every preset: F of θd, or of θd and φd)
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
@@ -66,6 +68,8 @@ struct Args {
   std::vector<int> grid;
   int bands = 195;
   int sqrt_th = -1, sweeps = -1, rank = -1, warm = -1, chains = -1;
+  int lobes = 0, rounds = -1, round_sweeps = -1;  // every preset: its lobes and back-fitting
+  int f_phi = -1;                                  // every preset: F of (θd, φd) (1) or θd (0)
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
@@ -228,6 +232,18 @@ std::string run_one(const Args& a, const std::string& preset) {
     if (a.wc_p >= 0) fo.weights.p = a.wc_p;
     if (a.rank >= 0) o.max_rank = a.rank;
     o.grid = &grid;
+    o.fitter = &fo;
+  }
+  if (a.f_phi >= 0) {
+    if (!o.grid) grid = p.grid;
+    grid.f_phi.n = a.f_phi == 1 ? grid.phi_d.n : 1;
+    o.grid = &grid;
+  }
+  if (a.lobes > 0 || a.rounds >= 0 || a.round_sweeps > 0 || a.chains > 0) {
+    if (a.chains > 0) fo.chains = a.chains;
+    if (a.lobes > 0) fo.lobes = a.lobes;
+    if (a.rounds >= 0) fo.lobe_rounds = a.rounds;
+    if (a.round_sweeps > 0) fo.lobe_round_sweeps = a.round_sweeps;
     o.fitter = &fo;
   }
   compress::FitResult r = compress::fit_brdf(*brdf, o);
@@ -482,6 +498,10 @@ int main(int argc, char** argv) {
     else if (s == "--rank") a.rank = std::stoi(next());
     else if (s == "--warm") a.warm = std::stoi(next());
     else if (s == "--chains") a.chains = std::stoi(next());
+    else if (s == "--lobes") a.lobes = std::stoi(next());
+    else if (s == "--f-phi") a.f_phi = std::stoi(next());
+    else if (s == "--rounds") a.rounds = std::stoi(next());
+    else if (s == "--round-sweeps") a.round_sweeps = std::stoi(next());
     else if (s == "--wi-exp") a.wi_exp = std::stod(next());
     else if (s[0] != '-' && a.file.empty()) a.file = s;
     else {

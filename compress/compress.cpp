@@ -47,199 +47,291 @@ std::vector<float> select_bands(std::span<const float> all, float lo, float hi) 
   return out;
 }
 
-FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
-  auto t0 = Clock::now();
-  double cpu0 = process_cpu_seconds();
+namespace {
+
+// The preset with the options' overrides.
+Preset preset_for(const FitOptions& opt) {
   Preset preset = make_preset(opt.preset);
   if (opt.grid) preset.grid = *opt.grid;
   if (opt.fitter) preset.fitter = *opt.fitter;
   if (opt.max_rank >= 0) preset.max_rank = opt.max_rank;
   if (opt.g_max_rank >= 0) preset.g_max_rank = opt.g_max_rank;
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
+  if (opt.lobes > 0) preset.fitter.lobes = opt.lobes;
   preset.fitter.progress = opt.progress;
+  return preset;
+}
+
+std::string input_label(const FitOptions& opt) { return opt.input_name.empty() ? "fit" : opt.input_name; }
+
+// The wavelengths to fit: the input's own bands (all of them, or those the range selects plus
+// a neighbour each side), or for a model without bands the ones asked for (550 nm by default).
+// `native`: all of the input's own bands.
+std::vector<float> bands_to_fit(const Brdf& brdf, const FitOptions& opt, bool& native) {
+  auto own = brdf.bands();
+  native = false;
+  if (own.empty()) return opt.wavelengths.empty() ? std::vector<float>{550.f} : opt.wavelengths;
+  if (brdf.band_kind() == BandKind::Rgb) {
+    native = true;
+    return {own.begin(), own.end()};
+  }
+  if (opt.lambda_min > own.back() || opt.lambda_max < own.front())
+    fail(input_label(opt), ": the wavelength range [", opt.lambda_min, ", ", opt.lambda_max,
+         "] nm lies outside the data's bands (", own.front(), " - ", own.back(), " nm)");
+  std::vector<float> l = select_bands(own, opt.lambda_min, opt.lambda_max);
+  native = l.size() == own.size();
+  return l;
+}
+
+// The input on the preset's grid; refuses an input with nothing valid to fit.
+Resampled resample_input(const Brdf& brdf, const Preset& preset, const FitOptions& opt) {
+  bool native;
+  std::vector<float> lambdas = bands_to_fit(brdf, opt, native);
+  // Checks the model would make only after the fit, made before it.
+  validate_bands(native ? brdf.band_kind() : BandKind::Spectral, lambdas, input_label(opt));
+  Resampled data = resample(brdf, preset.grid, native ? std::span<const float>() : std::span<const float>(lambdas),
+                            opt.progress);
+  if (native) data.kind = brdf.band_kind();
+  if (std::none_of(data.values.begin(), data.values.end(), [](float v) { return !std::isnan(v); }))
+    fail(input_label(opt), ": no valid data to fit: every value on the fit grid is ",
+         data.no_data == data.samples.size() ? "a no-data cell" : "masked (no data, NaN, Inf, negative or huge)");
+  return data;
+}
+
+using LobeTables = std::vector<std::vector<BandTables>>;  // [band][lobe]
+
+LobeTables lobe_tables(const std::vector<BandFit>& fits) {
+  LobeTables t;
+  for (const auto& f : fits) t.push_back(f.lobes());
+  return t;
+}
+
+// A re-fit after a basis projection: every lobe's F, ρs (and ρd, and G unless frozen) again,
+// with D (and G) frozen at the projected tables; the traces continue the first fit's clock.
+void refit_frozen(const Resampled& data, const Preset& preset, bool freeze_g, LobeTables& tables,
+                  std::vector<BandFit>& fits) {
+  FitterOptions fo = preset.fitter;
+  fo.freeze_d = true;
+  fo.freeze_g = freeze_g;
+  fo.warm_start = false;
+  fo.max_sweeps = preset.refit_sweeps;
+  fo.lobe_round_sweeps = preset.refit_sweeps;
+  fo.lobe_rounds = 1;
+  std::vector<BandFit> refits = fit_bands(data, fo, &tables);
+  for (size_t b = 0; b < fits.size(); ++b) {
+    const double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
+    for (auto& p : refits[b].trace) p.seconds += t_end;
+    refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+    std::vector<BandTables> lobes = refits[b].lobes();
+    for (size_t k = 0; k < lobes.size(); ++k) {
+      lobes[k].D = tables[b][k].D;  // frozen: exactly the projection
+      if (freeze_g) lobes[k].G = tables[b][k].G;
+    }
+    tables[b] = lobes;
+    refits[b].sweeps += fits[b].sweeps;
+    fits[b] = std::move(refits[b]);
+  }
+}
+
+// Spectral bases (spectral_basis.h), each lobe its own: D's, then the other blocks re-fitted
+// with D frozen; G's (for a G of elevation and azimuth), rebuilt in the fit's shape, then F, ρs,
+// ρd re-fitted with D and G frozen.
+std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& preset, LobeTables& tables,
+                                          std::vector<BandFit>& fits) {
+  const size_t nb = tables.size(), K = tables.empty() ? 0 : tables[0].size();
+  std::vector<LobeBases> bases(K);
+  if (nb < 2) return bases;
+  const bool half = preset.precision == Precision::F16;
+  auto lobe_column = [&](size_t k, bool g) {
+    std::vector<std::vector<float>> col;
+    for (const auto& band : tables) col.push_back(g ? band[k].G : band[k].D);
+    return col;
+  };
+  if (preset.max_rank > 0) {
+    for (size_t k = 0; k < K; ++k) {
+      bases[k].d = fit_table_basis(lobe_column(k, false), preset.max_rank, preset.rank_tol, half);
+      for (size_t b = 0; b < nb; ++b) tables[b][k].D = reconstruct_d(bases[k].d, b);
+    }
+    if (preset.refit_after_basis) refit_frozen(data, preset, false, tables, fits);
+  }
+  if (preset.g_max_rank > 0 && preset.grid.g_phi.n > 1) {
+    for (size_t k = 0; k < K; ++k) {
+      bases[k].g = fit_table_basis(lobe_column(k, true), preset.g_max_rank, preset.g_rank_tol, half);
+      for (size_t b = 0; b < nb; ++b) {
+        tables[b][k].G = reconstruct_d(bases[k].g, b);
+        project_g_shape(tables[b][k].G, preset.grid);
+      }
+    }
+    refit_frozen(data, preset, true, tables, fits);
+  }
+  return bases;
+}
+
+// The tables as an f16 file stores them (those not held by a basis, whose rows are rounded
+// when it is fitted).
+void quantise_tables(LobeTables& tables, const std::vector<LobeBases>& bases) {
+  for (auto& band : tables)
+    for (size_t k = 0; k < band.size(); ++k) {
+      quantise_half(band[k].F);
+      if (bases[k].g.rank == 0) quantise_half(band[k].G);
+      if (bases[k].d.rank == 0) quantise_half(band[k].D);
+    }
+}
+
+FactoredModel assemble_model(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
+                             const LobeTables& tables) {
+  FactoredModel m;
+  m.grid = preset.grid;
+  m.wavelengths = data.wavelengths;
+  m.kind = data.kind;
+  m.two_sided = brdf.two_sided();
+  const size_t K = tables.empty() ? 1 : tables[0].size();
+  m.extra_lobes.assign(K - 1, {});
+  for (const auto& band : tables) {
+    m.bands.push_back(band[0]);
+    for (size_t k = 1; k < K; ++k) m.extra_lobes[k - 1].push_back(band[k]);
+  }
+  m.source = opt.input_name.empty() ? brdf.describe() : opt.input_name;
+  return m;
+}
+
+// The report's description of the fit: input, preset, grid, bases, and per band its fit.
+void report_fit(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
+                const FitResult& res, int threads, FitReport& rep) {
+  rep.input = opt.input_name.empty() ? "(analytic)" : opt.input_name;
+  rep.input_description = brdf.describe();
+  rep.preset = preset.name;
+  rep.preset_summary = preset.summary;
+  rep.grid = preset.grid.describe();
+  rep.precision = preset.precision == Precision::F16 ? "f16" : "f32";
+  const DBasis& d0 = res.bases[0].d;
+  const DBasis& g0 = res.bases[0].g;
+  rep.rank = d0.rank;
+  rep.rank_energy = d0.rank ? d0.energy_fraction : 1.0;
+  rep.rank_residual = d0.rank ? d0.max_residual : 0.0;
+  rep.g_rank = g0.rank;
+  rep.g_rank_residual = g0.rank ? g0.max_residual : 0.0;
+  rep.lobes = int(res.model.lobes());
+  rep.lobe_ranks.clear();
+  for (const auto& lb : res.bases) rep.lobe_ranks.push_back({lb.d.rank, lb.g.rank});
+  rep.grid_nodes = data.samples.grid_nodes;
+  rep.fitted_samples = data.samples.size();
+  rep.geometry = data.samples.geometry;
+  rep.threads = threads;
+  rep.no_data_nodes = data.no_data;
+  for (size_t b = 0; b < res.fits.size(); ++b) {
+    const BandFit& f = res.fits[b];
+    BandReport br;
+    br.wavelength = data.wavelengths[b];
+    br.E = f.E;
+    br.E_rel = f.E_data > 0 ? f.E / f.E_data : 0.0;
+    br.rho_bar = f.rho_bar;
+    br.sweeps = f.sweeps;
+    br.g_rejected = f.g_rejected;
+    br.converged = f.converged;
+    br.valid = f.valid;
+    br.masked = data.masked[b];
+    br.trace = f.trace;
+    rep.values += data.masked[b];
+    rep.bands.push_back(std::move(br));
+  }
+}
+
+// The ratio's input size, like for like: the bytes of the file that hold the bands fitted.
+void report_input_size(const FitOptions& opt, const Resampled& data, size_t nb, FitReport& rep) {
+  if (!opt.input_file.empty()) {
+    rep.input_kind = InputKind::File;
+    rep.input_file_bytes = std::filesystem::file_size(opt.input_file);
+    rep.input_bytes = measured_bytes(opt.input_file, nb);
+  } else if (opt.input_bytes > 0) {
+    rep.input_kind = InputKind::Given;
+    rep.input_bytes = rep.input_file_bytes = opt.input_bytes;
+  } else {
+    rep.input_kind = InputKind::Resampled;
+    rep.input_bytes = rep.input_file_bytes = uint64_t(data.values.size()) * 4;
+  }
+}
+
+// The largest valid value of each band in the data fitted (the bound's reference).
+std::vector<float> data_maxima(const Resampled& data) {
+  std::vector<float> mx(data.wavelengths.size(), 0.f);
+  for (size_t b = 0; b < mx.size(); ++b) {
+    const float* v = data.band(b);
+    for (size_t j = 0; j < data.samples.size(); ++j)
+      if (v[j] > mx[b]) mx[b] = v[j];  // NaN (masked) compares false
+  }
+  return mx;
+}
+
+// The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
+// near-mirror grazing set, against the largest value of the data on the grid and wherever the
+// reference was evaluated inside the fit's domain; then the file's clamp at kFitBoundFactor
+// times it (a safety net for the extrapolation at grazing pairs that carry no weight in the
+// fit: the report says how often it engaged), and the errors on the validation pairs.
+void check_and_measure(const Brdf& brdf, const FitOptions& opt, std::vector<float> data_max, FitResult& res) {
+  FitReport& rep = res.report;
+  const size_t nb = res.model.bands.size();
+  ValidationSet vs;
+  SampledValues vs_ref;
+  if (opt.validation_pairs > 0) {
+    vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
+    ValidationSet gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
+    vs_ref = sample_values(brdf, res.model.wavelengths, vs);
+    std::vector<float> mv = reference_max(vs_ref, vs),
+                       mg = reference_max(sample_values(brdf, res.model.wavelengths, gs), gs);
+    for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], mv[b], mg[b]});
+    BoundCheck a = check_bound(*res.brdf, data_max, vs);
+    BoundCheck g = check_bound(*res.brdf, data_max, gs);
+    rep.bound = a.max_ratio >= g.max_ratio ? a : g;
+    rep.bound.over = a.over + g.over;
+    rep.bound_checked = true;
+  }
+  for (size_t b = 0; b < nb; ++b) {
+    rep.bands[b].data_max = data_max[b];
+    if (data_max[b] > 0) res.model.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
+  }
+  res.brdf = std::make_shared<FactoredBrdf>(res.model);
+  if (opt.validation_pairs > 0) {
+    rep.validation_pairs = vs.size();
+    rep.errors = brdf_errors(vs_ref, *res.brdf, res.model.wavelengths, vs);
+    for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
+  }
+}
+
+}  // namespace
+
+FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
+  auto t0 = Clock::now();
+  double cpu0 = process_cpu_seconds();
+  Preset preset = preset_for(opt);
   int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   if (!(opt.lambda_min <= opt.lambda_max)) fail("fit: lambda_min ", opt.lambda_min, " > lambda_max ", opt.lambda_max);
-
   FitResult res;
   FitReport& rep = res.report;
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    // Which bands.
-    std::vector<float> lambdas;
-    auto native = brdf.bands();
-    bool use_native = false;
-    if (!native.empty()) {
-      if (brdf.band_kind() == BandKind::Spectral &&
-          (opt.lambda_min > native.back() || opt.lambda_max < native.front()))
-        fail(opt.input_name.empty() ? "fit" : opt.input_name, ": the wavelength range [", opt.lambda_min, ", ",
-             opt.lambda_max, "] nm lies outside the data's bands (", native.front(), " - ", native.back(), " nm)");
-      lambdas = brdf.band_kind() == BandKind::Rgb ? std::vector<float>(native.begin(), native.end())
-                                                  : select_bands(native, opt.lambda_min, opt.lambda_max);
-      use_native = lambdas.size() == native.size();
-    } else if (!opt.wavelengths.empty()) {
-      lambdas = opt.wavelengths;
-    } else {
-      lambdas = {550.f};
-    }
-    // Checks the model would make only after the fit, made before it.
-    validate_bands(use_native ? brdf.band_kind() : BandKind::Spectral, lambdas,
-                   opt.input_name.empty() ? "fit" : opt.input_name);
-    Resampled data = resample(brdf, preset.grid, use_native ? std::span<const float>() : std::span<const float>(lambdas),
-                              opt.progress);
-    if (use_native) data.kind = brdf.band_kind();
-    if (std::none_of(data.values.begin(), data.values.end(), [](float v) { return !std::isnan(v); }))
-      fail(opt.input_name.empty() ? "fit" : opt.input_name, ": no valid data to fit: every value on the fit grid is ",
-           data.no_data == data.samples.size() ? "a no-data cell" : "masked (no data, NaN, Inf, negative or huge)");
+    Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
     auto tf = Clock::now();
-    std::vector<BandFit> fits = fit_bands(data, preset.fitter);
+    res.fits = fit_bands(data, preset.fitter);
     rep.fit_seconds = since(tf);
-    size_t nb = fits.size();
-    std::vector<BandTables> tables(nb);
-    for (size_t b = 0; b < nb; ++b) tables[b] = fits[b].tables;
-    // A re-fit after a basis projection, with D (and G) frozen at the projected tables; one
-    // trace per band: the re-fit's clock continues where the first fit's ended.
-    auto refit = [&](bool freeze_g) {
-      FitterOptions fo = preset.fitter;
-      fo.freeze_d = true;
-      fo.freeze_g = freeze_g;
-      fo.warm_start = false;
-      fo.max_sweeps = preset.refit_sweeps;
-      std::vector<BandFit> refits = fit_bands(data, fo, &tables);
-      for (size_t b = 0; b < nb; ++b) {
-        double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-        for (auto& p : refits[b].trace) p.seconds += t_end;
-        refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
-        refits[b].tables.D = tables[b].D;
-        if (freeze_g) refits[b].tables.G = tables[b].G;
-        tables[b] = refits[b].tables;
-        refits[b].sweeps += fits[b].sweeps;
-        fits[b] = std::move(refits[b]);
-      }
-    };
-    // Spectral basis for D, then the other blocks re-fitted with D frozen.
     auto tb = Clock::now();
-    if (preset.max_rank > 0 && nb > 1) {
-      res.basis = fit_d_basis(tables, preset.max_rank, preset.rank_tol, preset.precision == Precision::F16);
-      for (size_t b = 0; b < nb; ++b) tables[b].D = reconstruct_d(res.basis, b);
-      if (preset.refit_after_basis) refit(false);
-    }
-    // Spectral basis for G (a G of elevation and azimuth), rebuilt in the fit's shape, then F,
-    // ρs, ρd re-fitted with D and G frozen.
-    if (preset.g_max_rank > 0 && nb > 1 && preset.grid.g_phi.n > 1) {
-      std::vector<std::vector<float>> gs;
-      for (const auto& t : tables) gs.push_back(t.G);
-      res.g_basis = fit_table_basis(gs, preset.g_max_rank, preset.g_rank_tol, preset.precision == Precision::F16);
-      for (size_t b = 0; b < nb; ++b) {
-        tables[b].G = reconstruct_d(res.g_basis, b);
-        project_g_shape(tables[b].G, preset.grid);
-      }
-      refit(true);
-    }
+    LobeTables tables = lobe_tables(res.fits);
+    res.bases = fit_spectral_bases(data, preset, tables, res.fits);
     res.precision = preset.precision;
-    if (preset.precision == Precision::F16)
-      for (auto& t : tables) {
-        quantise_half(t.F);
-        if (res.g_basis.rank == 0) quantise_half(t.G);
-        if (res.basis.rank == 0) quantise_half(t.D);
-      }
+    if (preset.precision == Precision::F16) quantise_tables(tables, res.bases);
     rep.basis_seconds = since(tb);
-    res.model.grid = preset.grid;
-    res.model.wavelengths = data.wavelengths;
-    res.model.kind = data.kind;
-    res.model.two_sided = brdf.two_sided();
-    res.model.bands = std::move(tables);
-    res.model.source = opt.input_name.empty() ? brdf.describe() : opt.input_name;
+    res.model = assemble_model(brdf, data, preset, opt, tables);
     res.brdf = std::make_shared<FactoredBrdf>(res.model);
-
-    // Report.
-    rep.input = opt.input_name.empty() ? "(analytic)" : opt.input_name;
-    rep.input_description = brdf.describe();
-    rep.preset = preset.name;
-    rep.preset_summary = preset.summary;
-    rep.grid = preset.grid.describe();
-    rep.precision = preset.precision == Precision::F16 ? "f16" : "f32";
-    rep.rank = res.basis.rank;
-    rep.rank_energy = res.basis.rank ? res.basis.energy_fraction : 1.0;
-    rep.rank_residual = res.basis.rank ? res.basis.max_residual : 0.0;
-    rep.g_rank = res.g_basis.rank;
-    rep.g_rank_residual = res.g_basis.rank ? res.g_basis.max_residual : 0.0;
-    rep.grid_nodes = data.samples.grid_nodes;
-    rep.fitted_samples = data.samples.size();
-    rep.geometry = data.samples.geometry;
-    rep.threads = threads;
-    // The largest valid value of each band in the data fitted (the bound's reference).
-    std::vector<float> data_max(nb, 0.f);
-    for (size_t b = 0; b < nb; ++b) {
-      const float* v = data.band(b);
-      for (size_t j = 0; j < data.samples.size(); ++j)
-        if (v[j] > data_max[b]) data_max[b] = v[j];  // NaN (masked) compares false
-    }
-    rep.no_data_nodes = data.no_data;
-    for (size_t b = 0; b < nb; ++b) {
-      BandReport br;
-      br.data_max = data_max[b];
-      br.wavelength = data.wavelengths[b];
-      br.E = fits[b].E;
-      br.E_rel = fits[b].E_data > 0 ? fits[b].E / fits[b].E_data : 0.0;
-      br.rho_bar = fits[b].rho_bar;
-      br.sweeps = fits[b].sweeps;
-      br.g_rejected = fits[b].g_rejected;
-      br.converged = fits[b].converged;
-      br.valid = fits[b].valid;
-      br.masked = data.masked[b];
-      br.trace = fits[b].trace;
-      rep.values += data.masked[b];
-      rep.bands.push_back(std::move(br));
-    }
-    if (!opt.input_file.empty()) {
-      // Like for like: the bytes of the file that hold the bands fitted.
-      rep.input_kind = InputKind::File;
-      rep.input_file_bytes = std::filesystem::file_size(opt.input_file);
-      rep.input_bytes = measured_bytes(opt.input_file, nb);
-    } else if (opt.input_bytes > 0) {
-      rep.input_kind = InputKind::Given;
-      rep.input_bytes = rep.input_file_bytes = opt.input_bytes;
-    } else {
-      rep.input_kind = InputKind::Resampled;
-      rep.input_bytes = rep.input_file_bytes = uint64_t(data.values.size()) * 4;
-    }
-    res.fits = std::move(fits);
+    report_fit(brdf, data, preset, opt, res, threads, rep);
+    report_input_size(opt, data, res.fits.size(), rep);
+    std::vector<float> data_max = data_maxima(data);
     data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
-    ValidationSet vs, gs;
-    SampledValues vs_ref;
-    if (opt.validation_pairs > 0) {
-      // The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
-      // near-mirror grazing set, against the largest value of the data on the grid and wherever
-      // the reference was evaluated inside the fit's domain.
-      vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
-      gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
-      vs_ref = sample_values(brdf, res.model.wavelengths, vs);
-      std::vector<float> mv = reference_max(vs_ref, vs),
-                         mg = reference_max(sample_values(brdf, res.model.wavelengths, gs), gs);
-      for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], mv[b], mg[b]});
-      BoundCheck a = check_bound(*res.brdf, data_max, vs);
-      BoundCheck g = check_bound(*res.brdf, data_max, gs);
-      rep.bound = a.max_ratio >= g.max_ratio ? a : g;
-      rep.bound.over = a.over + g.over;
-      rep.bound_checked = true;
-    }
-    // The file clamps the model at the bound: a safety net for the extrapolation at grazing
-    // pairs that carry no weight in the fit (the report says how often it engaged above).
-    for (size_t b = 0; b < nb; ++b) {
-      rep.bands[b].data_max = data_max[b];
-      if (data_max[b] > 0) res.model.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
-    }
-    res.brdf = std::make_shared<FactoredBrdf>(res.model);
-    if (opt.validation_pairs > 0) {
-      rep.validation_pairs = vs.size();
-      rep.errors = brdf_errors(vs_ref, *res.brdf, res.model.wavelengths, vs);
-      for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
-    }
+    check_and_measure(brdf, opt, std::move(data_max), res);
     rep.metrics_seconds = since(tm);
   });
-  rep.output_bytes = fbrdf_size(res.model, res.precision, &res.basis, rep.stored_summary(), &res.g_basis);
+  rep.output_bytes = fbrdf_size(res.model, res.precision, res.bases, rep.stored_summary());
   rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
   rep.total_seconds = since(t0);
   rep.cpu_seconds = process_cpu_seconds() - cpu0;
@@ -248,7 +340,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
 }
 
 void save_fit(const FitResult& fit, const std::string& path) {
-  write_fbrdf(path, fit.model, fit.precision, &fit.basis, fit.report.stored_summary(), &fit.g_basis);
+  write_fbrdf(path, fit.model, fit.precision, fit.bases, fit.report.stored_summary());
 }
 
 BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {
@@ -266,7 +358,8 @@ std::string describe_fbrdf(const std::string& path) {
   std::string s;
   s += str("format      facet compressed BRDF (.fbrdf), version ", c.version, "\n");
   s += str("file        ", path, " (", c.file_bytes, " bytes)\n");
-  s += str("model       factored microfacet (rho_d + rho_s D F G G / cos cos), ",
+  s += str("model       factored microfacet (rho_d + ", m.lobes() > 1 ? "sum of lobes " : "",
+           "rho_s D F G G / cos cos), ",
            m.kind == BandKind::Rgb ? "RGB" : "spectral", m.two_sided ? ", two-sided" : "",
            m.grid.g_phi.n > 1 ? str(", G of elevation x azimuth (", m.grid.g.n, " x ", m.grid.g_phi.n, ")")
                               : str(", G of elevation (", m.grid.g.n, ")"),
@@ -275,6 +368,11 @@ std::string describe_fbrdf(const std::string& path) {
   s += str("grid        ", m.grid.describe(), "\n");
   s += str("precision   ", c.precision == Precision::F16 ? "f16" : "f32", ", D basis rank ", c.rank,
            c.rank ? "" : " (none)", ", G basis rank ", c.g_rank, c.g_rank ? "" : " (none)", "\n");
+  if (m.lobes() > 1) {
+    std::string r;
+    for (const auto& [d, g] : c.lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
+    s += str("lobes       ", m.lobes(), " (D/G basis ranks per lobe: ", r, ")\n");
+  }
   s += str("source      ", m.source, "\n");
   if (!c.summary.empty()) {
     try {

@@ -52,12 +52,12 @@ struct FitOptions {
   int max_rank = -1;               ///< -1: the preset's (D's basis)
   int g_max_rank = -1;             ///< -1: the preset's (G's basis)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
+  int lobes = 0;                   ///< 0: the preset's
 };
 
 struct FitResult {
   FactoredModel model;             ///< what the file stores (quantised as stored)
-  DBasis basis;                    ///< rank 0: none
-  DBasis g_basis;                  ///< G's (rank 0: none)
+  std::vector<LobeBases> bases;    ///< per lobe: D's and G's spectral bases (rank 0: none)
   Precision precision = Precision::F32;
   std::shared_ptr<const FactoredBrdf> brdf;
   std::vector<BandFit> fits;       ///< per band fit details (E traces, block traces)

@@ -30,8 +30,22 @@ void FactoredModel::validate(const std::string& what) const {
     if (!std::isfinite(t.rho_s) || t.rho_s < 0) fail(what, ": band ", b, " rho_s = ", t.rho_s);
     if (!(t.fr_max > 0)) fail(what, ": band ", b, " clamp = ", t.fr_max, " (expected > 0 or +inf)");
     check(t.D, grid.d_size(), b, "D");
-    check(t.F, size_t(grid.theta_d.n), b, "F");
+    check(t.F, grid.f_size(), b, "F");
     check(t.G, grid.g_size(), b, "G");
+  }
+  if (extra_lobes.size() + 1 > kMaxLobes) fail(what, ": ", extra_lobes.size() + 1, " lobes (at most ", kMaxLobes, ")");
+  for (size_t k = 0; k < extra_lobes.size(); ++k) {
+    const auto& lobe = extra_lobes[k];
+    if (lobe.size() != bands.size())
+      fail(what, ": lobe ", k + 1, " has ", lobe.size(), " band tables, expected ", bands.size());
+    for (size_t b = 0; b < lobe.size(); ++b) {
+      const auto& t = lobe[b];
+      if (!std::isfinite(t.rho_s) || t.rho_s < 0) fail(what, ": lobe ", k + 1, " band ", b, " rho_s = ", t.rho_s);
+      if (t.rho_d != 0) fail(what, ": lobe ", k + 1, " band ", b, " rho_d = ", t.rho_d, " (only lobe 0 has one)");
+      check(t.D, grid.d_size(), b, str("D of lobe ", k + 1).c_str());
+      check(t.F, grid.f_size(), b, str("F of lobe ", k + 1).c_str());
+      check(t.G, grid.g_size(), b, str("G of lobe ", k + 1).c_str());
+    }
   }
 }
 
@@ -83,6 +97,14 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
   l.th = g.theta_h.lerp(theta_poly(h));
   l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
   l.td = g.theta_d.lerp(theta_d);
+  if (g.f_phi.n > 1) {
+    // φd: wi in the half vector's frame, R_y(−θh)·R_z(−φh)·wi (brdf/angles.h), from h's own
+    // components (cos φh = hx / sin θh, ...); at θh = 0 the frame is the surface's.
+    const float st = std::sqrt(h.x * h.x + h.y * h.y);
+    const float cp = st > 1e-7f ? h.x / st : 1.f, sp = st > 1e-7f ? h.y / st : 0.f;
+    const float x1 = cp * wi.x + sp * wi.y, y1 = cp * wi.y - sp * wi.x;
+    l.fpd = g.f_phi.lerp(atan2_poly(y1, h.z * x1 - st * wi.z));
+  }
   l.gi = g.g.lerp(theta_poly(wi));
   l.go = g.g.lerp(theta_poly(wo));
   if (g.g_phi.n > 1) {
@@ -103,38 +125,46 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
   return (1 - th.t) * a + th.t * b;
 }
 
-// eval_tables, inline: FactoredBrdf::eval calls it for eight bands per evaluation.
-inline float eval_band(const BandTables& t, const GridSpec& g, const Lookup& l) {
+// One lobe's ρs·D·F·G·G/(cos cos) of one band, inline: FactoredBrdf::eval calls it for eight
+// bands per evaluation and every lobe.
+inline float eval_lobe(const BandTables& t, const GridSpec& g, const Lookup& l) {
   const int np = g.g_phi.n;
   const float gg = np == 1 ? lerp1(t.G, l.gi) * lerp1(t.G, l.go)
                            : lerp_d(t.G, np, l.gi, l.gpi) * lerp_d(t.G, np, l.go, l.gpo);
-  float spec = t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * lerp1(t.F, l.td) * gg * l.inv_cc;
-  return std::min(t.rho_d + spec, t.fr_max);
+  const float f = g.f_phi.n == 1 ? lerp1(t.F, l.td) : lerp_d(t.F, g.f_phi.n, l.td, l.fpd);
+  return t.rho_s * lerp_d(t.D, g.phi_h.n, l.th, l.ph) * f * gg * l.inv_cc;
 }
 }  // namespace
 
-float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) { return eval_band(t, g, l); }
+float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
+  return std::min(t.rho_d + eval_lobe(t, g, l), t.fr_max);
+}
 
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h) {
   return lerp_d(D, g.phi_h.n, g.theta_h.lerp(theta_h), g.phi_h.lerp(phi_h));
 }
 
-void project_g_shape(std::vector<float>& G, const GridSpec& grid) {
+template <class T>
+void project_g_shape(std::vector<T>& G, const GridSpec& grid, const std::vector<uint8_t>* has_data) {
   const int ng = grid.g.n, np = grid.g_phi.n;
   if (G.size() != grid.g_size()) fail("G table has ", G.size(), " entries, expected ", grid.g_size());
+  if (has_data && has_data->size() != G.size())
+    fail("G data flags: ", has_data->size(), " for ", G.size(), " nodes");
   double pole = 0;
-  for (int m = 0; m < np; ++m) pole += G[m];
-  for (int m = 0; m < np; ++m) G[m] = std::max(0.f, float(pole / np));
+  for (int m = 0; m < np; ++m) pole += double(G[m]);
+  for (int m = 0; m < np; ++m) G[m] = T(std::max(0.0, pole / np));
   for (int k = 1; k < ng - 1; ++k) {
     const double c = std::max(0.0, std::cos(grid.g.node(k))) / std::max(1e-12, std::cos(grid.g.node(k - 1)));
-    const float c2 = float(c * c);
     for (int m = 0; m < np; ++m) {
       const size_t i = size_t(k) * np + m;
-      G[i] = std::clamp(G[i], G[i - np] * c2, G[i - np]);
+      if (has_data && !(*has_data)[i]) G[i] = T(G[i - np] * c);  // no data: G/cos held
+      G[i] = std::clamp(G[i], T(G[i - np] * c * c), G[i - np]);
     }
   }
-  for (int m = 0; m < np; ++m) G[size_t(ng - 1) * np + m] = 0.f;
+  for (int m = 0; m < np; ++m) G[size_t(ng - 1) * np + m] = T(0);
 }
+template void project_g_shape(std::vector<float>&, const GridSpec&, const std::vector<uint8_t>*);
+template void project_g_shape(std::vector<double>&, const GridSpec&, const std::vector<uint8_t>*);
 
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g) {
   // The D table covers one period P = hi − lo of φh (validate_grid: P = π/k); the full circle
@@ -162,7 +192,8 @@ std::string FactoredBrdf::describe() const {
   return str("factored microfacet model, ", model_.bands.size(), " bands ",
              model_.wavelengths.front(), "-", model_.wavelengths.back(), " nm, grid ",
              model_.grid.theta_h.n, "x", model_.grid.phi_h.n, "x", model_.grid.theta_d.n, "x",
-             model_.grid.phi_d.n, (model_.source.empty() ? "" : ": "), model_.source);
+             model_.grid.phi_d.n, model_.lobes() > 1 ? str(", ", model_.lobes(), " lobes") : std::string(),
+             (model_.source.empty() ? "" : ": "), model_.source);
 }
 
 bool FactoredBrdf::to_upper(Vec3& wi, Vec3& wo) const {
@@ -181,7 +212,14 @@ void FactoredBrdf::eval_bands(const Vec3& wi_in, const Vec3& wo_in, std::span<fl
     return;
   }
   size_t n = std::min(out.size(), model_.bands.size());
-  for (size_t b = 0; b < n; ++b) out[b] = eval_tables(model_.bands[b], model_.grid, l);
+  for (size_t b = 0; b < n; ++b) out[b] = eval_band(b, l);
+}
+
+float FactoredBrdf::eval_band(size_t b, const Lookup& l) const {
+  const BandTables& t = model_.bands[b];
+  float v = t.rho_d + eval_lobe(t, model_.grid, l);
+  for (const auto& lobe : model_.extra_lobes) v += eval_lobe(lobe[b], model_.grid, l);
+  return std::min(v, t.fr_max);
 }
 
 void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const float> lambda,
@@ -192,7 +230,7 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
     std::fill(out.begin(), out.end(), 0.f);
     return;
   }
-  auto band = [&](int b) { return eval_band(model_.bands[size_t(b)], model_.grid, l); };
+  auto band = [&](int b) { return eval_band(size_t(b), l); };
   if (model_.kind == BandKind::Rgb && model_.bands.size() == 3) {
     float c[3] = {band(0), band(1), band(2)};
     for (size_t k = 0; k < lambda.size(); ++k) {
@@ -220,12 +258,17 @@ void FactoredBrdf::build_sampler() {
   // Band-averaged specular distribution on the D nodes, and the two terms' albedos.
   std::vector<float> dbar(g.d_size(), 0.f);
   double a_d = 0, a_s = 0;
-  for (const auto& t : model_.bands) {
+  auto add_lobe = [&](const BandTables& t) {
     for (size_t k = 0; k < dbar.size(); ++k) dbar[k] += t.rho_s * t.D[k] / float(nb);
     std::vector<double> dd(t.D.begin(), t.D.end());
-    a_d += kPiD * t.rho_d / double(nb);
     a_s += 4.0 * t.rho_s * d_cos_integral(dd, g) * t.F[0] * t.G[0] * t.G[0] / double(nb);
+  };
+  for (const auto& t : model_.bands) {
+    add_lobe(t);
+    a_d += kPiD * t.rho_d / double(nb);
   }
+  for (const auto& lobe : model_.extra_lobes)
+    for (const auto& t : lobe) add_lobe(t);
   // Cell edges in θ: the D axis's cells halved, closed to [0, π/2].
   theta_edges_.clear();
   if (g.theta_h.lo > 0) theta_edges_.push_back(0.0);

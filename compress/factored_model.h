@@ -1,28 +1,37 @@
-// The factored microfacet model of METHOD.md, one set of tables per band:
-//   ρM = ρd + ρs · D(θh, φh) · F(θd) · G(θi) · G(θo) / (cos θi · cos θo),
+// The factored microfacet model of METHOD.md, extended to a sum of lobes, one set of tables per
+// band and lobe:
+//   ρM = ρd + Σ_k ρs_k · D_k(θh, φh) · F_k(θd) · G_k(θi) · G_k(θo) / (cos θi · cos θo),
 // and FactoredBrdf, the model as a facet::Brdf (evaluation at any wavelength by interpolating
-// between the fitted bands, importance sampling driven by D).
+// between the fitted bands, importance sampling driven by the lobes' D).
+// One lobe (K = 1) is the paper's model. Why several: a product D(θh)·F(θd) is a rank-1
+// approximation of the (θh, θd) table; the specular peak of glossy dielectrics grows toward
+// grazing *and narrows* there, which F can follow but one D cannot. K non-negative lobes are a
+// rank-K non-negative factorisation (Lawrence et al. 2004; REFERENCES.md §5): a narrow lobe
+// whose F rises at grazing beside a wider one whose F does not (the fit: fitter.h).
 // Tables and interpolation (our decisions): D lives on the (θh, φh) nodes of the fit grid and
-// is bilinearly interpolated, periodic in φh with the grid's period (the presets: π, D(φh) =
-// D(φh + π); any π/k is accepted); F on the θd
-// nodes, linear; G on its own axis with nodes at both ends of [0, π/2], linear, its last node
-// (the horizon) fixed at 0 so that G(θ)/cos θ stays finite at grazing. At a fit-grid node D and
-// F take exactly their table entry, so the fit's parameterisation is the evaluator's.
+// is bilinearly interpolated, periodic in φh with the grid's period (π for data symmetric
+// under a half turn, 2π for data without that symmetry; any 2π/k is accepted); F on the θd
+// nodes, linear; G on its own axes (elevation with nodes at both ends of [0, π/2], and
+// optionally azimuth), bilinear, its last elevation node (the horizon) fixed at 0 so that
+// G(θ)/cos θ stays finite at grazing. All lobes share the grid, so one lookup of the
+// interpolation positions serves every band and lobe. At a fit-grid node D and F take exactly
+// their table entry, so the fit's parameterisation is the evaluator's.
 // Beyond the fit's domain (cos θ < kGrazingCos, θ > 89.43°: resample.h masks those nodes) a
 // direction is raised to its edge before the lookup: the model does not extrapolate where it saw
 // no data (measured: a very rough GGX fitted without this rose to 8x its data's largest value
 // at θ = 89.8°, where D and F met at entries that no data pair had combined).
 // Sampling: a half vector h from a piecewise 2-D distribution over (θh, φh ∈ [0, 2π)) cells
-// proportional to the band-averaged ρs·D (the max over each cell's corners and centre) times
-// the cell's ∫ cos θ sin θ; inside a cell sin²θ and φ are uniform, so the density of h is
+// proportional to the band-averaged Σ_k ρs_k·D_k (the max over each cell's corners and centre)
+// times the cell's ∫ cos θ sin θ; inside a cell sin²θ and φ are uniform, so the density of h is
 // ∝ cos θh there; wo = reflect(wi, h), pdf = p(h) / (4 |wi·h|). Mixed with cosine sampling with
 // weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
-// 4·mean ρs·∫D cos·F(0)·G(0)², the normal-incidence albedos of the two terms), so the whole
-// hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
+// Σ_k 4·mean ρs_k·∫D_k cos·F_k(0)·G_k(0)², the normal-incidence albedos of the terms), so the
+// whole hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
 // Each band may carry a clamp (BandTables::fr_max, the fit sets it to kFitBoundFactor times the
 // band's largest data value): the model never returns more.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <span>
@@ -35,6 +44,8 @@
 
 namespace facet::compress {
 
+/// One band's tables of one lobe. Lobe 0 (FactoredModel::bands) also carries the band's ρd and
+/// clamp; in the further lobes (FactoredModel::extra_lobes) ρd is 0 and the clamp unused.
 struct BandTables {
   float rho_d = 0, rho_s = 0;
   /// The largest value the model returns (a clamp; compress.h sets it to kFitBoundFactor times
@@ -43,13 +54,19 @@ struct BandTables {
   std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g_size() (G: [θ node][φ node])
 };
 
+/// The most lobes a model (and an .fbrdf file) may have.
+constexpr size_t kMaxLobes = 16;
+
 struct FactoredModel {
   GridSpec grid;
   std::vector<float> wavelengths;
   BandKind kind = BandKind::Spectral;
   bool two_sided = false;
-  std::vector<BandTables> bands;
+  std::vector<BandTables> bands;  ///< per band: ρd, the clamp and lobe 0
+  /// Lobes 1 .. K−1, [lobe − 1][band]: ρs, D, F, G of each (ρd = 0; the clamp is lobe 0's).
+  std::vector<std::vector<BandTables>> extra_lobes;
   std::string source;  ///< description of what was fitted
+  size_t lobes() const { return 1 + extra_lobes.size(); }
   /// Check sizes, finiteness and non-negativity; throws naming `what`.
   void validate(const std::string& what) const;
 };
@@ -63,18 +80,24 @@ void validate_bands(BandKind kind, std::span<const float> wavelengths, const std
 struct Lookup {
   Lerp th, ph, td, gi, go;
   Lerp gpi, gpo;  ///< G's azimuth positions of wi and wo (all 0 with one azimuth node)
+  Lerp fpd;       ///< F's φd position (0 with F of θd alone)
   float inv_cc = 0;
 };
 /// False if either direction is below the horizon (the model is 0 there).
 bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l);
+/// One band of one lobe (lobe 0 with ρd and the clamp; for the whole model: FactoredBrdf).
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l);
 /// D at (θh, φh) (bilinear; used by the sampler and the normalisation).
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h);
-/// The shape the fit keeps G in (fitter.h): the pole nodes one value (their mean), then in
-/// every azimuth column non-increasing in θ and falling no faster than cos² per node, the
-/// horizon row 0. For a G rebuilt from a spectral basis, whose truncation and rounding can
-/// leave it a little outside; the writer and the reader apply it alike.
-void project_g_shape(std::vector<float>& G, const GridSpec& grid);
+/// The shape the fit keeps G in (fitter.h), the one rule for every G: the pole nodes one value
+/// (their mean), then in every azimuth column non-increasing in θ and falling no faster than
+/// cos² per node, the horizon row 0. `has_data` (optional, one flag per node): a node no data
+/// touched first continues its neighbour's G/cos (the level at the data's edge, not a free
+/// extrapolation). A table already in the shape is left unchanged. The fitter applies it to
+/// every G step; the writer and the reader to a G rebuilt from a spectral basis, whose
+/// truncation and rounding can leave it a little outside.
+template <class T>
+void project_g_shape(std::vector<T>& G, const GridSpec& grid, const std::vector<uint8_t>* has_data = nullptr);
 /// ∫ D(h) cos θh dh over the hemisphere (φh over the whole circle, whatever the grid's period):
 /// exact along φh for the interpolated table, the midpoint rule on the D cells along θh.
 double d_cos_integral(const std::vector<double>& D, const GridSpec& g);
@@ -100,6 +123,7 @@ class FactoredBrdf final : public Brdf {
   float pdf_h(const Vec3& h) const;
   int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
+  float eval_band(size_t b, const Lookup& l) const;  ///< ρd + Σ lobes, clamped
 
   FactoredModel model_;
   // Half-vector sampler: cells nt × np over θ ∈ [0, π/2] (edges theta_edges_) × φ ∈ [0, 2π).

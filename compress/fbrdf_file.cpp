@@ -23,7 +23,7 @@ uint64_t fnv1a64(const void* data, size_t n, uint64_t h) {
 
 namespace {
 
-constexpr size_t kHeaderFixed = 8 + 4 + 4 + 4 + 4 + 4 + 6 * 16;  // version 3
+constexpr size_t kHeaderV4 = 8 + 4 + 4 + 4 + 4 + 7 * 16;  // magic, version, bands, flags, lobes, axes
 constexpr uint64_t kMaxFile = uint64_t(1) << 32;
 constexpr uint32_t kMaxBands = 100000, kMaxText = 1u << 24;
 
@@ -126,29 +126,70 @@ Axis get_axis(Reader& r, const char* name) {
 
 }  // namespace
 
-uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary,
-                    const DBasis* g_basis) {
-  uint64_t nb = m.bands.size(), nd = m.grid.d_size(), ng = m.grid.g_size();
-  uint64_t n = kHeaderFixed + 4 + m.source.size() + 4 + summary.size() + 4 * nb + 12 * nb;  // wavelengths; ρd, ρs, clamp
-  n += nb * vec_bytes(uint64_t(m.grid.theta_d.n), p);
-  if (g_basis && g_basis->rank > 0) n += uint64_t(g_basis->rank) * vec_bytes(ng, p) + 4 * nb * g_basis->rank;
-  else n += nb * vec_bytes(ng, p);
-  if (basis && basis->rank > 0) n += uint64_t(basis->rank) * vec_bytes(nd, p) + 4 * nb * basis->rank;
-  else n += nb * vec_bytes(nd, p);
+namespace {
+
+// Bytes of one lobe's section in a version 4 file (after its two rank fields); nf: F entries.
+uint64_t lobe_bytes(uint64_t nb, uint64_t nd, uint64_t ng, uint64_t ntd, Precision p, uint64_t rank, uint64_t g_rank) {
+  uint64_t n = 4 * nb + nb * vec_bytes(ntd, p);  // ρs, F
+  n += g_rank ? g_rank * vec_bytes(ng, p) + 4 * nb * g_rank : nb * vec_bytes(ng, p);
+  n += rank ? rank * vec_bytes(nd, p) + 4 * nb * rank : nb * vec_bytes(nd, p);
+  return n;
+}
+
+// The bases to write: one entry per lobe (rank 0 where none), checked against the model.
+std::vector<LobeBases> bases_for(const FactoredModel& m, const std::vector<LobeBases>& given, const std::string& path) {
+  std::vector<LobeBases> out(m.lobes());
+  if (!given.empty() && given.size() != m.lobes())
+    fail(path, ": ", given.size(), " lobes' spectral bases for a model of ", m.lobes(), " lobes");
+  for (size_t k = 0; k < given.size(); ++k) out[k] = given[k];
+  for (size_t k = 0; k < out.size(); ++k) {
+    const DBasis& d = out[k].d;
+    const DBasis& g = out[k].g;
+    if (d.rank > 0 && (d.entries != int(m.grid.d_size()) || d.coeffs.size() != m.bands.size() * size_t(d.rank)))
+      fail(path, ": lobe ", k, ": D's spectral basis does not match the model's D size or band count");
+    if (g.rank > 0 && (g.entries != int(m.grid.g_size()) || g.coeffs.size() != m.bands.size() * size_t(g.rank)))
+      fail(path, ": lobe ", k, ": G's spectral basis does not match the model's G size or band count");
+  }
+  return out;
+}
+
+void put_basis(Writer& w, const DBasis& b, Precision p) {
+  const size_t ne = size_t(b.entries);
+  for (int i = 0; i < b.rank; ++i)
+    w.vec(std::vector<float>(b.basis.begin() + long(i * ne), b.basis.begin() + long((i + 1) * ne)), p);
+  for (float c : b.coeffs) w.put(c);
+}
+
+}  // namespace
+
+uint64_t fbrdf_size(const FactoredModel& m, Precision p, const std::vector<LobeBases>& given,
+                    const std::string& summary) {
+  std::vector<LobeBases> bases = bases_for(m, given, "fbrdf_size");
+  const uint64_t nb = m.bands.size();
+  uint64_t n = kHeaderV4 + 4 + m.source.size() + 4 + summary.size() + 12 * nb;  // wavelengths, ρd, clamp
+  for (const auto& lb : bases)
+    n += 8 + lobe_bytes(nb, m.grid.d_size(), m.grid.g_size(), m.grid.f_size(), p, uint64_t(lb.d.rank),
+                        uint64_t(lb.g.rank));
   return n + 8;
 }
 
-void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, const DBasis* basis,
-                 const std::string& summary, const DBasis* g_basis) {
+uint64_t fbrdf_size(const FactoredModel& m, Precision p, const DBasis* basis, const std::string& summary,
+                    const DBasis* g_basis) {
+  return fbrdf_size(m, p, one_lobe_bases(m, basis, g_basis), summary);
+}
+
+std::vector<LobeBases> one_lobe_bases(const FactoredModel& m, const DBasis* basis, const DBasis* g_basis) {
+  if (!basis && !g_basis) return {};
+  std::vector<LobeBases> out(m.lobes());
+  if (basis) out[0].d = *basis;
+  if (g_basis) out[0].g = *g_basis;
+  return out;
+}
+
+void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, const std::vector<LobeBases>& given,
+                 const std::string& summary) {
   m.validate(path);
-  bool use_basis = basis && basis->rank > 0;
-  bool use_g_basis = g_basis && g_basis->rank > 0;
-  if (use_g_basis && (g_basis->entries != int(m.grid.g_size()) ||
-                      g_basis->coeffs.size() != m.bands.size() * size_t(g_basis->rank)))
-    fail(path, ": G's spectral basis does not match the model's G size or band count");
-  if (use_basis && (basis->entries != int(m.grid.d_size()) ||
-                    basis->coeffs.size() != m.bands.size() * size_t(basis->rank)))
-    fail(path, ": spectral basis does not match the model's D size or band count");
+  std::vector<LobeBases> bases = bases_for(m, given, path);
   Writer w;
   w.buf.append(kFbrdfMagic, 8);
   w.put(kFbrdfVersion);
@@ -157,37 +198,124 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   w.put(uint8_t(m.two_sided ? 1 : 0));
   w.put(uint8_t(p));
   w.put(uint8_t(0));
-  w.put(uint32_t(use_basis ? basis->rank : 0));
-  w.put(uint32_t(use_g_basis ? g_basis->rank : 0));
-  for (const Axis* a : {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g, &m.grid.g_phi})
+  w.put(uint32_t(m.lobes()));
+  for (const Axis* a :
+       {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g, &m.grid.g_phi, &m.grid.f_phi})
     put_axis(w, *a);
   w.bytes(m.source);
   w.bytes(summary);
   for (float l : m.wavelengths) w.put(l);
   for (const auto& t : m.bands) w.put(t.rho_d);
-  for (const auto& t : m.bands) w.put(t.rho_s);
   for (const auto& t : m.bands) w.put(t.fr_max);
-  for (const auto& t : m.bands) {
-    w.vec(t.F, p);
-    if (!use_g_basis) w.vec(t.G, p);
-  }
-  if (use_basis) {
-    size_t ne = size_t(basis->entries);
-    for (int i = 0; i < basis->rank; ++i)
-      w.vec(std::vector<float>(basis->basis.begin() + i * ne, basis->basis.begin() + (i + 1) * ne), p);
-    for (float c : basis->coeffs) w.put(c);
-  } else {
-    for (const auto& t : m.bands) w.vec(t.D, p);
-  }
-  if (use_g_basis) {
-    size_t ne = size_t(g_basis->entries);
-    for (int i = 0; i < g_basis->rank; ++i)
-      w.vec(std::vector<float>(g_basis->basis.begin() + i * ne, g_basis->basis.begin() + (i + 1) * ne), p);
-    for (float c : g_basis->coeffs) w.put(c);
+  for (size_t k = 0; k < m.lobes(); ++k) {
+    const std::vector<BandTables>& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    const DBasis& db = bases[k].d;
+    const DBasis& gb = bases[k].g;
+    w.put(uint32_t(db.rank));
+    w.put(uint32_t(gb.rank));
+    for (const auto& t : lobe) w.put(t.rho_s);
+    for (const auto& t : lobe) {
+      w.vec(t.F, p);
+      if (gb.rank == 0) w.vec(t.G, p);
+    }
+    if (db.rank > 0) put_basis(w, db, p);
+    else
+      for (const auto& t : lobe) w.vec(t.D, p);
+    if (gb.rank > 0) put_basis(w, gb, p);
   }
   w.put(fnv1a64(w.buf.data(), w.buf.size()));
   write_file_atomic(path, w.buf.data(), w.buf.size());
 }
+
+void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, const DBasis* basis,
+                 const std::string& summary, const DBasis* g_basis) {
+  write_fbrdf(path, m, p, one_lobe_bases(m, basis, g_basis), summary);
+}
+
+namespace {
+
+// A spectral basis as stored: `rank` rows of `entries`, then bands × rank coefficients.
+DBasis read_basis(Reader& r, Precision p, uint32_t nb, uint32_t rank, uint64_t entries, const std::string& what) {
+  DBasis basis;
+  basis.rank = int(rank);
+  basis.entries = int(entries);
+  for (uint32_t i = 0; i < rank; ++i) {
+    auto row = r.vec(entries, p, str(what, "basis row ", i));
+    basis.basis.insert(basis.basis.end(), row.begin(), row.end());
+  }
+  basis.coeffs.resize(size_t(nb) * rank);
+  for (auto& v : basis.coeffs) v = r.finite((what + "basis coefficients").c_str());
+  return basis;
+}
+
+// One lobe's D and G tables of every band: stored per band, or rebuilt from their bases (G
+// then put in the fit's shape, as the fit did).
+void read_d_g(Reader& r, FbrdfContents& c, std::vector<BandTables>& lobe, uint32_t rank, uint32_t g_rank,
+              const std::string& what) {
+  const FactoredModel& m = c.model;
+  const uint32_t nb = uint32_t(lobe.size());
+  if (rank == 0) {
+    for (uint32_t b = 0; b < nb; ++b) lobe[b].D = r.vec(m.grid.d_size(), c.precision, str(what, "band ", b, " D"));
+  } else {
+    DBasis basis = read_basis(r, c.precision, nb, rank, m.grid.d_size(), what);
+    for (uint32_t b = 0; b < nb; ++b) lobe[b].D = reconstruct_d(basis, b);
+  }
+  if (g_rank) {
+    DBasis basis = read_basis(r, c.precision, nb, g_rank, m.grid.g_size(), what + "G ");
+    for (uint32_t b = 0; b < nb; ++b) {
+      lobe[b].G = reconstruct_d(basis, b);
+      project_g_shape(lobe[b].G, m.grid);
+    }
+  }
+}
+
+// Versions 1 to 3: one lobe; ρd, ρs, clamp (version 2 on), per band F and G, then D, then G's
+// basis (version 3).
+void read_payload_v1_3(Reader& r, FbrdfContents& c, uint32_t nb, uint32_t rank, uint32_t g_rank) {
+  FactoredModel& m = c.model;
+  m.bands.resize(nb);
+  for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_d = r.finite("rho_d");
+  for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_s = r.finite("rho_s");
+  if (c.version >= 2)
+    for (uint32_t b = 0; b < nb; ++b) {
+      float v = r.get<float>("clamp");
+      if (!(v > 0)) fail(r.path, ": band ", b, " clamp = ", v, " (expected > 0 or +inf)");
+      m.bands[b].fr_max = v;
+    }
+  for (uint32_t b = 0; b < nb; ++b) {
+    m.bands[b].F = r.vec(m.grid.f_size(), c.precision, str("band ", b, " F"));
+    if (!g_rank) m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
+  }
+  read_d_g(r, c, m.bands, rank, g_rank, "");
+}
+
+// Version 4: ρd and the clamp per band, then each lobe: its ranks, ρs, per band F (and G
+// without a G basis), D, G's basis.
+void read_payload_v4(Reader& r, FbrdfContents& c, uint32_t nb, uint32_t lobes) {
+  FactoredModel& m = c.model;
+  m.bands.resize(nb);
+  for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_d = r.finite("rho_d");
+  for (uint32_t b = 0; b < nb; ++b) {
+    float v = r.get<float>("clamp");
+    if (!(v > 0)) fail(r.path, ": band ", b, " clamp = ", v, " (expected > 0 or +inf)");
+    m.bands[b].fr_max = v;
+  }
+  m.extra_lobes.assign(lobes - 1, std::vector<BandTables>(nb));
+  for (uint32_t k = 0; k < lobes; ++k) {
+    std::vector<BandTables>& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    const std::string what = k == 0 ? std::string() : str("lobe ", k, " ");
+    const uint32_t rank = r.get<uint32_t>("lobe D basis rank"), g_rank = r.get<uint32_t>("lobe G basis rank");
+    c.lobe_ranks.push_back({int(rank), int(g_rank)});
+    for (uint32_t b = 0; b < nb; ++b) lobe[b].rho_s = r.finite((what + "rho_s").c_str());
+    for (uint32_t b = 0; b < nb; ++b) {
+      lobe[b].F = r.vec(m.grid.f_size(), c.precision, str(what, "band ", b, " F"));
+      if (!g_rank) lobe[b].G = r.vec(m.grid.g_size(), c.precision, str(what, "band ", b, " G"));
+    }
+    read_d_g(r, c, lobe, rank, g_rank, what);
+  }
+}
+
+}  // namespace
 
 FbrdfContents read_fbrdf(const std::string& path) {
   std::error_code ec;
@@ -217,16 +345,20 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (prec > 1) fail(path, ": precision ", int(prec), " (expected 0 f32 or 1 f16)");
   if (reserved != 0) fail(path, ": reserved byte is ", int(reserved), " (expected 0)");
   if (kind == 1 && nb != 3) fail(path, ": RGB file with ", nb, " bands (expected 3)");
-  uint32_t rank = r.get<uint32_t>("basis rank");
-  if (rank > nb) fail(path, ": basis rank ", rank, " exceeds the band count ", nb);
-  uint32_t g_rank = version >= 3 ? r.get<uint32_t>("G basis rank") : 0;
-  if (g_rank > nb) fail(path, ": G basis rank ", g_rank, " exceeds the band count ", nb);
+  uint32_t rank = 0, g_rank = 0, lobes = 1;
+  if (version <= 3) {
+    rank = r.get<uint32_t>("basis rank");
+    if (rank > nb) fail(path, ": basis rank ", rank, " exceeds the band count ", nb);
+    g_rank = version >= 3 ? r.get<uint32_t>("G basis rank") : 0;
+    if (g_rank > nb) fail(path, ": G basis rank ", g_rank, " exceeds the band count ", nb);
+  } else {
+    lobes = r.get<uint32_t>("lobe count");
+    if (lobes < 1 || lobes > kMaxLobes) fail(path, ": lobe count ", lobes, " (expected 1..", kMaxLobes, ")");
+  }
   FbrdfContents c;
   c.file_bytes = size;
   c.version = version;
   c.precision = Precision(prec);
-  c.rank = int(rank);
-  c.g_rank = int(g_rank);
   FactoredModel& m = c.model;
   m.kind = kind == 1 ? BandKind::Rgb : BandKind::Spectral;
   m.two_sided = two == 1;
@@ -236,62 +368,48 @@ FbrdfContents read_fbrdf(const std::string& path) {
   m.grid.phi_d = get_axis(r, "phi_d");
   m.grid.g = get_axis(r, "G");
   if (version >= 3) m.grid.g_phi = get_axis(r, "G azimuth");
+  if (version >= 4) m.grid.f_phi = get_axis(r, "F azimuth");
   validate_grid(m.grid, path);
   m.source = r.text("source description");
   c.summary = r.text("fit summary");
-  // Everything that follows has a size fixed by the header: check it before allocating.
-  uint64_t nd = m.grid.d_size(), ng = m.grid.g_size();
-  uint64_t rest = 4ull * nb + (version >= 2 ? 12ull : 8ull) * nb + nb * vec_bytes(uint64_t(m.grid.theta_d.n), c.precision) +
-                  (g_rank ? g_rank * vec_bytes(ng, c.precision) + 4ull * nb * g_rank : nb * vec_bytes(ng, c.precision)) +
-                  (rank ? rank * vec_bytes(nd, c.precision) + 4ull * nb * rank : nb * vec_bytes(nd, c.precision)) + 8;
+  // Everything that follows has a size fixed by the header (and, in version 4, by each lobe's
+  // two ranks): check it before allocating.
+  const uint64_t nd = m.grid.d_size(), ng = m.grid.g_size(), ntd = m.grid.f_size();
+  uint64_t rest;
+  if (version <= 3) {
+    rest = 4ull * nb + (version >= 2 ? 8ull : 4ull) * nb + lobe_bytes(nb, nd, ng, ntd, c.precision, rank, g_rank) + 8;
+  } else {
+    rest = 12ull * nb;
+    for (uint32_t k = 0; k < lobes; ++k) {
+      const uint64_t at = r.pos + rest;
+      if (data.size() < at + 8)
+        fail(path, ": file is ", size, " bytes but its header implies at least ", at + 8, " (truncated or corrupt; lobe ",
+             k, "'s basis ranks would be at byte ", at, ")");
+      uint32_t rk, gk;
+      std::memcpy(&rk, data.data() + at, 4);
+      std::memcpy(&gk, data.data() + at + 4, 4);
+      if (rk > nb) fail(path, ": lobe ", k, " D basis rank ", rk, " exceeds the band count ", nb);
+      if (gk > nb) fail(path, ": lobe ", k, " G basis rank ", gk, " exceeds the band count ", nb);
+      rest += 8 + lobe_bytes(nb, nd, ng, ntd, c.precision, rk, gk);
+      if (rest > data.size()) break;  // the size check below names it
+    }
+    rest += 8;
+  }
   if (uint64_t(data.size() - r.pos) != rest)
-    fail(path, ": file is ", size, " bytes but its header implies ", r.pos + rest,
-         " (truncated or corrupt)");
+    fail(path, ": file is ", size, " bytes but its header implies ", r.pos + rest, " (truncated or corrupt)");
   uint64_t stored;
   std::memcpy(&stored, data.data() + data.size() - 8, 8);
-  if (stored != fnv1a64(data.data(), data.size() - 8))
-    fail(path, ": checksum mismatch (the file is corrupt)");
+  if (stored != fnv1a64(data.data(), data.size() - 8)) fail(path, ": checksum mismatch (the file is corrupt)");
   m.wavelengths.resize(nb);
   for (uint32_t b = 0; b < nb; ++b) m.wavelengths[b] = r.finite("wavelengths");
-  m.bands.resize(nb);
-  for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_d = r.finite("rho_d");
-  for (uint32_t b = 0; b < nb; ++b) m.bands[b].rho_s = r.finite("rho_s");
-  if (version >= 2)
-    for (uint32_t b = 0; b < nb; ++b) {
-      float v = r.get<float>("clamp");
-      if (!(v > 0)) fail(path, ": band ", b, " clamp = ", v, " (expected > 0 or +inf)");
-      m.bands[b].fr_max = v;
-    }
-  for (uint32_t b = 0; b < nb; ++b) {
-    m.bands[b].F = r.vec(size_t(m.grid.theta_d.n), c.precision, str("band ", b, " F"));
-    if (!g_rank) m.bands[b].G = r.vec(m.grid.g_size(), c.precision, str("band ", b, " G"));
-  }
-  // A spectral basis as stored: `rank` rows of `entries`, then bands × rank coefficients.
-  auto read_basis = [&](uint32_t k, uint64_t entries, const std::string& what) {
-    DBasis basis;
-    basis.rank = int(k);
-    basis.entries = int(entries);
-    for (uint32_t i = 0; i < k; ++i) {
-      auto row = r.vec(entries, c.precision, str(what, "basis row ", i));
-      basis.basis.insert(basis.basis.end(), row.begin(), row.end());
-    }
-    basis.coeffs.resize(size_t(nb) * k);
-    for (auto& v : basis.coeffs) v = r.finite((what + "basis coefficients").c_str());
-    return basis;
-  };
-  if (rank == 0) {
-    for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = r.vec(nd, c.precision, str("band ", b, " D"));
+  if (version <= 3) {
+    read_payload_v1_3(r, c, nb, rank, g_rank);
+    c.lobe_ranks.push_back({int(rank), int(g_rank)});
   } else {
-    DBasis basis = read_basis(rank, nd, "");
-    for (uint32_t b = 0; b < nb; ++b) m.bands[b].D = reconstruct_d(basis, b);
+    read_payload_v4(r, c, nb, lobes);
   }
-  if (g_rank) {
-    DBasis basis = read_basis(g_rank, ng, "G ");
-    for (uint32_t b = 0; b < nb; ++b) {
-      m.bands[b].G = reconstruct_d(basis, b);
-      project_g_shape(m.bands[b].G, m.grid);
-    }
-  }
+  c.rank = c.lobe_ranks[0].first;
+  c.g_rank = c.lobe_ranks[0].second;
   m.validate(path);
   return c;
 }

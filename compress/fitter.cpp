@@ -111,98 +111,28 @@ struct State {
       if (den[m] > 0) F[m] = std::max(0.0, num[m] / den[m]);
   }
 
-  // The shape constraint on G (fitter.h): column by column (each azimuth node) from θ = 0,
-  // each G_k is clamped into [G_{k-1}·(cos θ_k / cos θ_{k-1})², G_{k-1}] (non-increasing,
-  // falling no faster than cos²). The pole θ = 0 is one direction whatever the azimuth: its
-  // nodes share one value. A node no valid sample touches continues its neighbour's G/cos (so
-  // the model's level at grazing beyond the data is the level at the data's edge, not a free
-  // extrapolation). A feasible table is left unchanged, so the backtracking below ends at the
-  // current G at worst.
-  void project_g(std::vector<double>& g) const {
-    int ng = int(g.size()) / np;
-    for (int m = 1; m < np; ++m) g[m] = g[0];
-    for (int m = 0; m < np; ++m) {
-      for (int k = 1; k < ng - 1; ++k) {
-        const size_t i = size_t(k) * np + m, prev = i - np;
-        if (!has_g.empty() && !has_g[i]) g[i] = g[prev] * g_cos[k];  // no data: G/cos held
-        g[i] = std::clamp(g[i], g[prev] * g_cos[k] * g_cos[k], g[prev]);
-      }
-      g[size_t(ng - 1) * np + m] = 0;
-    }
-  }
+  // The shape constraint on G (fitter.h; project_g_shape, the one rule for every G): a node no
+  // valid sample touches continues its neighbour's G/cos (so the model's level at grazing
+  // beyond the data is the level at the data's edge, not a free extrapolation). A feasible
+  // table is left unchanged, so the backtracking below ends at the current G at worst.
+  void project_g(std::vector<double>& g) const { project_g_shape(g, s.grid, has_g.empty() ? nullptr : &has_g); }
 
-  // Gauss-Newton step on G with backtracking; returns the new E (or E_cur if rejected).
+  // The G block: a projected Gauss-Newton step (Bertsekas 1982) in ratio variables, in which
+  // the shape constraint is a box — x_0 = G_0 (the pole, shared by every azimuth), x_{k,m} =
+  // G_{k,m} / G_{k-1,m} (k = 1 .. n−2) ∈ [c_k², 1], c_k = cos θ_k / cos θ_{k-1} — with
+  // backtracking; returns the new E (E_cur and one more `rejected` if no step lowers it).
   double update_g(int& rejected) {
-    const int nn = int(G.size()), ng = nn / np;
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nn, nn);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(nn);
-    double E_cur = 0;
-    for (size_t c = 0; c < ncell(); ++c) {
-      double rsd = rs * D[c];
-      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
-        if (w[j] == 0) continue;
-        double a = rsd * F[s.f_node[j]] * s.inv_cc[j];
-        int ii[4], io[4];
-        double wi_[4], wo_[4];
-        int ni = g_nodes(s, j, false, ii, wi_), no = g_nodes(s, j, true, io, wo_);
-        double gi = 0, go = 0;
-        for (int p = 0; p < ni; ++p) gi += wi_[p] * G[ii[p]];
-        for (int p = 0; p < no; ++p) go += wo_[p] * G[io[p]];
-        double r = rd + rsd * F[s.f_node[j]] * gg[j] - y[j];
-        E_cur += w[j] * r * r;
-        int idx[8];
-        double J[8];
-        int n = 0;
-        for (int p = 0; p < ni; ++p) idx[n] = ii[p], J[n++] = a * go * wi_[p];
-        for (int p = 0; p < no; ++p) idx[n] = io[p], J[n++] = a * gi * wo_[p];
-        for (int p = 0; p < n; ++p) {
-          double wj = w[j] * J[p];
-          g(idx[p]) += wj * r;
-          for (int q = 0; q < n; ++q) H(idx[p], idx[q]) += wj * J[q];
-        }
-      }
-    }
+    Eigen::MatrixXd H;
+    Eigen::VectorXd grad;
+    const double E_cur = g_normal_equations(H, grad);
     if (!(G[0] > 0)) return E_cur;
-    // In the ratio variables — x_0 = G_0 (the pole, shared by every azimuth), x_{k,m} =
-    // G_{k,m} / G_{k-1,m} (k = 1 .. n−2) — the shape constraint is a box, x_{k,m} ∈ [c_k², 1]
-    // with c_k = cos θ_k / cos θ_{k-1}: a projected Gauss-Newton step (Bertsekas 1982) on them.
-    // J: ∂G_{k,m}/∂x_0 = G_{k,m} / x_0 and ∂G_{k,m}/∂x_{j,m} = G_{k,m} / x_{j,m} for j <= k.
-    const int nr = (ng - 1) * np;  // G nodes that vary (the horizon row is fixed at 0)
-    const int nx = 1 + (ng - 2) * np;
-    auto xi = [&](int k, int m) { return k == 0 ? 0 : 1 + (k - 1) * np + m; };
-    Eigen::VectorXd x(nx), lo(nx), hi(nx);
-    std::vector<uint8_t> x_has(size_t(nx), 0);
-    x(0) = G[0];
-    lo(0) = 0;
-    hi(0) = INFINITY;
-    for (int m = 0; m < np; ++m) x_has[0] = x_has[0] || has_g[m];
-    for (int k = 1; k < ng - 1; ++k)
-      for (int m = 0; m < np; ++m) {
-        const int v = xi(k, m);
-        x(v) = G[size_t(k) * np + m] / G[size_t(k - 1) * np + m];
-        lo(v) = g_cos[k] * g_cos[k];
-        hi(v) = 1;
-        x_has[v] = has_g[size_t(k) * np + m];
-      }
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nr, nx);
-    for (int k = 0; k < ng - 1; ++k)
-      for (int m = 0; m < np; ++m) {
-        const int r = k * np + m;
-        for (int j = 0; j <= k; ++j) J(r, xi(j, m)) = G[r] / x(xi(j, m));
-      }
-    Eigen::VectorXd gx = J.transpose() * g.head(nr);
-    Eigen::MatrixXd Hx = J.transpose() * H.topLeftCorner(nr, nr) * J;
-    // Fixed: no data (x_0: its node untouched; x_k: G/cos held, see project_g), or at a bound
-    // with the gradient pointing out of the box.
-    std::vector<int> free;
-    for (int k = 0; k < nx; ++k) {
-      if (!x_has[k] || !(Hx(k, k) > 0)) continue;
-      bool at_lo = x(k) <= lo(k) * (1 + 1e-12), at_hi = x(k) >= hi(k) * (1 - 1e-12);
-      if ((at_lo && gx(k) > 0) || (at_hi && gx(k) < 0)) continue;
-      free.push_back(k);
-    }
+    GRatios r = g_ratios();
+    const int nr = int(r.J.rows());
+    Eigen::VectorXd gx = r.J.transpose() * grad.head(nr);
+    Eigen::MatrixXd Hx = r.J.transpose() * H.topLeftCorner(nr, nr) * r.J;
+    std::vector<int> free = g_free_variables(r, gx, Hx);
     if (free.empty()) return E_cur;
-    int nf = int(free.size());
+    const int nf = int(free.size());
     Eigen::MatrixXd Hf(nf, nf);
     Eigen::VectorXd gf(nf);
     for (int p = 0; p < nf; ++p) {
@@ -213,33 +143,132 @@ struct State {
     Eigen::VectorXd newton = Hf.ldlt().solve(-gf);
     Eigen::VectorXd scaled(nf);  // fallback: the gradient scaled by the diagonal
     for (int p = 0; p < nf; ++p) scaled(p) = -gf(p) / Hf(p, p);
-    std::vector<double> trial(G);
     for (const Eigen::VectorXd* delta : {&newton, &scaled}) {
-      if (!delta->allFinite()) continue;
-      double step = 1.0;
-      for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
-        Eigen::VectorXd xt = x;
-        for (int p = 0; p < nf; ++p) {
-          int k = free[p];
-          xt(k) = std::clamp(x(k) + step * (*delta)(p), lo(k), hi(k));
-        }
-        for (int m = 0; m < np; ++m) {
-          trial[m] = xt(0);
-          for (int k = 1; k < ng - 1; ++k)
-            trial[size_t(k) * np + m] = trial[size_t(k - 1) * np + m] * xt(xi(k, m));
-          trial[size_t(ng - 1) * np + m] = 0;
-        }
-        compute_gg(trial, gg_trial);
-        double E_new = energy(gg_trial);
-        if (E_new <= E_cur) {
-          G.swap(trial);
-          gg.swap(gg_trial);
-          return E_new;
-        }
-      }
+      double E_new;
+      if (delta->allFinite() && g_line_search(r, free, *delta, E_cur, E_new)) return E_new;
     }
     ++rejected;
     return E_cur;
+  }
+
+  // Gauss-Newton normal equations of E in the G nodes at the current tables (H = JᵀWJ, grad =
+  // JᵀWr over all nodes; each sample touches up to 4 nodes per direction); returns E.
+  double g_normal_equations(Eigen::MatrixXd& H, Eigen::VectorXd& grad) const {
+    const int nn = int(G.size());
+    H = Eigen::MatrixXd::Zero(nn, nn);
+    grad = Eigen::VectorXd::Zero(nn);
+    double E_cur = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      const double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        if (w[j] == 0) continue;
+        const double a = rsd * F[s.f_node[j]] * s.inv_cc[j];
+        int ii[4], io[4];
+        double wi_[4], wo_[4];
+        const int ni = g_nodes(s, j, false, ii, wi_), no = g_nodes(s, j, true, io, wo_);
+        double gi = 0, go = 0;
+        for (int p = 0; p < ni; ++p) gi += wi_[p] * G[ii[p]];
+        for (int p = 0; p < no; ++p) go += wo_[p] * G[io[p]];
+        const double r = rd + rsd * F[s.f_node[j]] * gg[j] - y[j];
+        E_cur += w[j] * r * r;
+        int idx[8];
+        double J[8];
+        int n = 0;
+        for (int p = 0; p < ni; ++p) idx[n] = ii[p], J[n++] = a * go * wi_[p];
+        for (int p = 0; p < no; ++p) idx[n] = io[p], J[n++] = a * gi * wo_[p];
+        for (int p = 0; p < n; ++p) {
+          const double wj = w[j] * J[p];
+          grad(idx[p]) += wj * r;
+          for (int q = 0; q < n; ++q) H(idx[p], idx[q]) += wj * J[q];
+        }
+      }
+    }
+    return E_cur;
+  }
+
+  // The ratio variables of the current G, their box, whether data touch them, and the
+  // Jacobian of the varying G nodes (all but the horizon row) in them: ∂G_{k,m}/∂x_0 =
+  // G_{k,m} / x_0 and ∂G_{k,m}/∂x_{j,m} = G_{k,m} / x_{j,m} for j <= k.
+  struct GRatios {
+    Eigen::VectorXd x, lo, hi;
+    std::vector<uint8_t> has;
+    Eigen::MatrixXd J;
+  };
+  int ratio_index(int k, int m) const { return k == 0 ? 0 : 1 + (k - 1) * np + m; }
+  GRatios g_ratios() const {
+    const int ng = int(G.size()) / np, nx = 1 + (ng - 2) * np;
+    GRatios r;
+    r.x.resize(nx);
+    r.lo.resize(nx);
+    r.hi.resize(nx);
+    r.has.assign(size_t(nx), 0);
+    r.x(0) = G[0];
+    r.lo(0) = 0;
+    r.hi(0) = INFINITY;
+    for (int m = 0; m < np; ++m) r.has[0] = r.has[0] || has_g[m];
+    for (int k = 1; k < ng - 1; ++k)
+      for (int m = 0; m < np; ++m) {
+        const int v = ratio_index(k, m);
+        r.x(v) = G[size_t(k) * np + m] / G[size_t(k - 1) * np + m];
+        r.lo(v) = g_cos[k] * g_cos[k];
+        r.hi(v) = 1;
+        r.has[v] = has_g[size_t(k) * np + m];
+      }
+    r.J = Eigen::MatrixXd::Zero((ng - 1) * np, nx);
+    for (int k = 0; k < ng - 1; ++k)
+      for (int m = 0; m < np; ++m) {
+        const int row = k * np + m;
+        for (int j = 0; j <= k; ++j) r.J(row, ratio_index(j, m)) = G[row] / r.x(ratio_index(j, m));
+      }
+    return r;
+  }
+
+  // The variables the step moves: touched by data (x_0: its node; x_k: otherwise G/cos is
+  // held, see project_g), with curvature, and not at a bound with the gradient pointing out.
+  static std::vector<int> g_free_variables(const GRatios& r, const Eigen::VectorXd& gx, const Eigen::MatrixXd& Hx) {
+    std::vector<int> free;
+    for (int k = 0; k < int(r.x.size()); ++k) {
+      if (!r.has[k] || !(Hx(k, k) > 0)) continue;
+      const bool at_lo = r.x(k) <= r.lo(k) * (1 + 1e-12), at_hi = r.x(k) >= r.hi(k) * (1 - 1e-12);
+      if ((at_lo && gx(k) > 0) || (at_hi && gx(k) < 0)) continue;
+      free.push_back(k);
+    }
+    return free;
+  }
+
+  // G from ratio variables (the pole row x_0, each column the running product).
+  void g_from_ratios(const Eigen::VectorXd& x, std::vector<double>& out) const {
+    const int ng = int(G.size()) / np;
+    out.resize(G.size());
+    for (int m = 0; m < np; ++m) {
+      out[m] = x(0);
+      for (int k = 1; k < ng - 1; ++k) out[size_t(k) * np + m] = out[size_t(k - 1) * np + m] * x(ratio_index(k, m));
+      out[size_t(ng - 1) * np + m] = 0;
+    }
+  }
+
+  // Steps of 1, 1/2, ... 1/4096 along `delta` (the free variables), each projected onto the
+  // box; the first that does not raise E is taken (G and the per-sample caches updated).
+  bool g_line_search(const GRatios& r, const std::vector<int>& free, const Eigen::VectorXd& delta, double E_cur,
+                     double& E_new) {
+    std::vector<double> trial;
+    double step = 1.0;
+    for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
+      Eigen::VectorXd xt = r.x;
+      for (size_t p = 0; p < free.size(); ++p) {
+        const int k = free[p];
+        xt(k) = std::clamp(r.x(k) + step * delta(long(p)), r.lo(k), r.hi(k));
+      }
+      g_from_ratios(xt, trial);
+      compute_gg(trial, gg_trial);
+      E_new = energy(gg_trial);
+      if (E_new <= E_cur) {
+        G.swap(trial);
+        gg.swap(gg_trial);
+        return true;
+      }
+    }
+    return false;
   }
 
   void update_rs() {
@@ -290,14 +319,17 @@ struct State {
         }
       }
     }
-    int nf = int(F.size());
-    for (int m = 0; m < nf; ++m) {
-      if (has_f[m]) continue;
-      for (int dist = 1; dist < nf; ++dist) {
-        if (m - dist >= 0 && has_f[m - dist]) { F[m] = F[m - dist]; break; }
-        if (m + dist < nf && has_f[m + dist]) { F[m] = F[m + dist]; break; }
+    // F: the nearest θd node with data in the same φd column (one column without F(θd, φd)).
+    const int ntd = g.theta_d.n, nfp = g.f_phi.n;
+    for (int q = 0; q < nfp; ++q)
+      for (int m = 0; m < ntd; ++m) {
+        const size_t i = size_t(m) * nfp + q;
+        if (has_f[i]) continue;
+        for (int dist = 1; dist < ntd; ++dist) {
+          if (m - dist >= 0 && has_f[i - size_t(dist) * nfp]) { F[i] = F[i - size_t(dist) * nfp]; break; }
+          if (m + dist < ntd && has_f[i + size_t(dist) * nfp]) { F[i] = F[i + size_t(dist) * nfp]; break; }
+        }
       }
-    }
   }
 };
 
@@ -313,48 +345,49 @@ void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& ou
   }
 }
 
-BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
-                 const BandTables* init, const float* offset) {
-  auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
-  BandFit out;
-  State st(s);
+namespace {
+
+// The targets y = values − offset, the weights (of the values themselves) and what the data
+// touch: D cells, F nodes and G nodes with a valid sample. Fills E_data, rho_bar, valid.
+void set_targets(State& st, const float* values, const float* offset, const FitterOptions& opt, BandFit& out) {
+  const SampleSet& s = st.s;
   out.rho_bar = compute_weights(s, values, opt.weights, st.w);
-  size_t m = s.size();
-  st.y.resize(m);
-  std::vector<float> valid_vals;
-  for (size_t j = 0; j < m; ++j) {
-    st.y[j] = std::isnan(values[j]) ? 0.f : values[j] - (offset ? offset[j] : 0.f);
-    if (st.w[j] > 0) {
-      ++out.valid;
-      valid_vals.push_back(values[j]);
-    }
+  st.y.resize(s.size());
+  for (size_t j = 0; j < s.size(); ++j) {
     const double v = std::isnan(values[j]) ? 0.0 : values[j];
+    st.y[j] = float(v - (offset ? offset[j] : 0.f));
+    out.valid += st.w[j] > 0;
     out.E_data += double(st.w[j]) * v * v;
   }
   const GridSpec& g = s.grid;
   st.has_d.assign(g.d_size(), 0);
-  st.has_f.assign(size_t(g.theta_d.n), 0);
+  st.has_f.assign(g.f_size(), 0);
   st.has_g.assign(g.g_size(), 0);
   for (size_t c = 0; c < g.d_size(); ++c)
-    for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
-      if (st.w[j] > 0) {
-        st.has_d[c] = 1;
-        st.has_f[s.f_node[j]] = 1;
-        for (bool out : {false, true}) {
-          int idx[4];
-          double wt[4];
-          int n = g_nodes(s, j, out, idx, wt);
-          for (int p = 0; p < n; ++p)
-            if (wt[p] > 0) st.has_g[idx[p]] = 1;
-        }
+    for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+      if (!(st.w[j] > 0)) continue;
+      st.has_d[c] = 1;
+      st.has_f[s.f_node[j]] = 1;
+      for (bool o : {false, true}) {
+        int idx[4];
+        double wt[4];
+        const int n = g_nodes(s, j, o, idx, wt);
+        for (int p = 0; p < n; ++p)
+          if (wt[p] > 0) st.has_g[idx[p]] = 1;
       }
+    }
+}
+
+// The starting tables: a warm start from `init`, or cold (fitter.h) — F ≡ 1, G = cos, ρs = 1,
+// D = 0, and ρd the 10th percentile of the valid values for a lobe that fits ρd alone.
+void set_start(State& st, const float* values, const FitterOptions& opt, const BandTables* init, bool alone) {
   if (init && !opt.freeze_d) {
     // A warm start from a degenerate neighbour (a zero band: ρs, D, F or G all 0) could never
     // leave it (every block's coefficients would vanish): start cold instead.
     auto mx = [](const std::vector<float>& v) { return v.empty() ? 0.f : *std::max_element(v.begin(), v.end()); };
     if (!(double(init->rho_s) * mx(init->D) * mx(init->F) * mx(init->G) > 0)) init = nullptr;
   }
+  const GridSpec& g = st.s.grid;
   if (init) {
     st.D.assign(init->D.begin(), init->D.end());
     st.F.assign(init->F.begin(), init->F.end());
@@ -362,21 +395,36 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     st.rd = init->rho_d;
     st.rs = init->rho_s;
     if (!opt.freeze_g) st.project_g(st.G);
-  } else {
-    st.D.assign(g.d_size(), 0.0);
-    st.F.assign(size_t(g.theta_d.n), 1.0);
-    st.G.resize(g.g_size());
-    for (int k = 0; k < g.g.n; ++k)
-      for (int m = 0; m < g.g_phi.n; ++m)
-        st.G[size_t(k) * g.g_phi.n + m] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
-    st.rs = 1;
-    st.rd = 0;
-    if (!valid_vals.empty() && opt.fit_rho_d && !offset) {
-      auto q = valid_vals.begin() + valid_vals.size() / 10;
-      std::nth_element(valid_vals.begin(), q, valid_vals.end());
-      st.rd = std::max(0.f, *q);
-    }
+    return;
   }
+  st.D.assign(g.d_size(), 0.0);
+  st.F.assign(g.f_size(), 1.0);
+  st.G.resize(g.g_size());
+  for (int k = 0; k < g.g.n; ++k)
+    for (int m = 0; m < g.g_phi.n; ++m)
+      st.G[size_t(k) * g.g_phi.n + m] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
+  st.rs = 1;
+  st.rd = 0;
+  if (!opt.fit_rho_d || !alone) return;
+  std::vector<float> valid_vals;
+  for (size_t j = 0; j < st.s.size(); ++j)
+    if (st.w[j] > 0) valid_vals.push_back(values[j]);
+  if (valid_vals.empty()) return;
+  auto q = valid_vals.begin() + valid_vals.size() / 10;
+  std::nth_element(valid_vals.begin(), q, valid_vals.end());
+  st.rd = std::max(0.f, *q);
+}
+
+}  // namespace
+
+BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& opt,
+                 const BandTables* init, const float* offset) {
+  auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  BandFit out;
+  State st(s);
+  set_targets(st, values, offset, opt, out);
+  set_start(st, values, opt, init, offset == nullptr);
   st.compute_gg(st.G, st.gg);
   double E = st.energy(st.gg);
   out.trace.push_back({elapsed(), E});
@@ -391,7 +439,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   }
   // Float data carry a relative rounding of ≤ 6e-8, so E/E_data under (6e-8)² ≈ 4e-15 is
   // noise: below 1e-14 the fit is exact.
-  double exact = 1e-14 * out.E_data;
+  const double exact = 1e-14 * out.E_data;
   for (int sweep = 0; sweep < opt.max_sweeps && E > exact; ++sweep) {
     if (!opt.freeze_d) {
       st.update_d();
@@ -413,10 +461,9 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     }
     out.sweeps = sweep + 1;
     out.trace.push_back({elapsed(), E_new});
-    double rel = E > 0 ? (E - E_new) / E : 0.0;
-    double E_prev_sweep = E;
+    const double rel = E > 0 ? (E - E_new) / E : 0.0, drop = E - E_new;
     E = E_new;
-    if (rel < opt.rel_tol || E <= exact || (E_prev_sweep - E) < opt.abs_tol * out.E_data) {
+    if (rel < opt.rel_tol || E <= exact || drop < opt.abs_tol * out.E_data) {
       out.converged = true;
       break;
     }
@@ -432,8 +479,91 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   return out;
 }
 
+namespace {
+
+// One lobe's fit appended to the band's record (its trace continues the band's clock).
+void append_fit(BandFit& band, BandFit&& lobe, double t_start) {
+  for (auto& p : lobe.trace) band.trace.push_back({p.seconds + t_start, p.E});
+  band.sweeps += lobe.sweeps;
+  band.g_rejected += lobe.g_rejected;
+  band.E = lobe.E;
+  band.converged = lobe.converged;
+  band.E_data = lobe.E_data;
+  band.rho_bar = lobe.rho_bar;
+  band.valid = lobe.valid;
+}
+
+}  // namespace
+
+BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOptions& opt,
+                       const std::vector<BandTables>* init) {
+  const int K = std::clamp(opt.lobes, 1, int(kMaxLobes));
+  if (init && init->size() != size_t(K)) init = nullptr;
+  if (K == 1) return fit_band(s, values, opt, init ? &(*init)[0] : nullptr);
+  auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  const size_t m = s.size();
+  std::vector<BandTables> lobes(static_cast<size_t>(K));
+  std::vector<std::vector<float>> lobe_vals(size_t(K), std::vector<float>(m, 0.f));
+  std::vector<float> offset(m);
+  BandFit out;
+  // The others' sum at every sample, in a fixed order (deterministic whatever the threads).
+  auto others = [&](int k) {
+    std::fill(offset.begin(), offset.end(), 0.f);
+    for (int q = 0; q < K; ++q)
+      if (q != k)
+        for (size_t j = 0; j < m; ++j) offset[j] += lobe_vals[size_t(q)][j];
+  };
+  auto fit_lobe = [&](int k, const BandTables* start, int sweeps) {
+    FitterOptions lo = opt;
+    lo.max_sweeps = sweeps;
+    lo.fit_rho_d = opt.fit_rho_d && k == 0;  // ρd belongs to lobe 0
+    const double t = elapsed();
+    BandFit f = fit_band(s, values, lo, start, k == 0 && !start && !init ? nullptr : offset.data());
+    lobes[size_t(k)] = f.tables;
+    lobe_values(s, f.tables, lobe_vals[size_t(k)]);
+    if (k > 0)  // lobe_values adds ρd: the further lobes have none
+      for (auto& v : lobe_vals[size_t(k)]) v -= f.tables.rho_d;
+    append_fit(out, std::move(f), t);
+  };
+  if (init) {
+    // Warm start (the neighbouring band's lobes): the lobes as given, refined below.
+    for (int k = 0; k < K; ++k) {
+      lobes[size_t(k)] = (*init)[size_t(k)];
+      lobe_values(s, lobes[size_t(k)], lobe_vals[size_t(k)]);
+      if (k > 0)
+        for (auto& v : lobe_vals[size_t(k)]) v -= lobes[size_t(k)].rho_d;
+    }
+  } else {
+    // Greedy: lobe 0 alone (with ρd), then each further lobe on the residual of those before it.
+    for (int k = 0; k < K; ++k) {
+      others(k);  // the lobes not yet fitted hold 0
+      fit_lobe(k, nullptr, opt.max_sweeps);
+    }
+  }
+  // Back-fitting: every lobe again on the residual of all the others, from where it is (one
+  // round from a warm start, whose lobes were back-fitted on the neighbouring band already).
+  const int rounds = init ? std::min(1, opt.lobe_rounds) : opt.lobe_rounds;
+  for (int round = 0; round < rounds; ++round)
+    for (int k = 0; k < K; ++k) {
+      others(k);
+      BandTables start = lobes[size_t(k)];
+      fit_lobe(k, &start, opt.lobe_round_sweeps);
+    }
+  out.tables = lobes[0];
+  out.extra_lobes.assign(lobes.begin() + 1, lobes.end());
+  for (auto& t : out.extra_lobes) t.rho_d = 0.f;
+  return out;
+}
+
+std::vector<BandTables> BandFit::lobes() const {
+  std::vector<BandTables> all{tables};
+  all.insert(all.end(), extra_lobes.begin(), extra_lobes.end());
+  return all;
+}
+
 std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
-                               const std::vector<BandTables>* init) {
+                               const std::vector<std::vector<BandTables>>* init) {
   size_t nb = data.wavelengths.size();
   if (init && init->size() != nb) fail("fit_bands: ", init->size(), " initial tables for ", nb, " bands");
   std::vector<BandFit> fits(nb);
@@ -443,8 +573,10 @@ std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
   tbb::parallel_for(size_t(0), chains, [&](size_t c) {
     size_t b0 = c * nb / chains, b1 = (c + 1) * nb / chains;
     for (size_t b = b0; b < b1; ++b) {
-      const BandTables* start = init ? &(*init)[b] : (b > b0 && opt.warm_start ? &fits[b - 1].tables : nullptr);
-      fits[b] = fit_band(data.samples, data.band(b), opt, start);
+      std::vector<BandTables> previous;
+      if (!init && b > b0 && opt.warm_start) previous = fits[b - 1].lobes();
+      const std::vector<BandTables>* start = init ? &(*init)[b] : (previous.empty() ? nullptr : &previous);
+      fits[b] = fit_band_lobes(data.samples, data.band(b), opt, start);
       bar.add();
     }
   });

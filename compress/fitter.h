@@ -1,6 +1,6 @@
-// The fit of the factored model to resampled data (METHOD.md "Fitting procedure"):
-// alternating (block-coordinate) weighted least squares, one independent fit per band, bands
-// in parallel. E = Σ_j w_j (ρM_j − ρ*_j)², w = wV·wI·wC (weights.h).
+// The fit of the factored model (one lobe or several, factored_model.h) to resampled data
+// (METHOD.md "Fitting procedure"): alternating (block-coordinate) weighted least squares, one
+// independent fit per band, bands in parallel. E = Σ_j w_j (ρM_j − ρ*_j)², w = wV·wI·wC (weights.h).
 //
 // What the paper leaves open, and what we do:
 //  - Blocks, in this order per sweep: D, F, G, ρs, ρd. Every sample sits on one (θh, φh) node
@@ -43,6 +43,13 @@
 //    huge) have w = 0. Table entries that no valid sample touches are filled after the fit
 //    from the nearest θh node with data in the same φh column (D) or the nearest θd node (F),
 //    so evaluation has no holes; they do not change E.
+//  - Several lobes (ours, factored_model.h): K lobes, each a D, F, G and ρs of its own, ρd in
+//    lobe 0. Fitted greedily — lobe 0 as above, then each further lobe by the same block
+//    updates on the residual of the lobes before it, with the weights of the data themselves
+//    (so E is always the whole model's error) — then back-fitted: every lobe in turn re-fitted
+//    on the residual of all the others, for `lobe_rounds` rounds. Each lobe is normalised as
+//    above, so a lobe's tables are as alike from band to band as one lobe's are, and every
+//    lobe gets spectral bases of its own (compress.cpp).
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
 //    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
@@ -69,6 +76,9 @@ struct FitterOptions {
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
   bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)
   bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
+  int lobes = 1;              ///< K, the lobes of the model (fit_band_lobes)
+  int lobe_rounds = 2;        ///< back-fitting rounds over all lobes after the greedy pass
+  int lobe_round_sweeps = 4;  ///< sweeps of each lobe's fit in a back-fitting round
   WeightParams weights;
   bool progress = true;
 };
@@ -79,7 +89,9 @@ struct TracePoint {
 };
 
 struct BandFit {
-  BandTables tables;
+  BandTables tables;                  ///< lobe 0 (with ρd)
+  std::vector<BandTables> extra_lobes;  ///< lobes 1 .. K−1 (ρd = 0)
+  std::vector<BandTables> lobes() const;  ///< all K
   double E = 0;           ///< final weighted error
   double E_data = 0;      ///< Σ w ρ*² (for a relative error E / E_data)
   double rho_bar = 0;
@@ -103,9 +115,18 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
 /// what a lobe contributes, the `offset` of the others.
 void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& out);
 
-/// Fit every band of a resampled data set (in parallel chains). init: optional per-band
-/// starting tables (size = bands) used instead of warm-starting.
+/// Fit K = opt.lobes lobes to one band (K = 1: fit_band). From a cold start, greedily: lobe 0
+/// with ρd, then each further lobe on the residual of those before it (fit_band's offset);
+/// from `init` (K tables: a neighbouring band's, or the tables after a basis projection with
+/// freeze_d / freeze_g) the lobes as given. Then `lobe_rounds` rounds of back-fitting, each
+/// lobe re-fitted on the residual of all the others (Hastie & Tibshirani's backfitting; E
+/// cannot increase, every lobe's fit being a descent from where it is).
+BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOptions& opt,
+                       const std::vector<BandTables>* init = nullptr);
+
+/// Fit every band of a resampled data set (in parallel chains, fit_band_lobes each). init:
+/// optional starting tables, [band][lobe], used instead of warm-starting.
 std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
-                               const std::vector<BandTables>* init = nullptr);
+                               const std::vector<std::vector<BandTables>>* init = nullptr);
 
 }  // namespace facet::compress

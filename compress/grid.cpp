@@ -44,7 +44,8 @@ std::string Axis::describe() const {
 std::string GridSpec::describe() const {
   return str("theta_h ", theta_h.describe(), ", phi_h ", phi_h.describe(), ", theta_d ",
              theta_d.describe(), ", phi_d ", phi_d.describe(), ", G ", g.describe(),
-             g_phi.n > 1 ? str(" x phi ", g_phi.describe()) : std::string());
+             g_phi.n > 1 ? str(" x phi ", g_phi.describe()) : std::string(),
+             f_phi.n > 1 ? str(", F of theta_d x phi_d (", f_phi.n, ")") : std::string());
 }
 
 void validate_grid(const GridSpec& g, const std::string& what) {
@@ -75,6 +76,13 @@ void validate_grid(const GridSpec& g, const std::string& what) {
   if (std::abs(periods - std::round(periods)) > 1e-4 * periods)
     fail(what, ": grid axis phi_h has period ", g.phi_h.hi - g.phi_h.lo, " (range [", g.phi_h.lo, ", ", g.phi_h.hi,
          "]), which does not divide 2 pi (", periods, " periods; expected pi/k for a whole k)");
+  check(g.f_phi, "F phi");
+  if (g.f_phi.n > 1 && (!g.f_phi.periodic || g.f_phi.lo != 0.f || std::abs(g.f_phi.hi - kPi) > 1e-5f ||
+                        g.f_phi.n != g.phi_d.n || g.phi_d.lo != 0.f || std::abs(g.phi_d.hi - kPi) > 1e-5f ||
+                        g.phi_d.spacing != Spacing::Uniform || g.phi_d.nodes != Nodes::CellCentres ||
+                        g.f_size() > 65535))
+    fail(what, ": F's azimuth axis must be periodic over [0, pi) with the phi_d axis's nodes (",
+         g.phi_d.describe(), ", uniform cell centres over [0, pi]) and F at most 65535 entries, got ", g.f_phi.describe());
   check(g.g_phi, "G phi");
   if (!g.g_phi.periodic || g.g_phi.lo != 0.f || std::abs(g.g_phi.hi - kPi) > 1e-5f || g.g_phi.n > 64)
     fail(what, ": G's azimuth axis must be periodic over [0, pi) with 1..64 nodes, got ", g.g_phi.describe());

@@ -93,11 +93,15 @@ inline Lerp Axis::lerp(float x) const {
 /// The 4-D grid: samples at the nodes of (θh, φh, θd, φd), flat index
 /// ((ih·nφh + jh)·nθd + id)·nφd + kd; plus the axes of the G table: elevation θ (g) and, for
 /// anisotropic shadowing, the direction's azimuth φ (g_phi: periodic over [0, π), one node —
-/// the default — for a G of elevation only). The G table is [θ node][φ node].
+/// the default — for a G of elevation only). The G table is [θ node][φ node]. F lives on the
+/// θd nodes, and with f_phi (more than one node: exactly the φd axis's nodes, periodic over
+/// [0, π), the period reciprocity gives φd) on (θd, φd): F table [θd node][φd node].
 struct GridSpec {
   Axis theta_h, phi_h, theta_d, phi_d, g;
   Axis g_phi{1, 0.f, 3.14159265358979f, Spacing::Uniform, Nodes::CellCentres, true};
+  Axis f_phi{1, 0.f, 3.14159265358979f, Spacing::Uniform, Nodes::CellCentres, true};
   size_t g_size() const { return size_t(g.n) * size_t(g_phi.n); }
+  size_t f_size() const { return size_t(theta_d.n) * size_t(f_phi.n); }
   size_t size() const {
     return size_t(theta_h.n) * size_t(phi_h.n) * size_t(theta_d.n) * size_t(phi_d.n);
   }

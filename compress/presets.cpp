@@ -6,7 +6,7 @@
 
 namespace facet::compress {
 
-GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th, int ngp) {
+GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th, int ngp, bool f_phi_d) {
   GridSpec g;
   g.theta_h = {nth, 0.f, kPi / 2, sqrt_th ? Spacing::Sqrt : Spacing::Uniform, Nodes::CellCentres, false};
   g.phi_h = {nph, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
@@ -14,6 +14,7 @@ GridSpec make_grid(int nth, int nph, int ntd, int npd, int ng, bool sqrt_th, int
   g.phi_d = {npd, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, false};
   g.g = {ng, 0.f, kPi / 2, Spacing::Uniform, Nodes::Endpoints, false};
   g.g_phi = {ngp, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
+  g.f_phi = {f_phi_d ? npd : 1, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
   return g;
 }
 
@@ -23,7 +24,8 @@ std::string preset_fingerprint(const Preset& p) {
              p.max_rank, " ", p.rank_tol, " refit ", p.refit_after_basis, " ", p.refit_sweeps, "|G rank ",
              p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
-             "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent);
+             "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent, "|lobes ",
+             f.lobes, " rounds ", f.lobe_rounds, " x ", f.lobe_round_sweeps);
 }
 
 std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "fine"}; }

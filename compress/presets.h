@@ -34,14 +34,15 @@ Preset make_preset(const std::string& name);
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 3;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ)
+constexpr int kFitterVersion = 4;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();
 
 /// A grid from resolutions (θh spacing uniform or square root), the paper's ranges; n_g_phi
-/// azimuth nodes of G (1: G of elevation only, as the paper).
+/// azimuth nodes of G (1: G of elevation only, as the paper); f_phi_d: F of (θd, φd) on the φd
+/// axis's nodes (false: F of θd, as the paper).
 GridSpec make_grid(int n_theta_h, int n_phi_h, int n_theta_d, int n_phi_d, int n_g, bool sqrt_theta_h,
-                   int n_g_phi = 1);
+                   int n_g_phi = 1, bool f_phi_d = false);
 
 }  // namespace facet::compress

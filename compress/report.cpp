@@ -50,6 +50,9 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["basis_max_band_residual"] = rank_residual;
   j["g_basis_rank"] = g_rank;
   j["g_basis_max_band_residual"] = g_rank_residual;
+  j["lobes"] = lobes;
+  j["lobe_basis_ranks"] = nlohmann::json::array();
+  for (const auto& [d, g] : lobe_ranks) j["lobe_basis_ranks"].push_back({{"D", d}, {"G", g}});
   j["input_bytes"] = input_bytes;
   j["input_bytes_means"] = input_kind_text();
   j["input_file_bytes"] = input_file_bytes;
@@ -91,7 +94,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
 }
 
 std::string FitReport::stored_summary() const {
-  nlohmann::json j = {{"input", input_description}, {"preset", preset}, {"bands", bands.size()},
+  nlohmann::json j = {{"input", input_description}, {"preset", preset}, {"bands", bands.size()}, {"lobes", lobes},
                       {"error_overall", compress::to_json(errors.overall)},
                       {"error_peak", compress::to_json(errors.peak)},
                       {"error_grazing", compress::to_json(errors.grazing)},
@@ -116,6 +119,11 @@ std::string FitReport::text() const {
   line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g), G basis rank %d "
        "(worst band residual %.2g)",
        bands.size(), precision.c_str(), rank, rank_energy, rank_residual, g_rank, g_rank_residual);
+  if (lobes > 1) {
+    std::string r;
+    for (const auto& [d, g] : lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
+    line("lobes       %d (D/G basis ranks per lobe: %s)", lobes, r.c_str());
+  }
   line("size        %llu bytes -> ratio %.1fx against %llu input bytes: %s", (unsigned long long)output_bytes,
        ratio, (unsigned long long)input_bytes, input_kind_text().c_str());
   if (input_file_bytes != input_bytes)

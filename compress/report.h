@@ -36,6 +36,8 @@ struct FitReport {
   double rank_residual = 0;      ///< largest relative D residual of a band under the basis
   int g_rank = 0;                ///< G's basis rank (0: none)
   double g_rank_residual = 0;    ///< largest relative G residual of a band under its basis
+  int lobes = 1;                 ///< K (factored_model.h)
+  std::vector<std::pair<int, int>> lobe_ranks;  ///< per lobe: D's and G's basis ranks
   InputKind input_kind = InputKind::Resampled;
   uint64_t input_bytes = 0;      ///< like for like: the bytes of the input that hold the bands fitted
   uint64_t input_file_bytes = 0; ///< the whole input file (or input_bytes if not a file)

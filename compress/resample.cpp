@@ -99,7 +99,7 @@ SampleSet make_sample_set(const GridSpec& grid) {
       node_dirs(grid, f, wi, wo, a);
       size_t id = (f / grid.phi_d.n) % grid.theta_d.n;
       size_t ih = f / (size_t(grid.phi_d.n) * grid.theta_d.n * grid.phi_h.n);
-      s.f_node[j] = uint16_t(id);
+      s.f_node[j] = uint16_t(grid.f_phi.n > 1 ? id * grid.f_phi.n + f % grid.phi_d.n : id);
       Lerp li = grid.g.lerp(theta_of(wi)), lo = grid.g.lerp(theta_of(wo));
       // Store (i0, t) with i0 + 1 always a valid node: a clamp at the top end becomes
       // (n − 2, 1), at the bottom (0, 0).

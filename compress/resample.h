@@ -40,7 +40,7 @@ struct SampleSet {
   uint64_t grid_nodes = 0;
   MaskCounts geometry;               ///< below_horizon and grazing counts
   std::vector<uint32_t> d_begin;     ///< samples of D cell c: [d_begin[c], d_begin[c+1])
-  std::vector<uint16_t> f_node;      ///< θd node of each sample
+  std::vector<uint16_t> f_node;      ///< F entry of each sample: its θd node (× nφd + φd node with F(θd, φd))
   std::vector<uint16_t> gi0, go0;    ///< G interpolation (i0; i1 = i0 + 1 unless clamped)
   std::vector<float> gti, gto;       ///< G interpolation weights t
   std::vector<uint8_t> gpi0, gpo0, gpi1, gpo1;  ///< G azimuth interpolation (nodes; periodic)

@@ -30,8 +30,8 @@ TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model, repo
   o.validation_pairs = 3000;
   FitResult r = fit_brdf(g, o);
   CHECK(r.precision == Precision::F16);
-  CHECK(r.basis.rank >= 1);
-  CHECK(r.basis.rank <= 8);
+  CHECK(r.bases.at(0).d.rank >= 1);
+  CHECK(r.bases.at(0).d.rank <= 8);
   CHECK(r.model.wavelengths == l);
   std::string dir = test::scratch_dir("compress_facade");
   std::string path = dir + "/g.fbrdf";

@@ -189,3 +189,110 @@ TEST_CASE("grid: a phi_h period that does not divide the circle, or no period, i
   g.phi_h.periodic = false;
   CHECK_THROWS_WITH(validate_grid(g, "m.fbrdf"), Catch::Contains("m.fbrdf: grid axis phi_h must be periodic"));
 }
+
+namespace {
+// Two lobes: lobe 0 a broad lobe at the pole, lobe 1 a narrow one off the pole (θh ≈ 0.5, one
+// azimuth), each with its own F; optionally F of (θd, φd).
+FactoredModel two_lobe_model(bool f_phi_d) {
+  FactoredModel m = lobe_model(0.4, 0.02);
+  m.grid = make_grid(32, 16, 16, 8, 16, true, 1, f_phi_d);
+  std::vector<BandTables> lobe = m.bands;
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    auto& t0 = m.bands[b];
+    auto& t1 = lobe[b];
+    t0.F.clear();
+    t1.F.clear();
+    for (int i = 0; i < m.grid.theta_d.n; ++i)
+      for (int q = 0; q < m.grid.f_phi.n; ++q) {
+        t0.F.push_back(1.f + 0.1f * i + 0.2f * q);
+        t1.F.push_back(0.2f + 0.05f * float(i * i) + 0.1f * q);
+      }
+    t1.rho_d = 0;
+    t1.rho_s = 20.f;
+    for (int i = 0; i < m.grid.theta_h.n; ++i)
+      for (int j = 0; j < m.grid.phi_h.n; ++j) {
+        double th = m.grid.theta_h.node(i), ph = m.grid.phi_h.node(j);
+        double d2 = (th - 0.5) * (th - 0.5) / 0.01 + (1 - std::cos(ph - 1.0)) / 0.05;
+        t1.D[size_t(i) * m.grid.phi_h.n + j] = float(std::exp(-d2));
+      }
+  }
+  m.extra_lobes.push_back(lobe);
+  return m;
+}
+}  // namespace
+
+TEST_CASE("several lobes: the model is their sum, reciprocal (F of θd and φd too), sampled as their sum (chi-square)") {
+  for (bool f_phi_d : {false, true}) {
+    FactoredModel m = two_lobe_model(f_phi_d);
+    FactoredBrdf f(m);
+    FactoredModel only0 = m, only1 = m;
+    only0.extra_lobes.clear();
+    only1.extra_lobes.clear();
+    for (size_t b = 0; b < m.bands.size(); ++b) {
+      only1.bands[b] = m.extra_lobes[0][b];
+      only1.bands[b].fr_max = m.bands[b].fr_max;
+    }
+    FactoredBrdf f0(only0), f1(only1);
+    for (Vec3 wi : {normalize(Vec3{0.3f, -0.2f, 0.8f}), normalize(Vec3{0.7f, 0.1f, 0.3f})})
+      for (Vec3 wo : {normalize(Vec3{-0.4f, 0.5f, 0.6f}), normalize(Vec3{0.2f, 0.6f, 0.4f})}) {
+        float a[2], b[2], c0[2], c1[2];
+        f.eval_bands(wi, wo, a);
+        f.eval_bands(wo, wi, b);
+        f0.eval_bands(wi, wo, c0);
+        f1.eval_bands(wi, wo, c1);
+        for (int k = 0; k < 2; ++k) {
+          CHECK(a[k] == Approx(c0[k] + c1[k]).epsilon(1e-6));
+          CHECK(a[k] == Approx(b[k]).epsilon(1e-5));  // φd → φd + π under the swap: F's period
+        }
+      }
+    if (f_phi_d) {
+      // F(θd, φd) is read at the pair's φd: two pairs of one (θh, φh, θd) and different φd differ.
+      HalfDiff p{0.3f, 0.2f, 0.6f, 0.2f}, q{0.3f, 0.2f, 0.6f, 1.4f};
+      Vec3 wi1, wo1, wi2, wo2;
+      half_diff_to_dirs(p, wi1, wo1);
+      half_diff_to_dirs(q, wi2, wo2);
+      float v1[2], v2[2], w1[2], w2[2];
+      f0.eval_bands(wi1, wo1, v1);
+      f0.eval_bands(wi2, wo2, v2);
+      FactoredModel flat = only0;
+      flat.grid.f_phi.n = 1;
+      for (auto& t : flat.bands) {
+        std::vector<float> col;
+        for (int i = 0; i < flat.grid.theta_d.n; ++i) col.push_back(t.F[size_t(i) * m.grid.f_phi.n]);
+        t.F = col;
+      }
+      FactoredBrdf ff(flat);
+      ff.eval_bands(wi1, wo1, w1);
+      ff.eval_bands(wi2, wo2, w2);
+      // The φd nodes' F rise by 0.2 per node: the φd = 1.4 pair reads more than the φd = 0.2 one,
+      // by more than G's change between the two pairs alone (what the one-column model shows).
+      CHECK(v2[0] / v1[0] > 1.05f * (w2[0] / w1[0]));
+    }
+    test::Chi2Options o;
+    o.num_tests = 4;
+    o.samples = 400000;
+    o.integration_res = 60;  // see the one-lobe sampler test
+    for (Vec3 wi : {normalize(Vec3{0.2f, 0.1f, 0.95f}), normalize(Vec3{-0.5f, 0.3f, 0.6f})}) {
+      auto r = test::chi2_test_brdf(f, wi, o);
+      INFO("f_phi_d " << f_phi_d << ": " << r.message);
+      CHECK(r.passed);
+      CHECK(r.pdf_integral == Approx(r.valid_fraction).epsilon(0.02));
+    }
+    // The off-pole lobe is in the sampler (the chi-square test holds the sampler to its pdf,
+    // not the pdf to the lobes): half vectors near (θh 0.5, φh 1.0), where lobe 1 lies, are
+    // drawn several times as often as by the sampler of lobe 0 alone.
+    auto near_lobe1 = [](const FactoredBrdf& brdf) {
+      int near = 0, n = 20000;
+      Vec3 wi = normalize(Vec3{0.f, 0.f, 1.f});
+      for (int k = 0; k < n; ++k) {
+        Vec2 u{(k + 0.5f) / float(n), float((k * 7919) % n) / float(n)};
+        BrdfSample s = brdf.sample(wi, u);
+        if (!(s.pdf > 0)) continue;
+        Vec3 h = normalize(wi + s.wo);
+        if (std::abs(theta_of(h) - 0.5f) < 0.15f && std::abs(std::atan2(h.y, h.x) - 1.0f) < 0.4f) ++near;
+      }
+      return near;
+    };
+    CHECK(near_lobe1(f) > 3 * near_lobe1(f0));
+  }
+}

@@ -166,7 +166,7 @@ TEST_CASE("fbrdf reader rejects bad input with errors naming the file and field"
   }
   SECTION("absurd grid size") {
     uint32_t n = 100000;
-    std::memcpy(d.data() + 28, &n, 4);  // θh node count (after the two basis ranks)
+    std::memcpy(d.data() + 24, &n, 4);  // θh node count (version 4: after the lobe count)
     spit(bad, d, d.size());
     CHECK(error_of(bad).find("axis theta_h") != std::string::npos);
   }
@@ -206,7 +206,7 @@ TEST_CASE("fbrdf writer validates the model and leaves no partial file") {
   CHECK_THROWS_AS(write_fbrdf(dir + "/no/such/dir/m.fbrdf", small_model(), Precision::F32, nullptr, ""), Error);
 }
 
-TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips, and version 2 files still read") {
+TEST_CASE("fbrdf: G of elevation and azimuth round-trips") {
   std::string dir = test::scratch_dir("fbrdf_v3");
   FactoredModel m = small_model(3, 4);
   write_fbrdf(dir + "/az.fbrdf", m, Precision::F32, nullptr, "{}");
@@ -224,23 +224,175 @@ TEST_CASE("fbrdf version 3: G of elevation and azimuth round-trips, and version 
   f.eval_bands(at(3 * kPiD / 8), mirror(at(3 * kPiD / 8)), b);
   CHECK(a[1] > b[1]);  // column 1 is the lower G
 
+}
+
+// The fixtures in tests/compress/data were written by the version 3 writer (facet at dd59ad2,
+// before lobes) from these models: small_model(3, 4) with band 1 clamped at 0.25, f32; and
+// small_model(5, 4) at f16 with a D basis of rank 5 and a G basis of rank 1.
+TEST_CASE("fbrdf versions 1 to 3, as their writers wrote them, still read") {
+  const std::string data = test::source_dir() + "/tests/compress/data/";
+  FactoredModel m = small_model(3, 4);
+  FbrdfContents c = read_fbrdf(data + "v3_f32_g_azimuth.fbrdf");
+  CHECK(c.version == 3);
+  CHECK(c.model.lobes() == 1);
+  CHECK(c.summary == "{\"preset\":\"v3 fixture\"}");
+  REQUIRE(c.model.bands.size() == m.bands.size());
+  for (size_t b = 0; b < m.bands.size(); ++b) {
+    CHECK(c.model.bands[b].D == m.bands[b].D);
+    CHECK(c.model.bands[b].F == m.bands[b].F);
+    CHECK(c.model.bands[b].G == m.bands[b].G);
+    CHECK(c.model.bands[b].rho_s == m.bands[b].rho_s);
+    CHECK(c.model.bands[b].rho_d == m.bands[b].rho_d);
+  }
+  CHECK(c.model.bands[1].fr_max == 0.25f);
+  CHECK(c.model.grid.g_phi.n == 4);
+
+  // Bases: D rebuilt from its rank-5 basis to the f16 rows' precision, G from its rank-1 basis.
+  FactoredModel m5 = small_model(5, 4);
+  FbrdfContents c5 = read_fbrdf(data + "v3_f16_bases.fbrdf");
+  CHECK(c5.version == 3);
+  CHECK(c5.rank == 5);
+  CHECK(c5.g_rank == 1);
+  for (size_t b = 0; b < m5.bands.size(); ++b)
+    for (size_t k = 0; k < m5.bands[b].D.size(); ++k)
+      CHECK(std::abs(c5.model.bands[b].D[k] - m5.bands[b].D[k]) <= 2e-3f * half_scale(m5.bands[b].D));
+
   // A version 2 file is a version 3 file of one azimuth node without G's basis rank (the u32
   // after D's) and without the 6th axis: made from a version 3 file by cutting both and
-  // setting the version.
+  // setting the version. Written here by the version 3 layout's rules from the v3 fixture's
+  // header: its one-node variant is small_model(3, 1).
+  std::vector<char> d = slurp(data + "v3_f32_g_azimuth.fbrdf");
   FactoredModel m1 = small_model(3, 1);
-  write_fbrdf(dir + "/v3.fbrdf", m1, Precision::F32, nullptr, "{}");
-  std::vector<char> d = slurp(dir + "/v3.fbrdf");
-  const size_t g_rank_at = 8 + 4 + 4 + 4 + 4;
-  d.erase(d.begin() + g_rank_at, d.begin() + g_rank_at + 4);
-  const size_t sixth = g_rank_at + 5 * 16;
-  d.erase(d.begin() + sixth, d.begin() + sixth + 16);
-  uint32_t v2 = 2;
-  std::memcpy(d.data() + 8, &v2, 4);
-  fix_checksum(d);
-  spit(dir + "/v2.fbrdf", d, d.size());
+  // The fixture has G of 5 × 4 nodes per band; rebuild the payload for one azimuth node.
+  const size_t g_rank_at = 8 + 4 + 4 + 4 + 4, axes_at = g_rank_at + 4, sixth = axes_at + 5 * 16;
+  std::vector<char> v2(d.begin(), d.begin() + long(g_rank_at));
+  v2.insert(v2.end(), d.begin() + long(axes_at), d.begin() + long(sixth));  // 5 axes
+  size_t text_at = sixth + 16;
+  uint32_t n1, n2;
+  std::memcpy(&n1, d.data() + text_at, 4);
+  std::memcpy(&n2, d.data() + text_at + 4 + n1, 4);
+  const size_t payload_at = text_at + 8 + n1 + n2;
+  v2.insert(v2.end(), d.begin() + long(text_at), d.begin() + long(payload_at));
+  auto put = [&](float x) { v2.insert(v2.end(), reinterpret_cast<char*>(&x), reinterpret_cast<char*>(&x) + 4); };
+  for (float l : m1.wavelengths) put(l);
+  for (const auto& t : m1.bands) put(t.rho_d);
+  for (const auto& t : m1.bands) put(t.rho_s);
+  for (const auto& t : m1.bands) put(t.fr_max);
+  for (const auto& t : m1.bands) {
+    for (float x : t.F) put(x);
+    for (float x : t.G) put(x);
+  }
+  for (const auto& t : m1.bands)
+    for (float x : t.D) put(x);
+  v2.resize(v2.size() + 8);
+  uint32_t two = 2;
+  std::memcpy(v2.data() + 8, &two, 4);
+  fix_checksum(v2);
+  const std::string dir = test::scratch_dir("fbrdf_v2");
+  spit(dir + "/v2.fbrdf", v2, v2.size());
   FbrdfContents old = read_fbrdf(dir + "/v2.fbrdf");
+  CHECK(old.version == 2);
   CHECK(old.model.grid.g_phi.n == 1);
-  for (size_t b = 0; b < m1.bands.size(); ++b) CHECK(old.model.bands[b].G == m1.bands[b].G);
+  for (size_t b = 0; b < m1.bands.size(); ++b) {
+    CHECK(old.model.bands[b].G == m1.bands[b].G);
+    CHECK(old.model.bands[b].D == m1.bands[b].D);
+  }
+  // Version 1: no clamp (every band unclamped).
+  std::vector<char> v1 = v2;
+  const size_t clamp_pos = (g_rank_at + 5 * 16) + 8 + n1 + n2 + 3 * 4 * 3;  // after wavelengths, ρd, ρs
+  v1.erase(v1.begin() + long(clamp_pos), v1.begin() + long(clamp_pos + 12));
+  uint32_t one = 1;
+  std::memcpy(v1.data() + 8, &one, 4);
+  fix_checksum(v1);
+  spit(dir + "/v1.fbrdf", v1, v1.size());
+  FbrdfContents oldest = read_fbrdf(dir + "/v1.fbrdf");
+  CHECK(oldest.version == 1);
+  for (size_t b = 0; b < m1.bands.size(); ++b) {
+    CHECK(std::isinf(oldest.model.bands[b].fr_max));
+    CHECK(oldest.model.bands[b].D == m1.bands[b].D);
+  }
+}
+
+namespace {
+// A model of three lobes: lobe 0 as small_model, the others with their own tables.
+FactoredModel three_lobes(int bands, int g_azimuth) {
+  FactoredModel m = small_model(bands, g_azimuth);
+  for (int k = 1; k < 3; ++k) {
+    std::vector<BandTables> lobe = m.bands;
+    for (size_t b = 0; b < lobe.size(); ++b) {
+      lobe[b].rho_d = 0;
+      lobe[b].rho_s = 0.5f * float(k) + 0.1f * float(b);
+      for (size_t i = 0; i < lobe[b].D.size(); ++i) lobe[b].D[i] = float(k) / float(1 + (i * (k + 2)) % 7);
+      for (size_t i = 0; i < lobe[b].F.size(); ++i) lobe[b].F[i] = float(i + k) / float(lobe[b].F.size() + k);
+    }
+    m.extra_lobes.push_back(lobe);
+  }
+  return m;
+}
+}  // namespace
+
+TEST_CASE("fbrdf version 4: several lobes round-trip, each with its own bases, and evaluate as their sum") {
+  std::string dir = test::scratch_dir("fbrdf_lobes");
+  FactoredModel m = three_lobes(4, 4);
+  write_fbrdf(dir + "/l.fbrdf", m, Precision::F32, std::vector<LobeBases>{}, "{}");
+  CHECK(std::filesystem::file_size(dir + "/l.fbrdf") == fbrdf_size(m, Precision::F32, std::vector<LobeBases>{}, "{}"));
+  FbrdfContents c = read_fbrdf(dir + "/l.fbrdf");
+  CHECK(c.version == 4);
+  REQUIRE(c.model.lobes() == 3);
+  for (size_t k = 0; k < 2; ++k)
+    for (size_t b = 0; b < 4; ++b) {
+      CHECK(c.model.extra_lobes[k][b].D == m.extra_lobes[k][b].D);
+      CHECK(c.model.extra_lobes[k][b].F == m.extra_lobes[k][b].F);
+      CHECK(c.model.extra_lobes[k][b].G == m.extra_lobes[k][b].G);
+      CHECK(c.model.extra_lobes[k][b].rho_s == m.extra_lobes[k][b].rho_s);
+    }
+  // The sum: each lobe alone, added, is the model.
+  Vec3 wi = normalize(Vec3{0.3f, 0.1f, 0.9f}), wo = normalize(Vec3{-0.2f, -0.15f, 0.8f});
+  float whole[4], part[4], sum[4] = {0, 0, 0, 0};
+  FactoredBrdf(c.model).eval_bands(wi, wo, whole);
+  for (size_t k = 0; k < 3; ++k) {
+    FactoredModel one = c.model;
+    one.extra_lobes.clear();
+    if (k > 0)
+      for (size_t b = 0; b < 4; ++b) {
+        BandTables t = c.model.extra_lobes[k - 1][b];
+        t.rho_d = k == 0 ? t.rho_d : 0.f;
+        t.fr_max = one.bands[b].fr_max;
+        one.bands[b] = t;
+      }
+    FactoredBrdf(one).eval_bands(wi, wo, part);
+    for (int b = 0; b < 4; ++b) sum[b] += part[b];
+  }
+  for (int b = 0; b < 4; ++b) CHECK(whole[b] == Approx(sum[b]).epsilon(1e-6));
+
+  // f16 with a D and a G basis per lobe: the file smaller, every lobe rebuilt from its own.
+  std::vector<LobeBases> bases(3);
+  for (size_t k = 0; k < 3; ++k) {
+    const auto& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    std::vector<std::vector<float>> ds, gs;
+    for (const auto& t : lobe) ds.push_back(t.D), gs.push_back(t.G);
+    bases[k].d = fit_table_basis(ds, 2, 0.0, true);
+    bases[k].g = fit_table_basis(gs, 1, 0.0, true);
+  }
+  write_fbrdf(dir + "/b.fbrdf", m, Precision::F16, bases, "");
+  CHECK(std::filesystem::file_size(dir + "/b.fbrdf") == fbrdf_size(m, Precision::F16, bases, ""));
+  CHECK(std::filesystem::file_size(dir + "/b.fbrdf") < std::filesystem::file_size(dir + "/l.fbrdf"));
+  FbrdfContents cb = read_fbrdf(dir + "/b.fbrdf");
+  REQUIRE(cb.lobe_ranks.size() == 3);
+  for (size_t k = 0; k < 3; ++k) {
+    CHECK(cb.lobe_ranks[k].first == bases[k].d.rank);
+    CHECK(cb.lobe_ranks[k].second == bases[k].g.rank);
+    const auto& lobe = k == 0 ? cb.model.bands : cb.model.extra_lobes[k - 1];
+    for (size_t b = 0; b < 4; ++b) CHECK(lobe[b].D == reconstruct_d(bases[k].d, b));
+  }
+  // A lobe count out of range, and bases that do not match the lobes, are refused by name.
+  std::vector<char> d = slurp(dir + "/l.fbrdf");
+  uint32_t many = 99;
+  std::memcpy(d.data() + 20, &many, 4);
+  spit(dir + "/bad.fbrdf", d, d.size());
+  CHECK(error_of(dir + "/bad.fbrdf").find("lobe count 99") != std::string::npos);
+  std::vector<LobeBases> two(2);
+  CHECK_THROWS_WITH(write_fbrdf(dir + "/x.fbrdf", m, Precision::F32, two, ""), Catch::Contains("2 lobes' spectral bases"));
 }
 
 TEST_CASE("fbrdf with a G basis: G rebuilt in the fit's shape, the file smaller") {
