@@ -18,6 +18,7 @@
 #include "compress/fit_cache.h"
 #include "compress/metrics.h"
 #include "compress/resample.h"
+#include "compress/symmetry.h"
 
 namespace facet::compress {
 
@@ -81,6 +82,18 @@ std::vector<float> bands_to_fit(const Brdf& brdf, const FitOptions& opt, bool& n
   std::vector<float> l = select_bands(own, opt.lambda_min, opt.lambda_max);
   native = l.size() == own.size();
   return l;
+}
+
+// D's and G's azimuthal period from the data (symmetry.h): the preset's half circle where the
+// input has the half-turn symmetry, the whole circle where it has not.
+void choose_azimuth_period(const Brdf& brdf, const FitOptions& opt, Preset& preset, FitReport& rep) {
+  bool native;
+  std::vector<float> lambdas = bands_to_fit(brdf, opt, native);
+  if (!opt.detect_symmetry) return;
+  HalfTurnSymmetry sym = measure_half_turn_symmetry(brdf, lambdas);
+  rep.half_turn_asymmetry = sym.asymmetry;
+  if (!sym.symmetric()) preset.grid = full_circle(preset.grid);
+  rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
 }
 
 // The input on the preset's grid; refuses an input with nothing valid to fit.
@@ -310,6 +323,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   FitReport& rep = res.report;
   tbb::task_arena arena(threads);
   arena.execute([&] {
+    choose_azimuth_period(brdf, opt, preset, rep);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
     auto tf = Clock::now();

@@ -53,6 +53,9 @@ struct FitOptions {
   int g_max_rank = -1;             ///< -1: the preset's (G's basis)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
   int lobes = 0;                   ///< 0: the preset's
+  /// Measure the input's half-turn symmetry (symmetry.h) and fit D's and G's azimuths over the
+  /// whole circle where it has none; false: the preset's grid as it is.
+  bool detect_symmetry = true;
 };
 
 struct FitResult {

@@ -49,10 +49,13 @@ std::string GridSpec::describe() const {
 }
 
 void validate_grid(const GridSpec& g, const std::string& what) {
-  auto check = [&](const Axis& a, const char* name) {
+  // The azimuths of D and G may span the whole circle (data without the half-turn symmetry).
+  auto check = [&](const Axis& a, const char* name, bool circle = false) {
     if (a.n < 1 || a.n > 4096) fail(what, ": grid axis ", name, " has ", a.n, " nodes (expected 1..4096)");
-    if (!(a.lo >= 0.f) || !(a.hi <= kPi + 1e-5f) || !(a.hi > a.lo))
-      fail(what, ": grid axis ", name, " range [", a.lo, ", ", a.hi, "] (expected 0 <= lo < hi <= pi)");
+    const float top = circle ? 2 * kPi : kPi;
+    if (!(a.lo >= 0.f) || !(a.hi <= top + 1e-5f) || !(a.hi > a.lo))
+      fail(what, ": grid axis ", name, " range [", a.lo, ", ", a.hi, "] (expected 0 <= lo < hi <= ",
+           circle ? "2 pi)" : "pi)");
     if (a.spacing != Spacing::Uniform && a.spacing != Spacing::Sqrt)
       fail(what, ": grid axis ", name, " has unknown spacing ", int(a.spacing));
     if (a.nodes != Nodes::CellCentres && a.nodes != Nodes::Endpoints)
@@ -61,7 +64,7 @@ void validate_grid(const GridSpec& g, const std::string& what) {
       fail(what, ": grid axis ", name, " is periodic but not uniform cell-centred");
   };
   check(g.theta_h, "theta_h");
-  check(g.phi_h, "phi_h");
+  check(g.phi_h, "phi_h", true);
   check(g.theta_d, "theta_d");
   check(g.phi_d, "phi_d");
   check(g.g, "G");
@@ -83,9 +86,11 @@ void validate_grid(const GridSpec& g, const std::string& what) {
                         g.f_size() > 65535))
     fail(what, ": F's azimuth axis must be periodic over [0, pi) with the phi_d axis's nodes (",
          g.phi_d.describe(), ", uniform cell centres over [0, pi]) and F at most 65535 entries, got ", g.f_phi.describe());
-  check(g.g_phi, "G phi");
-  if (!g.g_phi.periodic || g.g_phi.lo != 0.f || std::abs(g.g_phi.hi - kPi) > 1e-5f || g.g_phi.n > 64)
-    fail(what, ": G's azimuth axis must be periodic over [0, pi) with 1..64 nodes, got ", g.g_phi.describe());
+  check(g.g_phi, "G phi", true);
+  if (!g.g_phi.periodic || g.g_phi.lo != 0.f ||
+      (std::abs(g.g_phi.hi - kPi) > 1e-5f && std::abs(g.g_phi.hi - 2 * kPi) > 1e-5f) || g.g_phi.n > 128)
+    fail(what, ": G's azimuth axis must be periodic over [0, pi) or [0, 2 pi) with 1..128 nodes, got ",
+         g.g_phi.describe());
 }
 
 }  // namespace facet::compress

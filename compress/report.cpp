@@ -11,6 +11,7 @@
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 #include "brdf/vec.h"
+#include "compress/symmetry.h"
 
 namespace facet::compress {
 
@@ -51,6 +52,10 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["g_basis_rank"] = g_rank;
   j["g_basis_max_band_residual"] = g_rank_residual;
   j["lobes"] = lobes;
+  if (half_turn_asymmetry >= 0) {
+    j["half_turn_asymmetry"] = half_turn_asymmetry;
+    j["d_azimuth_period"] = d_azimuth_period;
+  }
   j["lobe_basis_ranks"] = nlohmann::json::array();
   for (const auto& [d, g] : lobe_ranks) j["lobe_basis_ranks"].push_back({{"D", d}, {"G", g}});
   j["input_bytes"] = input_bytes;
@@ -119,6 +124,9 @@ std::string FitReport::text() const {
   line("bands       %zu, precision %s, D basis rank %d (energy %.8f, worst band residual %.2g), G basis rank %d "
        "(worst band residual %.2g)",
        bands.size(), precision.c_str(), rank, rank_energy, rank_residual, g_rank, g_rank_residual);
+  if (half_turn_asymmetry >= 0)
+    line("symmetry    half-turn asymmetry %.3g (tolerance %.2g): D and G azimuth period %s", half_turn_asymmetry,
+         kHalfTurnTolerance, d_azimuth_period > 4 ? "2 pi (no half-turn symmetry)" : "pi");
   if (lobes > 1) {
     std::string r;
     for (const auto& [d, g] : lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);

@@ -101,6 +101,18 @@ int main(int argc, char** argv) {
     with_mode((out / "fbrdf/f32").string(), 0, f32);
     with_mode((out / "fbrdf/f32_nochecksum").string(), 1, std::vector<char>(f32.begin(), f32.end() - 8));
     with_mode((out / "fbrdf/f16_basis_nochecksum").string(), 1, std::vector<char>(f16.begin(), f16.end() - 8));
+    // Version 4 with two lobes, F of (θd, φd) and a D basis per lobe, without its checksum.
+    compress::FactoredModel two = small_model(3);
+    two.grid.f_phi.n = two.grid.phi_d.n;
+    for (auto& t : two.bands) t.F.assign(two.grid.f_size(), 0.5f);
+    two.extra_lobes.push_back(two.bands);
+    for (auto& t : two.extra_lobes[0]) t.rho_d = 0.f;
+    std::vector<compress::LobeBases> bases(2);
+    for (int k = 0; k < 2; ++k) bases[size_t(k)].d = compress::fit_d_basis(two.bands, 1, 1e-3, true);
+    compress::write_fbrdf(p, two, compress::Precision::F16, bases, "{}");
+    std::vector<char> lobes = slurp(p);
+    fs::remove(p);
+    with_mode((out / "fbrdf/v4_lobes_nochecksum").string(), 1, std::vector<char>(lobes.begin(), lobes.end() - 8));
 
     // EXR: a render (mean + variance layers and the facet:* keys), RGB, RGBA, 1 and 2 channels.
     render::Image mean(3, 2, 3), var(3, 2, 3);
