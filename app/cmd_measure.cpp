@@ -33,7 +33,7 @@ void add_measure_command(CLI::App& app) {
   auto* iso = cmd->add_flag("--isotropic", isotropic, "one phi_i; the model is measured at phi_i = 0");
   cmd->add_flag("--anisotropic", anisotropic, "16 phi_i (the default)")->excludes(iso);
   cmd->add_option("--reduction", reduction, "anisotropic: phi_i covers 2pi/reduction; valid "
-                                            "only for models with that symmetry")
+                                            "only for models with that symmetry (checked)")
       ->check(CLI::IsMember({1, 2, 4}));
   cmd->add_option("--merl-max-theta", merl_max_theta,
                   "MERL output: cells with theta_i or theta_o beyond this (degrees) are written as "

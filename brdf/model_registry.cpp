@@ -2,10 +2,12 @@
 // parameters and their defaults, and construction from ModelParams.
 #include "brdf/model_registry.h"
 
+#include "brdf/analytic/glossy.h"
 #include "brdf/analytic/lambertian.h"
 #include "brdf/analytic/microfacet_brdf.h"
 #include "brdf/analytic/morpho.h"
 #include "brdf/analytic/plastic.h"
+#include "brdf/analytic/tilted_conductor.h"
 #include "brdf/util/error.h"
 
 namespace facet {
@@ -65,8 +67,8 @@ BrdfPtr microfacet(NdfKind kind, bool is_conductor, const ModelParams& p) {
 }
 
 // albedo=a (constant) or albedo=a,b,.. with wavelengths=l1,l2,.. (a spectrum).
-SpectrumTable albedo_table(const ModelParams& p) {
-  auto albedo = p.get_floats("albedo", {0.5f});
+SpectrumTable albedo_table(const ModelParams& p, float default_albedo = 0.5f) {
+  auto albedo = p.get_floats("albedo", {default_albedo});
   auto lambda = p.get_floats("wavelengths", {});
   return albedo.size() == 1 && lambda.empty() ? SpectrumTable::constant(albedo[0]) : SpectrumTable(lambda, albedo);
 }
@@ -87,6 +89,11 @@ std::vector<ModelInfo> list_models() {
       {"morpho", "Morpho-like iridescent blue (chitin/air multilayer on ridges over a melanin base); "
                  "layers=6, chitin_nm=80, air_nm=115, n_chitin=1.56, alpha_x=0.08, alpha_y=0.25, "
                  "lamella_width_nm=1500, ridge_ratio=0.6, base_albedo=0.04, two_sided=0"},
+      {"glossy", "glossy dielectric (paint, phenolic, acrylic): GGX coat whose roughness falls toward grazing, "
+                 "alpha*cos(theta_d)^narrowing_exp, over a diffuse base; ior=1.5, alpha=0.05, narrowing_exp=0.5, "
+                 "albedo=0.8 (or albedo=a,b,.. with wavelengths=l1,l2,..), two_sided=0"},
+      {"tilted_conductor", "GGX metal with facets tilted toward +x (sawtooth finish; no phi -> phi+pi symmetry: "
+                           "measure with --reduction 1); tilt_deg=15, " + metals + "alpha=0.15 (or alpha_x=, alpha_y=), two_sided=0"},
   };
 }
 
@@ -107,6 +114,15 @@ BrdfPtr make_model(const std::string& name, const ModelParams& p) {
     roughness(p, ax, ay, 0.05f);
     model = std::make_shared<PlasticBrdf>(p.get_float("ior", 1.5f), ax, ay, albedo_table(p),
                                           p.get_int("two_sided", 0) != 0);
+  } else if (name == "glossy") {
+    model = std::make_shared<GlossyBrdf>(p.get_float("ior", 1.5f), p.get_float("alpha", 0.05f),
+                                         p.get_float("narrowing_exp", 0.5f),
+                                         albedo_table(p, 0.8f), p.get_int("two_sided", 0) != 0);
+  } else if (name == "tilted_conductor") {
+    float ax, ay;
+    roughness(p, ax, ay, 0.15f);
+    model = std::make_shared<TiltedConductorBrdf>(ax, ay, p.get_float("tilt_deg", 15.f), conductor(p),
+                                                  p.get_int("two_sided", 0) != 0);
   } else if (name == "morpho") {
     model = std::make_shared<MorphoBrdf>(MorphoParams::from(p));
   } else {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "brdf/angles.h"
 #include "brdf/rgl/warp2d.h"
@@ -139,6 +140,41 @@ std::vector<float> rgb_measure_lambda() {
   return l;
 }
 
+/// A reduction of 2 stores φi over π only and the reader rotates the rest by π about the
+/// normal; 4 stores π/2 and mirrors x and y. Refuse a model that lacks the symmetry (a sheared
+/// finish, tilted_conductor) rather than write a file that is wrong over half its incidences:
+/// fr at 64 fixed random pairs (with their mirror directions, where lobes peak) against the
+/// transformed pairs, to 1e-3 relative (float rounding of symmetric models is ~1e-6).
+void check_reduction_symmetry(const Brdf& model, const AcquisitionSettings& s) {
+  std::vector<float> lambda;
+  if (s.rgb || s.wavelengths.empty()) lambda = {kRgbNominal[0], kRgbNominal[1], kRgbNominal[2]};
+  else lambda = {s.wavelengths.front(), s.wavelengths[s.wavelengths.size() / 2], s.wavelengths.back()};
+  std::vector<float> a(lambda.size()), b(lambda.size());
+  std::mt19937 rng(20240601u);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  // (sx, sy): x → sx·x, y → sy·y applied to both directions
+  std::vector<std::pair<float, float>> maps = {{-1.f, -1.f}};
+  if (s.reduction == 4) maps.insert(maps.end(), {{-1.f, 1.f}, {1.f, -1.f}});
+  for (int i = 0; i < 64; ++i) {
+    Vec3 wi = spherical_direction(std::acos(0.15f + 0.85f * u(rng)), 2 * kPi * u(rng));
+    Vec3 wr = spherical_direction(std::acos(0.15f + 0.85f * u(rng)), 2 * kPi * u(rng));
+    Vec3 wm{-wi.x, -wi.y, wi.z};
+    for (const Vec3& wo : {wr, wm, normalize(wm + 0.1f * wr)}) {
+      if (!(wo.z > 0.f)) continue;
+      model.eval(wi, wo, lambda, a);
+      for (auto [sx, sy] : maps) {
+        model.eval({sx * wi.x, sy * wi.y, wi.z}, {sx * wo.x, sy * wo.y, wo.z}, lambda, b);
+        for (size_t k = 0; k < lambda.size(); ++k)
+          if (std::abs(a[k] - b[k]) > 1e-3f * std::max(a[k], b[k]) + 1e-30f)
+            fail("virtual acquisition: reduction ", s.reduction, " assumes the material looks the same ",
+                 s.reduction == 2 ? "rotated by pi about the normal" : "mirrored in x and in y", ", but ",
+                 model.describe(), " does not (fr ", a[k], " vs ", b[k], " at ", lambda[k],
+                 " nm): measure it with reduction 1 (phi_i over 2pi)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 float cie_y_bar(float lambda) {
@@ -189,6 +225,7 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
     fail("virtual acquisition: anisotropic files need >= 3 phi_i values and a reduction of "
          "1, 2 or 4 (got ", s.n_phi_i, " and ", s.reduction, ")");
   if (!s.rgb && s.wavelengths.empty()) fail("virtual acquisition: no wavelengths given");
+  if (!s.isotropic && s.reduction != 1) check_reduction_symmetry(model, s);
   RglTables t;
   t.rgb = s.rgb;
   t.description = s.description;

@@ -31,7 +31,8 @@ namespace facet {
 struct AcquisitionSettings {
   bool rgb = false;        ///< write rgb (3 channels) instead of spectra
   bool isotropic = false;  ///< one φi; the half vector's φ is stored relative to φi
-  int reduction = 1;       ///< anisotropic: φi covers 2π/reduction (1, 2 or 4)
+  int reduction = 1;       ///< anisotropic: φi covers 2π/reduction (1, 2 or 4); 2 and 4 are
+                           ///< refused for a model without that symmetry (checked at sample pairs)
   int n_phi_i = 16, n_theta_i = 8;
   int ndf_theta = 128, ndf_phi = 128;  ///< ndf and sigma tables (isotropic: 2 φ rows)
   int vndf_res = 128;                  ///< vndf tables are vndf_res²

@@ -296,7 +296,7 @@ TEST_CASE("Model registry: names, parameters, errors") {
     CHECK(m != nullptr);
     CHECK(!info.summary.empty());
   }
-  CHECK(list_models().size() == 7);
+  CHECK(list_models().size() == 9);
   CHECK_THROWS_WITH(model("plastic", {"ior=0.9"}), Catch::Contains("ior"));
   CHECK_THROWS_WITH(model("plastic", {"albedo=1.5"}), Catch::Contains("albedo"));
   CHECK_THROWS_WITH(model("ggx_conductor", {"metal=gold", "eta=1"}), Catch::Contains("either"));

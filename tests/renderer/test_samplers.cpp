@@ -42,6 +42,9 @@ TEST_CASE("chi-square: analytic material samplers from the model registry") {
       // The default α = 0.1 lobe at 83° spans only a few cells: the pdf integral per cell needs a
       // fine Simpson grid (at the default 12 it is off by ~1 %, which 3·10⁵ samples resolve).
       o.integration_res = 48;
+      // glossy's lobe narrows toward grazing: at 83° it is sampled with α = 0.05·cos^0.5 83° =
+      // 0.018, which 48 sub-intervals under-integrate by 1.4 % (its own tests use finer cells).
+      if (info.name == "glossy") o.integration_res = 128;
       auto r = test::chi2_test_brdf(*m, wi, o);
       INFO(info.name << " wi = (" << wi.x << ", " << wi.y << ", " << wi.z << "): " << r.message);
       CHECK(r.passed);
