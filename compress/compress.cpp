@@ -84,15 +84,17 @@ std::vector<float> bands_to_fit(const Brdf& brdf, const FitOptions& opt, bool& n
   return l;
 }
 
-// D's and G's azimuthal period from the data (symmetry.h): the preset's half circle where the
-// input has the half-turn symmetry, the whole circle where it has not.
-void choose_azimuth_period(const Brdf& brdf, const FitOptions& opt, Preset& preset, FitReport& rep) {
+// The azimuth axes from the data's symmetries (symmetry.h): none for isotropic data, the
+// preset's half circle where the input has the half-turn symmetry, the whole circle where not.
+void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset, FitReport& rep) {
   bool native;
   std::vector<float> lambdas = bands_to_fit(brdf, opt, native);
   if (!opt.detect_symmetry) return;
-  HalfTurnSymmetry sym = measure_half_turn_symmetry(brdf, lambdas);
-  rep.half_turn_asymmetry = sym.asymmetry;
-  if (!sym.symmetric()) preset.grid = full_circle(preset.grid);
+  Symmetry sym = measure_symmetry(brdf, lambdas);
+  rep.rotation_asymmetry = sym.rotation;
+  rep.half_turn_asymmetry = sym.half_turn;
+  if (sym.isotropic()) preset.grid = isotropic_grid(preset.grid);
+  else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
 }
 
@@ -323,7 +325,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   FitReport& rep = res.report;
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    choose_azimuth_period(brdf, opt, preset, rep);
+    choose_azimuth_axes(brdf, opt, preset, rep);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
     auto tf = Clock::now();

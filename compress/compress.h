@@ -53,8 +53,8 @@ struct FitOptions {
   int g_max_rank = -1;             ///< -1: the preset's (G's basis)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
   int lobes = 0;                   ///< 0: the preset's
-  /// Measure the input's half-turn symmetry (symmetry.h) and fit D's and G's azimuths over the
-  /// whole circle where it has none; false: the preset's grid as it is.
+  /// Measure the input's symmetries (symmetry.h): no azimuth in D and G for isotropic data,
+  /// the whole circle where there is no half-turn symmetry; false: the preset's grid as it is.
   bool detect_symmetry = true;
 };
 

@@ -53,6 +53,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["g_basis_max_band_residual"] = g_rank_residual;
   j["lobes"] = lobes;
   if (half_turn_asymmetry >= 0) {
+    j["rotation_asymmetry"] = rotation_asymmetry;
     j["half_turn_asymmetry"] = half_turn_asymmetry;
     j["d_azimuth_period"] = d_azimuth_period;
   }
@@ -125,8 +126,11 @@ std::string FitReport::text() const {
        "(worst band residual %.2g)",
        bands.size(), precision.c_str(), rank, rank_energy, rank_residual, g_rank, g_rank_residual);
   if (half_turn_asymmetry >= 0)
-    line("symmetry    half-turn asymmetry %.3g (tolerance %.2g): D and G azimuth period %s", half_turn_asymmetry,
-         kHalfTurnTolerance, d_azimuth_period > 4 ? "2 pi (no half-turn symmetry)" : "pi");
+    line("symmetry    asymmetry under rotations %.3g (isotropic below %.2g), under a half turn %.3g (below %.2g): %s",
+         rotation_asymmetry, kIsotropyTolerance, half_turn_asymmetry, kHalfTurnTolerance,
+         rotation_asymmetry <= kIsotropyTolerance ? "isotropic, no azimuth in D and G"
+         : d_azimuth_period > 4                   ? "D and G azimuth period 2 pi (no half-turn symmetry)"
+                                                  : "D and G azimuth period pi");
   if (lobes > 1) {
     std::string r;
     for (const auto& [d, g] : lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);

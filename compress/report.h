@@ -37,6 +37,7 @@ struct FitReport {
   int g_rank = 0;                ///< G's basis rank (0: none)
   double g_rank_residual = 0;    ///< largest relative G residual of a band under its basis
   int lobes = 1;                 ///< K (factored_model.h)
+  double rotation_asymmetry = -1;   ///< measured (symmetry.h); -1: not measured
   double half_turn_asymmetry = -1;  ///< measured (symmetry.h); -1: not measured
   double d_azimuth_period = 0;      ///< D's φh period fitted (π: half-turn symmetric, 2π: not)
   std::vector<std::pair<int, int>> lobe_ranks;  ///< per lobe: D's and G's basis ranks

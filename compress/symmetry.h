@@ -1,18 +1,26 @@
-// Whether the input has the half-turn symmetry the presets' tables assume: fr(R·wi, R·wo) =
-// fr(wi, wo) for R the rotation by π about the normal. With it, D's azimuth (φh) and G's
-// azimuth need cover only half the circle (period π); without it (a tilted or sheared
-// surface, a blazed finish, an RGL file of reduction 1 that shows no such symmetry) folding
-// them would average a lobe with its half-turn image. Taken from the data, not assumed: the
-// input is evaluated on pairs — half uniform over the hemisphere, half from its own sampler,
-// so its peaks are asked — and at their half-turn images; the asymmetry is the relative RMS
-// difference of the cosine-weighted values, band-averaged:
+// The input's symmetries about the normal, taken from the data, not assumed: isotropy (fr
+// unchanged by any rotation R_α of both directions about the normal) and the half-turn
+// symmetry (R_π alone), which the presets' tables assume. Isotropic input needs no azimuth in
+// D or G at all (one φh node, G of elevation: the lobes cost a 48th of their bytes); input
+// with the half-turn symmetry needs D's and G's azimuths over half the circle (period π);
+// input without it (a tilted or sheared surface, a blazed finish) over the whole circle, where
+// folding would average a lobe with its half-turn image. Measured on pairs — half uniform over
+// the hemisphere, half from the input's own sampler, so its peaks are asked — and at their
+// rotated images; the asymmetry is the relative RMS difference of the cosine-weighted values,
+// band-averaged:
 //   a = sqrt(Σ c² (f(R wi, R wo) − f(wi, wo))² / Σ c² ((f(R wi, R wo) + f(wi, wo)) / 2)²),
-//   c = cos θi cos θo.
-// A symmetric input reads its evaluation's own noise: 0 for analytic models, isotropic data
-// and RGL files of reduction 2 or 4 (mirrored by construction), the interpolation's asymmetry
-// for an RGL file of reduction 1 whose φi samples a half turn maps onto each other (0 to float
-// rounding). kHalfTurnTolerance (2 %) sits well above that and well below what a real
-// asymmetry gives (a GGX lobe tilted by 15° reads ≈ 0.5).
+//   c = cos θi cos θo, R = R_π (half turn) or R_α with α uniform per pair (isotropy).
+// Tolerances, from what symmetric inputs read:
+//  - isotropy, kIsotropyTolerance = 2 %: analytic isotropic models, MERL files and isotropic
+//    RGL files read 0 up to float rounding (their tables hold no azimuth); an anisotropic
+//    material reads tens of % (the Morpho file: 0.6; GGX αx = 0.05, αy = 0.3: 0.9);
+//  - half turn, kHalfTurnTolerance = 25 %: an RGL file of reduction 1 interpolates between its
+//    φi slices, and where a half turn maps no slice onto a slice that interpolation is not
+//    symmetric even when the material is: the main job's Morpho file (16 φi over 2π, the
+//    analytic material exactly symmetric) reads 0.13. Fitted over the whole circle anyway, its
+//    image error rose from 7.6 % to 8.4 % (noise removed; 1.6× the bytes): an asymmetry at the
+//    level of the file's own interpolation is not worth the bytes. A real asymmetry reads far
+//    above: the tilted_conductor stand-in (15°) ≈ 0.9, a lobe at one azimuth alone ≈ 1.3.
 #pragma once
 
 #include <cstdint>
@@ -23,18 +31,24 @@
 
 namespace facet::compress {
 
-constexpr double kHalfTurnTolerance = 0.02;
+constexpr double kIsotropyTolerance = 0.02;
+constexpr double kHalfTurnTolerance = 0.25;
 
-struct HalfTurnSymmetry {
-  double asymmetry = 0;   ///< a above (0: exactly symmetric on the pairs)
+struct Symmetry {
+  double rotation = 0;    ///< asymmetry under rotations R_α (0: isotropic on the pairs)
+  double half_turn = 0;   ///< asymmetry under the half turn R_π
   int pairs = 0;          ///< pairs with a non-zero value
-  bool symmetric() const { return asymmetry <= kHalfTurnTolerance; }
+  bool isotropic() const { return rotation <= kIsotropyTolerance; }
+  bool half_turn_symmetric() const { return half_turn <= kHalfTurnTolerance; }
 };
 
-/// Measure the half-turn symmetry of `brdf` at the given wavelengths (its own bands when
-/// they are exactly these), on `pairs` pairs with a fixed seed.
-HalfTurnSymmetry measure_half_turn_symmetry(const Brdf& brdf, std::span<const float> wavelengths, int pairs = 4096,
-                                            uint64_t seed = 20261221);
+/// Measure the symmetries of `brdf` at the given wavelengths (its own bands when they are
+/// exactly these), on `pairs` pairs with a fixed seed.
+Symmetry measure_symmetry(const Brdf& brdf, std::span<const float> wavelengths, int pairs = 4096,
+                          uint64_t seed = 20261221);
+
+/// The grid for isotropic data: one φh node and G of elevation (F's φd axis as it is).
+GridSpec isotropic_grid(const GridSpec& grid);
 
 /// The grid with D's and G's azimuths over the whole circle [0, 2π), at twice their nodes (the
 /// same resolution as over the half circle); F's φd axis keeps its period π (reciprocity).

@@ -48,18 +48,50 @@ float at(const Brdf& f, float phi_h) {
 }
 }  // namespace
 
-TEST_CASE("half-turn symmetry: zero on symmetric inputs, large without it") {
+TEST_CASE("symmetries from the data: isotropy and the half turn, zero where they hold, large where not") {
   const std::vector<float> l = {500.f, 600.f};
-  // An anisotropic GGX conductor is symmetric under a half turn (its D(h) = D(−h_x, −h_y, h_z)):
-  // analytic, so exactly up to float rounding.
+  // An anisotropic GGX conductor is symmetric under a half turn (its D(h) = D(−h_x, −h_y, h_z))
+  // but not isotropic; analytic, so exactly up to float rounding.
   BrdfPtr ggx = make_model("ggx_conductor", ModelParams::parse({"alpha_x=0.05", "alpha_y=0.3"}, "test"));
-  HalfTurnSymmetry s = measure_half_turn_symmetry(*ggx, l);
+  Symmetry s = measure_symmetry(*ggx, l);
   CHECK(s.pairs > 1000);
-  CHECK(s.asymmetry < 1e-5);
-  CHECK(s.symmetric());
-  HalfTurnSymmetry t = measure_half_turn_symmetry(*tilted_lobe(), l);
-  CHECK(t.asymmetry > 10 * kHalfTurnTolerance);
-  CHECK_FALSE(t.symmetric());
+  CHECK(s.half_turn < 1e-5);
+  CHECK(s.half_turn_symmetric());
+  CHECK(s.rotation > 10 * kIsotropyTolerance);
+  CHECK_FALSE(s.isotropic());
+  BrdfPtr iso = make_model("plastic", ModelParams::parse({"alpha=0.1"}, "test"));
+  Symmetry i = measure_symmetry(*iso, l);
+  CHECK(i.rotation < 1e-5);
+  CHECK(i.isotropic());
+  Symmetry t = measure_symmetry(*tilted_lobe(), l);
+  CHECK(t.half_turn > 2 * kHalfTurnTolerance);
+  CHECK_FALSE(t.half_turn_symmetric());
+  BrdfPtr tilted = make_model("tilted_conductor", ModelParams::parse({}, "test"));
+  Symmetry tc = measure_symmetry(*tilted, l);
+  INFO("tilted_conductor: half-turn asymmetry " << tc.half_turn);
+  CHECK_FALSE(tc.half_turn_symmetric());
+}
+
+TEST_CASE("an isotropic input is fitted without azimuth in D and G") {
+  BrdfPtr iso = make_model("plastic", ModelParams::parse({"alpha=0.1"}, "test"));
+  FitOptions o;
+  o.preset = "tiny";
+  o.progress = false;
+  o.validation_pairs = 4096;
+  o.wavelengths = {500.f, 600.f};
+  FitResult r = fit_brdf(*iso, o);
+  CHECK(r.model.grid.phi_h.n == 1);
+  CHECK(r.model.grid.g_phi.n == 1);
+  o.detect_symmetry = false;
+  FitResult full = fit_brdf(*iso, o);
+  CHECK(full.model.grid.phi_h.n == make_preset("tiny").grid.phi_h.n);
+  // The same error for fewer bytes: isotropic data need no azimuth (the error within 10 % of
+  // the azimuthal fit's, whose extra columns carry nothing but the fit's noise). D holds a 12th
+  // of the entries; the file, whose fixed part (header, report, per-band scalars) dominates at
+  // two bands, is still smaller.
+  CHECK(r.model.bands[0].D.size() * 12 == full.model.bands[0].D.size());
+  CHECK(r.report.output_bytes < full.report.output_bytes);
+  CHECK(r.report.errors.overall.nrmse < 1.1 * full.report.errors.overall.nrmse);
 }
 
 TEST_CASE("a fit of an input without the half-turn symmetry spans the whole circle and keeps its lobe") {
@@ -70,6 +102,7 @@ TEST_CASE("a fit of an input without the half-turn symmetry spans the whole circ
   o.validation_pairs = 4096;
   FitResult whole = fit_brdf(*input, o);
   CHECK(whole.report.half_turn_asymmetry > kHalfTurnTolerance);
+  CHECK(whole.report.rotation_asymmetry > kIsotropyTolerance);
   CHECK(whole.model.grid.phi_h.hi == Approx(2 * kPiD));
   CHECK(whole.model.grid.phi_h.n == 2 * make_preset("tiny").grid.phi_h.n);
   o.detect_symmetry = false;
