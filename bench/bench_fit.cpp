@@ -141,7 +141,7 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  compress::ValidationSet vs = compress::make_validation_set(ref, nullptr, 16384);
+  compress::ValidationSet vs = compress::make_validation_set(ref, 16384, compress::validation_seed(ref));
   compress::SampleSet ss = compress::make_sample_set(r.model.grid);
   // A subsample of the grid nodes (every 7th) for the on-grid error.
   std::vector<Vec3> gwi, gwo;
@@ -331,7 +331,7 @@ int run_vs_model(const Args& a) {
   LoadOptions lo;
   BrdfPtr file = load_measured(a.file, lo);
   BrdfPtr model = make_model(a.vs_model, ModelParams::parse(a.params, "--param"));
-  compress::ValidationSet vs = compress::make_validation_set(*file, nullptr, 16384);
+  compress::ValidationSet vs = compress::make_validation_set(*file, 16384, compress::validation_seed(*file));
   std::vector<float> lam = {400.f, 450.f, 500.f, 600.f};
   const double deg = 180.0 / kPiD;
   std::vector<std::vector<float>> bins(9);

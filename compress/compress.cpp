@@ -205,15 +205,18 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
       rep.input_bytes = rep.input_file_bytes = uint64_t(data.values.size()) * 4;
     }
     res.fits = std::move(fits);
-    data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
     ValidationSet vs, gs;
+    if (opt.validation_pairs > 0) {  // pairs of the input alone (metrics.h); the local bound reads the samples
+      vs = make_validation_set(brdf, opt.validation_pairs, validation_seed(brdf));
+      rep.local_bound = check_local_bound(*res.brdf, data, vs);
+    }
+    data = Resampled{};  // release the samples before the error pass
     SampledValues vs_ref;
     if (opt.validation_pairs > 0) {
       // The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
       // near-mirror grazing set, against the largest value of the data on the grid and wherever
       // the reference was evaluated inside the fit's domain.
-      vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
       gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
       vs_ref = sample_values(brdf, res.model.wavelengths, vs);
       std::vector<float> mv = reference_max(vs_ref, vs),

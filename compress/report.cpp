@@ -62,6 +62,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["masked_values"] = compress::to_json(values);
   j["no_data_nodes"] = no_data_nodes;
   if (bound_checked) j["bound"] = bound_json();
+  if (bound_checked) j["local_bound"] = local_bound_json();
   j["seconds"] = {{"resample", resample_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
                   {"metrics", metrics_seconds}, {"total", total_seconds}, {"cpu", cpu_seconds}};
   j["peak_rss_mb"] = peak_rss_mb;
@@ -145,6 +146,16 @@ std::string FitReport::text() const {
          bound.ok() ? "ok"
                     : str("EXCEEDED at ", bound.over, " (pair, band) values; the file clamps the model there").c_str());
   }
+  if (bound_checked) {
+    const LocalBoundCheck& lb = local_bound;
+    const double deg = 180.0 / kPiD;
+    line("local bound model / (data's max at the cell's nodes + floor): at most %.3g (band %d, theta_i %.1f, "
+         "theta_o %.1f deg: %.4g over %.4g + %.3g); limit %.3g: %s",
+         lb.max_ratio, lb.band, std::acos(std::clamp(double(lb.wi.z), -1.0, 1.0)) * deg,
+         std::acos(std::clamp(double(lb.wo.z), -1.0, 1.0)) * deg, double(lb.model), double(lb.local_max),
+         double(lb.floor), kLocalBoundFactor,
+         lb.ok() ? "ok" : str("EXCEEDED at ", lb.over, " of ", lb.checked, " (pair, band) values checked (reported, not clamped)").c_str());
+  }
   int sweeps = 0, conv = 0;
   for (const auto& b : bands) {
     sweeps += b.sweeps;
@@ -171,6 +182,17 @@ nlohmann::json FitReport::bound_json() const {
           {"values_over_limit", bound.over}, {"ok", bound.ok()},
           {"theta_i_deg", std::acos(std::clamp(double(bound.wi.z), -1.0, 1.0)) * 180.0 / kPiD},
           {"theta_o_deg", std::acos(std::clamp(double(bound.wo.z), -1.0, 1.0)) * 180.0 / kPiD}};
+}
+
+nlohmann::json FitReport::local_bound_json() const {
+  const LocalBoundCheck& lb = local_bound;
+  auto dir = [](const Vec3& w) { return nlohmann::json::array({w.x, w.y, w.z}); };
+  return {{"max_ratio", lb.max_ratio}, {"band", lb.band}, {"limit", kLocalBoundFactor},
+          {"floor_fraction_of_mean", kLocalBoundFloor}, {"over", lb.over}, {"checked", lb.checked},
+          {"ok", lb.ok()}, {"model", lb.model}, {"local_max", lb.local_max}, {"floor", lb.floor},
+          {"wi", dir(lb.wi)}, {"wo", dir(lb.wo)},
+          {"theta_i_deg", std::acos(std::clamp(double(lb.wi.z), -1.0, 1.0)) * 180.0 / kPiD},
+          {"theta_o_deg", std::acos(std::clamp(double(lb.wo.z), -1.0, 1.0)) * 180.0 / kPiD}};
 }
 
 void FitReport::write(const std::string& dir) const {

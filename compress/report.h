@@ -46,6 +46,7 @@ struct FitReport {
   uint64_t no_data_nodes = 0;    ///< fit nodes where the input holds no measurement (masked)
   bool bound_checked = false;
   BoundCheck bound;              ///< the model's largest value over the data's (metrics.h)
+  LocalBoundCheck local_bound;   ///< the model over the data's local maximum (metrics.h; with bound)
   double resample_seconds = 0, fit_seconds = 0, basis_seconds = 0, metrics_seconds = 0,
          total_seconds = 0;
   double peak_rss_mb = 0;
@@ -61,6 +62,7 @@ struct FitReport {
   std::string text() const;
   std::string input_kind_text() const;
   nlohmann::json bound_json() const;
+  nlohmann::json local_bound_json() const;
   /// DIR/fit_report.json, DIR/fit_bands.csv (per band), DIR/fit_trace.csv (E per sweep).
   void write(const std::string& dir) const;
 };

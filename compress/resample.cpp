@@ -133,6 +133,7 @@ SampleSet make_sample_set(const GridSpec& grid) {
       s.wo[j] = wo;
     }
   });
+  s.node = std::move(flat);
   return s;
 }
 

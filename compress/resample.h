@@ -49,6 +49,7 @@ struct SampleSet {
   std::vector<float> wvi;            ///< wV · wI (METHOD.md weights; see weights.h)
   std::vector<uint8_t> grazing80;    ///< θi or θo > 80° (for error reports)
   std::vector<Vec3> wi, wo;          ///< the direction pair of each sample
+  std::vector<uint32_t> node;        ///< the flat grid index of each sample (ascending)
   size_t size() const { return f_node.size(); }
 };
 

@@ -35,14 +35,15 @@ TEST_CASE("every preset on a small Morpho file: BRDF-space errors within the mea
   o.progress = false;
   o.validation_pairs = 8000;
   o.input_file = file;
-  // Thresholds: the measured nrmse_cos (tiny 0.226, default 0.204, fine 0.206 on this file)
-  // plus 10 %. The fit is deterministic (fixed warm-start chains, whatever the thread count),
+  // Thresholds: the measured nrmse_cos (tiny 0.190, default 0.180, fine 0.180 on this file,
+  // on the validation pairs fixed per input, metrics.h; 0.226, 0.204, 0.206 on the earlier
+  // pairs, half of whose peak stratum the fitted model drew) plus 10 %. The fit is deterministic (fixed warm-start chains, whatever the thread count),
   // so on one build the figures repeat exactly; the margin is for other compilers and libm,
   // whose rounding differences move these figures by far less than 1 %. The regression it
-  // guards against — G without its azimuth — costs +38 % (0.282, checked below). Here fine is
+  // guards against — G without its azimuth — costs +28 % (0.231, checked below). Here fine is
   // no better than default: the small file's 8 φi × 6 θi slices, not the grid, limit both
   // (on the 111 MB file fine and default are alike in the image too, 7.7 % and 7.5 %).
-  const std::vector<double> threshold{0.249, 0.224, 0.227};
+  const std::vector<double> threshold{0.209, 0.199, 0.198};
   std::vector<double> err, bytes;
   for (const std::string& p : preset_ladder()) {
     o.preset = p;
