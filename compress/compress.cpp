@@ -278,18 +278,17 @@ std::vector<float> data_maxima(const Resampled& data) {
   return mx;
 }
 
-// The bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
+// The global bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
 // near-mirror grazing set, against the largest value of the data on the grid and wherever the
 // reference was evaluated inside the fit's domain; then the file's clamp at kFitBoundFactor
 // times it (a safety net for the extrapolation at grazing pairs that carry no weight in the
 // fit: the report says how often it engaged), and the errors on the validation pairs.
-void check_and_measure(const Brdf& brdf, const FitOptions& opt, std::vector<float> data_max, FitResult& res) {
+void check_and_measure(const Brdf& brdf, const FitOptions& opt, const ValidationSet& vs, std::vector<float> data_max,
+                       FitResult& res) {
   FitReport& rep = res.report;
   const size_t nb = res.model.bands.size();
-  ValidationSet vs;
   SampledValues vs_ref;
   if (opt.validation_pairs > 0) {
-    vs = make_validation_set(brdf, res.brdf.get(), opt.validation_pairs);
     ValidationSet gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
     vs_ref = sample_values(brdf, res.model.wavelengths, vs);
     std::vector<float> mv = reference_max(vs_ref, vs),
@@ -342,9 +341,15 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     report_fit(brdf, data, preset, opt, res, threads, rep);
     report_input_size(opt, data, res.fits.size(), rep);
     std::vector<float> data_max = data_maxima(data);
-    data = Resampled{};  // release the samples before the error pass
     auto tm = Clock::now();
-    check_and_measure(brdf, opt, std::move(data_max), res);
+    // The validation pairs, of the input alone (metrics.h); the local bound reads the samples.
+    ValidationSet vs;
+    if (opt.validation_pairs > 0) {
+      vs = make_validation_set(brdf, opt.validation_pairs, validation_seed(brdf));
+      rep.local_bound = check_local_bound(*res.brdf, data, vs);
+    }
+    data = Resampled{};  // release the samples before the error pass
+    check_and_measure(brdf, opt, vs, std::move(data_max), res);
     rep.metrics_seconds = since(tm);
   });
   rep.output_bytes = fbrdf_size(res.model, res.precision, res.bases, rep.stored_summary());
