@@ -93,8 +93,10 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
   Symmetry sym = measure_symmetry(brdf, lambdas);
   rep.rotation_asymmetry = sym.rotation;
   rep.half_turn_asymmetry = sym.half_turn;
-  if (sym.isotropic()) preset.grid = isotropic_grid(preset.grid);
-  else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
+  if (sym.isotropic()) {
+    preset.grid = isotropic_grid(preset.grid);
+    if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;
+  } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
 }
 
@@ -148,9 +150,10 @@ void refit_frozen(const Resampled& data, const Preset& preset, bool freeze_g, Lo
   }
 }
 
-// Spectral bases (spectral_basis.h), each lobe its own: D's, then the other blocks re-fitted
-// with D frozen; G's (for a G of elevation and azimuth), rebuilt in the fit's shape, then F, ρs,
-// ρd re-fitted with D and G frozen.
+// Spectral bases (spectral_basis.h), each lobe its own: D's, and G's for a G of elevation and
+// azimuth (rebuilt in the fit's shape); then one re-fit of the other blocks with the projected
+// tables frozen (F, ρs, ρd; and G where it has no basis). One re-fit after both projections,
+// not one after each: the Morpho file's default fit spent as long re-fitting as fitting.
 std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& preset, LobeTables& tables,
                                           std::vector<BandFit>& fits) {
   const size_t nb = tables.size(), K = tables.empty() ? 0 : tables[0].size();
@@ -162,23 +165,21 @@ std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& p
     for (const auto& band : tables) col.push_back(g ? band[k].G : band[k].D);
     return col;
   };
-  if (preset.max_rank > 0) {
-    for (size_t k = 0; k < K; ++k) {
+  const bool d_basis = preset.max_rank > 0, g_basis = preset.g_max_rank > 0 && preset.grid.g_phi.n > 1;
+  for (size_t k = 0; k < K; ++k) {
+    if (d_basis) {
       bases[k].d = fit_table_basis(lobe_column(k, false), preset.max_rank, preset.rank_tol, half);
       for (size_t b = 0; b < nb; ++b) tables[b][k].D = reconstruct_d(bases[k].d, b);
     }
-    if (preset.refit_after_basis) refit_frozen(data, preset, false, tables, fits);
-  }
-  if (preset.g_max_rank > 0 && preset.grid.g_phi.n > 1) {
-    for (size_t k = 0; k < K; ++k) {
+    if (g_basis) {
       bases[k].g = fit_table_basis(lobe_column(k, true), preset.g_max_rank, preset.g_rank_tol, half);
       for (size_t b = 0; b < nb; ++b) {
         tables[b][k].G = reconstruct_d(bases[k].g, b);
         project_g_shape(tables[b][k].G, preset.grid);
       }
     }
-    refit_frozen(data, preset, true, tables, fits);
   }
+  if (g_basis || (d_basis && preset.refit_after_basis)) refit_frozen(data, preset, g_basis, tables, fits);
   return bases;
 }
 

@@ -3,6 +3,7 @@
 
 #include "brdf/util/error.h"
 #include "brdf/vec.h"
+#include "compress/symmetry.h"
 
 namespace facet::compress {
 
@@ -24,8 +25,9 @@ std::string preset_fingerprint(const Preset& p) {
              p.max_rank, " ", p.rank_tol, " refit ", p.refit_after_basis, " ", p.refit_sweeps, "|G rank ",
              p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
-             "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent, "|lobes ",
-             f.lobes, " rounds ", f.lobe_rounds, " x ", f.lobe_round_sweeps);
+             "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
+             f.weights.log_error ? " log-error" : "", "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, ") rounds ",
+             f.lobe_rounds, " x ", f.lobe_round_sweeps, "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
 }
 
 std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "fine"}; }
@@ -36,7 +38,13 @@ namespace {
 // The choices `tiny`, `default` and `fine` share (see `default` below for what each buys):
 // half precision, spectral bases for D and G re-fitted after, warm-started neighbouring bands,
 // plain alternating least squares with the paper's weights; they differ in grid and ranks.
-void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int g_rank, double g_tol, int sweeps) {
+void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int g_rank, double g_tol, int sweeps,
+                     int lobes, int isotropic_lobes) {
+  p.fitter.lobes = lobes;
+  p.isotropic_lobes = isotropic_lobes;
+  // Several lobes: 8 warm-start chains (each chain's first band is fitted greedily, the
+  // others warm-started from their neighbour's lobes and back-fitted once).
+  if (lobes > 1 || isotropic_lobes > 1) p.fitter.chains = 8;
   p.grid = grid;
   p.precision = Precision::F16;
   p.max_rank = rank;
@@ -49,7 +57,8 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.fitter.rel_tol = 1e-5;
   p.summary = str(p.name, ": grid ", grid.theta_h.n, "(sqrt)x", grid.phi_h.n, "x", grid.theta_d.n, "x", grid.phi_d.n,
                   ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
-                  ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts");
+                  ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts, ", lobes,
+                  lobes > 1 ? " lobes" : " lobe", " (", isotropic_lobes, " for isotropic data, which need no azimuth)");
 }
 }  // namespace
 
@@ -79,13 +88,20 @@ Preset make_preset(const std::string& name) {
     // 0.019/0.043/0.049 at half the size, 32 x 4 0.023/0.047/0.051. G's tables are as alike
     // from band to band as D's: a basis of rank <= 8 for them too (the G of elevation and
     // azimuth is then a few kB for all bands instead of 256 B per band).
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8);
+    // Lobes (factored_model.h): one for anisotropic data (the Morpho file's image error: 7.6 %
+    // with one, 6.2 % with three at 3x the bytes — fine's place), three for isotropic data,
+    // where a lobe is a 48th of the size (no azimuth: symmetry.h) and a glossy coat's peak,
+    // which grows and narrows toward grazing, needs them (the glossy stand-in's log-RMSE: 1.02
+    // with one lobe, 0.16 with three; four or six add nothing there).
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3);
   } else if (name == "tiny") {
     // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4.
-    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8);
+    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2);
   } else if (name == "fine") {
-    // Fidelity first: θh 64, φh 32, θd 48, φd 16, G 16 × 16, ranks up to 32 and 16, more sweeps.
-    frontier_preset(p, make_grid(64, 32, 48, 16, 16, true, 16), 32, 5e-4, 16, 3e-4, 12);
+    // Fidelity first: default's grid with three lobes (four for isotropic data). A finer grid
+    // alone bought nothing (θh 64, φh 32, θd 48, φd 16, G 16 × 16: 185 kB, 7.8 % on the Morpho
+    // image against default's 7.6 %): the one-lobe form was the limit, not the grid.
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 3, 4);
   } else {
     fail("unknown preset '", name, "' (known: paper, tiny, default, fine)");
   }

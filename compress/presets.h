@@ -25,6 +25,7 @@ struct Preset {
   int g_max_rank = 0;          ///< spectral basis for G (a G of elevation and azimuth): 0 none
   double g_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
+  int isotropic_lobes = 1;     ///< lobes for isotropic data (fitter.lobes: for the rest)
   FitterOptions fitter;
   std::string summary;         ///< one line for reports
 };
@@ -34,7 +35,7 @@ Preset make_preset(const std::string& name);
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 4;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes
+constexpr int kFitterVersion = 4;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

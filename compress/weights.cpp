@@ -35,6 +35,11 @@ double compute_weights(const SampleSet& s, const float* values, const WeightPara
   for (size_t j = 0; j < s.size(); ++j) {
     float v = values[j];
     double wvi = s.wvi[j];
+    if (wp.log_error) {
+      const double c = double(s.wi[j].z) * s.wo[j].z, x = 1.0 + double(v) * c;  // wvi = wV·c
+      w[j] = std::isnan(v) ? 0.f : float(wvi * c / (x * x));
+      continue;
+    }
     if (wp.importance_exponent != 1.0) {
       double wi = double(s.wi[j].z) * s.wo[j].z;  // wI; wvi = wV·wI
       wvi *= std::pow(wi, wp.importance_exponent - 1.0);

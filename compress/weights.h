@@ -22,6 +22,13 @@ struct WeightParams {
   /// wI is raised to this power (1: the paper's cos θi cos θo; < 1 gives grazing samples
   /// more say, an option against the paper's named weakness).
   double importance_exponent = 1.0;
+  /// Ours, instead of wI·wC: the weight whose squared error is, to first order, the squared
+  /// error of ln(1 + fr·c), c = cos θi cos θo — the cosine-weighted log error by which compact
+  /// BRDF models are compared (REFERENCES.md §5): w = wV · c² / (1 + ρ*·c)². Absolute where
+  /// fr·c ≪ 1, relative where it is large: a grazing specular peak (fr·c in the hundreds on
+  /// glossy paints) counts by its relative error, where the paper's weights give it ~1e-10 of
+  /// the body's say (wI → cos² and wC → (αx)^-p at once).
+  bool log_error = false;
 };
 
 /// (f(x; α)/x)^p, with its limit 1 at x = 0.
