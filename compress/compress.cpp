@@ -93,6 +93,8 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
   Symmetry sym = measure_symmetry(brdf, lambdas);
   rep.rotation_asymmetry = sym.rotation;
   rep.half_turn_asymmetry = sym.half_turn;
+  rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
+  if (opt.grid) return;  // a grid given is fitted as given (measured and reported all the same)
   if (sym.isotropic()) {
     preset.grid = isotropic_grid(preset.grid);
     if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;

@@ -55,6 +55,7 @@ struct FitOptions {
   int lobes = 0;                   ///< 0: the preset's
   /// Measure the input's symmetries (symmetry.h): no azimuth in D and G for isotropic data,
   /// the whole circle where there is no half-turn symmetry; false: the preset's grid as it is.
+  /// With `grid` given, that grid is fitted as it is (the symmetry measured and reported only).
   bool detect_symmetry = true;
 };
 

@@ -381,11 +381,16 @@ void set_targets(State& st, const float* values, const float* offset, const Fitt
 // The starting tables: a warm start from `init`, or cold (fitter.h) — F ≡ 1, G = cos, ρs = 1,
 // D = 0, and ρd the 10th percentile of the valid values for a lobe that fits ρd alone.
 void set_start(State& st, const float* values, const FitterOptions& opt, const BandTables* init, bool alone) {
+  double kept_rd = -1;  // ρd of a degenerate warm start, kept
   if (init && !opt.freeze_d) {
     // A warm start from a degenerate neighbour (a zero band: ρs, D, F or G all 0) could never
-    // leave it (every block's coefficients would vanish): start cold instead.
+    // leave it (every block's coefficients would vanish): start the lobe cold instead, keeping
+    // its ρd (a diffuse band's whole fit, which a further lobe's back-fitting must not lose).
     auto mx = [](const std::vector<float>& v) { return v.empty() ? 0.f : *std::max_element(v.begin(), v.end()); };
-    if (!(double(init->rho_s) * mx(init->D) * mx(init->F) * mx(init->G) > 0)) init = nullptr;
+    if (!(double(init->rho_s) * mx(init->D) * mx(init->F) * mx(init->G) > 0)) {
+      kept_rd = init->rho_d;
+      init = nullptr;
+    }
   }
   const GridSpec& g = st.s.grid;
   if (init) {
@@ -405,6 +410,10 @@ void set_start(State& st, const float* values, const FitterOptions& opt, const B
       st.G[size_t(k) * g.g_phi.n + m] = k == g.g.n - 1 ? 0.0 : std::cos(g.g.node(k));
   st.rs = 1;
   st.rd = 0;
+  if (kept_rd >= 0) {
+    st.rd = kept_rd;
+    return;
+  }
   if (!opt.fit_rho_d || !alone) return;
   std::vector<float> valid_vals;
   for (size_t j = 0; j < st.s.size(); ++j)
@@ -517,6 +526,7 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
   auto fit_lobe = [&](int k, const BandTables* start, int sweeps) {
     FitterOptions lo = opt;
     lo.max_sweeps = sweeps;
+    lo.weights.log_error = true;  // several lobes: the log-error weight (fitter.h says why)
     lo.fit_rho_d = opt.fit_rho_d && k == 0;  // ρd belongs to lobe 0
     const double t = elapsed();
     BandFit f = fit_band(s, values, lo, start, k == 0 && !start && !init ? nullptr : offset.data());

@@ -47,7 +47,12 @@
 //    lobe 0. Fitted greedily — lobe 0 as above, then each further lobe by the same block
 //    updates on the residual of the lobes before it, with the weights of the data themselves
 //    (so E is always the whole model's error) — then back-fitted: every lobe in turn re-fitted
-//    on the residual of all the others, for `lobe_rounds` rounds. Each lobe is normalised as
+//    on the residual of all the others, for `lobe_rounds` rounds. Several lobes are always
+//    fitted with the log-error weight (weights.h, WeightParams::log_error), whatever the
+//    preset's: the paper's weights give grazing pairs almost no say (wI → cos², wC → (αx)^-p),
+//    and a further lobe fitted on a residual then grows unchecked where no data weigh (a gold
+//    GGX RGB file, three lobes: 5.7·10⁴ times its data at 87°; with the log-error weight 0.98,
+//    and the Morpho image error 5.9 % against 8.5 %). Each lobe is normalised as
 //    above, so a lobe's tables are as alike from band to band as one lobe's are, and every
 //    lobe gets spectral bases of its own (compress.cpp).
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);

@@ -42,6 +42,10 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
                      int lobes, int isotropic_lobes) {
   p.fitter.lobes = lobes;
   p.isotropic_lobes = isotropic_lobes;
+  // The log-error weight (weights.h) instead of the paper's wI·wC: on the Morpho file's image
+  // the one-lobe default fit reads 6.3 % with it against 7.5 % without (noise removed, same
+  // size), and several lobes need it (fitter.h).
+  p.fitter.weights.log_error = true;
   // Several lobes: 8 warm-start chains (each chain's first band is fitted greedily, the
   // others warm-started from their neighbour's lobes and back-fitted once).
   if (lobes > 1 || isotropic_lobes > 1) p.fitter.chains = 8;
@@ -58,7 +62,8 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.summary = str(p.name, ": grid ", grid.theta_h.n, "(sqrt)x", grid.phi_h.n, "x", grid.theta_d.n, "x", grid.phi_d.n,
                   ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
                   ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts, ", lobes,
-                  lobes > 1 ? " lobes" : " lobe", " (", isotropic_lobes, " for isotropic data, which need no azimuth)");
+                  lobes > 1 ? " lobes" : " lobe", " (", isotropic_lobes, " for isotropic data, which need no azimuth), "
+                  "log-error weights");
 }
 }  // namespace
 

@@ -1,9 +1,10 @@
 // Fit presets. `paper` is exactly the source paper's configuration (METHOD.md "The paper's
 // experiment"): grid θh 45 × φh 10 × θd 45 × φd 90, uniform, θh, θd ∈ [0, π/2], φh, φd ∈ [0, π],
-// every band, 32-bit floats, each band fitted independently from a cold start; the G table
-// (its resolution is not in the paper) has 45 nodes like θd. `default` is our best
-// configuration (see presets.cpp for what each choice buys, measured); `tiny` and `fine` make
-// the same choices on a coarser and a finer grid: three points on a size–error frontier.
+// every band, 32-bit floats, each band fitted independently from a cold start, one lobe; the G
+// table (its resolution is not in the paper) has 45 nodes like θd. `tiny`, `default` and
+// `fine` are the size–error frontier (see presets.cpp for what each choice buys, measured):
+// `tiny` and `default` one lobe on a coarser and the default grid, `fine` three lobes on the
+// default grid; on isotropic data, whose lobes have no azimuth (symmetry.h), 2, 3 and 4 lobes.
 #pragma once
 
 #include <string>

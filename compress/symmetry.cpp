@@ -24,14 +24,17 @@ Symmetry measure_symmetry(const Brdf& brdf, std::span<const float> wavelengths, 
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> U(0.f, 0.99999994f);
   Symmetry out;
-  double num_h = 0, den_h = 0, num_r = 0, den_r = 0;
-  auto add = [&](const std::vector<float>& x, const std::vector<float>& y, double c2, double& num, double& den) {
+  double sum_h = 0, sum_r = 0;
+  int n = 0;
+  // The pair's relative difference, band-summed: |Σ|f − f'|| / Σ (f + f')/2, in [0, 2].
+  auto rel = [&](const std::vector<float>& x, const std::vector<float>& y) {
+    double d = 0, m = 0;
     for (size_t k = 0; k < nb; ++k) {
       if (!std::isfinite(x[k]) || !std::isfinite(y[k])) continue;
-      const double d = double(x[k]) - y[k], m = 0.5 * (double(x[k]) + y[k]);
-      num += c2 * d * d;
-      den += c2 * m * m;
+      d += std::abs(double(x[k]) - y[k]);
+      m += 0.5 * (double(x[k]) + y[k]);
     }
+    return m > 0 ? d / m : 0.0;
   };
   for (int p = 0; p < pairs; ++p) {
     Vec3 wi = sample_uniform_hemisphere({U(rng), U(rng)}), wo;
@@ -49,13 +52,14 @@ Symmetry measure_symmetry(const Brdf& brdf, std::span<const float> wavelengths, 
     values(wi, wo, a);
     values(hi, ho, b);
     values(ri, ro, r);
-    const double c2 = double(wi.z) * wo.z * wi.z * wo.z;
-    add(a, b, c2, num_h, den_h);
-    add(a, r, c2, num_r, den_r);
-    out.pairs += std::any_of(a.begin(), a.end(), [](float v) { return v != 0; });
+    if (std::none_of(a.begin(), a.end(), [](float v) { return v > 0; })) continue;
+    sum_h += rel(a, b);
+    sum_r += rel(a, r);
+    ++n;
   }
-  out.half_turn = den_h > 0 ? std::sqrt(num_h / den_h) : 0.0;
-  out.rotation = den_r > 0 ? std::sqrt(num_r / den_r) : 0.0;
+  out.pairs = n;
+  out.half_turn = n ? sum_h / n : 0.0;
+  out.rotation = n ? sum_r / n : 0.0;
   return out;
 }
 

@@ -6,21 +6,23 @@
 // input without it (a tilted or sheared surface, a blazed finish) over the whole circle, where
 // folding would average a lobe with its half-turn image. Measured on pairs — half uniform over
 // the hemisphere, half from the input's own sampler, so its peaks are asked — and at their
-// rotated images; the asymmetry is the relative RMS difference of the cosine-weighted values,
-// band-averaged:
-//   a = sqrt(Σ c² (f(R wi, R wo) − f(wi, wo))² / Σ c² ((f(R wi, R wo) + f(wi, wo)) / 2)²),
-//   c = cos θi cos θo, R = R_π (half turn) or R_α with α uniform per pair (isotropy).
+// rotated images; the asymmetry is the mean over pairs of the band-summed relative difference,
+//   a = mean_p Σ_b |f_b(R wi, R wo) − f_b(wi, wo)| / Σ_b (f_b(R wi, R wo) + f_b(wi, wo)) / 2,
+// each pair in [0, 2], R = R_π (half turn) or R_α with α uniform per pair (isotropy). Per
+// pair, so that no pair dominates: a summed squared difference was ruled by the float
+// rounding of a few grazing pairs whose values are 10⁴–10⁶ on a 0.01-rad-wide peak (the
+// isotropic glossy stand-in read 0.05 that way, 3e-5 this way).
 // Tolerances, from what symmetric inputs read:
-//  - isotropy, kIsotropyTolerance = 2 %: analytic isotropic models, MERL files and isotropic
-//    RGL files read 0 up to float rounding (their tables hold no azimuth); an anisotropic
-//    material reads tens of % (the Morpho file: 0.6; GGX αx = 0.05, αy = 0.3: 0.9);
+//  - isotropy, kIsotropyTolerance = 2 %: analytic isotropic models (plastic 3e-7, glossy 3e-5),
+//    MERL files and isotropic RGL files (0: their tables hold no azimuth); anisotropic
+//    materials read far above (the Morpho file 0.73, GGX αx = 0.05, αy = 0.3: 1.2);
 //  - half turn, kHalfTurnTolerance = 25 %: an RGL file of reduction 1 interpolates between its
 //    φi slices, and where a half turn maps no slice onto a slice that interpolation is not
 //    symmetric even when the material is: the main job's Morpho file (16 φi over 2π, the
-//    analytic material exactly symmetric) reads 0.13. Fitted over the whole circle anyway, its
+//    analytic material exactly symmetric) reads 0.18. Fitted over the whole circle anyway, its
 //    image error rose from 7.6 % to 8.4 % (noise removed; 1.6× the bytes): an asymmetry at the
 //    level of the file's own interpolation is not worth the bytes. A real asymmetry reads far
-//    above: the tilted_conductor stand-in (15°) ≈ 0.9, a lobe at one azimuth alone ≈ 1.3.
+//    above: the tilted_conductor stand-in (15°) 1.23.
 #pragma once
 
 #include <cstdint>

@@ -164,7 +164,9 @@ FitResult fit_case(const Brdf& brdf, const std::string& preset = "default", bool
   }
   for (const auto& b : r.report.bands) {
     CHECK(std::isfinite(b.E));
-    CHECK(b.sweeps <= fo.max_sweeps);
+    // Every lobe's greedy fit, then its back-fitting rounds (fitter.h): no more sweeps than that.
+    const int lobes = int(r.model.lobes());
+    CHECK(b.sweeps <= (lobes == 1 ? fo.max_sweeps : lobes * (fo.max_sweeps + fo.lobe_rounds * fo.lobe_round_sweeps)));
   }
   // As fitted (the report's check, before the file's clamp) and as shipped (clamped).
   const BoundCheck& bc = r.report.bound;
@@ -227,12 +229,16 @@ TEST_CASE("stiff cases with the shipped presets: accurate where the model can be
       // α = 0.3 on the preset's own grid: D is linear-interpolated over θh cells of ≤ 2° (paper)
       // where D varies on the scale α ≈ 17°, so the interpolation error is ≈ (h/α)²/8 ≲ 2e-3
       // relative; f16 (default) adds ≤ 4 · 2^-11 ≈ 2e-3. Median well under 1 %, p90 under 3 %.
+      // tiny's coarser G axis (12 nodes, 8.2° apart) interpolates G/cos with up to
+      // h²/8·|cos''/cos| ≈ 2.6e-3 per direction, twice in G(θi)·G(θo), which its log-error
+      // weight (more say to the low values off the peak than the paper's) spreads over more
+      // pairs: its median is held to 1.5 % (measured 1.18 %), the others' to 1 %.
       test::TestGgx g;
       g.ax = g.ay = 0.3f;
       auto sep = separable_ggx(g);
       auto r = fit_shipped(sep, preset);
       INFO("rel p50 " << r.report.errors.overall.rel_p50 << " p90 " << r.report.errors.overall.rel_p90);
-      CHECK(r.report.errors.overall.rel_p50 < 0.01);
+      CHECK(r.report.errors.overall.rel_p50 < (preset == "tiny" ? 0.015 : 0.01));
       CHECK(r.report.errors.rest.rel_p90 < 0.03);
     }
     SECTION("near-mirror lobe, alpha = 0.002: converges and stays bounded: " + preset) {

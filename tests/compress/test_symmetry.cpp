@@ -65,6 +65,10 @@ TEST_CASE("symmetries from the data: isotropy and the half turn, zero where they
   CHECK(i.isotropic());
   Symmetry t = measure_symmetry(*tilted_lobe(), l);
   CHECK(t.half_turn > 2 * kHalfTurnTolerance);
+  // The glossy stand-in, whose grazing peak is 10⁴–10⁶ on a 0.01-rad width: isotropic all the
+  // same (float rounding of the rotated pairs must not read as anisotropy).
+  Symmetry g = measure_symmetry(*make_model("glossy", ModelParams::parse({}, "test")), l);
+  CHECK(g.isotropic());
   CHECK_FALSE(t.half_turn_symmetric());
   BrdfPtr tilted = make_model("tilted_conductor", ModelParams::parse({}, "test"));
   Symmetry tc = measure_symmetry(*tilted, l);
