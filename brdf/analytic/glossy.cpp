@@ -21,21 +21,13 @@ double norm_margin(double c) { return 3e-3 + 1.5e-2 * std::clamp(1 - c / 0.1, 0.
 }  // namespace
 
 GlossyBrdf::GlossyBrdf(float ior, float alpha, float narrowing_exp, SpectrumTable albedo, bool two_sided)
-    : ior_(ior), alpha0_(alpha), q_(narrowing_exp), albedo_(std::move(albedo)), two_sided_(two_sided) {
+    : ior_(ior), alpha0_(alpha), q_(narrowing_exp), albedo_(std::move(albedo)), two_sided_(two_sided), base_(ior) {
   if (!(ior > 1 && ior < 4)) fail("glossy: ior must lie in (1, 4), got ", ior);
   if (!(alpha >= 1e-3f && alpha <= 1)) fail("glossy: roughness alpha must lie in [0.001, 1], got ", alpha);
   if (!(narrowing_exp >= 0 && narrowing_exp <= 4))
     fail("glossy: narrowing_exp must lie in [0, 4], got ", narrowing_exp);
   for (float a : albedo_.values())
     if (!(a >= 0 && a <= 1)) fail("glossy: albedo must lie in [0, 1], got ", a);
-  // F̄int = 2∫₀¹ F(μ, 1/η) μ dμ by the midpoint rule, as plastic.cpp.
-  const int n = 4096;
-  double s = 0;
-  for (int i = 0; i < n; ++i) {
-    double mu = (i + 0.5) / n;
-    s += fresnel_dielectric(mu, 1.0 / ior) * mu;
-  }
-  f_int_ = 2.0 * s / n;
   // N at the nodes c_j = (j/(n−1))² (j = 0: 1e-5, just above the horizon). The coat's albedo
   // with N in place, E_j = Σ_k w_jk / (N_j N(c_jk)), is a sum over the quadrature's samples
   // (weights w_jk, outgoing cosines c_jk) of Ec_j = Σ_k w_jk. Solve E_j ≤ F_j/(1 + m) with N ≥ 1
@@ -147,19 +139,14 @@ void GlossyBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> lam
   std::fill(out.begin(), out.end(), 0.f);
   if (!(wi.z > 0 && wo.z > 0)) return;
   double coat = coat_raw(wi, wo) / (double(coat_norm(wi.z)) * coat_norm(wo.z));
-  double through = (1 - fresnel_dielectric(wi.z, ior_)) * (1 - fresnel_dielectric(wo.z, ior_)) /
-                   (kPiD * double(ior_) * ior_);
+  const double through = base_.through(wi, wo);
   for (size_t k = 0; k < lambda.size(); ++k) {
     double rho = albedo_(lambda[k]);
-    out[k] = float(coat + through * rho / (1 - rho * f_int_));
+    out[k] = float(coat + through * base_.albedo_factor(rho));
   }
 }
 
-float GlossyBrdf::coat_weight(const Vec3& wi) const {
-  double f = fresnel_dielectric(wi.z, ior_);
-  double rho = albedo_(550.f);
-  return float(std::clamp(f / (f + (1 - f) * rho + 1e-6), 0.1, 0.9));
-}
+float GlossyBrdf::coat_weight(const Vec3& wi) const { return base_.coat_weight(wi, albedo_(550.f)); }
 
 BrdfSample GlossyBrdf::sample(const Vec3& wi, Vec2 u) const {
   if (!(wi.z > 0)) return {};

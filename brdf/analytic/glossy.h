@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "brdf/analytic/microfacet.h"
+#include "brdf/analytic/coated_base.h"
 #include "brdf/brdf.h"
 #include "brdf/spectrum.h"
 
@@ -77,7 +78,7 @@ class GlossyBrdf final : public Brdf {
   float ior_, alpha0_, q_;
   SpectrumTable albedo_;
   bool two_sided_;
-  double f_int_ = 0;  ///< F̄int
+  CoatedBase base_;   ///< the base through the coat, and F̄int
   static constexpr int kNormNodes = 128;  ///< N at cos θ = (j / 127)² (dense at grazing)
   std::vector<float> norm_;
 };

@@ -11,21 +11,12 @@
 namespace facet {
 
 PlasticBrdf::PlasticBrdf(float ior, float alpha_x, float alpha_y, SpectrumTable albedo, bool two_sided)
-    : ior_(ior), dist_(NdfKind::Ggx, alpha_x, alpha_y), albedo_(std::move(albedo)), two_sided_(two_sided) {
+    : ior_(ior), dist_(NdfKind::Ggx, alpha_x, alpha_y), albedo_(std::move(albedo)), two_sided_(two_sided), base_(ior) {
   if (!(ior > 1 && ior < 4)) fail("plastic: ior must lie in (1, 4), got ", ior);
   if (!(alpha_x > 0 && alpha_y > 0 && std::isfinite(alpha_x) && std::isfinite(alpha_y)))
     fail("plastic: roughness must be positive and finite, got ", alpha_x, ", ", alpha_y);
   for (float a : albedo_.values())
     if (!(a >= 0 && a <= 1)) fail("plastic: albedo must lie in [0, 1], got ", a);
-  // F̄int = 2∫₀¹ F(μ, 1/η) μ dμ by the midpoint rule (F is smooth except at the critical
-  // angle, where 4096 steps leave an error far below 1e-4).
-  const int n = 4096;
-  double s = 0;
-  for (int i = 0; i < n; ++i) {
-    double mu = (i + 0.5) / n;
-    s += fresnel_dielectric(mu, 1.0 / ior) * mu;
-  }
-  f_int_ = 2.0 * s / n;
 }
 
 std::string PlasticBrdf::describe() const {
@@ -39,20 +30,15 @@ void PlasticBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> la
   if (!(wi.z > 0 && wo.z > 0)) return;
   Vec3 h = normalize(wi + wo);
   double coat = 0.25 * double(dist_.D(h)) * dist_.G2_over_cos(wi, wo) * fresnel_dielectric(dot(wi, h), ior_);
-  double through = (1 - fresnel_dielectric(wi.z, ior_)) * (1 - fresnel_dielectric(wo.z, ior_)) /
-                   (kPiD * double(ior_) * ior_);
+  const double through = base_.through(wi, wo);
   if (!std::isfinite(coat)) coat = 0;
   for (size_t k = 0; k < lambda.size(); ++k) {
     double rho = albedo_(lambda[k]);
-    out[k] = float(coat + through * rho / (1 - rho * f_int_));
+    out[k] = float(coat + through * base_.albedo_factor(rho));
   }
 }
 
-float PlasticBrdf::coat_weight(const Vec3& wi) const {
-  double f = fresnel_dielectric(wi.z, ior_);
-  double rho = albedo_(550.f);
-  return float(std::clamp(f / (f + (1 - f) * rho + 1e-6), 0.1, 0.9));
-}
+float PlasticBrdf::coat_weight(const Vec3& wi) const { return base_.coat_weight(wi, albedo_(550.f)); }
 
 BrdfSample PlasticBrdf::sample(const Vec3& wi, Vec2 u) const {
   if (!(wi.z > 0)) return {};

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "brdf/analytic/microfacet.h"
+#include "brdf/analytic/coated_base.h"
 #include "brdf/brdf.h"
 #include "brdf/spectrum.h"
 
@@ -35,7 +36,7 @@ class PlasticBrdf final : public Brdf {
   MicrofacetDistribution dist_;
   SpectrumTable albedo_;
   bool two_sided_;
-  double f_int_ = 0;  ///< F̄int
+  CoatedBase base_;   ///< the base through the coat, and F̄int
 };
 
 }  // namespace facet
