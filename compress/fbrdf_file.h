@@ -1,5 +1,5 @@
 // The .fbrdf file: the fitted factored model, compact, versioned, checksummed.
-// Layout (little-endian), version 4 (one or several lobes; sdk/FORMAT.md has every version):
+// Layout (little-endian), version 4 (one or several lobes; the older versions below):
 //   magic    8 bytes "FBRDF\0\0\0"
 //   u32 version (4) · u32 band count · u8 band kind (0 spectral, 1 RGB) · u8 two-sided ·
 //   u8 precision (0 f32, 1 f16) · u8 reserved (0) · u32 lobe count K (1..16)
