@@ -531,9 +531,7 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
     const double t = elapsed();
     BandFit f = fit_band(s, values, lo, start, k == 0 && !start && !init ? nullptr : offset.data());
     lobes[size_t(k)] = f.tables;
-    lobe_values(s, f.tables, lobe_vals[size_t(k)]);
-    if (k > 0)  // lobe_values adds ρd: the further lobes have none
-      for (auto& v : lobe_vals[size_t(k)]) v -= f.tables.rho_d;
+    lobe_values(s, f.tables, lobe_vals[size_t(k)]);  // with ρd: lobe 0's own, the others' 0
     append_fit(out, std::move(f), t);
   };
   if (init) {
@@ -541,8 +539,6 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
     for (int k = 0; k < K; ++k) {
       lobes[size_t(k)] = (*init)[size_t(k)];
       lobe_values(s, lobes[size_t(k)], lobe_vals[size_t(k)]);
-      if (k > 0)
-        for (auto& v : lobe_vals[size_t(k)]) v -= lobes[size_t(k)].rho_d;
     }
   } else {
     // Greedy: lobe 0 alone (with ρd), then each further lobe on the residual of those before it.

@@ -7,8 +7,12 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
 #include "brdf/analytic/fresnel.h"
+#include "brdf/analytic/microfacet.h"
+#include "brdf/brdf.h"
+#include "brdf/sampling.h"
 #include "brdf/vec.h"
 
 namespace facet {
@@ -38,6 +42,32 @@ class CoatedBase {
     return float(std::clamp(f / (f + (1 - f) * rho + 1e-6), 0.1, 0.9));
   }
   double f_int() const { return f_int_; }
+
+  /// The sampler both coated models use: with probability w (coat_weight) the coat's visible
+  /// normals of `coat`, else cosine; `pdf` is the model's own density of the mix (below).
+  template <class Pdf>
+  static BrdfSample sample_mix(const MicrofacetDistribution& coat, float w, const Vec3& wi, Vec2 u, const Pdf& pdf) {
+    if (!(wi.z > 0)) return {};
+    Vec3 wo;
+    if (u.x < w) {
+      Vec3 h = coat.sample_h(wi, {std::min(u.x / w, 0.99999994f), u.y});
+      if (!(dot(wi, h) > 0)) return {};
+      wo = normalize(reflect(wi, h));
+    } else {
+      wo = sample_cosine_hemisphere({std::min((u.x - w) / (1 - w), 0.99999994f), u.y});
+    }
+    if (!(wo.z > 0)) return {};
+    float p = pdf(wi, wo);
+    if (!(p > 0) || !std::isfinite(p)) return {};
+    return {wo, p};
+  }
+  /// The density of that mix.
+  static float pdf_mix(const MicrofacetDistribution& coat, float w, const Vec3& wi, const Vec3& wo) {
+    if (!(wi.z > 0 && wo.z > 0)) return 0.f;
+    Vec3 h = normalize(wi + wo);
+    float p = w * coat.reflect_pdf(wi, wo, h) + (1 - w) * cosine_hemisphere_pdf(wo.z);
+    return std::isfinite(p) ? p : 0.f;
+  }
 
  private:
   float ior_;

@@ -148,34 +148,19 @@ void GlossyBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> lam
 
 float GlossyBrdf::coat_weight(const Vec3& wi) const { return base_.coat_weight(wi, albedo_(550.f)); }
 
+// The coat's sampler at the roughness of the mirror configuration, θd = θi: it fits the lobe
+// around the peak.
 BrdfSample GlossyBrdf::sample(const Vec3& wi, Vec2 u) const {
   if (!(wi.z > 0)) return {};
-  float w = coat_weight(wi);
-  Vec3 wo;
-  if (u.x < w) {
-    // The mirror configuration has θd = θi: its roughness fits the lobe around the peak.
-    float a = alpha_at(wi.z);
-    MicrofacetDistribution dist(NdfKind::Ggx, a, a);
-    Vec3 h = dist.sample_h(wi, {std::min(u.x / w, 0.99999994f), u.y});
-    if (!(dot(wi, h) > 0)) return {};
-    wo = normalize(reflect(wi, h));
-  } else {
-    wo = sample_cosine_hemisphere({std::min((u.x - w) / (1 - w), 0.99999994f), u.y});
-  }
-  if (!(wo.z > 0)) return {};
-  float p = pdf(wi, wo);
-  if (!(p > 0) || !std::isfinite(p)) return {};
-  return {wo, p};
+  const float a = alpha_at(wi.z);
+  return CoatedBase::sample_mix(MicrofacetDistribution(NdfKind::Ggx, a, a), coat_weight(wi), wi, u,
+                                [this](const Vec3& x, const Vec3& y) { return pdf(x, y); });
 }
 
 float GlossyBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
   if (!(wi.z > 0 && wo.z > 0)) return 0.f;
-  float w = coat_weight(wi);
-  float a = alpha_at(wi.z);
-  MicrofacetDistribution dist(NdfKind::Ggx, a, a);
-  Vec3 h = normalize(wi + wo);
-  float p = w * dist.reflect_pdf(wi, wo, h) + (1 - w) * cosine_hemisphere_pdf(wo.z);
-  return std::isfinite(p) ? p : 0.f;
+  const float a = alpha_at(wi.z);
+  return CoatedBase::pdf_mix(MicrofacetDistribution(NdfKind::Ggx, a, a), coat_weight(wi), wi, wo);
 }
 
 }  // namespace facet

@@ -41,28 +41,11 @@ void PlasticBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> la
 float PlasticBrdf::coat_weight(const Vec3& wi) const { return base_.coat_weight(wi, albedo_(550.f)); }
 
 BrdfSample PlasticBrdf::sample(const Vec3& wi, Vec2 u) const {
-  if (!(wi.z > 0)) return {};
-  float w = coat_weight(wi);
-  Vec3 wo;
-  if (u.x < w) {
-    Vec3 h = dist_.sample_h(wi, {std::min(u.x / w, 0.99999994f), u.y});
-    if (!(dot(wi, h) > 0)) return {};
-    wo = normalize(reflect(wi, h));
-  } else {
-    wo = sample_cosine_hemisphere({std::min((u.x - w) / (1 - w), 0.99999994f), u.y});
-  }
-  if (!(wo.z > 0)) return {};
-  float p = pdf(wi, wo);
-  if (!(p > 0) || !std::isfinite(p)) return {};
-  return {wo, p};
+  return CoatedBase::sample_mix(dist_, coat_weight(wi), wi, u, [this](const Vec3& a, const Vec3& b) { return pdf(a, b); });
 }
 
 float PlasticBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
-  if (!(wi.z > 0 && wo.z > 0)) return 0.f;
-  float w = coat_weight(wi);
-  Vec3 h = normalize(wi + wo);
-  float p = w * dist_.reflect_pdf(wi, wo, h) + (1 - w) * cosine_hemisphere_pdf(wo.z);
-  return std::isfinite(p) ? p : 0.f;
+  return CoatedBase::pdf_mix(dist_, coat_weight(wi), wi, wo);
 }
 
 }  // namespace facet
