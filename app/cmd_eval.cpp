@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "app/commands.h"
-#include "app/material_files.h"
+#include "compress/compress.h"
 #include "brdf/spectrum.h"
 #include "brdf/util/error.h"
 
@@ -77,7 +77,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("pairs", pairs, "file of direction pairs (default: stdin)");
   cmd->add_option("--lambda", lambdas, "wavelengths (nm) to evaluate instead of the native bands");
   cmd->callback([] {
-    BrdfPtr brdf = load_material_file(file);
+    BrdfPtr brdf = compress::load_material_file(file);
     LambdaRange range = lambda_range(*brdf);
     for (float l : lambdas) {
       if (!std::isfinite(l) || !(l > 0.f))

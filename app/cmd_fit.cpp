@@ -10,7 +10,6 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "app/material_files.h"
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
 #include "brdf/util/error.h"
@@ -70,7 +69,7 @@ void add_fit_command(CLI::App& app) {
       LoadOptions lo;
       lo.lambda_min = a.lambda_min;
       lo.lambda_max = a.lambda_max;
-      brdf = load_material_file(a.input, lo);
+      brdf = compress::load_material_file(a.input, lo);
       o.input_name = a.input;
       o.input_file = a.input;
     }
@@ -87,28 +86,10 @@ void add_fit_command(CLI::App& app) {
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
       fail(a.output, ": the output folder ", out_dir.string(), " does not exist");
     compress::FitResult r;
-    if (a.target > 0) {
-      if (a.validation <= 0) fail("--target-error needs validation pairs (--validation-pairs > 0)");
-      std::string tried;
-      bool met = false;
-      for (const std::string& p : compress::preset_ladder()) {
-        o.preset = p;
-        r = compress::fit_brdf(*brdf, o);
-        const double e = r.report.errors.overall.nrmse;
-        std::cerr << "facet fit: preset " << p << ": nrmse_cos " << e << (e <= a.target ? " <= " : " > ") << "target "
-                  << a.target << ", " << r.report.output_bytes << " bytes\n";
-        tried += str(tried.empty() ? "" : ", ", p, " ", e);
-        if (e <= a.target) {
-          met = true;
-          break;
-        }
-      }
-      if (!met)
-        fail("--target-error ", a.target, ": no preset reaches it (nrmse_cos on the validation pairs: ", tried,
-             "); nothing written");
-    } else {
+    if (a.target > 0)
+      r = compress::fit_to_target(*brdf, o, a.target, [](const std::string& line) { std::cerr << "facet fit: " << line << "\n"; });
+    else
       r = compress::fit_brdf(*brdf, o);
-    }
     if (!a.report.empty()) r.report.write(a.report);
     compress::save_fit(r, a.output);
     std::cout << r.report.text() << "wrote       " << a.output << "\n";

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "app/material_files.h"
+#include "compress/compress.h"
 
 namespace facet::app {
 
@@ -14,7 +14,7 @@ void add_info_command(CLI::App& app) {
   cmd->callback([] {
     for (size_t i = 0; i < files.size(); ++i) {
       if (i) std::cout << "\n";
-      std::cout << describe_material_file(files[i]);
+      std::cout << compress::describe_material_file(files[i]);
     }
   });
 }

@@ -3,14 +3,11 @@
 // acquisition of an analytic model into an RGL measured-BSDF file (Dupuy & Jakob 2018;
 // brdf/rgl/acquisition.h) or a MERL file (the model tabulated at the MERL bin centres,
 // brdf/merl/merl_brdf.h; isotropic RGB by definition of the format).
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
 
 #include "app/commands.h"
-#include "brdf/merl/merl_brdf.h"
+#include "brdf/measured_writer.h"
 #include "brdf/model_registry.h"
-#include "brdf/rgl/acquisition.h"
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
 
@@ -44,36 +41,23 @@ void add_measure_command(CLI::App& app) {
   for (const auto& m : list_models()) names += "\n  " + m.name + ": " + m.summary;
   cmd->footer("Models:" + names);
   cmd->callback([] {
-    std::string ext = std::filesystem::path(out).extension().string();
-    if (ext != ".bsdf" && ext != ".binary")
-      fail(out, ": unknown output format '", ext, "' (expected .bsdf or .binary)");
+    is_merl_output(out);  // an unknown extension is refused before any work
     BrdfPtr brdf = make_model(model, ModelParams::parse(params, "--param"));
-    if (ext == ".binary") {
-      auto t0 = std::chrono::steady_clock::now();
-      write_merl_from_model(*brdf, out, merl_max_theta);
-      double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("wrote %s: MERL isotropic RGB 90 x 90 x 180, %.1f MB in %.1f s\n", out.c_str(),
-                  std::filesystem::file_size(out) / 1e6, secs);
-      return;
-    }
-    if (merl_max_theta < 90.f) fail("--merl-max-theta goes with a .binary (MERL) output");
-    AcquisitionSettings s = acquisition_preset(preset, rgb, isotropic);
-    s.reduction = isotropic ? 1 : reduction;
-    s.progress = progress_enabled();
+    MeasuredWriteOptions o;
+    o.preset = preset;
+    o.rgb = rgb;
+    o.isotropic = isotropic;
+    o.reduction = reduction;
+    o.merl_max_theta = merl_max_theta;
+    o.progress = progress_enabled();
     std::string param_text;
     for (const auto& p : params) param_text += " " + p;
-    s.description = str("facet measure --model ", model, param_text, " --preset ", preset,
+    o.description = str("facet measure --model ", model, param_text, " --preset ", preset,
                         rgb ? " --rgb" : "", isotropic ? " --isotropic" : "",
                         !isotropic && reduction != 1 ? str(" --reduction ", reduction) : "",
                         " (", brdf->describe(), ")");
-    auto t0 = std::chrono::steady_clock::now();
-    RglTables t = acquire_rgl(*brdf, s);
-    write_rgl_file(out, t);
-    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("wrote %s: %s %s, %zu phi_i x %zu theta_i, %zu %s, %.1f MB in %.1f s\n",
-                out.c_str(), rgb ? "RGB" : "spectral", isotropic ? "isotropic" : "anisotropic",
-                t.n_phi(), t.n_theta(), t.n_bands(), rgb ? "channels" : "bands",
-                std::filesystem::file_size(out) / 1e6, secs);
+    MeasuredWriteResult r = write_measured(*brdf, out, o);
+    std::printf("wrote %s: %s, %.1f MB in %.1f s\n", out.c_str(), r.layout.c_str(), r.bytes / 1e6, r.seconds);
   });
 }
 

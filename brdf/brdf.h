@@ -81,6 +81,11 @@ class Brdf {
   /// True if the material looks the same from both sides of the surface.
   virtual bool two_sided() const { return false; }
 
+  /// True if the material is known to be isotropic (its tables hold no azimuth: an isotropic RGL
+  /// file, a MERL file, a factored model fitted without one); false where it is anisotropic or
+  /// not known (analytic models). Export to MERL, which holds isotropic data only, asks it.
+  virtual bool isotropic() const { return false; }
+
   /// The model's microfacet normal distribution D(h) (∫ D(h) cos θh dh = 1), where it has
   /// one; virtual acquisition tabulates it instead of estimating it from retro-reflection.
   virtual std::optional<float> ndf(const Vec3& h) const { return std::nullopt; }

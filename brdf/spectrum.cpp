@@ -39,6 +39,12 @@ void rgb_basis(float lambda, float out[3]) {
   for (int k = 0; k < 3; ++k) out[k] = (1.f - t) * kBasis[i][k] + t * kBasis[i + 1][k];
 }
 
+std::vector<float> rgb_node_wavelengths() {
+  std::vector<float> l(kRgbNodes);
+  for (int i = 0; i < kRgbNodes; ++i) l[size_t(i)] = rgb_node_lambda(i);
+  return l;
+}
+
 void rgb_from_spectrum(std::span<const float> s, float out[3]) {
   if (s.size() != size_t(kRgbNodes)) fail("rgb_from_spectrum: need ", kRgbNodes, " values, got ", s.size());
   for (int k = 0; k < 3; ++k) {

@@ -84,6 +84,8 @@ constexpr float kRgbNominal[3] = {610.f, 550.f, 465.f};
 constexpr float kRgbLambdaMin = 360.f, kRgbLambdaMax = 830.f, kRgbStep = 5.f;
 constexpr int kRgbNodes = 95;
 inline float rgb_node_lambda(int i) { return kRgbLambdaMin + kRgbStep * float(i); }
+/// All kRgbNodes node wavelengths: where a spectral model is sampled for its colour.
+std::vector<float> rgb_node_wavelengths();
 
 /// (b_R, b_G, b_B)(λ): non-negative, summing to one (to float rounding) at every λ.
 void rgb_basis(float lambda, float out[3]);

@@ -367,6 +367,25 @@ void save_fit(const FitResult& fit, const std::string& path) {
   write_fbrdf(path, fit.model, fit.precision, fit.bases, fit.report.stored_summary());
 }
 
+FitResult fit_to_target(const Brdf& brdf, FitOptions o, double target,
+                        const std::function<void(const std::string&)>& log) {
+  if (!(target > 0)) fail("--target-error ", target, ": expected an error > 0");
+  if (o.validation_pairs <= 0) fail("--target-error needs validation pairs (--validation-pairs > 0)");
+  std::string tried;
+  for (const std::string& p : preset_ladder()) {
+    o.preset = p;
+    FitResult r = fit_brdf(brdf, o);
+    const double e = r.report.errors.overall.nrmse;
+    if (log)
+      log(str("preset ", p, ": nrmse_cos ", e, e <= target ? " <= " : " > ", "target ", target, ", ",
+              r.report.output_bytes, " bytes"));
+    if (e <= target) return r;
+    tried += str(tried.empty() ? "" : ", ", p, " ", e);
+  }
+  fail("--target-error ", target, ": no preset reaches it (nrmse_cos on the validation pairs: ", tried,
+       "); nothing written");
+}
+
 BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {
   return fit_cached(path, o).brdf;
 }
@@ -423,6 +442,16 @@ bool is_fbrdf(const std::string& path) {
   char head[8] = {};
   in.read(head, 8);
   return in.gcount() == 8 && std::memcmp(head, kFbrdfMagic, 8) == 0;
+}
+
+BrdfPtr load_material_file(const std::string& path, const LoadOptions& options) {
+  if (is_fbrdf(path)) return load_fbrdf(path);
+  return load_measured(path, options);
+}
+
+std::string describe_material_file(const std::string& path) {
+  if (is_fbrdf(path)) return describe_fbrdf(path);
+  return describe_measured(path);
 }
 
 }  // namespace facet::compress

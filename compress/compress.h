@@ -3,11 +3,13 @@
 // fit), and load and describe compressed .fbrdf files.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "brdf/brdf.h"
+#include "brdf/measured_file.h"
 #include "compress/factored_model.h"
 #include "compress/fbrdf_file.h"
 #include "compress/presets.h"
@@ -33,6 +35,11 @@ BrdfPtr load_fbrdf(const std::string& path);
 std::string describe_fbrdf(const std::string& path);
 /// True if the file starts with the .fbrdf magic.
 bool is_fbrdf(const std::string& path);
+/// Any material file facet reads — RGL .bsdf, MERL .binary, compressed .fbrdf — the reader
+/// chosen by the file's magic bytes; errors name the file and what was wrong.
+BrdfPtr load_material_file(const std::string& path, const LoadOptions& options = {});
+/// `facet info`'s multi-line summary of any of them.
+std::string describe_material_file(const std::string& path);
 
 /// Everything a fit can be told. The preset gives the grid, precision, basis and fitter
 /// settings; the optional overrides replace parts of it (tests, experiments).
@@ -72,6 +79,11 @@ struct FitResult {
 FitResult fit_brdf(const Brdf& brdf, const FitOptions& options);
 /// Write the fit as an .fbrdf file (atomically), its report summary stored inside.
 void save_fit(const FitResult& fit, const std::string& path);
+/// `--target-error`: fit the presets of preset_ladder() from the smallest and return the first
+/// whose BRDF-space error (nrmse_cos over the validation pairs) is at most `target`; `log` (may
+/// be empty) hears one line per preset tried. None reaching it throws, naming each one's error.
+FitResult fit_to_target(const Brdf& brdf, FitOptions options, double target,
+                        const std::function<void(const std::string&)>& log = {});
 
 /// Bands of `all` inside [lo, hi] plus the nearest one outside on each side.
 std::vector<float> select_bands(std::span<const float> all, float lo, float hi);

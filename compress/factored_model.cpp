@@ -196,6 +196,40 @@ std::string FactoredBrdf::describe() const {
              (model_.source.empty() ? "" : ": "), model_.source);
 }
 
+void FactoredBrdf::build_ndf() {
+  // Retro-reflection, fr(h, h)·cos²θh = Σ_k ρs_k·D_k(h)·F_k(0)·G_k(h)² (Dupuy et al. 2015
+  // estimate an NDF from it): the lobes' D seen through their own G, which is 0 at the horizon,
+  // where D itself is fitted by grazing data alone and is no distribution of normals.
+  const GridSpec& g = model_.grid;
+  const size_t nb = model_.bands.size();
+  std::vector<double> d(g.d_size(), 0.0);
+  auto add_lobe = [&](const BandTables& t) {
+    const float f0 = t.F[0];  // θd = 0 (and F's first φd node)
+    for (int i = 0; i < g.theta_h.n; ++i)
+      for (int j = 0; j < g.phi_h.n; ++j) {
+        const float gh = lerp_d(t.G, g.g_phi.n, g.g.lerp(float(g.theta_h.node(i))),
+                                g.g_phi.lerp(float(g.phi_h.node(j))));
+        d[size_t(i) * g.phi_h.n + j] += double(t.rho_s) * t.D[size_t(i) * g.phi_h.n + j] * f0 * gh * gh / double(nb);
+      }
+  };
+  for (const auto& t : model_.bands) add_lobe(t);
+  for (const auto& lobe : model_.extra_lobes)
+    for (const auto& t : lobe) add_lobe(t);
+  const double norm = d_cos_integral(d, g);
+  ndf_.assign(d.size(), 0.f);
+  if (norm > 0)
+    for (size_t k = 0; k < d.size(); ++k) ndf_[k] = float(d[k] / norm);
+}
+
+std::optional<float> FactoredBrdf::ndf(const Vec3& h) const {
+  if (!(h.z > 0.f)) return 0.f;
+  // The lobes' distribution mixed with the diffuse term's, a constant 1/π (∫ cos θh / π = 1),
+  // by the sampler's weights: an acquisition placed by the lobes alone would hold no node (and
+  // read 0) where the lobes' D is 0 but ρd is not.
+  const float d = eval_d(ndf_, model_.grid, std::acos(std::min(1.f, h.z)), std::atan2(h.y, h.x));
+  return (1.f - w_diffuse_) * d + w_diffuse_ * kInvPi;
+}
+
 bool FactoredBrdf::to_upper(Vec3& wi, Vec3& wo) const {
   if (model_.two_sided && wi.z < 0) {
     wi.z = -wi.z;
@@ -269,6 +303,7 @@ void FactoredBrdf::build_sampler() {
   }
   for (const auto& lobe : model_.extra_lobes)
     for (const auto& t : lobe) add_lobe(t);
+  build_ndf();
   // Cell edges in θ: the D axis's cells halved, closed to [0, π/2].
   theta_edges_.clear();
   if (g.theta_h.lo > 0) theta_edges_.push_back(0.0);

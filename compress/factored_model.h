@@ -114,12 +114,21 @@ class FactoredBrdf final : public Brdf {
   BrdfSample sample(const Vec3& wi, Vec2 u) const override;
   float pdf(const Vec3& wi, const Vec3& wo) const override;
   bool two_sided() const override { return model_.two_sided; }
+  /// No azimuth in D and G (fitted to data measured isotropic, symmetry.h).
+  bool isotropic() const override { return model_.grid.phi_h.n == 1 && model_.grid.g_phi.n == 1; }
+  /// Where the model reflects, for a virtual acquisition of it (`facet export`) to place its
+  /// nodes, as the RGL pipeline places them by an NDF estimated from retro-reflection: the
+  /// band-averaged retro-reflection of the lobes, Σ_k ρs_k·D_k(h)·F_k(0)·G_k(θh, φh)²,
+  /// normalised to ∫ D cos θh dh = 1, mixed with the diffuse term's 1/π by the sampler's
+  /// diffuse weight.
+  std::optional<float> ndf(const Vec3& h) const override;
 
   const FactoredModel& model() const { return model_; }
   float diffuse_weight() const { return w_diffuse_; }
 
  private:
   void build_sampler();
+  void build_ndf();  ///< ndf()'s table
   float pdf_h(const Vec3& h) const;
   int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
@@ -135,6 +144,7 @@ class FactoredBrdf final : public Brdf {
   std::vector<float> row_scale_;      ///< per θ row: 1 / (∫ cos θ sin θ dθ · Δφ)
   std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the np_ + 1 column edges
   float w_diffuse_ = 1.f;
+  std::vector<float> ndf_;  ///< ndf()'s table on the D nodes (build_ndf)
   IntervalIndex band_index_;  ///< over model_.wavelengths (spectral models)
   IntervalIndex cell_index_;  ///< over (0, cdf_...): interval k is upper_bound(cdf_)'s cell k
   IntervalIndex row_index_;   ///< over sin2_edges_: the θ row of a sin²θ

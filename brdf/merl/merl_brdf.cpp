@@ -209,12 +209,15 @@ void write_merl(const std::string& path, std::span<const float> values) {
   out.commit();
 }
 
-void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg) {
+void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg, bool colour) {
   std::vector<float> values(3 * MerlBrdf::kCells);
   const float min_cos = max_theta_deg >= 90.f ? 0.f : std::cos(max_theta_deg * kPi / 180.f);
   const size_t per_h = size_t(MerlBrdf::kThetaD) * MerlBrdf::kPhiD;
   const bool model_rgb = model.band_kind() == BandKind::Rgb;
+  const std::vector<float> lambda = colour && !model_rgb ? rgb_node_wavelengths()
+                                                         : std::vector<float>(kRgbNominal, kRgbNominal + 3);
   tbb::parallel_for(0, MerlBrdf::kThetaH, [&](int ih) {
+    std::vector<float> f(lambda.size());
     for (size_t j = 0; j < per_h; ++j) {
       size_t cell = size_t(ih) * per_h + j;
       double th, td, pd;
@@ -222,9 +225,16 @@ void write_merl_from_model(const Brdf& model, const std::string& path, float max
       Vec3 wi, wo;
       half_diff_to_dirs({float(th), 0.f, float(td), float(pd)}, wi, wo);
       float rgb[3] = {-1.f, -1.f, -1.f};
-      if (wi.z > min_cos && wo.z > min_cos) {
-        if (model_rgb) model.eval_bands(wi, wo, rgb);  // its own channels, not re-upsampled
-        else model.eval(wi, wo, std::span<const float>(kRgbNominal, 3), rgb);
+      if (wi.z > min_cos && wo.z > min_cos && model.has_data(wi, wo)) {
+        if (model_rgb) {
+          model.eval_bands(wi, wo, rgb);  // its own channels, not re-upsampled
+        } else if (colour) {
+          model.eval(wi, wo, lambda, f);
+          rgb_from_spectrum(f, rgb);
+          for (float& c : rgb) c = std::max(0.f, c);  // a colour outside the gamut is clipped
+        } else {
+          model.eval(wi, wo, lambda, rgb);
+        }
       }
       for (int c = 0; c < 3; ++c) values[c * MerlBrdf::kCells + cell] = rgb[c];
     }

@@ -40,6 +40,7 @@ class MerlBrdf final : public Brdf {
   BrdfSample sample(const Vec3& wi, Vec2 u) const override;
   float pdf(const Vec3& wi, const Vec3& wo) const override;
 
+  bool isotropic() const override { return true; }
   /// True if the pair lies above the horizon and its cell holds data.
   bool has_data(const Vec3& wi, const Vec3& wo) const override;
   bool cell_valid(size_t cell) const;
@@ -75,8 +76,11 @@ void write_merl(const std::string& path, std::span<const float> values);
 /// not its colour (rgb_from_spectrum, which RGL RGB acquisition uses: 95 wavelengths, 30x the
 /// time of a conductor's 1.5 M cells, for test inputs that only stand in for measured files);
 /// an RGB model writes its own channels. Cells with a direction below the
-/// horizon, or with θi or θo beyond max_theta_deg, are written as no-data (−1), like the holes
-/// of the measured files (MERL's gantry did not reach grazing everywhere).
-void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg = 90.f);
+/// horizon, or with θi or θo beyond max_theta_deg, or where the model has no data (has_data:
+/// a MERL file's own holes), are written as no-data (−1), like the holes of the measured files
+/// (MERL's gantry did not reach grazing everywhere). `colour`: a spectral model's channels are
+/// the colour of its spectrum (rgb_from_spectrum, as RGL RGB acquisition; `facet export`).
+void write_merl_from_model(const Brdf& model, const std::string& path, float max_theta_deg = 90.f,
+                           bool colour = false);
 
 }  // namespace facet

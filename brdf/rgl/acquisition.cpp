@@ -133,13 +133,6 @@ std::vector<float> choose_theta_i(const std::vector<float>& sigma, uint32_t w, u
   return theta;
 }
 
-/// The wavelengths at which an RGB file's spectral model is sampled: rgb_from_spectrum's nodes.
-std::vector<float> rgb_measure_lambda() {
-  std::vector<float> l(kRgbNodes);
-  for (int i = 0; i < kRgbNodes; ++i) l[size_t(i)] = rgb_node_lambda(i);
-  return l;
-}
-
 /// A reduction of 2 stores φi over π only and the reader rotates the rest by π about the
 /// normal; 4 stores π/2 and mirrors x and y. Refuse a model that lacks the symmetry (a sheared
 /// finish, tilted_conductor) rather than write a file that is wrong over half its incidences:
@@ -333,7 +326,7 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   t.luminance.assign(slices * nn, 0.f);
   std::vector<uint8_t> measured(s.rgb ? slices * nn : 0, 0);
   const bool model_rgb = model.band_kind() == BandKind::Rgb;
-  const std::vector<float> rgb_lambda = rgb_measure_lambda();
+  const std::vector<float> rgb_lambda = rgb_node_wavelengths();  // rgb_from_spectrum's nodes
   std::vector<double> ybar(nb, 0.0);  // luminance weights of the bands
   if (!s.rgb) {
     double total = 0;

@@ -100,6 +100,14 @@ bool RglBrdf::factor_of(Vec2 u_wi, Vec2 u_wm, float& factor) const {
   return true;
 }
 
+std::optional<float> RglBrdf::ndf(const Vec3& h) const {
+  if (!(h.z > 0.f) || !std::isfinite(h.x + h.y + h.z)) return 0.f;
+  // Isotropic files hold the φ-average in every row (φ relative to φi): any φ reads it.
+  Vec2 u{rgl_theta_to_u(theta_of(h)), rgl_phi_to_u(isotropic_ ? 0.f : std::atan2(h.y, h.x))};
+  u.y -= std::floor(u.y);
+  return ndf_.eval(u, nullptr);
+}
+
 bool RglBrdf::lookup(Vec3 wi, Vec3 wo, Lookup& q) const {
   Pair p;
   if (!pair_of(wi, wo, p)) return false;

@@ -43,7 +43,10 @@ class RglBrdf final : public Brdf {
   /// powitacq's value, fr·cosθo, at every held band (RGB: the three clipped channels).
   void eval_cos_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const;
 
-  bool isotropic() const { return isotropic_; }
+  bool isotropic() const override { return isotropic_; }
+  /// The file's own microfacet distribution (its ndf table at h), so that a virtual acquisition
+  /// of the file (export) measures it on the parameterisation it was measured on.
+  std::optional<float> ndf(const Vec3& h) const override;
   int reduction() const { return reduction_; }
   /// Bytes of tables held in memory (data and CDFs).
   size_t memory_bytes() const;
