@@ -14,6 +14,11 @@ option(FACET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(FACET_BUILD_TESTS "Build the Catch2 tests" ON)
 option(FACET_BUILD_BENCH "Build the benchmarks" ON)
 option(FACET_FUZZ "Build only the libFuzzer targets of fuzz/ (clang; ASan + UBSan)" OFF)
+# The Python module (python/): not in sanitizer builds, whose runtime a python3 process lacks.
+option(FACET_BUILD_PYTHON "Build the facet Python module (pybind11)" ON)
+if(FACET_SANITIZE)
+  set(FACET_BUILD_PYTHON OFF)
+endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(FACET_SANITIZE)
@@ -50,6 +55,9 @@ add_subdirectory(app)
 if(FACET_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FACET_BUILD_PYTHON)
+  add_subdirectory(python)  # after enable_testing(): its pytest files register as ctest tests
 endif()
 if(FACET_BUILD_BENCH)
   add_subdirectory(bench)

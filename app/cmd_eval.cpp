@@ -27,22 +27,6 @@ namespace facet::app {
 
 namespace {
 
-/// The wavelengths (nm) a material file answers for, and how to say so.
-struct LambdaRange {
-  float lo = 0, hi = 0;
-  std::string what;
-};
-
-LambdaRange lambda_range(const Brdf& brdf) {
-  auto bands = brdf.bands();
-  if (brdf.band_kind() == BandKind::Rgb)
-    return {kRgbLambdaMin, kRgbLambdaMax,
-            str("[", kRgbLambdaMin, ", ", kRgbLambdaMax, "] nm (RGB data: where its channels are upsampled to spectra)")};
-  if (bands.empty()) return {0.f, INFINITY, "every wavelength > 0 nm"};
-  return {bands.front(), bands.back(),
-          str("[", bands.front(), ", ", bands.back(), "] nm (its ", bands.size(), " bands; nothing is extrapolated)")};
-}
-
 /// One number of a pair line: the whole token, finite within float.
 float parse_component(const std::string& tok, const std::string& where, int field) {
   const char* s = tok.c_str();
@@ -78,12 +62,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--lambda", lambdas, "wavelengths (nm) to evaluate instead of the native bands");
   cmd->callback([] {
     BrdfPtr brdf = compress::load_material_file(file);
-    LambdaRange range = lambda_range(*brdf);
-    for (float l : lambdas) {
-      if (!std::isfinite(l) || !(l > 0.f))
-        fail("--lambda ", l, ": not a wavelength (expected a finite number of nm > 0); ", file, " covers ", range.what);
-      if (l < range.lo || l > range.hi) fail("--lambda ", l, " nm: outside what ", file, " covers, ", range.what);
-    }
+    check_wavelengths(*brdf, lambdas, file, "--lambda");
     std::vector<float> lambda(lambdas.begin(), lambdas.end());
     bool native = lambda.empty();
     if (native) lambda.assign(brdf->bands().begin(), brdf->bands().end());

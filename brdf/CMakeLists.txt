@@ -4,3 +4,5 @@ file(GLOB FACET_BRDF_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_library(facet_brdf STATIC ${FACET_BRDF_SOURCES})
 target_include_directories(facet_brdf PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(facet_brdf PUBLIC TBB::tbb Eigen3::Eigen Threads::Threads)
+# Position-independent: linked into the Python module (python/) as well as the executables.
+set_target_properties(facet_brdf PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -96,4 +96,17 @@ using BrdfPtr = std::shared_ptr<const Brdf>;
 /// Convenience: fr at a single wavelength.
 float eval_at(const Brdf& brdf, const Vec3& wi, const Vec3& wo, float lambda);
 
+/// The wavelengths (nm) a material answers for at eval(): a spectral file its first to last
+/// band (nothing is extrapolated), RGB data where their channels are upsampled to spectra
+/// (kRgbLambdaMin–kRgbLambdaMax of spectrum.h), a model without bands every λ > 0.
+struct WavelengthRange {
+  float lo = 0, hi = 0;
+  std::string what;  ///< says so, for messages: "[360, 1000] nm (its 195 bands; ...)"
+};
+WavelengthRange wavelength_range(const Brdf& brdf);
+/// Throw unless every λ is a finite positive number within wavelength_range; `source` names
+/// the material in the message, `option` the argument the wavelengths came from.
+void check_wavelengths(const Brdf& brdf, std::span<const float> lambda, const std::string& source,
+                       const std::string& option);
+
 }  // namespace facet

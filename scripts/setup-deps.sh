@@ -4,7 +4,8 @@
 # further packages to install the same way (scripts/setup-fuzz-deps.sh).
 set -euo pipefail
 PACKAGES=(cmake ninja-build g++ pkg-config libembree-dev libopenimageio-dev openimageio-tools libtinyobjloader-dev
-          libeigen3-dev catch2 libtbb-dev libcli11-dev nlohmann-json3-dev gnuplot-nox "$@")
+          libeigen3-dev catch2 libtbb-dev libcli11-dev nlohmann-json3-dev gnuplot-nox
+          python3-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib "$@")
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,70 @@
+"""facet.fit, facet.measure, facet.export from Python: the fit equals `facet fit` on the same
+input (the same model: the same floats at every pair; the same sizes and errors in the report),
+--target-error's ladder, the measured and exported files readable and what they say they are,
+and the example script of python/examples/ runs."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import facet
+from conftest import random_pairs, run_cli
+
+
+def test_fit_equals_cli(materials, tmp_path):
+    src = materials["rgl_spectral"]
+    py_out, cli_out = tmp_path / "py.fbrdf", tmp_path / "cli.fbrdf"
+    report = facet.fit(src, preset="tiny", out=py_out)
+    run_cli("fit", src, "-o", cli_out, "--preset", "tiny")
+    a, b = facet.load(py_out), facet.load(cli_out)
+    wi, wo = random_pairs(3000, seed=11)
+    np.testing.assert_array_equal(a.eval(wi, wo), b.eval(wi, wo))
+    cli_report = facet.fit(src, preset="tiny")  # no file written
+    assert report["preset"] == "tiny"
+    # the files differ only in the fit summary stored inside (its times)
+    assert abs(os.path.getsize(py_out) - os.path.getsize(cli_out)) < 64
+    assert report["error"] == cli_report["error"]
+    assert 0 < report["error"]["overall"]["nrmse_cos"] < 1
+
+
+def test_fit_target_error(materials):
+    src = materials["rgl_spectral"]
+    loose = facet.fit(src, target_error=10.0)
+    assert loose["preset"] == "tiny"  # the smallest of the ladder already meets it
+    with pytest.raises(facet.Error, match="no preset reaches it"):
+        facet.fit(src, target_error=1e-9, validation_pairs=2048)
+    with pytest.raises(facet.Error, match="unknown preset|preset"):
+        facet.fit(src, preset="huge")
+
+
+def test_measure_and_export(materials, tmp_path):
+    r = facet.measure("lambertian", {"albedo": 0.5}, "small", tmp_path / "l.bsdf", isotropic=True)
+    assert r["format"] == "rgl" and r["bytes"] == os.path.getsize(tmp_path / "l.bsdf")
+    lam = facet.load(tmp_path / "l.bsdf")
+    wi, wo = random_pairs(500, seed=2, min_cos=0.2)
+    f = lam.eval(wi, wo)
+    assert lam.isotropic and f.shape == (500, 8)
+    assert abs(np.median(f) / (0.5 / np.pi) - 1) < 0.02  # the acquisition interpolates between its nodes
+    e = facet.export(materials["fbrdf_spectral"], tmp_path / "x.bsdf", preset="small")
+    assert e["format"] == "rgl" and "8 bands" in e["layout"]
+    x = facet.load(tmp_path / "x.bsdf")
+    assert x.kind == "spectral" and list(x.bands) == list(facet.load(materials["fbrdf_spectral"]).bands)
+    m = facet.export(materials["fbrdf_rgb"], tmp_path / "p.binary")
+    assert m["format"] == "merl" and facet.load(tmp_path / "p.binary").isotropic
+    with pytest.raises(facet.Error, match="anisotropic material cannot be written as MERL"):
+        facet.export(materials["fbrdf_spectral"], tmp_path / "g.binary")
+    with pytest.raises(facet.Error, match="unknown output format"):
+        facet.measure("lambertian", {}, "small", tmp_path / "l.txt")
+    with pytest.raises(facet.Error, match="unknown model|lambertianx"):
+        facet.measure("lambertianx", {}, "small", tmp_path / "l.bsdf")
+
+
+def test_example_script(materials, tmp_path):
+    script = os.path.join(os.environ.get("FACET_SOURCE_DIR", "."), "python", "examples", "plot_slice.py")
+    png = tmp_path / "slice.png"
+    subprocess.run([sys.executable, script, materials["rgl_spectral"], materials["fbrdf_spectral"], "-o", str(png)],
+                   check=True, capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
+    assert png.stat().st_size > 10000
