@@ -7,7 +7,7 @@ target_include_directories(facet_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(facet_test_main PRIVATE
   FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FACET_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-foreach(layer brdf compress renderer analysis app fuzz)
+foreach(layer brdf compress renderer analysis app fuzz sdk)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   if(_tests)
     add_executable(facet_tests_${layer} ${_tests})
@@ -26,6 +26,9 @@ foreach(layer brdf compress renderer analysis app fuzz)
       target_sources(facet_tests_fuzz PRIVATE ${_fuzz_targets} ${PROJECT_SOURCE_DIR}/fuzz/fuzz_util.cpp)
       # OpenImageIO directly: target_exr sets its thread count (the same library the image module uses).
       target_link_libraries(facet_tests_fuzz PRIVATE facet_test_main facet_analysis OpenImageIO::OpenImageIO)
+    elseif(layer STREQUAL "sdk")
+      # The standalone reader sdk/fbrdf.h against facet's own reader and model.
+      target_link_libraries(facet_tests_sdk PRIVATE facet_test_main facet_compress)
     else()
       target_link_libraries(facet_tests_${layer} PRIVATE facet_test_main facet_${layer})
     endif()
@@ -35,6 +38,13 @@ foreach(layer brdf compress renderer analysis app fuzz)
     set_tests_properties("${layer}: slow tests" PROPERTIES LABELS slow TIMEOUT 3000)
   endif()
 endforeach()
+
+# sdk/example.cpp built with the system compiler and nothing but `-std=c++17 -I sdk` (the
+# header must stand alone), run on a fixture and on a corrupt file (tests/sdk/example_check.cmake).
+add_test(NAME "sdk: example.cpp builds with -std=c++17 -I sdk alone and prints sane values"
+  COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/sdk_example
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/sdk/example_check.cmake)
+set_tests_properties("sdk: example.cpp builds with -std=c++17 -I sdk alone and prints sane values" PROPERTIES TIMEOUT 300)
 
 # `facet batch` on a real scheduler: a single-node SLURM cluster that the test starts and stops
 # (scripts/slurm-cluster.sh: root; installs slurm-wlm's daemons, munge and GNU parallel when
