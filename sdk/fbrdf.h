@@ -282,7 +282,16 @@ inline uint64_t vec_bytes(uint64_t n, bool half) { return half ? 4 + 2 * n : 4 *
 /// thread-safe).
 class Material {
  public:
-  explicit Material(const std::string& path) { read(path); build_sampler(); }
+  /// Read the file at `path`.
+  explicit Material(const std::string& path) {
+    read(path, nullptr, 0);
+    build_sampler();
+  }
+  /// Read an .fbrdf image already in memory (`name` labels the errors, as a path would).
+  Material(const std::string& name, const void* bytes, size_t size) {
+    read(name, static_cast<const char*>(bytes), size);
+    build_sampler();
+  }
 
   // --- what the file holds
   int bands() const { return int(lambda_.size()); }
@@ -528,7 +537,7 @@ class Material {
   }
 
   void build_sampler();
-  void read(const std::string& path);
+  void read(const std::string& path, const char* bytes, size_t size);
   Axis read_axis(detail::Bytes& r, const char* name);
   void check_grid(const detail::Bytes& r) const;
   void read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, const std::string& what);
@@ -724,10 +733,12 @@ inline void Material::read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t ra
   }
 }
 
-inline void Material::read(const std::string& path) {
+inline void Material::read(const std::string& path, const char* bytes, size_t size_in) {
   detail::Bytes r;
   r.path = path;
-  {
+  if (bytes) {
+    r.data.assign(bytes, bytes + size_in);
+  } else {
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) r.fail("cannot open file");
     const std::streamoff size = in.tellg();

@@ -63,8 +63,9 @@ struct Tally {
 // The header against facet's reader + FactoredBrdf on one file: metadata, eval_bands, eval at
 // 4 wavelengths, pdf and sample on `n` random pairs (a third of them at grazing, θ ∈ [80°,
 // 89.9°] for wi, wo or both; some mirror pairs; below the horizon for two-sided models).
-Tally compare_file(const std::string& path, int n = 3000, uint32_t seed = 1) {
-  FbrdfContents c = read_fbrdf(path);
+// `facet_path`: the file facet reads (default: the same; another: the check must fail).
+Tally compare_file(const std::string& path, int n = 3000, uint32_t seed = 1, const std::string& facet_path = "") {
+  FbrdfContents c = read_fbrdf(facet_path.empty() ? path : facet_path);
   FactoredBrdf ref(c.model);
   fbrdf::Material m(path);
   REQUIRE(m.bands() == int(c.model.wavelengths.size()));
@@ -245,7 +246,7 @@ TEST_CASE("sdk reader: the v3 fixtures and v1, v2 files evaluate and sample as f
 TEST_CASE("sdk reader: a fit at the paper preset (f32, no bases, one lobe) evaluates and samples as facet's") {
   const std::string dir = test::scratch_dir("sdk_paper");
   FitResult r;
-  const std::string f = fit_to_file(ggx(0.15f, 0.35f), "paper", dir + "/paper.fbrdf", &r);
+  const std::string f = fit_to_file(ggx(0.15f, 0.35f, 2), "paper", dir + "/paper.fbrdf", &r);
   CHECK(r.precision == Precision::F32);
   CHECK(r.model.lobes() == 1);
   check_equal(f);
@@ -279,4 +280,210 @@ TEST_CASE("sdk reader: fits at the fine preset (3 lobes; 4 on isotropic data) ev
   const std::string iso = fit_to_file(ggx(0.25f, 0.25f), "fine", dir + "/fine_iso.fbrdf", &r);
   CHECK(r.model.lobes() == 4);
   check_equal(iso);
+}
+
+namespace {
+// A synthetic model with every structural option the format has: K lobes, G of θ × φ, F of
+// θd × φd (nf_phi > 1), azimuths over the whole circle (full), two-sided, RGB or spectral, a
+// clamp on band 1 that the peak exceeds. Tables smooth and positive, G in the fit's shape.
+FactoredModel synthetic(int lobes, int bands, bool rgb, int ng_phi, bool f_phi, bool full, bool two_sided) {
+  FactoredModel m;
+  m.grid = make_grid(12, 6, 9, 6, 7, true, ng_phi, f_phi);
+  if (full) m.grid.phi_h.hi = m.grid.g_phi.hi = 2 * kPi;
+  m.kind = rgb ? BandKind::Rgb : BandKind::Spectral;
+  m.two_sided = two_sided;
+  m.source = "sdk synthetic model";
+  for (int b = 0; b < bands; ++b) m.wavelengths.push_back(rgb ? kRgbNominal[b] : 420.f + 60.f * float(b));
+  const GridSpec& g = m.grid;
+  for (int k = 0; k < lobes; ++k) {
+    std::vector<BandTables> lobe{size_t(bands)};
+    for (int b = 0; b < bands; ++b) {
+      BandTables& t = lobe[size_t(b)];
+      t.rho_d = k == 0 ? 0.03f + 0.02f * float(b) : 0.f;
+      t.rho_s = 0.4f + 0.1f * float(b) + 0.2f * float(k);
+      if (k == 0 && b == 1) t.fr_max = 0.6f;
+      const double alpha = 0.15 + 0.2 * k + 0.03 * b;
+      for (int i = 0; i < g.theta_h.n; ++i)
+        for (int j = 0; j < g.phi_h.n; ++j) {
+          const double th = g.theta_h.node(i), ph = g.phi_h.node(j);
+          t.D.push_back(float(std::exp(-th * th / (alpha * alpha)) * (1 + 0.3 * std::cos(ph + k)) / alpha));
+        }
+      for (int i = 0; i < g.theta_d.n; ++i)
+        for (int j = 0; j < g.f_phi.n; ++j)
+          t.F.push_back(float(0.3 + 0.1 * b + 0.7 * std::pow(g.theta_d.node(i) / (kPiD / 2), 3 + k) * (1 + 0.2 * std::sin(2.0 * j))));
+      for (int i = 0; i < g.g.n; ++i)
+        for (int j = 0; j < g.g_phi.n; ++j)
+          t.G.push_back(float(std::cos(g.g.node(i)) * (1 + 0.1 * std::cos(g.g_phi.node(j) + b))));
+      project_g_shape(t.G, g);
+    }
+    if (k == 0) m.bands = lobe;
+    else m.extra_lobes.push_back(lobe);
+  }
+  return m;
+}
+
+// Per lobe: D and G bases of the given ranks (0: none), least squares on the f16-stored rows.
+std::vector<LobeBases> bases_of(const FactoredModel& m, int d_rank, int g_rank, bool half) {
+  std::vector<LobeBases> out(m.lobes());
+  for (size_t k = 0; k < m.lobes(); ++k) {
+    const auto& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    std::vector<std::vector<float>> ds, gs;
+    for (const auto& t : lobe) ds.push_back(t.D), gs.push_back(t.G);
+    if (d_rank) out[k].d = fit_table_basis(ds, d_rank, 0.0, half);
+    if (g_rank) out[k].g = fit_table_basis(gs, g_rank, 0.0, half);
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("sdk reader: every structural option (lobes, F of θd × φd, G azimuth, whole circle, two-sided, RGB, bases)") {
+  const std::string dir = test::scratch_dir("sdk_synthetic");
+  struct Case {
+    const char* name;
+    int lobes, bands;
+    bool rgb;
+    int ng_phi;
+    bool f_phi, full, two_sided;
+    Precision p;
+    int d_rank, g_rank;
+  };
+  const Case cases[] = {
+      {"three_f32", 3, 5, false, 4, true, false, false, Precision::F32, 0, 0},
+      {"three_f16_bases", 3, 5, false, 4, true, false, true, Precision::F16, 2, 1},
+      {"circle_f16", 2, 4, false, 6, false, true, false, Precision::F16, 3, 0},
+      {"rgb_three_f16_bases", 3, 3, true, 4, true, false, true, Precision::F16, 2, 2},
+      {"rgb_one_f32", 1, 3, true, 1, false, false, false, Precision::F32, 0, 0},
+      {"one_g_basis_f32", 1, 6, false, 8, false, false, false, Precision::F32, 0, 2},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    FactoredModel m = synthetic(c.lobes, c.bands, c.rgb, c.ng_phi, c.f_phi, c.full, c.two_sided);
+    const std::string f = dir + "/" + c.name + ".fbrdf";
+    write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16), "{\"case\":\"synthetic\"}");
+    check_equal(f, 2000);
+  }
+}
+
+TEST_CASE("sdk reader: versions 1, 2 and 3 written by their layouts from version 4 files read as facet reads them") {
+  const std::string dir = test::scratch_dir("sdk_versions");
+  // Version 3: G of θ × φ with a G basis and a D basis, f16; and f32 without bases.
+  FactoredModel g4 = synthetic(1, 5, false, 4, false, false, false);
+  write_fbrdf(dir + "/a4.fbrdf", g4, Precision::F16, bases_of(g4, 3, 2, true), "{}");
+  spit(dir + "/a3.fbrdf", downgrade(slurp(dir + "/a4.fbrdf"), 3));
+  write_fbrdf(dir + "/b4.fbrdf", g4, Precision::F32, std::vector<LobeBases>{}, "");
+  spit(dir + "/b3.fbrdf", downgrade(slurp(dir + "/b4.fbrdf"), 3));
+  // Versions 2 and 1: G of elevation alone; f16 with a D basis, and f32 plain, two-sided.
+  FactoredModel e = synthetic(1, 4, false, 1, false, false, true);
+  write_fbrdf(dir + "/c4.fbrdf", e, Precision::F16, bases_of(e, 2, 0, true), "{\"v\":2}");
+  write_fbrdf(dir + "/d4.fbrdf", e, Precision::F32, std::vector<LobeBases>{}, "");
+  for (const char* n : {"c", "d"})
+    for (uint32_t v : {2u, 1u}) spit(dir + "/" + n + std::to_string(v) + ".fbrdf", downgrade(slurp(dir + "/" + n + "4.fbrdf"), v));
+  for (const char* n : {"a3", "b3", "c2", "c1", "d2", "d1"}) {
+    INFO(n);
+    const std::string f = dir + "/" + n + ".fbrdf";
+    CHECK(fbrdf::Material(f).version() == uint32_t(n[1] - '0'));
+    check_equal(f, 2000);
+  }
+  // Version 1 has no clamp: band 1's clamp of 0.6 is gone, and both readers read +inf.
+  float a[4], b[4];
+  const Vec3 wi{0, 0, 1};
+  fbrdf::Material(dir + "/d1.fbrdf").eval_bands(v(wi), v(wi), a);
+  fbrdf::Material(dir + "/d2.fbrdf").eval_bands(v(wi), v(wi), b);
+  CHECK(a[1] > 0.6f);
+  CHECK(b[1] == 0.6f);
+}
+
+TEST_CASE("sdk reader: the comparison can fail (a model 1e-5 away is caught)") {
+  const std::string dir = test::scratch_dir("sdk_perturbed");
+  FactoredModel m = synthetic(3, 4, false, 4, true, false, false);
+  write_fbrdf(dir + "/m.fbrdf", m, Precision::F32, std::vector<LobeBases>{}, "");
+  for (auto& t : m.extra_lobes[1]) t.rho_s *= 1.f + 1e-5f;  // the third lobe, 1e-5 stronger
+  write_fbrdf(dir + "/p.fbrdf", m, Precision::F32, std::vector<LobeBases>{}, "");
+  Tally same = compare_file(dir + "/m.fbrdf", 500), other = compare_file(dir + "/p.fbrdf", 500, 1, dir + "/m.fbrdf");
+  CHECK(same.bad == 0);
+  CHECK(other.bad > 0);
+}
+
+namespace {
+std::string error_of(const std::string& path) {
+  try {
+    fbrdf::Material m(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string error_of(const std::string& name, const std::vector<char>& bytes) {
+  try {
+    fbrdf::Material m(name, bytes.data(), bytes.size());
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("sdk reader: bad input is refused with an error naming the file and the field") {
+  const std::string dir = test::scratch_dir("sdk_bad");
+  FactoredModel m = synthetic(2, 3, false, 4, false, false, false);
+  const std::string good = dir + "/good.fbrdf", bad = dir + "/bad.fbrdf";
+  write_fbrdf(good, m, Precision::F16, bases_of(m, 2, 1, true), "{}");
+  const std::vector<char> d = slurp(good);
+  REQUIRE(error_of(good).empty());
+  SECTION("truncated anywhere") {
+    for (size_t n = 0; n < d.size(); n += n < 200 ? 1 : 29) {
+      spit(bad, std::vector<char>(d.begin(), d.begin() + long(n)));
+      const std::string e = error_of(bad);
+      INFO("cut to " << n << " bytes: " << e);
+      CHECK(e.find(bad + ": ") == 0);
+      CHECK((e.find("truncated") != std::string::npos || e.find("header implies") != std::string::npos ||
+             e.find("magic") != std::string::npos));
+    }
+  }
+  SECTION("any one byte flipped (all covered by the checksum, or a field's own check first)") {
+    // A file on disk, then every byte of the image in memory (the in-memory constructor).
+    std::vector<char> x = d;
+    x[d.size() / 2] = char(x[d.size() / 2] ^ 0x01);
+    spit(bad, x);
+    CHECK(error_of(bad) == bad + ": checksum mismatch (the file is corrupt)");
+    size_t checksum = 0;
+    for (size_t i = 0; i < d.size(); ++i) {
+      x = d;
+      x[i] = char(x[i] ^ 0x24);
+      const std::string e = error_of("flipped.fbrdf", x);
+      INFO("byte " << i << " flipped: " << e);
+      CHECK(e.find("flipped.fbrdf: ") == 0);
+      checksum += e.find("checksum mismatch") != std::string::npos;
+    }
+    CHECK(checksum > d.size() / 2);  // the payload's bytes: caught by the checksum
+  }
+  SECTION("NaN and negative table entries with a valid checksum; header fields out of range") {
+    std::vector<char> x = d;
+    const float nan = std::numeric_limits<float>::quiet_NaN(), neg = -1.f;
+    std::memcpy(x.data() + x.size() - 12, &nan, 4);  // the last lobe's last G basis coefficient
+    fix_checksum(x);
+    spit(bad, x);
+    CHECK(error_of(bad).find("lobe 1 G basis coefficients is not finite") != std::string::npos);
+    FactoredModel plain = synthetic(1, 3, false, 1, false, false, false);
+    write_fbrdf(good, plain, Precision::F32, std::vector<LobeBases>{}, "");
+    x = slurp(good);
+    std::memcpy(x.data() + x.size() - 12, &neg, 4);  // the last band's last D entry
+    fix_checksum(x);
+    spit(bad, x);
+    CHECK(error_of(bad).find("band 2 table D[71] = -1 (expected >= 0)") != std::string::npos);
+    x = slurp(good);
+    uint32_t big = 0xffffffffu;
+    std::memcpy(x.data() + 12, &big, 4);
+    spit(bad, x);
+    CHECK(error_of(bad).find("band count 4294967295") != std::string::npos);
+    x = slurp(good);
+    x[8] = 7;
+    spit(bad, x);
+    CHECK(error_of(bad).find("version 7") != std::string::npos);
+    x = slurp(good);
+    x[0] = 'X';
+    spit(bad, x);
+    CHECK(error_of(bad).find("bad magic") != std::string::npos);
+    CHECK(error_of(dir + "/missing.fbrdf") == dir + "/missing.fbrdf: cannot open file");
+  }
 }
