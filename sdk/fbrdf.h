@@ -154,12 +154,43 @@ inline void rgb_basis(float lambda, float out[3]) {
   for (int k = 0; k < 3; ++k) out[k] = (1.f - t) * kRgbBasis[i][k] + t * kRgbBasis[i + 1][k];
 }
 
-// Largest i in [0, n − 2] with v[i] ≤ x (0 below v[0] or for NaN): facet's IntervalIndex.
-inline int interval(const std::vector<float>& v, float x) {
-  if (v.size() < 2 || !(x >= v[0])) return 0;
-  long i = long(std::upper_bound(v.begin(), v.end(), x) - v.begin()) - 1;
-  return int(std::min<long>(i, long(v.size()) - 2));
-}
+// Which interval of ascending values holds x: the largest i in [0, n − 2] with v[i] ≤ x (0
+// below v[0], for NaN or fewer than two values), the answer of a binary search, in O(1): a
+// uniform grid of cells over [v0, v_last] records where each cell starts, and a query steps
+// from there against the values themselves (facet's brdf/util/interval_index.h).
+class Index {
+ public:
+  Index() = default;
+  explicit Index(std::vector<float> v) : v_(std::move(v)) {
+    const size_t n = v_.size();
+    if (n < 2 || !(v_.back() > v_.front())) return;
+    cells_ = uint32_t(std::min<size_t>(4 * n, 1u << 16));
+    inv_ = float(cells_) / (v_.back() - v_.front());
+    start_.resize(cells_);
+    uint32_t i = 0;
+    for (uint32_t c = 0; c < cells_; ++c) {
+      const float edge = v_.front() + float(c) / inv_;
+      while (i + 2 < n && v_[i + 1] <= edge) ++i;
+      start_[c] = i;
+    }
+  }
+  int operator()(float x) const {
+    const uint32_t n = uint32_t(v_.size());
+    if (n < 2 || !(x >= v_[0])) return 0;
+    if (x >= v_[n - 2]) return int(n - 2);
+    uint32_t i = cells_ ? start_[std::min(uint32_t((x - v_[0]) * inv_), cells_ - 1)] : 0;
+    while (i > 0 && v_[i] > x) --i;
+    while (i + 2 < n && v_[i + 1] <= x) ++i;
+    return int(i);
+  }
+  const std::vector<float>& values() const { return v_; }
+
+ private:
+  std::vector<float> v_;
+  std::vector<uint32_t> start_;
+  uint32_t cells_ = 0;
+  float inv_ = 0;
+};
 
 struct Lerp {  // value = (1 − t)·table[i0] + t·table[i1]
   int i0 = 0, i1 = 0;
@@ -364,8 +395,7 @@ class Material {
       wo = cosine_hemisphere(std::min(u1 / w_diffuse_, 0.99999994f), u2);
     } else {
       const float x = std::min((u1 - w_diffuse_) / (1 - w_diffuse_), 0.99999994f);
-      size_t k = 0;  // the first cell whose CDF exceeds x
-      if (x >= 0) k = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), x) - cdf_.begin()), cdf_.size() - 1);
+      size_t k = std::min(size_t(cell_index_(x)), cdf_.size() - 1);  // the first cell whose CDF exceeds x
       while (k > 0 && cell_pdf_[k] == 0) --k;
       const float lo = k ? cdf_[k - 1] : 0.f;
       const float r = cell_pdf_[k] > 0 ? std::clamp((x - lo) / cell_pdf_[k], 0.f, 1.f) : 0.5f;
@@ -425,6 +455,7 @@ class Material {
   int nt_ = 0, np_ = 0;
   std::vector<float> cell_pdf_, cdf_, sin2_, row_scale_, col_cos_, col_sin_;
   float w_diffuse_ = 1.f;
+  detail::Index band_index_, row_index_, cell_index_;  // over the wavelengths, sin2_, (0, cdf_...)
 
   bool upper(Vec3& wi, Vec3& wo) const {
     if (two_sided_ && wi.z < 0) {
@@ -487,7 +518,7 @@ class Material {
       i0 = i1 = n - 1;
       return;
     }
-    i0 = detail::interval(lambda_, lambda);
+    i0 = band_index_(lambda);
     i1 = i0 + 1;
     t = std::clamp((lambda - lambda_[i0]) / (lambda_[i1] - lambda_[i0]), 0.f, 1.f);
   }
@@ -532,7 +563,7 @@ class Material {
   }
   float pdf_h(const Vec3& h) const {
     if (!(h.z > 0) || w_diffuse_ >= 1.f) return 0.f;
-    const int i = std::clamp(detail::interval(sin2_, h.x * h.x + h.y * h.y), 0, nt_ - 1);
+    const int i = std::clamp(row_index_(h.x * h.x + h.y * h.y), 0, nt_ - 1);
     return cell_pdf_[size_t(i) * np_ + phi_cell(h)] * h.z * row_scale_[i];
   }
 
@@ -551,6 +582,7 @@ class Material {
 // at its corners and centre times ∫ cos θ sin θ dθ dφ over it.
 inline void Material::build_sampler() {
   const size_t nb = lambda_.size();
+  if (kind_ == Kind::Spectral) band_index_ = detail::Index(lambda_);
   std::vector<float> dbar(nd_, 0.f);
   double a_d = 0, a_s = 0;
   auto add_lobe = [&](const Lobe& k, size_t b) {
@@ -598,6 +630,7 @@ inline void Material::build_sampler() {
   sin2_.resize(edges.size());
   for (size_t i = 0; i < edges.size(); ++i) sin2_[i] = float(std::sin(edges[i]) * std::sin(edges[i]));
   sin2_.front() = std::max(0.f, sin2_.front());
+  row_index_ = detail::Index(sin2_);
   row_scale_.assign(size_t(nt_), 0.f);
   for (int i = 0; i < nt_; ++i) {
     const double band = 0.5 * (double(sin2_[i + 1]) - double(sin2_[i]));
@@ -621,6 +654,9 @@ inline void Material::build_sampler() {
     cdf_[k] = float(acc);
   }
   cdf_.back() = 1.f;
+  std::vector<float> with_zero(cdf_.size() + 1, 0.f);  // interval k of (0, cdf...) is cell k
+  std::copy(cdf_.begin(), cdf_.end(), with_zero.begin() + 1);
+  cell_index_ = detail::Index(std::move(with_zero));
   // The mix: A_d = π·mean ρd against A_s = Σ 4·mean ρs·∫D cos·F(0)·G(0)², clamped to [0.05, 0.95].
   const double wd = a_d + a_s > 0 ? a_d / (a_d + a_s) : 0.5;
   w_diffuse_ = float(std::clamp(wd, 0.05, 0.95));
