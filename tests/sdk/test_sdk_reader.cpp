@@ -7,17 +7,21 @@
 // grazing (θ up to 89.9°); and bad input (truncation, a flipped byte, NaN) is refused naming
 // the file and the field.
 //
-// Tolerance: 1e-6 relative (a few float ulps, the issue's bound). The header performs facet's
-// operations in the same order and precision (float where facet uses float, double where it
-// uses double, the same polynomial atan2/asin, the same libm sin/cos in the sampler's set-up),
-// and both are compiled here by the same compiler with the same flags, so the results are
-// expected to be bit-identical; the checks also count exact matches. A difference of one
-// rounding in any one step of the ~30 float operations of an evaluation would be ≤ 2^-24 of a
-// term (6e-8 relative), far below 1e-6, while any difference of algorithm (a node off by one,
-// another interpolation weight, a missing lobe, a band picked wrongly, the G shape rule not
-// applied) moves values by far more than 1e-6: a table step between neighbouring nodes, in
-// these models at least 1e-3 relative (the check "a perturbed model fails" shows the test can
-// fail). Directions are unit vectors, so 1e-6 is also an absolute bound for the sample's wo.
+// Tolerance: 1e-6 relative (the issue's bound), and in fact bit-identity: the header performs
+// facet's operations in the same order and precision (float where facet uses float, double
+// where it uses double, the same polynomial atan2/asin, the same libm sin/cos in the sampler's
+// set-up, the same index searches), and both are compiled here by the same compiler with the
+// same flags (x86-64 without FMA: no contraction), so each result is the same sequence of
+// IEEE-rounded operations. The checks count exact matches too (every run so far: all of them).
+// Why 1e-6 is still a meaningful bound: were one operation's rounding to differ (another
+// compiler contracting a·b + c, another libm in the set-up), an evaluation's ~30 float operations
+// move by at most a few ulps each, i.e. ~30 · 2^-24 ≈ 2e-6 in the worst case and typically a few
+// 1e-7; a difference of algorithm (a node off by one, another weight, a lobe or the G shape rule
+// missing, the wrong band) moves values by a table step, orders of magnitude more — the test
+// "the comparison can fail" shows a change of 1e-5 in one lobe is caught. Directions are unit
+// vectors, so 1e-6 is also the absolute bound on the sample's wo. The sample is compared only
+// because the same operations give the same wo: a one-ulp difference in the CDF search could
+// pick a neighbouring cell, which no tolerance would cover.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -237,13 +241,13 @@ std::string fit_to_file(const Brdf& brdf, const std::string& preset, const std::
 
 }  // namespace
 
-TEST_CASE("sdk reader: the v3 fixtures and v1, v2 files evaluate and sample as facet's model") {
+TEST_CASE("fbrdf.h: the version 3 fixtures evaluate and sample as facet's model") {
   const std::string data = test::source_dir() + "/tests/compress/data/";
   check_equal(data + "v3_f32_g_azimuth.fbrdf");  // f32, G of θ × φ, a clamped band
   check_equal(data + "v3_f16_bases.fbrdf");      // f16, D basis rank 5, G basis rank 1 (G shape rule)
 }
 
-TEST_CASE("sdk reader: a fit at the paper preset (f32, no bases, one lobe) evaluates and samples as facet's") {
+TEST_CASE("fbrdf.h: a fit at the paper preset (f32, no bases, one lobe) evaluates and samples as facet's") {
   const std::string dir = test::scratch_dir("sdk_paper");
   FitResult r;
   const std::string f = fit_to_file(ggx(0.15f, 0.35f, 2), "paper", dir + "/paper.fbrdf", &r);
@@ -252,7 +256,7 @@ TEST_CASE("sdk reader: a fit at the paper preset (f32, no bases, one lobe) evalu
   check_equal(f);
 }
 
-TEST_CASE("sdk reader: fits at the tiny preset (f16, D and G bases), spectral and RGB two-sided") {
+TEST_CASE("fbrdf.h: fits at the tiny preset (f16, D and G bases), spectral and RGB two-sided") {
   const std::string dir = test::scratch_dir("sdk_tiny");
   FitResult r;
   const std::string f = fit_to_file(ggx(0.15f, 0.35f), "tiny", dir + "/tiny.fbrdf", &r);
@@ -266,12 +270,12 @@ TEST_CASE("sdk reader: fits at the tiny preset (f16, D and G bases), spectral an
   check_equal(rgb);
 }
 
-TEST_CASE("sdk reader: a fit at the default preset evaluates and samples as facet's") {
+TEST_CASE("fbrdf.h: a fit at the default preset evaluates and samples as facet's") {
   const std::string dir = test::scratch_dir("sdk_default");
   check_equal(fit_to_file(ggx(0.15f, 0.35f), "default", dir + "/default.fbrdf"));
 }
 
-TEST_CASE("sdk reader: fits at the fine preset (3 lobes; 4 on isotropic data) evaluate and sample as facet's") {
+TEST_CASE("fbrdf.h: fits at the fine preset (3 lobes, 4 on isotropic data) evaluate and sample as facet's") {
   const std::string dir = test::scratch_dir("sdk_fine");
   FitResult r;
   const std::string f = fit_to_file(ggx(0.15f, 0.35f), "fine", dir + "/fine.fbrdf", &r);
@@ -336,7 +340,7 @@ std::vector<LobeBases> bases_of(const FactoredModel& m, int d_rank, int g_rank, 
 }
 }  // namespace
 
-TEST_CASE("sdk reader: every structural option (lobes, F of θd × φd, G azimuth, whole circle, two-sided, RGB, bases)") {
+TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, whole circle, two-sided, RGB, bases)") {
   const std::string dir = test::scratch_dir("sdk_synthetic");
   struct Case {
     const char* name;
@@ -364,7 +368,7 @@ TEST_CASE("sdk reader: every structural option (lobes, F of θd × φd, G azimut
   }
 }
 
-TEST_CASE("sdk reader: versions 1, 2 and 3 written by their layouts from version 4 files read as facet reads them") {
+TEST_CASE("fbrdf.h: versions 1, 2 and 3 written by their layouts from version 4 files read as facet reads them") {
   const std::string dir = test::scratch_dir("sdk_versions");
   // Version 3: G of θ × φ with a G basis and a D basis, f16; and f32 without bases.
   FactoredModel g4 = synthetic(1, 5, false, 4, false, false, false);
@@ -393,7 +397,7 @@ TEST_CASE("sdk reader: versions 1, 2 and 3 written by their layouts from version
   CHECK(b[1] == 0.6f);
 }
 
-TEST_CASE("sdk reader: the comparison can fail (a model 1e-5 away is caught)") {
+TEST_CASE("fbrdf.h: the comparison can fail (a model 1e-5 away is caught)") {
   const std::string dir = test::scratch_dir("sdk_perturbed");
   FactoredModel m = synthetic(3, 4, false, 4, true, false, false);
   write_fbrdf(dir + "/m.fbrdf", m, Precision::F32, std::vector<LobeBases>{}, "");
@@ -423,7 +427,7 @@ std::string error_of(const std::string& name, const std::vector<char>& bytes) {
 }
 }  // namespace
 
-TEST_CASE("sdk reader: bad input is refused with an error naming the file and the field") {
+TEST_CASE("fbrdf.h: bad input is refused with an error naming the file and the field") {
   const std::string dir = test::scratch_dir("sdk_bad");
   FactoredModel m = synthetic(2, 3, false, 4, false, false, false);
   const std::string good = dir + "/good.fbrdf", bad = dir + "/bad.fbrdf";
