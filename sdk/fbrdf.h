@@ -17,9 +17,11 @@
 // Axis::lerp, eval_band, eval, build_sampler, sample, pdf), so that the same inputs give the
 // same values: the tests in tests/sdk hold the two together.
 //
-//   fbrdf::Material m("paint.fbrdf");
-//   float f = m.eval({0.3f, 0.f, 0.954f}, {-0.3f, 0.f, 0.954f}, 550.f);   // one wavelength
-//   fbrdf::Sample s = m.sample(wi, u1, u2);   // s.wo, s.pdf (pdf 0: no sample)
+//   fbrdf::Material m("paint.fbrdf");                  // throws std::runtime_error on bad input
+//   fbrdf::Vec3 wi{0.3f, 0.f, 0.954f}, wo{-0.3f, 0.f, 0.954f};
+//   float f = m.eval(wi, wo, 550.f);                    // one wavelength (nm); or eval(wi, wo, λ[], out[], n)
+//   fbrdf::Sample s = m.sample(wi, 0.7f, 0.3f);         // s.wo, s.pdf (pdf 0: no sample) == m.pdf(wi, s.wo)
+// (sdk/example.cpp is a whole program.)
 #pragma once
 
 #include <algorithm>
