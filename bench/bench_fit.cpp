@@ -439,17 +439,16 @@ int run_scene_frontier(const Args& a) {
         co.threads = a.threads;
         co.progress = false;
         compress::CachedFit f = compress::fit_cached(file, co);
-        return nlohmann::json{{"reused", f.reused}, {"report", f.report}}.dump();
+        return nlohmann::json{{"reused", f.reused}, {"report", f.summary.to_json()}}.dump();
       });
       if (j.contains("bench_error")) {
         std::printf("%-8s ERROR %s\n", preset.c_str(), j["bench_error"].get<std::string>().c_str());
         return 1;
       }
-      const auto& r = j["report"];
+      const compress::FitSummary r = compress::FitSummary::from_json(j.at("report"), "bench_fit's fit child");
       std::printf("%-8s %s: %s, %.1f s, peak %.0f MB, %llu B, %.0fx like for like, nrmse_cos %.4f\n", preset.c_str(),
-                  file.c_str(), j["reused"].get<bool>() ? "in the cache" : "fitted", double(r["seconds"]["total"]),
-                  double(r["peak_rss_mb"]), (unsigned long long)r["output_bytes"], double(r["compression_ratio"]),
-                  double(r["error"]["overall"]["nrmse_cos"]));
+                  file.c_str(), j["reused"].get<bool>() ? "in the cache" : "fitted", r.total_seconds,
+                  r.peak_rss_mb, (unsigned long long)r.output_bytes, r.ratio, r.overall.nrmse);
     }
   analysis::RunOptions ro;
   ro.scene = a.scene;

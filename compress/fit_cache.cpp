@@ -46,15 +46,30 @@ CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr 
   out.cache_path = fit_cache_path(path, o);
   if (!out.cache_path.empty()) {
     if (fs::exists(out.cache_path)) {
+      bool model_read = false;
       try {
         out.brdf = load_fbrdf(out.cache_path);
-        std::ifstream js(out.cache_path + ".json");
-        if (js) out.report = nlohmann::json::parse(js);
-        else out.report = nlohmann::json::parse(read_fbrdf(out.cache_path).summary);
+        model_read = true;
+        const std::string sidecar = out.cache_path + ".json";
+        std::ifstream js(sidecar);
+        if (!js) fail(sidecar, ": missing (the fit's report, written beside the cached fit)");
+        try {
+          out.report = nlohmann::json::parse(js);
+        } catch (const nlohmann::json::exception& e) {
+          fail(sidecar, ": not JSON (", e.what(), ")");
+        }
+        out.summary = FitSummary::from_json(out.report, sidecar);
         out.reused = true;
         return out;
       } catch (const std::exception& e) {
-        out.refit_reason = str("the cached fit ", out.cache_path, " cannot be read (", e.what(), ")");
+        out.brdf = nullptr;
+        out.report = nlohmann::json();
+        out.refit_reason = model_read ? str("the report of the cached fit ", out.cache_path, " cannot be used (",
+                                            e.what(), ")")
+                                      : str("the cached fit ", out.cache_path, " cannot be read (", e.what(), ")");
+        // A cache entry that loads but lacks its report is not expected (the two are written
+        // together): say so whether or not progress is on.
+        if (model_read && !o.progress) std::fprintf(stderr, "facet: warning: refitting: %s\n", out.refit_reason.c_str());
       }
     } else {
       // The same file name and preset name under another key: the file's content, the preset's
@@ -90,6 +105,7 @@ CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr 
   FitResult fit = fit_brdf(*loaded, fo);
   out.brdf = fit.brdf;
   out.report = fit.report.to_json(true);
+  out.summary = fit.report.summary();
   if (!out.cache_path.empty()) {
     fs::create_directories(o.cache_dir);
     save_fit(fit, out.cache_path);

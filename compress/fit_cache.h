@@ -3,7 +3,9 @@
 // fitter's version (preset_fingerprint), the sensor range and the format version,
 // with the fit's full report beside it (<same>.fbrdf.json). A later run with unchanged inputs
 // loads the file instead of fitting again; a corrupt or stale entry is refitted and replaced,
-// and the refit says why (on stderr with progress on, and in CachedFit::refit_reason).
+// and the refit says why (on stderr with progress on, and in CachedFit::refit_reason). An entry
+// whose sidecar is missing or not a whole fit report is refitted too, with a warning on stderr
+// (progress or not): a reused fit has the same report, and the same summary, as a fresh one.
 #pragma once
 
 #include <string>
@@ -11,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compress/compress.h"
+#include "compress/report.h"
 
 namespace facet::compress {
 
@@ -20,6 +23,7 @@ struct CachedFit {
   bool reused = false;      ///< true: loaded from the cache, no fit was run
   std::string refit_reason; ///< why a fit was run (no entry yet, an older preset or fitter, unreadable)
   nlohmann::json report;    ///< FitReport::to_json of the fit (from the cache's sidecar if reused)
+  FitSummary summary;       ///< its key figures (FitReport::summary, or read from the sidecar)
 };
 
 /// Where the fit of `measured_path` under `options` is cached ("" without a cache folder).

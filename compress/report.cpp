@@ -100,6 +100,129 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   return j;
 }
 
+FitSummary FitReport::summary() const {
+  FitSummary s;
+  s.input = input;
+  s.input_description = input_description;
+  s.preset = preset;
+  s.grid = grid;
+  s.precision = precision;
+  s.bands = bands.size();
+  s.basis_rank = rank;
+  s.lobes = lobes;
+  s.input_bytes = input_bytes;
+  s.input_file_bytes = input_file_bytes;
+  s.output_bytes = output_bytes;
+  s.no_data_nodes = no_data_nodes;
+  s.ratio = ratio;
+  s.total_seconds = total_seconds;
+  s.peak_rss_mb = peak_rss_mb;
+  s.overall = errors.overall;
+  s.peak = errors.peak;
+  s.grazing = errors.grazing;
+  s.rest = errors.rest;
+  s.bound_checked = bound_checked;
+  if (bound_checked) {
+    s.bound_ok = bound.ok();
+    s.bound_max_ratio = bound.max_ratio;
+    s.bound_limit = kFitBoundFactor;
+  }
+  return s;
+}
+
+nlohmann::json FitSummary::to_json() const {
+  nlohmann::json j = {{"input", input}, {"input_description", input_description}, {"preset", preset},
+                      {"grid", grid}, {"precision", precision}, {"bands", bands}, {"basis_rank", basis_rank},
+                      {"lobes", lobes}, {"input_bytes", input_bytes}, {"input_file_bytes", input_file_bytes},
+                      {"output_bytes", output_bytes}, {"no_data_nodes", no_data_nodes},
+                      {"compression_ratio", ratio}, {"seconds", {{"total", total_seconds}}},
+                      {"peak_rss_mb", peak_rss_mb},
+                      {"error", {{"overall", compress::to_json(overall)}, {"peak", compress::to_json(peak)},
+                                 {"grazing_above_80deg", compress::to_json(grazing)},
+                                 {"rest", compress::to_json(rest)}}}};
+  if (bound_checked)
+    j["bound"] = {{"max_model_over_data_max", bound_max_ratio}, {"limit", bound_limit}, {"ok", bound_ok}};
+  return j;
+}
+
+namespace {
+
+/// The value at a dotted key ("error.overall.nrmse_cos") of a stored report, of the JSON type
+/// `want` names; fails naming the file, the key, what was expected and what was found.
+const nlohmann::json& report_key(const nlohmann::json& j, const std::string& key, const char* want,
+                                 const std::string& where) {
+  const nlohmann::json* v = &j;
+  size_t from = 0;
+  while (true) {
+    const size_t dot = key.find('.', from);
+    const std::string part = key.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!v->is_object())
+      fail(where, ": fit report key '", key, "': expected an object holding '", part, "', found ", v->type_name());
+    auto it = v->find(part);
+    if (it == v->end()) fail(where, ": fit report has no key '", key, "' (expected ", want, ")");
+    v = &*it;
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  const std::string w = want;
+  const bool ok = w == "a number" ? v->is_number()
+                  : w == "a whole number" ? v->is_number_unsigned() || (v->is_number_integer() && v->get<int64_t>() >= 0)
+                  : w == "a string"       ? v->is_string()
+                  : w == "true or false"  ? v->is_boolean()
+                                          : v->is_object();
+  if (!ok) fail(where, ": fit report key '", key, "': expected ", want, ", found ", v->type_name(), " ", v->dump().substr(0, 40));
+  return *v;
+}
+
+ErrorStats error_from_json(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  auto n = [&](const char* k) { return report_key(j, key + "." + k, "a number", where).get<double>(); };
+  ErrorStats e;
+  e.rmse = n("rmse_cos");
+  e.nrmse = n("nrmse_cos");
+  e.log_rmse = n("log_rmse");
+  e.rel_p50 = n("rel_p50");
+  e.rel_p90 = n("rel_p90");
+  e.rel_p99 = n("rel_p99");
+  e.count = report_key(j, key + ".count", "a whole number", where).get<uint64_t>();
+  return e;
+}
+
+}  // namespace
+
+FitSummary FitSummary::from_json(const nlohmann::json& j, const std::string& where) {
+  auto text = [&](const char* k) { return report_key(j, k, "a string", where).get<std::string>(); };
+  auto whole = [&](const char* k) { return report_key(j, k, "a whole number", where).get<uint64_t>(); };
+  auto number = [&](const char* k) { return report_key(j, k, "a number", where).get<double>(); };
+  if (!j.is_object()) fail(where, ": expected a fit report (a JSON object), found ", j.type_name());
+  FitSummary s;
+  s.input = text("input");
+  s.input_description = text("input_description");
+  s.preset = text("preset");
+  s.grid = text("grid");
+  s.precision = text("precision");
+  s.bands = whole("bands");
+  s.basis_rank = int(whole("basis_rank"));
+  s.lobes = int(whole("lobes"));
+  s.input_bytes = whole("input_bytes");
+  s.input_file_bytes = whole("input_file_bytes");
+  s.output_bytes = whole("output_bytes");
+  s.no_data_nodes = whole("no_data_nodes");
+  s.ratio = number("compression_ratio");
+  s.total_seconds = number("seconds.total");
+  s.peak_rss_mb = number("peak_rss_mb");
+  s.overall = error_from_json(j, "error.overall", where);
+  s.peak = error_from_json(j, "error.peak", where);
+  s.grazing = error_from_json(j, "error.grazing_above_80deg", where);
+  s.rest = error_from_json(j, "error.rest", where);
+  s.bound_checked = j.contains("bound");
+  if (s.bound_checked) {
+    s.bound_max_ratio = number("bound.max_model_over_data_max");
+    s.bound_limit = number("bound.limit");
+    s.bound_ok = report_key(j, "bound.ok", "true or false", where).get<bool>();
+  }
+  return s;
+}
+
 std::string FitReport::stored_summary() const {
   nlohmann::json j = {{"input", input_description}, {"preset", preset}, {"bands", bands.size()}, {"lobes", lobes},
                       {"error_overall", compress::to_json(errors.overall)},

@@ -29,6 +29,28 @@ struct BandReport {
   std::vector<TracePoint> trace;
 };
 
+/// The fit's key figures, one typed structure whatever the fit came from: FitReport::summary() of a
+/// fit run now, or FitSummary::from_json of a stored report (the fit cache's sidecar, a batch
+/// task's result). Every reader of a fit's figures (facet run's report and frontier, the batch
+/// summary, bench_fit) reads this, never the report's JSON keys one by one.
+struct FitSummary {
+  std::string input, input_description, preset, grid, precision;
+  uint64_t bands = 0;
+  int basis_rank = 0, lobes = 1;
+  uint64_t input_bytes = 0, input_file_bytes = 0, output_bytes = 0, no_data_nodes = 0;
+  double ratio = 0, total_seconds = 0, peak_rss_mb = 0;
+  ErrorStats overall, peak, grazing, rest;  ///< error.overall, .peak, .grazing_above_80deg, .rest
+  bool bound_checked = false, bound_ok = true;
+  double bound_max_ratio = 0, bound_limit = 0;
+
+  /// The same keys as FitReport::to_json (those the summary holds): from_json reads it back.
+  nlohmann::json to_json() const;
+  /// Read from a fit report's JSON (FitReport::to_json, or to_json above); a key missing or of
+  /// the wrong type fails naming `where` (the file it came from), the key, what was expected
+  /// and what was found.
+  static FitSummary from_json(const nlohmann::json& report, const std::string& where);
+};
+
 struct FitReport {
   std::string input, input_description, preset, preset_summary, grid, precision;
   int rank = 0;
@@ -62,6 +84,8 @@ struct FitReport {
   std::vector<BandReport> bands;
 
   nlohmann::json to_json(bool with_traces = true) const;
+  /// The key figures (FitSummary::from_json(to_json()) gives the same).
+  FitSummary summary() const;
   /// Short JSON (the key figures) stored inside the .fbrdf file.
   std::string stored_summary() const;
   std::string text() const;

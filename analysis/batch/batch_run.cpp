@@ -16,6 +16,7 @@
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 #include "compress/fit_cache.h"
+#include "compress/report.h"
 #include "renderer/merge/render_merge.h"
 #include "renderer/render.h"
 #include "renderer/scene/scene_loader.h"
@@ -97,12 +98,10 @@ std::string run_batch_task(const BatchPlan& p, size_t i, int threads_in) {
       o.threads = threads;
       o.progress = false;
       compress::CachedFit f = compress::fit_cached(t.input, o);
-      json report = f.report;
-      report.erase("per_band");
       rec["input"] = t.input;
       rec["cache"] = f.cache_path;
       rec["reused"] = f.reused;
-      rec["report"] = report;
+      rec["report"] = f.summary.to_json();  // the same summary fitted now or reused
       line = str(f.reused ? "reused " : "fitted ", t.name, " (", t.input, ") -> ", f.cache_path);
     } else {
       if (fs::exists(result) && part_problem(p, i).empty())
@@ -264,17 +263,17 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
     row[15] = s.log;
     if (s.state == TaskState::Done) {
       json r = read_json(p.result_path(s.index));
-      const json& rep = r.at("report");
-      const json& e = rep.at("error");
-      double ratio = rep.at("compression_ratio"), err = e.at("overall").at("nrmse_cos");
-      row[3] = std::to_string(rep.at("input_bytes").get<uint64_t>());
-      row[4] = std::to_string(rep.at("output_bytes").get<uint64_t>());
+      if (!r.contains("report")) fail(p.result_path(s.index), ": no key 'report' (the fit's summary)");
+      const compress::FitSummary rep = compress::FitSummary::from_json(r.at("report"), p.result_path(s.index));
+      double ratio = rep.ratio, err = rep.overall.nrmse;
+      row[3] = std::to_string(rep.input_bytes);
+      row[4] = std::to_string(rep.output_bytes);
       row[5] = num(ratio, 6);
       row[6] = num(err, 6);
-      row[7] = num(e.at("peak").at("nrmse_cos"), 6);
-      row[8] = num(e.at("grazing_above_80deg").at("nrmse_cos"), 6);
-      row[9] = num(e.at("rest").at("nrmse_cos"), 6);
-      double fs_ = rep.at("seconds").at("total");
+      row[7] = num(rep.peak.nrmse, 6);
+      row[8] = num(rep.grazing.nrmse, 6);
+      row[9] = num(rep.rest.nrmse, 6);
+      double fs_ = rep.total_seconds;
       row[10] = num(fs_, 6);
       row[11] = num(r.at("seconds"), 6);
       row[12] = r.at("reused").get<bool>() ? "yes" : "no";
@@ -284,8 +283,8 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
       task_s += r.at("seconds").get<double>();
       ++out.done;
       m += str("| ", md(t.name), " | done | ", num(double(t.bytes) / 1e6, 3), " | ", row[4], " | ", num(ratio), " | ",
-               num(err), " | ", num(e.at("peak").at("nrmse_cos")), " | ", num(e.at("grazing_above_80deg").at("nrmse_cos")),
-               " | ", num(e.at("rest").at("nrmse_cos")), " | ", num(fs_, 3), " | ", row[12], " |\n");
+               num(err), " | ", num(rep.peak.nrmse), " | ", num(rep.grazing.nrmse),
+               " | ", num(rep.rest.nrmse), " | ", num(fs_, 3), " | ", row[12], " |\n");
       if (ratio > 0 && err > 0) dat += str(s.index, " ", num(ratio, 8), " ", num(err, 8), " ", t.name, "\n");
     } else {
       m += str("| ", md(t.name), " | **", row[2], "**: see `", md(s.log), "` | ", num(double(t.bytes) / 1e6, 3),

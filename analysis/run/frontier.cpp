@@ -102,13 +102,13 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
     p.reused = true;
     for (const auto& [path, loaded] : setup.measured) {
       compress::CachedFit fit = compress::fit_cached(path, so.compress, loaded);
-      const json& r = fit.report;
-      p.output_bytes += r.value("output_bytes", uint64_t(0));
-      p.input_bytes += r.value("input_bytes", uint64_t(0));
-      p.fit_seconds += r["seconds"].value("total", 0.0);
-      p.peak_rss_mb = std::max(p.peak_rss_mb, r.value("peak_rss_mb", 0.0));
-      p.brdf_nrmse = std::max(p.brdf_nrmse, r["error"]["overall"].value("nrmse_cos", 0.0));
-      p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, r["error"]["grazing_above_80deg"].value("nrmse_cos", 0.0));
+      const compress::FitSummary& r = fit.summary;
+      p.output_bytes += r.output_bytes;
+      p.input_bytes += r.input_bytes;
+      p.fit_seconds += r.total_seconds;
+      p.peak_rss_mb = std::max(p.peak_rss_mb, r.peak_rss_mb);
+      p.brdf_nrmse = std::max(p.brdf_nrmse, r.overall.nrmse);
+      p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, r.grazing.nrmse);
       p.reused = p.reused && fit.reused;
       so.fitted[path] = fit.brdf;
     }

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "brdf/util/error.h"
+#include "compress/report.h"
 #include "analysis/compare/gnuplot.h"
 
 namespace facet::analysis {
@@ -29,11 +30,10 @@ double num(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
 }
 
-std::string error_row(const std::string& name, const json& e) {
-  return "| " + name + " | " + fmt("%.4g", num(e, "nrmse_cos")) + " | " +
-         fmt("%.4g", num(e, "log_rmse")) + " | " + fmt("%.2f %%", 100 * num(e, "rel_p50")) +
-         " | " + fmt("%.2f %%", 100 * num(e, "rel_p90")) + " | " +
-         fmt("%.2f %%", 100 * num(e, "rel_p99")) + " |\n";
+std::string error_row(const std::string& name, const compress::ErrorStats& e) {
+  return "| " + name + " | " + fmt("%.4g", e.nrmse) + " | " + fmt("%.4g", e.log_rmse) + " | " +
+         fmt("%.2f %%", 100 * e.rel_p50) + " | " + fmt("%.2f %%", 100 * e.rel_p90) + " | " +
+         fmt("%.2f %%", 100 * e.rel_p99) + " |\n";
 }
 
 }  // namespace
@@ -41,7 +41,7 @@ std::string error_row(const std::string& name, const json& e) {
 std::string run_report_markdown(const json& r) {
   std::string md;
   md += "# facet run: " + r.value("scene", std::string("?")) + "\n\n";
-  const json& film = r["film"];
+  const json film = r.value("film", json::object());
   md += str("Film ", film.value("width", 0), "×", film.value("height", 0), ", sensor range ",
             film.value("lambda_min", 0.0), "–", film.value("lambda_max", 0.0), " nm, ",
             r.value("spp", 0), " spp; compression preset `", r.value("preset", std::string()),
@@ -52,40 +52,41 @@ std::string run_report_markdown(const json& r) {
     md += "## Compression\n\n";
     md += "| measured file | input | compressed | ratio | bands | grid | precision / rank | fit time | peak memory | cache |\n";
     md += "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const json& f : r["fits"]) {
-      const json& rep = f["report"];
-      md += "| " + f.value("measured_file", std::string()) + " | " + bytes(num(rep, "input_bytes")) +
-            " | " + bytes(num(rep, "output_bytes")) + " | " + fmt("%.0f×", num(rep, "compression_ratio")) +
-            " | " + std::to_string(rep.value("bands", 0)) + " | " + rep.value("grid", std::string()) +
-            " | " + rep.value("precision", std::string()) + " / " + std::to_string(rep.value("basis_rank", 0)) +
-            " | " + fmt("%.1f s", rep.contains("seconds") ? num(rep["seconds"], "total") : 0.0) + " | " +
-            fmt("%.0f MB", num(rep, "peak_rss_mb")) + " | " +
-            (f.value("reused_from_cache", false) ? "reused" : "fitted now") + " |\n";
+    // Each fit's figures through the one typed summary (a fit report lacking one fails here,
+    // naming the file and the key, not read as zeros or past the end of the JSON).
+    std::vector<std::pair<const json*, compress::FitSummary>> fits;
+    for (const json& f : r.at("fits")) {
+      const std::string file = f.value("measured_file", std::string());
+      if (!f.contains("report")) fail("facet run report: the fit of ", file, " has no key 'report'");
+      fits.emplace_back(&f, compress::FitSummary::from_json(f.at("report"), "facet run report, fit of " + file));
+    }
+    for (const auto& [f, rep] : fits) {
+      md += "| " + f->value("measured_file", std::string()) + " | " + bytes(double(rep.input_bytes)) + " | " +
+            bytes(double(rep.output_bytes)) + " | " + fmt("%.0f×", rep.ratio) + " | " + std::to_string(rep.bands) +
+            " | " + rep.grid + " | " + rep.precision + " / " + std::to_string(rep.basis_rank) + " | " +
+            fmt("%.1f s", rep.total_seconds) + " | " + fmt("%.0f MB", rep.peak_rss_mb) + " | " +
+            (f->value("reused_from_cache", false) ? "reused" : "fitted now") + " |\n";
     }
     md += "\nBRDF-space error of the fit (validation direction pairs; nrmse_cos: RMSE of fr·cosθi·cosθo "
           "relative to the RMS reference; log_rmse on log(1 + fr·cos); relative-error percentiles of fr):\n\n";
     md += "| material / pixel set | nrmse_cos | log_rmse | rel p50 | rel p90 | rel p99 |\n|---|---|---|---|---|---|\n";
-    for (const json& f : r["fits"]) {
-      const json& e = f["report"]["error"];
-      std::string stem = f.value("measured_file", std::string());
+    for (const auto& [f, rep] : fits) {
+      std::string stem = f->value("measured_file", std::string());
       stem = stem.substr(stem.find_last_of('/') + 1);
-      md += error_row(stem + ": all", e["overall"]);
-      if (e.contains("peak")) md += error_row(stem + ": specular peak", e["peak"]);
-      md += error_row(stem + ": θi or θo > 80°", e["grazing_above_80deg"]);
-      md += error_row(stem + ": rest", e["rest"]);
+      md += error_row(stem + ": all", rep.overall);
+      md += error_row(stem + ": specular peak", rep.peak);
+      md += error_row(stem + ": θi or θo > 80°", rep.grazing);
+      md += error_row(stem + ": rest", rep.rest);
     }
     md += "\nInput bytes are those of the bands fitted (like for like); the bound is the fit's largest "
           "value off the grid over the band's largest data value (flagged above its limit):\n\n";
-    for (const json& f : r["fits"]) {
-      const json& rep = f["report"];
-      if (!rep.contains("bound")) continue;
-      const json& b = rep["bound"];
-      md += "- " + f.value("measured_file", std::string()) + ": bound " + fmt("%.3g", num(b, "max_model_over_data_max")) +
-            " (limit " + fmt("%.3g", num(b, "limit")) + ", " + (b.value("ok", false) ? "ok" : "EXCEEDED") + "); " +
-            std::to_string(rep.value("no_data_nodes", 0)) + " no-data nodes masked; " +
-            (f.value("refit_reason", std::string()).empty() ? std::string("reused from the cache")
-                                                            : "fitted: " + f.value("refit_reason", std::string())) +
-            "\n";
+    for (const auto& [f, rep] : fits) {
+      if (!rep.bound_checked) continue;
+      const std::string reason = f->value("refit_reason", std::string());
+      md += "- " + f->value("measured_file", std::string()) + ": bound " + fmt("%.3g", rep.bound_max_ratio) +
+            " (limit " + fmt("%.3g", rep.bound_limit) + ", " + (rep.bound_ok ? "ok" : "EXCEEDED") + "); " +
+            std::to_string(rep.no_data_nodes) + " no-data nodes masked; " +
+            (reason.empty() ? std::string("reused from the cache") : "fitted: " + reason) + "\n";
     }
     md += "\n";
   }

@@ -1,7 +1,8 @@
 // `facet run` end to end on tiny scenes: every output is written, the report carries the
 // figures, a second run reuses the cached fit, and a scene without measured materials never
 // touches compress/ (no cache folder, no fit), and the compressed scene takes the fits handed
-// over to it instead of hashing the measured file again.
+// over to it instead of hashing the measured file again; the report reads each fit through the
+// typed fit summary.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "brdf/model_registry.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_tables.h"
+#include "analysis/run/run_report.h"
 #include "analysis/run/scene_run.h"
 #include "renderer/scene/scene_loader.h"
 #include "support/test_paths.h"
@@ -172,4 +174,10 @@ TEST_CASE("facet run --frontier: one point per preset, measured like the main co
   std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   CHECK_THAT(text, Catch::Contains("Size against error: one point per preset") && Catch::Contains("| tiny |") &&
                        Catch::Contains("| default |"));
+}
+
+TEST_CASE("facet run's report reads each fit through the typed summary: a report lacking keys is named, not read past") {
+  nlohmann::json r = {{"scene", "s.json"},
+                      {"fits", nlohmann::json::array({{{"measured_file", "gold.bsdf"}, {"report", {{"input", "gold.bsdf"}}}}})}};
+  CHECK_THROWS_WITH(analysis::run_report_markdown(r), Catch::Contains("gold.bsdf") && Catch::Contains("no key"));
 }
