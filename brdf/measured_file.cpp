@@ -22,14 +22,11 @@ MeasuredFormat detect_measured_format(const std::string& path) {
   std::streamsize got = in.gcount();
   if (got == 12 && std::memcmp(head, "tensor_file\0", 12) == 0) return MeasuredFormat::Rgl;
   if (got >= 12) {
+    // A MERL-like header: whatever the file's size, it is read as MERL, whose loader says what
+    // the size should be (a cut or lengthened MERL file is not "not a measured BRDF file").
     int32_t dims[3];
     std::memcpy(dims, head, 12);
-    std::error_code ec;
-    auto size = std::filesystem::file_size(path, ec);
-    if (!ec && dims[0] > 0 && dims[1] > 0 && dims[2] > 0 && dims[0] <= 4096 && dims[1] <= 4096 &&
-        dims[2] <= 4096 &&
-        size == 12 + uint64_t(dims[0]) * uint64_t(dims[1]) * uint64_t(dims[2]) * 3 * 8)
-      return MeasuredFormat::Merl;
+    if (merl_header_plausible(dims)) return MeasuredFormat::Merl;
   }
   return MeasuredFormat::Unknown;
 }

@@ -19,8 +19,9 @@ struct LoadOptions {
 
 enum class MeasuredFormat { Rgl, Merl, Unknown };
 
-/// Format from the magic bytes (RGL: "tensor_file\0"; MERL: three positive int32 dimensions
-/// whose product matches the file size). Throws if the file cannot be opened.
+/// Format from the magic bytes (RGL: "tensor_file\0"; MERL: three int32 dimensions each in
+/// 1..4096, whatever the file's size: load_merl says if the size does not match). Throws if the
+/// file cannot be opened.
 MeasuredFormat detect_measured_format(const std::string& path);
 
 /// Load a measured file of either format; errors name the file and what was wrong.

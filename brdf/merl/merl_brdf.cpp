@@ -32,6 +32,20 @@ std::string cell_name(size_t cell) {
   return str("cell ", cell, " (theta_h bin ", ih, ", theta_d bin ", id, ", phi_d bin ", ip, ")");
 }
 
+}  // namespace
+
+bool merl_header_plausible(const int32_t dims[3]) {
+  for (int k = 0; k < 3; ++k)
+    if (dims[k] <= 0 || dims[k] > 4096) return false;
+  return true;
+}
+
+uint64_t merl_file_bytes(const int32_t dims[3]) {
+  return 12 + uint64_t(dims[0]) * uint64_t(dims[1]) * uint64_t(dims[2]) * 3 * sizeof(double);
+}
+
+namespace {
+
 // Read and validate the whole file into scaled floats.
 std::vector<float> read_file(const std::string& path, uint64_t* file_size = nullptr) {
   std::error_code ec;
@@ -44,9 +58,21 @@ std::vector<float> read_file(const std::string& path, uint64_t* file_size = null
   int32_t dims[3];
   in.read(reinterpret_cast<char*>(dims), sizeof dims);
   if (!in) fail(path, ": cannot read the MERL header");
-  if (dims[0] != MerlBrdf::kThetaH || dims[1] != MerlBrdf::kThetaD || dims[2] != MerlBrdf::kPhiD)
-    fail(path, ": MERL dimensions must be 90 x 90 x 180 (theta_h, theta_d, phi_d), got ", dims[0],
-         " x ", dims[1], " x ", dims[2]);
+  const bool standard = dims[0] == MerlBrdf::kThetaH && dims[1] == MerlBrdf::kThetaD && dims[2] == MerlBrdf::kPhiD;
+  const std::string got = str(dims[0], " x ", dims[1], " x ", dims[2]);
+  // A header of plausible dimensions: first whether the file holds what that header says (a
+  // file cut short or with bytes after its table is the commonest damage), then the dimensions.
+  if (merl_header_plausible(dims)) {
+    const uint64_t holds = merl_file_bytes(dims);
+    if (size != holds)
+      fail(path, ": MERL file size is ", size, " bytes, expected exactly ", holds, " for its header's ", got,
+           " (12-byte header + ", dims[0], "*", dims[1], "*", dims[2], "*3 doubles): ",
+           size < holds ? str("truncated, ", holds - size, " bytes missing")
+                        : str(size - holds, " trailing byte", size - holds == 1 ? "" : "s", " after the table"),
+           standard ? "" : "; and facet reads only 90 x 90 x 180 (theta_h, theta_d, phi_d)");
+  }
+  if (!standard)
+    fail(path, ": MERL dimensions must be 90 x 90 x 180 (theta_h, theta_d, phi_d), got ", got);
   if (size != kFileBytes)
     fail(path, ": MERL file size is ", size, " bytes, expected exactly ", kFileBytes,
          " (12-byte header + 90*90*180*3 doubles)");

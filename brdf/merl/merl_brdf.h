@@ -8,6 +8,7 @@
 // reference reader (BRDFRead.cpp).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -62,6 +63,12 @@ class MerlBrdf final : public Brdf {
 
 /// Load a MERL file as a BRDF (a MerlBrdf).
 BrdfPtr load_merl(const std::string& path);
+
+/// Whether a MERL header's three dimensions (theta_h, theta_d, phi_d) are each in 1..4096: a
+/// file whose first 12 bytes read so is taken as a MERL file (its errors say what is wrong with it).
+bool merl_header_plausible(const int32_t dims[3]);
+/// The size of the MERL file a plausible header describes: the header and 3 doubles a cell.
+uint64_t merl_file_bytes(const int32_t dims[3]);
 /// Multi-line summary for `facet info`: format, isotropic RGB, dimensions, no-data cells,
 /// value range per channel, file size.
 std::string describe_merl(const std::string& path);

@@ -257,3 +257,47 @@ TEST_CASE("MERL bad input is an error naming the file") {
   CHECK_THROWS_WITH(write_merl(out, v), Catch::Contains(out));
   CHECK_FALSE(std::filesystem::exists(out));
 }
+
+TEST_CASE("a MERL file of the wrong size gets the MERL message (size found, size its header holds), not 'not a measured BRDF file'") {
+  std::string dir = test::scratch_dir("merl_size");
+  int32_t good[3] = {90, 90, 180};
+  const uint64_t full = 12 + uint64_t(N) * 24;
+  auto error_of = [](const std::string& path) {
+    std::string msg = "(no error)";
+    try {
+      load_measured(path);
+    } catch (const Error& e) {
+      msg = e.what();
+    }
+    return msg;
+  };
+  std::string p = dir + "/cut.binary";
+  make_file(p, good, full - 1000);
+  CHECK(detect_measured_format(p) == MeasuredFormat::Merl);
+  std::string msg = error_of(p);
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains(p) && Catch::Contains(std::to_string(full - 1000) + " bytes") &&
+                      Catch::Contains("expected exactly " + std::to_string(full)) &&
+                      Catch::Contains("truncated, 1000 bytes missing"));
+  CHECK_THAT(msg, !Catch::Contains("not a measured BRDF file"));
+  p = dir + "/long.binary";
+  make_file(p, good, full + 3);
+  msg = error_of(p);
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains(p) && Catch::Contains("3 trailing bytes after the table"));
+  // The size a header of other dimensions holds, and that facet reads only 90 x 90 x 180.
+  int32_t small[3] = {10, 20, 30};
+  p = dir + "/small.binary";
+  make_file(p, small, 12 + 10 * 20 * 30 * 24 - 24);
+  msg = error_of(p);
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains("expected exactly " + std::to_string(12 + 10 * 20 * 30 * 24)) &&
+                      Catch::Contains("10 x 20 x 30") && Catch::Contains("truncated, 24 bytes missing") &&
+                      Catch::Contains("facet reads only 90 x 90 x 180"));
+  // Not a MERL-like header: still not a measured BRDF file.
+  int32_t junk[3] = {0x41414141, 7, 7};
+  p = dir + "/junk.binary";
+  make_file(p, junk, 100);
+  CHECK(detect_measured_format(p) == MeasuredFormat::Unknown);
+  CHECK_THAT(error_of(p), Catch::Contains("not a measured BRDF file"));
+}
