@@ -15,6 +15,7 @@
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "brdf/util/quoted.h"
 
 namespace facet {
 
@@ -41,6 +42,13 @@ void convert(const std::byte* src, uint64_t n, T* out) {
     for (uint64_t i = 0; i < n; ++i) out[i] = static_cast<T>(read_le<Src>(src + i * sizeof(Src)));
   }
 }
+
+/// A field read from a file, for a message: its name escaped and cut (a corrupt name is
+/// bytes a terminal cannot show) and where the name lies.
+std::string field_label(const std::string& name, uint64_t name_offset) {
+  return str("field ", quoted(name), " (name at byte ", name_offset, ")");
+}
+std::string field_label(const TensorField& f) { return field_label(f.name, f.name_offset); }
 
 }  // namespace
 
@@ -118,57 +126,58 @@ TensorFile::TensorFile(const std::string& path) : path_(path) {
            (size_ - kPreambleBytes) / kMinFieldHeaderBytes, " field headers");
 
     uint64_t pos = kPreambleBytes;
-    auto need = [&](uint64_t n, size_t index, const std::string& name, const char* what) {
+    auto need = [&](uint64_t n, size_t index, const TensorField* f, const char* what) {
       if (n > size_ - pos)
         fail(path, ": truncated in the header of field #", index,
-             name.empty() ? std::string() : " '" + name + "'", " (", what, " needs ", n,
-             " bytes at offset ", pos, ", the file has ", size_, ")");
+             f ? " " + quoted(f->name) + " (name at byte " + std::to_string(f->name_offset) + ")" : std::string(),
+             ": its ", what, " needs ", n, " bytes at offset ", pos, ", the file has ", size_);
     };
     std::set<std::string> names;
     fields_.reserve(n_fields);
     for (uint32_t i = 0; i < n_fields; ++i) {
       TensorField f;
-      need(2, i, "", "name length");
+      need(2, i, nullptr, "name length");
       uint16_t name_len = read_le<uint16_t>(data_ + pos);
       pos += 2;
-      need(name_len, i, "", "name");
+      need(name_len, i, nullptr, "name");
       f.name.assign(reinterpret_cast<const char*>(data_ + pos), name_len);
+      f.name_offset = pos;
       pos += name_len;
-      need(2, i, f.name, "ndim");
+      need(2, i, &f, "ndim");
       uint16_t ndim = read_le<uint16_t>(data_ + pos);
       pos += 2;
-      need(1, i, f.name, "dtype");
+      need(1, i, &f, "dtype");
       uint8_t code = uint8_t(data_[pos]);
       pos += 1;
       f.dtype = Dtype(code);
       if (dtype_size(f.dtype) == 0)
-        fail(path, ": field '", f.name, "': unknown dtype code ", int(code), " (expected 1..11)");
-      need(8, i, f.name, "data offset");
+        fail(path, ": ", field_label(f), ": unknown dtype code ", int(code), " (expected 1..11)");
+      need(8, i, &f, "data offset");
       f.offset = read_le<uint64_t>(data_ + pos);
       pos += 8;
-      need(uint64_t(ndim) * 8, i, f.name, "shape");
+      need(uint64_t(ndim) * 8, i, &f, "shape");
       f.shape.resize(ndim);
       uint64_t bytes = dtype_size(f.dtype);
       for (uint16_t d = 0; d < ndim; ++d) {
         f.shape[d] = read_le<uint64_t>(data_ + pos + 8 * d);
         if (f.shape[d] != 0 && bytes > size_ / f.shape[d])
-          fail(path, ": field '", f.name, "': shape ", f.shape_string(), " of ",
+          fail(path, ": ", field_label(f), ": shape ", f.shape_string(), " of ",
                dtype_name(f.dtype), " is larger than the whole file (", size_, " bytes)");
         bytes *= f.shape[d];
       }
       pos += uint64_t(ndim) * 8;
       f.bytes = bytes;
-      if (!names.insert(f.name).second) fail(path, ": field '", f.name, "' appears twice");
+      if (!names.insert(f.name).second) fail(path, ": ", field_label(f), " appears twice");
       fields_.push_back(std::move(f));
     }
     header_end_ = pos;
     for (const auto& f : fields_) {
       if (f.offset > size_ || f.bytes > size_ - f.offset)
-        fail(path, ": field '", f.name, "' (", dtype_name(f.dtype), " ", f.shape_string(), ", ",
+        fail(path, ": ", field_label(f), " (", dtype_name(f.dtype), " ", f.shape_string(), ", ",
              f.bytes, " bytes at offset ", f.offset, ") runs past the end of the file (", size_,
              " bytes)");
       if (f.bytes > 0 && f.offset < header_end_)
-        fail(path, ": field '", f.name, "': data offset ", f.offset,
+        fail(path, ": ", field_label(f), ": data offset ", f.offset,
              " points into the header (which ends at ", header_end_, ")");
     }
   } catch (...) {
@@ -202,7 +211,7 @@ template <typename T>
 void TensorFile::copy_to(const TensorField& f, uint64_t first, uint64_t n, T* out) const {
   uint64_t count = f.count();
   if (first > count || n > count - first)
-    fail(path_, ": field '", f.name, "': elements [", first, ", ", first + n,
+    fail(path_, ": ", field_label(f), ": elements [", first, ", ", first + n,
          ") are outside its ", count, " elements");
   const std::byte* src = data_ + f.offset + first * dtype_size(f.dtype);
   switch (f.dtype) {

@@ -34,6 +34,7 @@ struct TensorField {
   std::vector<uint64_t> shape;
   uint64_t offset = 0;  ///< absolute position of the data in the file
   uint64_t bytes = 0;   ///< dtype_size · Π shape (checked against the file size)
+  uint64_t name_offset = 0;  ///< where the field's name lies in the file (read files; for messages)
   uint64_t count() const;
   std::string shape_string() const;  ///< "[16, 8, 195, 32, 32]"
 };

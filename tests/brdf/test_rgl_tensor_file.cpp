@@ -171,7 +171,7 @@ TEST_CASE("tensor file: corrupt headers name what is wrong", "[rgl]") {
   expect_error(b, "unsupported tensor file version 2.0");
   b = good;
   b[26] = 12;
-  expect_error(b, "field 'data': unknown dtype code 12");
+  expect_error(b, "field 'data' (name at byte 20): unknown dtype code 12");
   b = good;
   b[26] = 0;
   expect_error(b, "unknown dtype code 0");
@@ -198,10 +198,50 @@ TEST_CASE("tensor file: corrupt headers name what is wrong", "[rgl]") {
   expect_error(b, "is larger than the whole file");
   b = good;
   put<uint16_t>(b, 24, 60000);  // ndim: the shape would run past the end
-  expect_error(b, "truncated in the header of field #0 'data' (shape");
+  expect_error(b, "truncated in the header of field #0 'data' (name at byte 20): its shape");
   b = good;
   put<uint16_t>(b, 18, 60000);  // name length
-  expect_error(b, "truncated in the header of field #0 (name");
+  expect_error(b, "truncated in the header of field #0: its name needs");
   CHECK_THROWS_WITH(TensorFile(dir + "/missing.bsdf"), Catch::Contains("cannot open"));
   CHECK_THROWS_WITH(TensorFile(dir), Catch::Contains("not a regular file"));
+}
+
+TEST_CASE("tensor file: a corrupt field name is printed escaped and cut, with its byte offset", "[rgl]") {
+  std::string dir = test::scratch_dir("tensor_corrupt_name");
+  std::string path = dir + "/name.bsdf";
+  std::vector<float> v{1, 2, 3, 4};
+  write_tensor_file(path, {{"data", Dtype::F32, {2, 2}, v.data()}});
+  std::vector<char> b = read_bytes(path);
+  b[21] = '\x1b';  // "d\x1b\xffa": an escape and a byte no terminal shows
+  b[22] = '\xff';
+  b[26] = 12;      // and a bad dtype, so the name is printed
+  write_bytes(path, b);
+  std::string msg;
+  try {
+    TensorFile f(path);
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains(path) && Catch::Contains("field 'd\\x1b\\xffa' (name at byte 20)") &&
+                      Catch::Contains("unknown dtype code 12"));
+  CHECK(msg.find('\x1b') == std::string::npos);
+  CHECK(msg.find('\xff') == std::string::npos);
+
+  // A long name of control bytes: cut, its length said, nothing raw in the message.
+  const std::string name(300, '\x07');
+  write_tensor_file(path, {{name, Dtype::F32, {2, 2}, v.data()}});
+  b = read_bytes(path);
+  b[18 + 2 + 300 + 2] = 0;  // its dtype
+  write_bytes(path, b);
+  msg.clear();
+  try {
+    TensorFile f(path);
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains("\\x07\\x07") && Catch::Contains("...' (300 bytes) (name at byte 20)"));
+  CHECK(msg.find('\x07') == std::string::npos);
+  CHECK(msg.size() < 400);
 }
