@@ -1,12 +1,15 @@
 // `facet`: compress measured spectral BRDFs and render measured vs compressed side by side.
 // A thin wrapper: every subcommand is in app/cmd_<name>.cpp; library errors (facet::Error)
-// become one line on stderr and exit status 1.
+// become one line on stderr and exit status 1, and so does running out of memory (the command
+// and the memory available named, never "std::bad_alloc").
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 
 #include "app/commands.h"
 #include "brdf/util/error.h"
+#include "brdf/util/memory.h"
 #include "brdf/util/progress.h"
 
 int main(int argc, char** argv) {
@@ -47,6 +50,18 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const facet::Error& e) {
     std::fprintf(stderr, "facet: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // What a size check up front did not catch: say what was being done and what there is,
+    // not the C++ exception's name.
+    std::string doing = "facet";
+    for (int i = 1; i < argc && doing.size() < 200; ++i) doing += std::string(" ") + argv[i];
+    if (doing.size() > 200) doing = doing.substr(0, 200) + "...";
+    const facet::MemoryBudget b = facet::memory_budget();
+    std::fprintf(stderr,
+                 "facet: error: out of memory in `%s` (%s available now: %s); try a smaller input, film or "
+                 "preset, or a machine with more memory\n",
+                 doing.c_str(), facet::format_bytes(b.bytes).c_str(), b.source.c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "facet: error: %s\n", e.what());

@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "brdf/util/error.h"
+#include "brdf/util/memory.h"
 #include "brdf/util/progress.h"
 #include "renderer/film/camera.h"
 #include "renderer/film/spectral_film.h"
@@ -41,6 +42,7 @@ RenderResult render(const Scene& scene, const RenderOptions& opt) {
   PinholeCamera camera(scene.camera, w, h);
   WavelengthSampler wavelengths(scene.film.lambda_min, scene.film.lambda_max);
   PathTracer tracer(scene);
+  require_memory(film_render_bytes(w, h), str("render: the film ", w, "×", h));
   std::vector<PixelAccumulator> acc(size_t(w) * h);
 
   const int ts = std::max(1, opt.tile_size);

@@ -190,6 +190,7 @@ BatchPlan make_render_plan(const std::string& scene, const std::string& dir, con
   // materials are loaded too, which a render needs anyway.
   render::SceneOptions so;
   so.check_output = false;
+  so.check_memory = false;  // the parts are rendered on the cluster's nodes, not here
   if (o.spp > 0) so.spp = int(o.spp);
   render::Scene s = render::load_scene(scene, so);
   BatchPlan p;

@@ -13,6 +13,7 @@
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "brdf/util/memory.h"
 #include "renderer/image/image_io_module.h"
 
 namespace facet::render {
@@ -208,6 +209,11 @@ class OpenImage {
   const image_io::FileSpec& spec() const { return spec_; }
   /// Every channel as float, interleaved.
   std::vector<float> pixels() {
+    // Legal but large: the channels as read and the RGB(A) image made of them must fit.
+    const uint64_t px = uint64_t(spec_.width) * uint64_t(spec_.height);
+    require_memory(px * (uint64_t(spec_.nchannels) + 4) * sizeof(float),
+                   str(path_, ": reading its ", spec_.width, "x", spec_.height, " pixels of ", spec_.nchannels,
+                       " channels"));
     std::vector<float> raw(size_t(spec_.width) * spec_.height * spec_.nchannels);
     std::string err;
     if (!io_.read_pixels(reader_, raw.data(), &err)) fail(path_, ": cannot decode image: ", err);

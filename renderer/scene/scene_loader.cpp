@@ -11,6 +11,8 @@
 #include <optional>
 
 #include "brdf/util/error.h"
+#include "brdf/util/memory.h"
+#include "renderer/film/spectral_film.h"
 #include "compress/fbrdf_file.h"
 #include "renderer/geometry/subdivide.h"
 #include "renderer/image/render_files.h"
@@ -315,6 +317,11 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     fail(path, ": film ", scene.film.width, "×", scene.film.height, " is ",
          int64_t(scene.film.width) * scene.film.height, " pixels; at most ", kMaxImagePixels,
          " (what facet compare and facet merge read back)");
+  if (options.check_memory)
+    require_memory(film_render_bytes(scene.film.width, scene.film.height),
+                   str(path, ": a render of the film ", scene.film.width, "×", scene.film.height, " (",
+                       int64_t(scene.film.width) * scene.film.height, " pixels",
+                       options.width || options.height ? ", with --width/--height" : "", ")"));
   if (options.check_output) check_render_outputs(scene.film.output, options.output ? "-o" : path + ": key 'film.output'");
 
   std::vector<std::string> material_names = referenced_materials(root, w);

@@ -37,6 +37,9 @@ struct SceneOptions {
   /// Check that the output can be written (render_files.h check_render_outputs) before
   /// anything is loaded; `facet run`, which writes elsewhere, turns it off.
   bool check_output = true;
+  /// Refuse a film whose render does not fit the memory this machine has now (film_render_bytes
+  /// against memory_budget); off where the scene is read to plan renders made elsewhere.
+  bool check_memory = true;
 };
 
 Scene load_scene(const std::string& path, const SceneOptions& options = {});

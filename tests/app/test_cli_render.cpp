@@ -1,9 +1,13 @@
 // `facet render` through the executable: a tiny scene (8×8 pixels, 2 spp; a measured material
 // made by `facet measure` beside a diffuse one) writes its EXR and PNG with the overrides the
-// command line gave; scene-file errors fail naming the file and the key, and write nothing.
+// command line gave; scene-file errors fail naming the file and the key, and write nothing; a
+// film too large for the memory there is is refused up front.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -132,4 +136,31 @@ TEST_CASE("facet render: a scene file that does not exist or is not JSON", "[app
   CHECK(broken.status == 1);
   CHECK_THAT(broken.err, Contains("broken.json") && Contains("not valid JSON"));
   CHECK(test::folder_entries(dir) == Strings{"broken.json"});
+}
+
+TEST_CASE("facet render: a legal 16384 x 16384 film too large for the memory there is is refused up front", "[app]") {
+  std::string dir = test::scratch_dir("cli_render_memory");
+  write_scene(dir + "/big.json", R"({"m": {"type": "diffuse"}})", R"([{"type": "sphere", "radius": 1, "material": "m"}])");
+  // The memory budget as FACET_MEMORY_LIMIT gives it.
+  auto r = test::run_facet({"render", "big.json", "--width", "16384", "--height", "16384", "-o", "out"}, dir,
+                           {"FACET_MEMORY_LIMIT=4G"});
+  INFO(r.err);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("big.json") && Contains("16384×16384") && Contains("needs") &&
+                        Contains("4.0 GB is available (FACET_MEMORY_LIMIT=4G)"));
+  CHECK_THAT(r.err, !Contains("bad_alloc"));
+  CHECK(test::folder_entries(dir) == Strings{"big.json"});
+#if !defined(__SANITIZE_ADDRESS__)  // ASan's shadow memory does not start under ulimit -v
+  // The memory budget as an address-space limit gives it (a batch job's ulimit -v): before,
+  // the render's first allocation ended in "std::bad_alloc".
+  const std::string cmd = "cd '" + dir + "' && ulimit -v 3000000 && '" + test::facet_executable() +
+                          "' -q render big.json --width 16384 --height 16384 -o out 2> err.txt";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(dir + "/err.txt");
+  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(err);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  CHECK_THAT(err, Contains("needs") && Contains("ulimit -v") && !Contains("bad_alloc"));
+#endif
 }

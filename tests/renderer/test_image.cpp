@@ -1,7 +1,9 @@
 // Image files: EXR round trip keeps values and metadata; PNG writes; no temporary file is
-// left behind; unreadable files are errors naming the path.
+// left behind; unreadable files are errors naming the path; an image too large for the memory
+// there is is refused before its pixels are read.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "brdf/util/error.h"
@@ -37,4 +39,22 @@ TEST_CASE("PNG output is sRGB-encoded and clamped") {
   CHECK(back.at(0, 0)[0] == Approx(0.5f).margin(1.5f / 255));
   CHECK(back.at(1, 0)[0] == Approx(1.f));
   CHECK_THROWS_AS(read_image(dir + "/missing.exr"), Error);
+}
+
+TEST_CASE("reading a legal image too large for the memory there is is refused naming the file and the sizes") {
+  std::string dir = test::scratch_dir("image_memory");
+  Image img(64, 64, 3);
+  write_exr(dir + "/a.exr", img);
+  setenv("FACET_MEMORY_LIMIT", "50K", 1);
+  std::string msg = "(no error)";
+  try {
+    read_image(dir + "/a.exr");
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  unsetenv("FACET_MEMORY_LIMIT");
+  INFO(msg);
+  CHECK_THAT(msg, Catch::Contains(dir + "/a.exr") && Catch::Contains("64x64 pixels of 3 channels") &&
+                      Catch::Contains("needs 115 kB") && Catch::Contains("50 kB is available"));
+  CHECK(read_image(dir + "/a.exr").width == 64);  // without the limit
 }

@@ -2,10 +2,14 @@
 // unknown material, a wrong type, an unknown key, invalid JSON; every error of the scene (an
 // analytic model's parameters included) comes before any material loads, and materials that
 // need a fit load last; only referenced materials are loaded; list_measured_materials reads
-// the file alone.
+// the file alone; a legal film too large for the memory there is is refused up front.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+
 #include "brdf/util/error.h"
+#include "brdf/util/memory.h"
+#include "renderer/film/spectral_film.h"
 #include "render_test_util.h"
 
 using namespace facet;
@@ -141,4 +145,46 @@ TEST_CASE("the bundled scenes parse") {
   }
   auto files = list_measured_materials(test::source_dir() + "/scenes/morpho.json");
   CHECK(files.size() == 1);
+}
+
+namespace {
+/// FACET_MEMORY_LIMIT set for the scope (memory_budget reads it), unset after.
+struct MemoryLimit {
+  explicit MemoryLimit(const char* v) { setenv("FACET_MEMORY_LIMIT", v, 1); }
+  ~MemoryLimit() { unsetenv("FACET_MEMORY_LIMIT"); }
+};
+}  // namespace
+
+TEST_CASE("a legal film too large for the memory there is is refused up front, with the memory needed and available") {
+  std::string dir = test::scratch_dir("scene_film_memory");
+  auto p = test::write_scene(dir, "big.json", R"({"film": {"width": 16384, "height": 16384},
+    "materials": {"m": {"type": "diffuse"}}, "shapes": [{"type": "sphere", "radius": 1, "material": "m"}]})");
+  {
+    MemoryLimit limit("2G");
+    std::string msg = "(no error)";
+    try {
+      load_scene(p);
+    } catch (const Error& e) {
+      msg = e.what();
+    }
+    INFO(msg);
+    const std::string needed = format_bytes(film_render_bytes(16384, 16384));
+    CHECK_THAT(msg, Contains(p) && Contains("16384×16384") && Contains("needs " + needed) &&
+                        Contains("2.0 GB is available") && Contains("FACET_MEMORY_LIMIT=2G"));
+    // --width/--height are said when they made the film.
+    SceneOptions so;
+    so.width = 16384;
+    so.height = 16384;
+    auto small = test::write_scene(dir, "small.json", R"({"film": {"width": 8, "height": 8},
+      "materials": {"m": {"type": "diffuse"}}, "shapes": [{"type": "sphere", "radius": 1, "material": "m"}]})");
+    CHECK_THROWS_WITH(load_scene(small, so), Contains("with --width/--height") && Contains("needs"));
+    // A plan made here for renders elsewhere does not refuse it.
+    SceneOptions plan;
+    plan.check_memory = false;
+    CHECK_NOTHROW(load_scene(p, plan));
+  }
+  // 16384² needs about 34 GB: what the render holds.
+  CHECK(film_render_bytes(16384, 16384) > 30'000'000'000ull);
+  CHECK_THROWS_WITH([] { MemoryLimit bad("lots"); (void)memory_budget(); }(),
+                    Contains("FACET_MEMORY_LIMIT") && Contains("'lots'"));
 }
