@@ -102,59 +102,86 @@ namespace {
 // file layout: magic 76 2f 31 01, version, then attributes "name\0type\0" int32 size, value,
 // up to an empty name), so that the size limits of check_size apply before OpenEXR itself
 // allocates anything for the header (its line buffers and compressors are sized by the data
-// window). Returns false if the file is not an EXR or the header cannot be walked (OpenEXR
-// then reports what is wrong).
+// window). The whole header is walked, however long (many channels, large metadata): read in
+// steps through stdio's buffer, attribute values skipped but for the window and the channel
+// list, nothing allocated by a size the file gives. Returns false if the file is not an EXR or
+// the header cannot be walked (OpenEXR then reports what is wrong).
 bool exr_window(const std::string& path, int64_t& w, int64_t& h, int& channels) {
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return false;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
-  std::vector<unsigned char> b(1 << 16);
-  size_t n = std::fread(b.data(), 1, b.size(), f);
-  std::fclose(f);
-  b.resize(n);
-  if (n < 8 || b[0] != 0x76 || b[1] != 0x2f || b[2] != 0x31 || b[3] != 0x01) return false;
-  auto cstr = [&](size_t& p) -> std::string {
-    size_t e = p;
-    while (e < b.size() && b[e] != 0) ++e;
-    if (e >= b.size()) throw 0;
-    std::string s(reinterpret_cast<const char*>(&b[p]), e - p);
-    p = e + 1;
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{f};
+  uint64_t p = 0;  // the position in the file
+  auto bytes = [&](void* out, size_t n) {
+    if (std::fread(out, 1, n, f) != n) throw 0;
+    p += n;
+  };
+  auto cstr = [&]() -> std::string {  // a name or type: at most 255 bytes and its NUL
+    std::string s;
+    for (int c; (c = std::fgetc(f)) != 0;) {
+      if (c == EOF || s.size() >= 255) throw 0;
+      s += char(c);
+    }
+    p += s.size() + 1;
     return s;
   };
-  auto i32 = [&](size_t p) -> int64_t {
-    if (p + 4 > b.size()) throw 0;
+  auto i32 = [&]() -> int64_t {
     int32_t v;
-    std::memcpy(&v, &b[p], 4);
+    bytes(&v, 4);
     return v;
   };
+  unsigned char magic[8];
+  try {
+    bytes(magic, 8);
+  } catch (int) {
+    return false;
+  }
+  if (magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01) return false;
   bool have_window = false;
   channels = 0;
   try {
-    size_t p = 8;
     while (true) {
-      std::string name = cstr(p);
+      std::string name = cstr();
       if (name.empty()) break;
-      std::string type = cstr(p);
-      int64_t size = i32(p);
-      p += 4;
-      if (size < 0 || p + size_t(size) > b.size()) return false;
+      std::string type = cstr();
+      int64_t size = i32();
+      if (size < 0 || uint64_t(size) > file_bytes - std::min(p, file_bytes)) return false;
+      const uint64_t end = p + uint64_t(size);
       if (name == "dataWindow" && type == "box2i" && size == 16) {
-        int64_t x0 = i32(p), y0 = i32(p + 4), x1 = i32(p + 8), y1 = i32(p + 12);
+        int64_t x0 = i32(), y0 = i32(), x1 = i32(), y1 = i32();
         w = x1 - x0 + 1;
         h = y1 - y0 + 1;
         have_window = true;
       } else if (name == "channels" && type == "chlist") {
-        for (size_t q = p; q < p + size_t(size) && b[q] != 0; ++channels) {  // name\0 + 16 bytes each
-          while (q < p + size_t(size) && b[q] != 0) ++q;
-          q += 1 + 16;
+        while (p < end) {  // name\0 + 16 bytes each, up to an empty name
+          if (cstr().empty()) break;
+          unsigned char rest[16];
+          bytes(rest, 16);
+          ++channels;
         }
       }
-      p += size_t(size);
+      if (p > end) return false;
+      if (p < end && std::fseek(f, long(end - p), SEEK_CUR) != 0) return false;
+      p = end;
     }
   } catch (int) {
     return false;
   }
   return have_window;
 }
+
+}  // namespace
+
+bool exr_data_window(const std::string& path, int64_t& width, int64_t& height, int& channels) {
+  return exr_window(path, width, height, channels);
+}
+
+namespace {
 
 // The size limits of read_image_header (see image.h) on a width, height and channel count.
 // bytes_per_pixel: of all channels together, as stored before compression.

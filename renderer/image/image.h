@@ -48,6 +48,11 @@ inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 268 M: 16384 ×
 inline constexpr int kMaxImageChannels = 64;
 inline constexpr int64_t kMaxCompressionRatio = 2048;
 
+/// An OpenEXR file's data window (width, height) and channel count from its first header, read
+/// before OpenEXR sees the file (the guard behind the limits above): the whole header walked
+/// however long it is. False if the file is not an EXR or its header cannot be walked.
+bool exr_data_window(const std::string& path, int64_t& width, int64_t& height, int& channels);
+
 /// Read any image OpenImageIO reads as float RGB (or RGBA if it has alpha), with its metadata.
 /// Of a layered EXR (below) this is the unnamed layer: OpenImageIO lists R, G, B first.
 /// An image of fewer than `min_channels` channels is refused (naming the file and its
