@@ -95,9 +95,12 @@ void add_batch_command(CLI::App& app) {
       analysis::FitPlanOptions o;
       o.preset = a->preset;
       o.sched = a->sched;
-      BatchPlan p = analysis::make_fit_plan(analysis::collect_fit_inputs(a->inputs), a->out, this_executable(), o);
+      analysis::SkippedInputs skipped;
+      BatchPlan p = analysis::make_fit_plan(analysis::collect_fit_inputs(a->inputs, &skipped), a->out,
+                                            this_executable(), o);
       analysis::write_plan(p, e.slurm, e.list);
       print_plan(p, e);
+      if (!skipped.hidden.empty()) std::cout << "  " << analysis::describe_skipped(skipped) << " (not planned)\n";
     });
   }
   {

@@ -57,16 +57,29 @@ std::string BatchPlan::task_command(size_t i) const {
   return str(sh(facet), " -q batch task ", sh(dir), " ", i, " > ", sh(log_path(i)), " 2>&1");
 }
 
-std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args) {
+std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args, SkippedInputs* skipped) {
   std::vector<std::string> out;
+  SkippedInputs skip;
   for (const std::string& a : args) {
     std::error_code ec;
     if (fs::is_directory(a, ec)) {
       std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(a, ec))
-        if (e.is_regular_file() && is_material_file(e.path())) found.push_back(absolute(e.path().string()));
+      size_t hidden = 0;
+      for (const auto& e : fs::directory_iterator(a, ec)) {
+        if (!e.is_regular_file() || !is_material_file(e.path())) continue;
+        const std::string name = e.path().filename().string();
+        if (name[0] == '.') {  // hidden, or a temporary of an interrupted write: not an input
+          skip.hidden.push_back(e.path().string());
+          skip.temporaries += is_temp_sibling_name(name);
+          ++hidden;
+          continue;
+        }
+        found.push_back(absolute(e.path().string()));
+      }
       if (ec) fail(a, ": cannot list the folder (", ec.message(), ")");
-      if (found.empty()) fail(a, ": the folder holds no material files (.bsdf, .binary)");
+      if (found.empty())
+        fail(a, ": the folder holds no material files (.bsdf, .binary)",
+             hidden ? str("; ", hidden, " hidden ones skipped (names starting with '.')") : std::string());
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
     } else if (!fs::exists(a, ec)) {
@@ -94,10 +107,25 @@ std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args
     }
   }
   if (out.empty()) fail("facet batch fit: no material files given");
+  std::sort(skip.hidden.begin(), skip.hidden.end());
+  if (skipped) *skipped = skip;
   std::set<std::string> seen;
   for (const auto& p : out)
     if (!seen.insert(p).second) fail(p, ": listed twice (each file is fitted once)");
   return out;
+}
+
+std::string describe_skipped(const SkippedInputs& s) {
+  if (s.hidden.empty()) return {};
+  std::string names;
+  for (size_t i = 0; i < s.hidden.size() && i < 5; ++i)
+    names += (i ? ", " : "") + fs::path(s.hidden[i]).filename().string();
+  if (s.hidden.size() > 5) names += str(", and ", s.hidden.size() - 5, " more");
+  return str("skipped ", s.hidden.size(), " hidden file", s.hidden.size() == 1 ? "" : "s",
+             s.temporaries ? str(" (", s.temporaries, s.temporaries == 1 ? " a temporary" : " temporaries",
+                                 " of an interrupted write)")
+                           : std::string(),
+             ": ", names);
 }
 
 // The cost model of one fit, measured with `facet fit --threads 1` (/usr/bin/time, CPU seconds

@@ -68,11 +68,24 @@ struct BatchPlan {
   std::string task_command(size_t i) const;      ///< the jobs.txt line of task i (log redirected)
 };
 
+/// What a folder scan left out: hidden files (a name starting with '.'), among them the
+/// atomic writer's temporaries (".NAME.tmpPID-N.EXT", brdf/util/atomic_file.h) of a write that
+/// was interrupted.
+struct SkippedInputs {
+  std::vector<std::string> hidden;  ///< every hidden material file skipped (temporaries included)
+  size_t temporaries = 0;           ///< of them, the atomic writer's temporaries
+};
+
 /// The inputs of `facet batch fit`: each argument a folder (its .bsdf and .binary files, sorted,
-/// not recursive), a list file (one path a line, relative to the list's folder; blank lines
-/// and '#' comments skipped) or a material file. Throws facet::Error naming the argument or
-/// the list's line for a missing file, a folder without material files, or no inputs at all.
-std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args);
+/// not recursive, hidden files and temporaries skipped and counted in `skipped`), a list file
+/// (one path a line, relative to the list's folder; blank lines and '#' comments skipped) or a
+/// material file. Throws facet::Error naming the argument or the list's line for a missing
+/// file, a folder without material files, or no inputs at all.
+std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args, SkippedInputs* skipped = nullptr);
+
+/// "skipped 2 hidden files (1 a temporary of an interrupted write): .a.tmp12-0.bsdf, .b.bsdf"
+/// (empty when nothing was skipped).
+std::string describe_skipped(const SkippedInputs& skipped);
 
 /// The cluster request of one fit (cost model in batch_plan.cpp, measured).
 TaskRequest fit_request(const std::string& preset, uint64_t input_bytes);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -18,6 +19,21 @@ std::string temp_sibling(const std::string& path) {
   std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + "-" +
                      std::to_string(counter++) + p.extension().string();
   return (p.parent_path() / name).string();
+}
+
+bool is_temp_sibling_name(const std::string& n) {
+  if (n.size() < 2 || n[0] != '.') return false;
+  // ".STEM.tmp" then digits, '-', digits, then the extension (if any) up to the end.
+  for (size_t at = n.find(".tmp", 1); at != std::string::npos; at = n.find(".tmp", at + 1)) {
+    size_t q = at + 4, d = q;
+    while (q < n.size() && std::isdigit(static_cast<unsigned char>(n[q]))) ++q;
+    if (q == d || q >= n.size() || n[q] != '-') continue;
+    d = ++q;
+    while (q < n.size() && std::isdigit(static_cast<unsigned char>(n[q]))) ++q;
+    if (q == d) continue;
+    if (q == n.size() || (n[q] == '.' && n.find('.', q + 1) == std::string::npos)) return at > 1;
+  }
+  return false;
 }
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), temp_(temp_sibling(path_)) {

@@ -39,5 +39,8 @@ inline void write_text_file_atomic(const std::string& path, const std::string& t
 /// A temporary name beside `path` that keeps its extension last ("dir/.name.tmp1234.png"), for
 /// writers (like image libraries) that pick the format from the extension.
 std::string temp_sibling(const std::string& path);
+/// Whether a file name (no folder) is one temp_sibling makes: ".STEM.tmpPID-N.EXT", the
+/// leftover of a write that was interrupted (a folder scan must not take it as an input).
+bool is_temp_sibling_name(const std::string& filename);
 
 }  // namespace facet

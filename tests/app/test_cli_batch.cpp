@@ -2,7 +2,8 @@
 // the plan's scripts (array range, --mem and --time from the cost model, the dependent final
 // step), a failed task named with its error and log, a killed one named with its log's last
 // line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
-// and a 4-part render whose merge refuses a missing part and otherwise equals one render.
+// a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
+// folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
@@ -13,6 +14,7 @@
 
 #include "analysis/batch/batch_plan.h"
 #include "app/facet_cli.h"
+#include "brdf/util/atomic_file.h"
 #include "batch/batch_checks.h"
 #include "support/test_paths.h"
 
@@ -223,4 +225,31 @@ TEST_CASE("facet batch: bad inputs fail naming the file and what was wrong", "[a
   CHECK(again.status == 1);
   CHECK_THAT(again.err, Contains("holds another plan"));
   CHECK(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "r"}, dir).status == 0);  // the same plan
+}
+
+TEST_CASE("facet batch fit: the atomic writer's temporaries and hidden files in a folder are skipped, and counted", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_hidden");
+  fs::create_directories(dir + "/mats");
+  measure(dir, {"--model", "lambertian", "-o", "mats/white.bsdf"});
+  // A leftover of an interrupted write (the name temp_sibling gives) and a hidden file.
+  const std::string temp = fs::path(temp_sibling(dir + "/mats/white.bsdf")).filename().string();
+  CHECK(is_temp_sibling_name(temp));
+  CHECK(is_temp_sibling_name(".a.b.tmp123-45.bsdf"));
+  CHECK_FALSE(is_temp_sibling_name("a.tmp123-45.bsdf"));
+  CHECK_FALSE(is_temp_sibling_name(".a.tmp12x-4.bsdf"));
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/mats/" + temp);
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/mats/.old.bsdf");
+  auto plan = test::run_facet({"batch", "fit", "mats", "-o", "plan", "--preset", "tiny"}, dir);
+  INFO(plan.out << plan.err);
+  REQUIRE(plan.status == 0);
+  CHECK_THAT(plan.out, Contains("planned 1 fits") &&
+                           Contains("skipped 2 hidden files (1 a temporary of an interrupted write)") &&
+                           Contains(temp) && Contains(".old.bsdf"));
+  CHECK(analysis::read_plan(dir + "/plan").fits.size() == 1);
+  // A folder of hidden files only: none to plan, and the message says why.
+  fs::create_directories(dir + "/only");
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/only/.x.bsdf");
+  auto none = test::run_facet({"batch", "fit", "only", "-o", "p2"}, dir);
+  CHECK(none.status == 1);
+  CHECK_THAT(none.err, Contains("no material files") && Contains("1 hidden ones skipped"));
 }
