@@ -338,7 +338,9 @@ if [ "${1:-}" = --missing ]; then
     fi
   fi
   missing=$("$facet" batch status "$plan" --missing-indices)
-  if [ -z "$missing" ]; then array=(none); else array=(--array="$missing"); fi
+  # The array's throttle (%N, --jobs) goes with the indices: --array on the command line
+  # replaces the script's #SBATCH --array, throttle included.
+  if [ -z "$missing" ]; then array=(none); else array=(--array="$missing@THROTTLE@"); fi
 fi
 dep=()
 if [ "${array[*]:-}" != none ]; then

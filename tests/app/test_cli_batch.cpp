@@ -3,7 +3,8 @@
 // step), a failed task named with its error and log, a killed one named with its log's last
 // line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
 // a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
-// folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned.
+// folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned;
+// submit.sh --missing keeps the array's throttle.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
@@ -252,4 +253,30 @@ TEST_CASE("facet batch fit: the atomic writer's temporaries and hidden files in 
   auto none = test::run_facet({"batch", "fit", "only", "-o", "p2"}, dir);
   CHECK(none.status == 1);
   CHECK_THAT(none.err, Contains("no material files") && Contains("1 hidden ones skipped"));
+}
+
+TEST_CASE("facet batch: submit.sh --missing keeps the array's %N throttle", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_throttle");
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 4, "height": 4},
+  "integrator": {"spp": 3},
+  "materials": {"m": {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}]
+})";
+  REQUIRE(test::run_facet({"batch", "render", "scene.json", "--parts", "3", "-o", "plan", "--jobs", "2"}, dir).status == 0);
+  CHECK_THAT(read_text(dir + "/plan/tasks.sbatch"), Contains("#SBATCH --array=0-2%2\n"));
+  // A stand-in sbatch that records its arguments (and a squeue that sees nothing queued).
+  fs::create_directories(dir + "/bin");
+  std::ofstream(dir + "/bin/sbatch") << "#!/bin/sh\necho \"$@\" >> '" << dir << "/sbatch.args'\necho 17\n";
+  std::ofstream(dir + "/bin/squeue") << "#!/bin/sh\nexit 0\n";
+  for (const char* f : {"/bin/sbatch", "/bin/squeue"})
+    fs::permissions(dir + f, fs::perms::owner_all, fs::perm_options::add);
+  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" ./plan/submit.sh --missing > submit.out 2>&1";
+  CHECK(run_line(cmd) == 0);
+  INFO(read_text(dir + "/submit.out"));
+  const auto calls = lines(read_text(dir + "/sbatch.args"));
+  REQUIRE(calls.size() == 2);  // the array, then the merge
+  CHECK_THAT(calls[0], Contains("--array=0,1,2%2 ") && Contains("tasks.sbatch"));
+  CHECK_THAT(calls[1], Contains("--dependency=afterok:17") && Contains("final.sbatch"));
 }
