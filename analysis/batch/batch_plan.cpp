@@ -14,6 +14,7 @@
 #include "brdf/measured_file.h"
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "brdf/util/quoted.h"
 #include "compress/presets.h"
 #include "renderer/scene/scene_loader.h"
 
@@ -263,9 +264,28 @@ json to_json(const BatchPlan& p) {
   return j;
 }
 
+/// A path as a SLURM filename pattern: '%' doubled (SLURM reads %x, %j, %a... as patterns).
+std::string slurm_literal(const std::string& path) {
+  std::string out;
+  for (char c : path) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return out;
+}
+
+/// A value of an #SBATCH line, as sbatch reads one: in double quotes (spaces and '#' kept), '"'
+/// and '\\' escaped with a backslash.
+std::string sbatch_quoted(const std::string& value) {
+  std::string out = "\"";
+  for (char c : value) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+/// `log` is a SLURM filename pattern (slurm_literal of the path, plus %a where wanted).
 std::string sbatch_header(const BatchPlan& p, const std::string& job, const TaskRequest& r, const std::string& log) {
   std::string s = str("#SBATCH --job-name=", job, "\n#SBATCH --cpus-per-task=", r.cpus, "\n#SBATCH --mem=", r.mem_mb,
-                      "M\n#SBATCH --time=", r.minutes, "\n#SBATCH --output=", log, "\n");
+                      "M\n#SBATCH --time=", r.minutes, "\n#SBATCH --output=", sbatch_quoted(log), "\n");
   for (const auto& a : p.sbatch_args) s += "#SBATCH " + a + "\n";
   return s;
 }
@@ -384,6 +404,15 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     if (!same)
       fail(p.dir, ": holds another plan (", plan_file, "); give another -o folder or remove this one");
   }
+  // Every path in the scripts is quoted (sh, sbatch_quoted); a line break cannot be, in a
+  // jobs.txt line (one command a line) or an #SBATCH line.
+  if (p.dir.find('\n') != std::string::npos || p.facet.find('\n') != std::string::npos)
+    fail(quoted(p.dir), ": the plan folder's (or facet's) path holds a line break, which the scripts cannot "
+                        "carry (a jobs.txt line, an #SBATCH line); give another -o folder");
+  // A backslash in an --output path turns SLURM's patterns off (the %a of each task's log).
+  if (emit_slurm && p.dir.find('\\') != std::string::npos)
+    fail(p.dir, ": the plan folder's path holds a backslash, which SLURM's --output takes as 'no patterns' "
+                "(each task's log, logs/task-%a.log); give another -o folder, or --emit list");
   for (const char* sub : {"", "/logs", "/results"}) {
     fs::create_directories(p.dir + sub, ec);
     if (ec) fail(p.dir + sub, ": cannot create the folder (", ec.message(), ")");
@@ -418,9 +447,10 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     v["LAST"] = std::to_string(p.size() - 1);
     v["THROTTLE"] = p.max_parallel > 0 ? str("%", p.max_parallel) : "";
     v["CACHE_NOTE"] = fit ? ", fitting through the plan's content-\n# addressed cache (cache/: a re-run of a done fit only reads it back)" : "";
-    v["HEADER"] = sbatch_header(p, prefix, p.task, p.dir + "/logs/task-%a.log");
+    v["HEADER"] = sbatch_header(p, prefix, p.task, slurm_literal(p.dir) + "/logs/task-%a.log");
     write_script(p.dir + "/tasks.sbatch", fill(kTasksSbatch, v));
-    v["HEADER"] = sbatch_header(p, prefix + (fit ? "-summary" : "-merge"), p.final_step, p.final_log_path());
+    v["HEADER"] = sbatch_header(p, prefix + (fit ? "-summary" : "-merge"), p.final_step,
+                                slurm_literal(p.final_log_path()));
     write_script(p.dir + "/final.sbatch", fill(kFinalSbatch, v));
     write_script(p.dir + "/submit.sh", fill(kSubmit, v));
   }

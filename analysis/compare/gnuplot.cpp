@@ -48,9 +48,11 @@ ScratchDir::~ScratchDir() {
 
 
 std::string gnuplot_path(const std::string& path) {
-  if (path.find_first_of("'\n\r") != std::string::npos)
-    fail(path, ": a path for gnuplot may not contain a single quote or a line break");
-  return "'" + path + "'";
+  if (path.find_first_of("\n\r") != std::string::npos)
+    fail(path, ": a path for gnuplot may not contain a line break");
+  std::string out = "'";
+  for (char c : path) out += c == '\'' ? std::string("''") : std::string(1, c);  // gnuplot's own escape
+  return out + "'";
 }
 
 std::string gnuplot_text(const std::string& text) {

@@ -28,8 +28,8 @@ class ScratchDir {
 };
 
 
-/// A gnuplot single-quoted string literal for a file path. Throws facet::Error for paths
-/// holding a quote or a line break, which scripts cannot carry safely.
+/// A gnuplot single-quoted string literal for a file path (a quote in it doubled, as gnuplot
+/// reads it). Throws facet::Error for a path holding a line break, which scripts cannot carry.
 std::string gnuplot_path(const std::string& path);
 /// A gnuplot double-quoted string literal for a title or label (\ and " escaped; the
 /// terminal is set `noenhanced`, so _ and ^ print as themselves).

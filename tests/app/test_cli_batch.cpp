@@ -4,7 +4,7 @@
 // line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
 // a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
 // folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned;
-// submit.sh --missing keeps the array's throttle.
+// submit.sh --missing keeps the array's throttle; paths with spaces, % and quotes in the scripts.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
@@ -71,7 +71,7 @@ TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their 
   CHECK_THAT(sb, Contains("#SBATCH --array=0-2%2\n") && Contains("#SBATCH --cpus-per-task=2\n") &&
                      Contains("#SBATCH --mem=" + std::to_string(req.mem_mb) + "M\n") &&
                      Contains("#SBATCH --time=" + std::to_string(req.minutes) + "\n") &&
-                     Contains("#SBATCH --output=" + p + "/logs/task-%a.log") &&
+                     Contains("#SBATCH --output=\"" + p + "/logs/task-%a.log\"") &&
                      Contains("batch task '" + p + "' \"$SLURM_ARRAY_TASK_ID\""));
   CHECK_THAT(read_text(p + "/final.sbatch"), Contains("batch summary '" + p + "'"));
   CHECK_THAT(read_text(p + "/submit.sh"), Contains("--dependency=afterany:\"$aid\"") && Contains("--missing-indices"));
@@ -279,4 +279,63 @@ TEST_CASE("facet batch: submit.sh --missing keeps the array's %N throttle", "[ap
   REQUIRE(calls.size() == 2);  // the array, then the merge
   CHECK_THAT(calls[0], Contains("--array=0,1,2%2 ") && Contains("tasks.sbatch"));
   CHECK_THAT(calls[1], Contains("--dependency=afterok:17") && Contains("final.sbatch"));
+}
+
+namespace {
+/// An #SBATCH line's value as sbatch reads it (quotes group, a backslash escapes the next
+/// character), then as a SLURM filename pattern for array task `task` ("%%" is '%', "%a" the
+/// task index).
+std::string slurm_output(const std::string& script, int task) {
+  const std::string key = "#SBATCH --output=";
+  size_t at = script.find(key);
+  if (at == std::string::npos) return "(no --output line)";
+  std::string arg;
+  char q = 0;
+  for (size_t i = at + key.size(); i < script.size() && script[i] != '\n'; ++i) {
+    char c = script[i];
+    if (c == '\\' && i + 1 < script.size()) arg += script[++i];
+    else if (q && c == q) q = 0;
+    else if (!q && (c == '"' || c == '\'')) q = c;
+    else if (!q && (c == ' ' || c == '#')) break;
+    else arg += c;
+  }
+  std::string out;
+  for (size_t i = 0; i < arg.size(); ++i) {
+    if (arg[i] == '%' && i + 1 < arg.size() && arg[i + 1] == '%') out += '%', ++i;
+    else if (arg[i] == '%' && i + 1 < arg.size() && arg[i + 1] == 'a') out += std::to_string(task), ++i;
+    else out += arg[i];
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("facet batch: paths with spaces, % and quotes are quoted and escaped in every script", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_quoting");
+  const std::string mats = "mats %x 'q'", plan = "plan dir %x 'q'";
+  fs::create_directories(dir + "/" + mats);
+  measure(dir, {"--model", "lambertian", "-o", mats + "/white.bsdf"});
+  auto r = test::run_facet({"batch", "fit", mats, "-o", plan, "--preset", "tiny"}, dir);
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const std::string p = dir + "/" + plan;
+  // SLURM reads the log paths as they are: quoted (the space), '%' doubled (not the job name).
+  const std::string tasks = read_text(p + "/tasks.sbatch");
+  CHECK_THAT(tasks, Contains("#SBATCH --output=\"" + dir + "/plan dir %%x 'q'/logs/task-%a.log\"\n"));
+  CHECK(slurm_output(tasks, 3) == p + "/logs/task-3.log");
+  CHECK(slurm_output(read_text(p + "/final.sbatch"), 0) == p + "/logs/summary.log");
+  // The shell scripts run as they are, here through GNU parallel (installed with the build's
+  // dependencies; tests/batch/ runs the same through SLURM).
+  if (std::system("parallel --version 2>/dev/null | grep -q 'GNU parallel'") != 0) {
+    WARN("GNU parallel not installed: run-local.sh not run");
+    return;
+  }
+  CHECK(run_line("cd '" + dir + "' && ./\"" + plan + "\"/run-local.sh > run.out 2>&1") == 0);
+  INFO(read_text(dir + "/run.out"));
+  CHECK(fs::exists(p + "/results/0.json"));
+  CHECK(fs::exists(p + "/logs/task-0.log"));
+  auto rows = test::read_summary_csv(p + "/summary.csv");
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0]["state"] == "done");
+  // --missing: nothing left to do, the same quoting.
+  CHECK(run_line("cd '" + dir + "' && ./\"" + plan + "\"/run-local.sh --missing > run2.out 2>&1") == 0);
 }
