@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,7 +16,9 @@
 #include "analysis/compare/gnuplot.h"
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "compress/fbrdf_file.h"
 #include "compress/fit_cache.h"
+#include "compress/presets.h"
 #include "compress/report.h"
 #include "renderer/merge/render_merge.h"
 #include "renderer/render.h"
@@ -51,6 +54,49 @@ json read_json(const std::string& path) {
   } catch (const std::exception& e) {
     fail(path, ": not JSON (", e.what(), ")");
   }
+}
+
+/// What a fit's result records of its input: size and mtime (the fast check) and the content
+/// hash (FNV-1a 64, hex), read before the fit.
+json input_record(const std::string& path) {
+  std::error_code ec;
+  const uint64_t bytes = fs::file_size(path, ec);
+  if (ec) fail(path, ": cannot read the file's size (", ec.message(), ")");
+  const auto mtime = fs::last_write_time(path, ec);
+  if (ec) fail(path, ": cannot read the file's time (", ec.message(), ")");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open file");
+  std::vector<char> buf(1 << 20);
+  uint64_t h = 0xcbf29ce484222325ull;
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    h = compress::fnv1a64(buf.data(), size_t(in.gcount()), h);
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return {{"bytes", bytes}, {"mtime_ns", int64_t(mtime.time_since_epoch().count())}, {"fnv1a64", std::string(hex)}};
+}
+
+/// Why a done fit's result no longer stands for its input and preset ("" if it does).
+std::string stale_reason(const BatchPlan& p, size_t i, const json& r) {
+  const FitTask& t = p.fits[i];
+  const std::string fingerprint = compress::preset_fingerprint(compress::make_preset(p.preset));
+  if (!r.contains("input_file") || !r.contains("preset_fingerprint"))
+    return str(p.result_path(i), ": no record of the input and preset it was fitted from (an older facet): to do again");
+  if (r.at("preset_fingerprint") != fingerprint)
+    return str("the preset '", p.preset, "' changed since the fit (its contents or the fitter: another fingerprint)");
+  const json& was = r.at("input_file");
+  std::error_code ec;
+  const uint64_t bytes = fs::file_size(t.input, ec);
+  if (ec) return str(t.input, ": cannot read the file (", ec.message(), ")");
+  const auto mtime = fs::last_write_time(t.input, ec);
+  if (!ec && was.value("bytes", uint64_t(0)) == bytes &&
+      was.value("mtime_ns", int64_t(0)) == int64_t(mtime.time_since_epoch().count()))
+    return {};  // size and time as recorded: the same file
+  const json now = input_record(t.input);
+  if (now.at("fnv1a64") == was.value("fnv1a64", std::string())) return {};  // touched, not changed
+  return str(t.input, " changed since its fit (", was.value("bytes", uint64_t(0)), " bytes then, ", bytes,
+             " now; another content hash)");
 }
 
 std::string last_line(const std::string& path) {
@@ -97,6 +143,8 @@ std::string run_batch_task(const BatchPlan& p, size_t i, int threads_in) {
       o.cache_dir = p.cache_dir();
       o.threads = threads;
       o.progress = false;
+      rec["input_file"] = input_record(t.input);  // before the fit: an edit during it makes it stale
+      rec["preset_fingerprint"] = compress::preset_fingerprint(compress::make_preset(p.preset));
       compress::CachedFit f = compress::fit_cached(t.input, o);
       rec["input"] = t.input;
       rec["cache"] = f.cache_path;
@@ -144,6 +192,7 @@ const char* task_state_name(TaskState s) {
     case TaskState::Failed: return "FAILED";
     case TaskState::NoResult: return "no result (running, or killed: time or memory limit?)";
     case TaskState::NotRun: return "not run";
+    case TaskState::Stale: return "stale (to do again)";
   }
   return "?";
 }
@@ -167,6 +216,10 @@ std::vector<TaskStatus> batch_status(const BatchPlan& p) {
         if (p.kind == BatchKind::Fit) {
           std::string cache = r.at("cache");
           if (!fs::exists(cache)) problem = cache + ": the fit it names is gone";
+          else if (std::string why = stale_reason(p, i, r); !why.empty()) {
+            s.state = TaskState::Stale;
+            s.detail = why;
+          }
         } else {
           problem = part_problem(p, i);
         }
@@ -259,7 +312,10 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
     std::vector<std::string> row(std::size(cols));
     row[0] = t.name;
     row[1] = t.input;
-    row[2] = s.state == TaskState::Done ? "done" : s.state == TaskState::Failed ? "failed" : "missing";
+    row[2] = s.state == TaskState::Done     ? "done"
+             : s.state == TaskState::Failed ? "failed"
+             : s.state == TaskState::Stale  ? "stale"
+                                            : "missing";
     row[15] = s.log;
     if (s.state == TaskState::Done) {
       json r = read_json(p.result_path(s.index));

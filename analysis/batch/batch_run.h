@@ -24,6 +24,7 @@ enum class TaskState {
   Failed,    ///< results/<i>.failed: the task ran and reported an error
   NoResult,  ///< a log but no result: still running, or killed (time or memory limit, node failure)
   NotRun,    ///< neither a log nor a result
+  Stale,     ///< a fit's result, but its input or its preset changed since (to do again)
 };
 const char* task_state_name(TaskState s);
 
@@ -34,6 +35,9 @@ struct TaskStatus {
   std::string log;     ///< the log's path (it may not exist)
   std::string detail;  ///< the error (Failed), the log's last line (NoResult), the result line (Done)
 };
+/// A fit's result is stale (TaskState::Stale, to do) when its input is not the file it
+/// recorded (the size and mtime as a fast check, then the content hash) or the preset's
+/// fingerprint (compress::preset_fingerprint) is not the one it was fitted with.
 std::vector<TaskStatus> batch_status(const BatchPlan& plan);
 /// A table for people: one line per task that is not done (every task with `all`), then a count.
 std::string format_status(const BatchPlan& plan, const std::vector<TaskStatus>& status, bool all);

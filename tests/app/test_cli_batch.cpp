@@ -4,10 +4,12 @@
 // line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
 // a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
 // folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned;
-// submit.sh --missing keeps the array's throttle; paths with spaces, % and quotes in the scripts.
+// submit.sh --missing keeps the array's throttle; paths with spaces, % and quotes in the scripts;
+// a material edited after its fit, or a changed preset, is to do again.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -338,4 +340,47 @@ TEST_CASE("facet batch: paths with spaces, % and quotes are quoted and escaped i
   CHECK(rows[0]["state"] == "done");
   // --missing: nothing left to do, the same quoting.
   CHECK(run_line("cd '" + dir + "' && ./\"" + plan + "\"/run-local.sh --missing > run2.out 2>&1") == 0);
+}
+
+TEST_CASE("facet batch: a material edited after its fit, or a changed preset, is stale: to do again", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_stale");
+  fs::create_directories(dir + "/mats");
+  measure(dir, {"--model", "lambertian", "-o", "mats/white.bsdf"});
+  REQUIRE(test::run_facet({"batch", "fit", "mats", "-o", "plan", "--preset", "tiny"}, dir).status == 0);
+  const std::string p = dir + "/plan";
+  const auto jobs = lines(read_text(p + "/jobs.txt"));
+  REQUIRE(jobs.size() == 1);
+  REQUIRE(run_line(jobs[0]) == 0);
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+  // Touched (a new mtime, the same bytes): the content hash says it is the same file.
+  const std::string bytes = read_text(dir + "/mats/white.bsdf");
+  fs::last_write_time(dir + "/mats/white.bsdf", fs::last_write_time(dir + "/mats/white.bsdf") + std::chrono::seconds(5));
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+
+  // Edited: stale, named with why, and re-run by --missing.
+  measure(dir, {"--model", "lambertian", "--param", "albedo=0.3", "-o", "mats/white.bsdf"});
+  REQUIRE(read_text(dir + "/mats/white.bsdf") != bytes);
+  auto st = test::run_facet({"batch", "status", "plan"}, dir);
+  INFO(st.out);
+  CHECK(st.status == 1);
+  CHECK_THAT(st.out, Contains("task 0 white: stale") && Contains("white.bsdf changed since its fit"));
+  CHECK(test::run_facet({"batch", "status", "plan", "--missing-indices"}, dir).out == "0\n");
+  CHECK(lines(test::run_facet({"batch", "status", "plan", "--missing-commands"}, dir).out) == jobs);
+  auto sum = test::run_facet({"batch", "summary", "plan"}, dir);
+  CHECK(sum.status == 1);
+  CHECK(test::read_summary_csv(p + "/summary.csv").at(0)["state"] == "stale");
+  REQUIRE(run_line(jobs[0]) == 0);
+  CHECK_THAT(read_text(p + "/logs/task-0.log"), Contains("fitted white"));  // the new content: a new fit
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+
+  // A result fitted under another preset fingerprint (the preset's contents or the fitter changed).
+  std::string result = read_text(p + "/results/0.json");
+  const std::string key = "\"preset_fingerprint\":";
+  size_t at = result.find(key);
+  REQUIRE(at != std::string::npos);
+  result.insert(result.find('"', at + key.size()) + 1, "older ");
+  test::write_bytes(p + "/results/0.json", result);
+  st = test::run_facet({"batch", "status", "plan"}, dir);
+  CHECK(st.status == 1);
+  CHECK_THAT(st.out, Contains("stale") && Contains("the preset 'tiny' changed since the fit"));
 }
