@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -289,6 +291,127 @@ std::string num(double x, int digits = 4) {
   return b;
 }
 
+/// One done fit on the summary's plot.
+struct PlotPoint {
+  std::string name;
+  double output_bytes, ratio, nrmse;
+};
+
+constexpr size_t kLabelledWorst = 5;  // the worst fits named on the plot and in the table
+
+/// The fits, worst (largest nrmse_cos) first.
+std::vector<const PlotPoint*> by_error(const std::vector<PlotPoint>& points) {
+  std::vector<const PlotPoint*> v;
+  for (const auto& q : points) v.push_back(&q);
+  std::stable_sort(v.begin(), v.end(), [](const PlotPoint* a, const PlotPoint* b) { return a->nrmse > b->nrmse; });
+  return v;
+}
+
+/// The value at fraction f of the sorted values (nearest rank).
+double quantile(std::vector<double> v, double f) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(std::ceil(f * double(v.size()))) - (f > 0 ? 1 : 0))];
+}
+
+/// The plot's table: the error's and the ratio's distribution, and the worst fits.
+std::string error_distribution_markdown(const std::vector<PlotPoint>& points) {
+  if (points.empty()) return {};
+  std::vector<double> e, r;
+  for (const auto& q : points) {
+    e.push_back(q.nrmse);
+    r.push_back(q.ratio);
+  }
+  std::string m = str("\n## Distribution (summary.png)\n\n", points.size(),
+                      " fits: size against error, one point per material, the worst ", std::min(kLabelledWorst, points.size()),
+                      " named; and the error's distribution over the materials.\n\n",
+                      "| | min | p10 | p50 | p90 | max |\n|---|---:|---:|---:|---:|---:|\n");
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"nrmse_cos", &e}, {"ratio", &r}})
+    m += str("| ", name, " | ", num(quantile(*v, 0)), " | ", num(quantile(*v, 0.1)), " | ", num(quantile(*v, 0.5)), " | ",
+             num(quantile(*v, 0.9)), " | ", num(quantile(*v, 1)), " |\n");
+  m += "\nThe worst fits by nrmse_cos:\n\n| material | nrmse_cos | ratio | output bytes |\n|---|---:|---:|---:|\n";
+  const auto worst = by_error(points);
+  for (size_t k = 0; k < worst.size() && k < kLabelledWorst; ++k)
+    m += str("| ", md(worst[k]->name), " | ", num(worst[k]->nrmse), " | ", num(worst[k]->ratio), " | ",
+             num(worst[k]->output_bytes, 10), " |\n");
+  return m;
+}
+
+/// A name as a gnuplot data column: double-quoted, its own double quotes made single.
+std::string data_text(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? '\'' : c == '\n' ? ' ' : c;
+  return o + "\"";
+}
+
+/// summary.png, the same size at 10 fits or 1000: left, compressed size against nrmse_cos
+/// (log axes, one point per material, the worst few named); right, nrmse_cos's distribution
+/// over the materials (the fraction of them at or below each error).
+void write_summary_plot(const std::vector<PlotPoint>& points, const std::string& png_path, const std::string& title) {
+  const fs::path png(png_path);
+  const std::string stem = png.stem().string();
+  const fs::path dir = png.parent_path();
+  std::string all = "# output_bytes ratio nrmse_cos name\n", worst = "# output_bytes nrmse_cos name (the worst)\n",
+              cdf = "# nrmse_cos fraction_of_materials_at_or_below\n";
+  for (const auto& q : points)
+    all += str(num(q.output_bytes, 10), " ", num(q.ratio, 8), " ", num(q.nrmse, 8), " ", data_text(q.name), "\n");
+  const auto by = by_error(points);
+  for (size_t k = 0; k < by.size() && k < kLabelledWorst; ++k)
+    worst += str(num(by[k]->output_bytes, 10), " ", num(by[k]->nrmse, 8), " ", data_text(by[k]->name), "\n");
+  for (size_t k = 0; k < by.size(); ++k)  // ascending
+    cdf += str(num(by[by.size() - 1 - k]->nrmse, 8), " ", num(double(k + 1) / double(by.size()), 8), "\n");
+  // The worst named beside their points; a name that would overprint an earlier one (the worst
+  // fits often have about the same error and size) moves down a line at a time until it does
+  // not. Overlap is judged in the log axes' fractions, as gnuplot will draw them (whole decades).
+  auto decades = [](double lo, double hi) {
+    return std::max(1.0, std::ceil(std::log10(hi)) - std::floor(std::log10(lo)));
+  };
+  double e_lo = by.back()->nrmse, e_hi = by.front()->nrmse, s_lo = 1e300, s_hi = 0;
+  for (const auto& q : points) {
+    s_lo = std::min(s_lo, q.output_bytes);
+    s_hi = std::max(s_hi, q.output_bytes);
+  }
+  const double line = 1.1 * 14.0 / 520.0 * decades(e_lo, e_hi);  // a label's height, in decades of y
+  const double wide = 0.18 * decades(s_lo, s_hi);                 // about a name's width, in decades of x
+  std::string labels;
+  std::vector<std::pair<double, double>> placed;  // (log x, log y) of the labels so far
+  for (size_t k = 0; k < by.size() && k < kLabelledWorst; ++k) {
+    const double x = std::log10(by[k]->output_bytes), y0 = std::log10(by[k]->nrmse);
+    int down = 0;
+    auto clashes = [&](double y) {
+      for (const auto& [px, py] : placed)
+        if (std::abs(px - x) < wide && std::abs(py - y) < line) return true;
+      return false;
+    };
+    while (down < int(kLabelledWorst) && clashes(y0 - down * line)) ++down;
+    placed.push_back({x, y0 - down * line});
+    labels += str("set label ", k + 1, " ", gnuplot_text(by[k]->name), " at ", num(by[k]->output_bytes, 10), ",",
+                  num(by[k]->nrmse, 8), " left offset character 1.2,", num(-1.1 * down, 3),
+                  " font 'Sans,9' tc rgb '#c0504d' front\n");
+  }
+  // Points shrink as they grow many, so that 1000 stay apart.
+  const double ps = points.size() > 300 ? 0.5 : points.size() > 50 ? 0.8 : 1.2;
+  std::ostringstream g;
+  g << "# facet batch fit summary: size against error per material, and the error's distribution.\n"
+    << "if (!exists(\"outfile\")) outfile = " << gnuplot_path(png.filename().string()) << "\n"
+    << "set terminal pngcairo size 1400,600 noenhanced font 'Sans,10' background rgb 'white'\n"
+    << "set output outfile\nset multiplot layout 1,2 title " << gnuplot_text(title) << "\n"
+    << "set grid\nset logscale xy\nset key top left\n"
+    << "set xlabel 'compressed size (bytes)'\nset ylabel 'nrmse_cos (validation pairs)'\n"
+    << labels
+    << "plot " << gnuplot_path(stem + ".dat") << " using 1:3 with points pt 7 ps " << ps
+    << " lc rgb '#3b6ea5' title " << gnuplot_text(str(points.size(), " materials")) << ", \\\n     "
+    << gnuplot_path(stem + "_worst.dat") << " using 1:2 with points pt 6 ps 1.8 lc rgb '#c0504d' title "
+    << gnuplot_text(str("the worst ", std::min(kLabelledWorst, points.size()))) << "\n"
+    << "unset label\nunset logscale y\nset yrange [0:1]\nset xlabel 'nrmse_cos'\nset ylabel 'fraction of the materials at or below'\n"
+    << "plot " << gnuplot_path(stem + "_cdf.dat") << " using 1:2 with steps lw 2 lc rgb '#3b6ea5' notitle\n"
+    << "unset multiplot\n";
+  write_text_file_atomic((dir / (stem + ".dat")).string(), all);
+  write_text_file_atomic((dir / (stem + "_worst.dat")).string(), worst);
+  write_text_file_atomic((dir / (stem + "_cdf.dat")).string(), cdf);
+  write_text_file_atomic((dir / (stem + ".gp")).string(), g.str());
+  run_gnuplot_to_png((dir / (stem + ".gp")).string(), png_path, "cd " + gnuplot_path(dir.string()));
+}
+
 }  // namespace
 
 SummaryFiles write_fit_summary(const BatchPlan& p) {
@@ -304,7 +427,7 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
   m = str("# facet batch fit: ", st.size(), " materials, preset ", p.preset, "\n\n",
           "| material | state | input MB | output bytes | ratio | nrmse_cos | peak | >80 deg | rest | fit s | reused |\n",
           "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
-  std::string dat = "# index ratio nrmse_cos name\n";
+  std::vector<PlotPoint> points;  // the done fits with a ratio and an error
   double fit_s = 0, task_s = 0;
   std::string not_done;
   for (const auto& s : st) {
@@ -341,7 +464,7 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
       m += str("| ", md(t.name), " | done | ", num(double(t.bytes) / 1e6, 3), " | ", row[4], " | ", num(ratio), " | ",
                num(err), " | ", num(rep.peak.nrmse), " | ", num(rep.grazing.nrmse),
                " | ", num(rep.rest.nrmse), " | ", num(fs_, 3), " | ", row[12], " |\n");
-      if (ratio > 0 && err > 0) dat += str(s.index, " ", num(ratio, 8), " ", num(err, 8), " ", t.name, "\n");
+      if (ratio > 0 && err > 0) points.push_back({t.name, double(rep.output_bytes), ratio, err});
     } else {
       m += str("| ", md(t.name), " | **", row[2], "**: see `", md(s.log), "` | ", num(double(t.bytes) / 1e6, 3),
                " | | | | | | | | |\n");
@@ -356,30 +479,11 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
   }
   m += str("\n", out.done, " of ", st.size(), " fits done; the fits took ", num(fit_s, 4), " s (sum of the fits' own times), the tasks ",
            num(task_s, 4), " s in all.\n");
+  m += error_distribution_markdown(points);
   write_text_file_atomic(out.csv, c);
   write_text_file_atomic(out.md, m);
-  if (out.done > 0) {
-    // Ratio and error per material, two panels on log axes with the materials' names as ticks.
-    const fs::path png(out.png);
-    const std::string stem = png.stem().string();
-    const fs::path dir = png.parent_path();
-    std::ostringstream g;
-    const int width = std::max(700, int(40 * st.size()) + 200);
-    g << "# facet batch fit summary: compression ratio and BRDF-space error per material.\n"
-      << "if (!exists(\"outfile\")) outfile = " << gnuplot_path(png.filename().string()) << "\n"
-      << "set terminal pngcairo size " << width << ",800 noenhanced font 'Sans,10' background rgb 'white'\n"
-      << "set output outfile\nset multiplot layout 2,1 title " << gnuplot_text(str("facet batch fit: ", out.done, " of ", st.size(), " materials, preset ", p.preset)) << "\n"
-      << "set style fill solid 0.7\nset boxwidth 0.7\nset grid ytics\nset logscale y\nset xrange [-0.6:" << st.size() - 0.4 << "]\n"
-      << "set lmargin at screen 0.09\nset rmargin at screen 0.90\n"  // the panels' x axes line up
-      << "set format x ''\nset ylabel 'compression ratio (like for like)'\n"
-      << "plot " << gnuplot_path(stem + ".dat") << " using 1:2 with boxes lc rgb '#3b6ea5' notitle\n"
-      << "set xtics rotate by -45 scale 0\nset format x '%g'\nset ylabel 'nrmse_cos (validation pairs)'\n"
-      << "plot " << gnuplot_path(stem + ".dat") << " using 1:3:xtic(4) with boxes lc rgb '#c0504d' notitle\n"
-      << "unset multiplot\n";
-    write_text_file_atomic((dir / (stem + ".dat")).string(), dat);
-    write_text_file_atomic((dir / (stem + ".gp")).string(), g.str());
-    run_gnuplot_to_png((dir / (stem + ".gp")).string(), out.png, "cd " + gnuplot_path(dir.string()));
-  }
+  if (!points.empty()) write_summary_plot(points, out.png, str("facet batch fit: ", out.done, " of ", st.size(),
+                                                                " materials, preset ", p.preset));
   if (out.done < st.size())
     fail(st.size() - out.done, " of ", st.size(), " fits of ", p.dir, " are not done (the summary lists the ", out.done,
          " that are):", not_done, "\n  re-run them: ", p.dir, "/submit.sh --missing (SLURM) or ", p.dir,

@@ -50,7 +50,9 @@ struct SummaryFiles {
 };
 /// The fits' summary: DIR/summary.csv and summary.md (one row per material: the fit's size,
 /// ratio, BRDF-space errors, time, whether it was reused; a failed or missing task's row says
-/// so and names its log) and summary.png (ratio and nrmse_cos per material, gnuplot).
+/// so and names its log; then the error's and the ratio's distribution and the worst fits) and
+/// summary.png (gnuplot, 1400×600 at any count: compressed size against nrmse_cos, one point
+/// per material, the worst few named; and the error's distribution over the materials).
 /// Throws facet::Error naming every task that is not done, after writing the files for the
 /// done ones (the scheduler marks the summary job failed; `submit.sh --missing` re-runs them).
 SummaryFiles write_fit_summary(const BatchPlan& plan);

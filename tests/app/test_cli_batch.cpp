@@ -5,7 +5,8 @@
 // a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
 // folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned;
 // submit.sh --missing keeps the array's throttle; paths with spaces, % and quotes in the scripts;
-// a material edited after its fit, or a changed preset, is to do again.
+// a material edited after its fit, or a changed preset, is to do again; the summary's plot the
+// same size at 10 and at 1000 materials.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
@@ -16,6 +17,10 @@
 #include <sstream>
 
 #include "analysis/batch/batch_plan.h"
+#include "analysis/batch/batch_run.h"
+#include "brdf/util/error.h"
+#include "compress/presets.h"
+#include "compress/report.h"
 #include "app/facet_cli.h"
 #include "brdf/util/atomic_file.h"
 #include "batch/batch_checks.h"
@@ -383,4 +388,68 @@ TEST_CASE("facet batch: a material edited after its fit, or a changed preset, is
   st = test::run_facet({"batch", "status", "plan"}, dir);
   CHECK(st.status == 1);
   CHECK_THAT(st.out, Contains("stale") && Contains("the preset 'tiny' changed since the fit"));
+}
+
+namespace {
+/// A PNG's width and height (its IHDR chunk).
+std::pair<int, int> png_size(const std::string& path) {
+  const std::string b = read_text(path);
+  if (b.size() < 24) return {0, 0};
+  auto be32 = [&](size_t at) {
+    return int((unsigned char)b[at]) << 24 | int((unsigned char)b[at + 1]) << 16 | int((unsigned char)b[at + 2]) << 8 |
+           int((unsigned char)b[at + 3]);
+  };
+  return {be32(16), be32(20)};
+}
+
+/// A plan of `n` materials, each with a result as a task writes it (the fit's summary made up:
+/// material k's error rises with k), so that the summary is made without fitting.
+analysis::BatchPlan made_up_results(const std::string& dir, size_t n) {
+  fs::create_directories(dir + "/mats");
+  std::vector<std::string> inputs;
+  for (size_t k = 0; k < n; ++k) {
+    inputs.push_back(str(dir, "/mats/m", k, ".bsdf"));
+    test::write_bytes(inputs.back(), std::string(100 + k, 'x'));
+  }
+  analysis::FitPlanOptions o;
+  o.preset = "tiny";
+  analysis::BatchPlan p = analysis::make_fit_plan(inputs, dir + "/plan", test::facet_executable(), o);
+  analysis::write_plan(p, false, true);
+  for (size_t k = 0; k < n; ++k) {
+    compress::FitSummary s;
+    s.input_bytes = 100000 + 37 * k;
+    s.output_bytes = 2000 + 13 * ((k * 7919) % n);
+    s.ratio = double(s.input_bytes) / double(s.output_bytes);
+    s.overall.nrmse = 0.01 + 0.1 * double(k) / double(n);
+    const auto mtime = fs::last_write_time(inputs[k]);
+    nlohmann::json rec = {{"index", k}, {"name", p.fits[k].name}, {"input", inputs[k]}, {"cache", inputs[k]},
+                          {"reused", false}, {"report", s.to_json()}, {"seconds", 1.0}, {"line", "made up"},
+                          {"input_file", {{"bytes", fs::file_size(inputs[k])},
+                                          {"mtime_ns", int64_t(mtime.time_since_epoch().count())},
+                                          {"fnv1a64", "0"}}},
+                          {"preset_fingerprint", compress::preset_fingerprint(compress::make_preset("tiny"))}};
+    test::write_bytes(p.result_path(k), rec.dump());
+  }
+  return p;
+}
+}  // namespace
+
+TEST_CASE("facet batch summary: a plot that reads at 10 and at 1000 materials, its table in the summary", "[app]") {
+  for (size_t n : {size_t(10), size_t(1000)}) {
+    INFO(n << " materials");
+    const std::string dir = test::scratch_dir(str("cli_batch_plot_", n));
+    analysis::BatchPlan p = made_up_results(dir, n);
+    analysis::SummaryFiles f = analysis::write_fit_summary(p);
+    CHECK(f.done == n);
+    // The same size whatever the count (a bar per material made it 40 px wider per material).
+    CHECK(png_size(f.png) == std::pair<int, int>{1400, 600});
+    // The plot's data: one point per material, the worst few named, the distribution.
+    CHECK(lines(read_text(dir + "/plan/summary.dat")).size() == n + 1);
+    CHECK(lines(read_text(dir + "/plan/summary_worst.dat")).size() == 6);
+    CHECK_THAT(read_text(dir + "/plan/summary_worst.dat"), Contains(str("\"m", n - 1, "\"")));
+    const std::string md = read_text(f.md);
+    CHECK_THAT(md, Contains("## Distribution (summary.png)") && Contains("| nrmse_cos | 0.01 |") &&
+                       Contains(str("The worst fits by nrmse_cos:\n\n| material | nrmse_cos | ratio | output bytes |\n"
+                                    "|---|---:|---:|---:|\n| m", n - 1, " | ")));
+  }
 }
