@@ -224,5 +224,7 @@ TEST_CASE("bad plot data and a missing gnuplot are errors naming what is wrong",
                       Catch::Contains("/nonexistent/gnuplot") && Catch::Contains("gnuplot-nox"));
   }
   CHECK(!fs::exists(png));
-  CHECK_THROWS_WITH(gnuplot_path("it's.png"), Catch::Contains("quote"));
+  // A quote in a path is gnuplot's own escape (doubled); a line break cannot be carried.
+  CHECK(gnuplot_path("it's.png") == "'it''s.png'");
+  CHECK_THROWS_WITH(gnuplot_path("a\nb.png"), Catch::Contains("line break"));
 }
