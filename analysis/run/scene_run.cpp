@@ -12,6 +12,9 @@
 //  7. with --frontier, every preset named: fit (cached), render, the compression error
 //     (frontier.h);
 //  8. plots (gnuplot) and report.md / report.json.
+// All or nothing: every output is written into a staging folder beside the output folder
+// (.NAME.tmpPID-N), which then takes the output folder's place in one rename (RENAME_EXCHANGE),
+// so a run killed at any point leaves the previous complete set of outputs or the new one.
 #include "analysis/run/scene_run.h"
 
 #include <algorithm>
@@ -20,6 +23,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include <fcntl.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 #include "compress/fit_cache.h"
 #include "analysis/compare/bias_estimate.h"
@@ -54,20 +64,75 @@ json render_json(const RenderResult& r) {
           {"threads", r.threads}};
 }
 
+/// The staging folder of a run: created beside the output folder, removed unless committed.
+class StagedFolder {
+ public:
+  explicit StagedFolder(const std::string& final_dir) : final_(folder_path(final_dir)), stage_(temp_sibling(final_)) {
+    std::error_code ec;
+    fs::create_directories(stage_, ec);
+    if (ec) fail("-o: cannot create the staging folder ", stage_, " beside ", final_, ": ", ec.message());
+  }
+  ~StagedFolder() {
+    std::error_code ec;
+    if (!stage_.empty()) fs::remove_all(stage_, ec);
+  }
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+  const std::string& path() const { return stage_; }
+
+  /// The folder as an absolute path without a trailing '/' (so that its sibling is beside it).
+  static std::string folder_path(const std::string& dir) {
+    fs::path f = fs::absolute(dir).lexically_normal();
+    if (f.filename().empty()) f = f.parent_path();
+    return f.string();
+  }
+
+  /// Put the staged outputs in the output folder's place, at once: what the folder holds that
+  /// the run did not write (the fit cache, a user's own files) is linked into the stage first,
+  /// then the two folders are exchanged in one rename, and the old one removed.
+  void commit() {
+    std::error_code ec;
+    if (fs::exists(final_, ec)) {
+      for (const auto& e : fs::directory_iterator(final_, ec)) {
+        const fs::path to = fs::path(stage_) / e.path().filename();
+        if (fs::exists(to)) continue;  // written by this run: the new one
+        fs::copy(e.path(), to, fs::copy_options::recursive | fs::copy_options::create_hard_links, ec);
+        if (ec) {  // a file system without hard links: a copy
+          ec.clear();
+          fs::copy(e.path(), to, fs::copy_options::recursive, ec);
+        }
+        if (ec) fail(final_, ": cannot carry ", e.path().string(), " over to the new outputs (", ec.message(), ")");
+      }
+      if (::renameat2(AT_FDCWD, stage_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) != 0) {
+        // No RENAME_EXCHANGE here: move the old folder aside, then the new one in.
+        const std::string old = temp_sibling(final_);
+        if (std::rename(final_.c_str(), old.c_str()) != 0 || std::rename(stage_.c_str(), final_.c_str()) != 0)
+          fail(final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
+        stage_ = old;
+      }
+      // stage_ now names the previous outputs: the destructor removes them.
+    } else {
+      if (std::rename(stage_.c_str(), final_.c_str()) != 0)
+        fail(final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
+      stage_.clear();
+    }
+  }
+
+ private:
+  std::string final_, stage_;
+};
+
 }  // namespace
 
 json run_scene(const RunOptions& opt) {
   auto t_start = std::chrono::steady_clock::now();
-  const std::string out = opt.out_dir;
-  check_output_path((fs::path(out) / "report.md").string(), "-o", true);
-  {
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) fail("-o: cannot create the output folder ", out, ": ", ec.message());
-  }
+  const std::string shown = opt.out_dir;  // where the outputs end up (named in the reports)
+  check_output_path((fs::path(shown) / "report.md").string(), "-o", true);
+  StagedFolder staged(shown);
+  const std::string out = staged.path();  // where they are written
   // A wrong preset name fails before any work.
   const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);
-  const std::string cache = opt.cache_dir.empty() ? (fs::path(out) / "cache").string() : opt.cache_dir;
+  const std::string cache = opt.cache_dir.empty() ? (fs::path(shown) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;
   so.mode = MaterialMode::Reference;
@@ -86,7 +151,7 @@ json run_scene(const RunOptions& opt) {
 
   json report;
   report["scene"] = fs::absolute(opt.scene).string();
-  report["output_dir"] = fs::absolute(out).string();
+  report["output_dir"] = fs::absolute(shown).string();
   report["film"] = {{"width", reference.film.width}, {"height", reference.film.height},
                     {"lambda_min", reference.film.lambda_min}, {"lambda_max", reference.film.lambda_max}};
   report["spp"] = spp;
@@ -131,6 +196,7 @@ json run_scene(const RunOptions& opt) {
     // Nothing to compress: compress/ is never touched.
     report["note"] = "the scene uses no measured material: nothing to compress or compare";
     write_run_report(out, report);
+    staged.commit();
     return report;
   }
 
@@ -162,8 +228,8 @@ json run_scene(const RunOptions& opt) {
                           " samples of a render with its own seed)");
   masks.grazing = grazing_from_cosines(classes.cos_view, classes.cos_light, "pixel classification render cosines");
   CompareOptions copt;
-  copt.reference_name = out + "/reference.exr";
-  copt.compressed_name = out + "/compressed.exr";
+  copt.reference_name = shown + "/reference.exr";
+  copt.compressed_name = shown + "/compressed.exr";
   CompareResult cmp = compare_images(rr.image, rc.image, copt, masks);
   HeatmapScale scale = auto_scale(cmp.all.p99, false);
   FigureText text;
@@ -192,9 +258,9 @@ json run_scene(const RunOptions& opt) {
   auto noisy = [](const RenderResult& r, const std::string& name) {
     return noisy_luminance({name, &r.image, &r.variance, &r.luminance_variance, r.spp});
   };
-  const NoisyLuminance nl_truth = noisy(truth, out + "/reference_high_spp.exr");
-  BiasResult bias = estimate_bias(nl_truth, noisy(rc, out + "/compressed.exr"), masks.object, masks.grazing, cmp.floor);
-  BiasResult self_check = estimate_bias(nl_truth, noisy(rr, out + "/reference.exr"), masks.object, masks.grazing, cmp.floor);
+  const NoisyLuminance nl_truth = noisy(truth, shown + "/reference_high_spp.exr");
+  BiasResult bias = estimate_bias(nl_truth, noisy(rc, shown + "/compressed.exr"), masks.object, masks.grazing, cmp.floor);
+  BiasResult self_check = estimate_bias(nl_truth, noisy(rr, shown + "/reference.exr"), masks.object, masks.grazing, cmp.floor);
   report["compression_error"] = bias;
   report["compression_error_markdown"] = bias_markdown_table(bias);
   report["noise_self_check"] = self_check;
@@ -216,7 +282,7 @@ json run_scene(const RunOptions& opt) {
   }
   {
     CompareOptions tco = copt;
-    tco.reference_name = out + "/reference_high_spp.exr";
+    tco.reference_name = shown + "/reference_high_spp.exr";
     tco.floor_absolute = cmp.floor;
     PixelMasks tm = masks;
     CompareResult c = compare_images(truth.image, rc.image, tco, tm);
@@ -325,6 +391,7 @@ json run_scene(const RunOptions& opt) {
   report["total_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   write_run_report(out, report);
+  staged.commit();
   return report;
 }
 

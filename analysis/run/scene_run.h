@@ -13,7 +13,7 @@ namespace facet::analysis {
 
 struct RunOptions {
   std::string scene;              ///< scene file
-  std::string out_dir = "out/run";
+  std::string out_dir = "out/run";  ///< written all or nothing (staged beside it, then swapped in)
   std::string cache_dir;          ///< fits cached by content hash; empty: <out_dir>/cache
   std::string preset = "default"; ///< compression preset
   int spp = -1;                   ///< spp of the reference and compressed images (−1: the scene's)

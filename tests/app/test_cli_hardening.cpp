@@ -2,12 +2,14 @@
 // crashed, what was silently accepted, what hung, what lost or clobbered an output, and what
 // gave an unclear message. Each asserts the exit status, that the message names the file, the
 // key and the value, and that every file that existed before the command is unchanged (and
-// nothing new is left behind).
+// nothing new is left behind). Issue 22, item 10: `facet run` killed at any point leaves one
+// run's complete outputs, the previous or the new.
 #include <catch2/catch.hpp>
 
 #include <OpenImageIO/imageio.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +22,7 @@
 
 using namespace facet;
 using Catch::Contains;
+using Strings = std::vector<std::string>;
 namespace fs = std::filesystem;
 
 namespace {
@@ -262,4 +265,64 @@ TEST_CASE("hardening: the whole scene is checked before a material is loaded", "
   check_refused(test::run_facet({"render", "param.json", "-o", "out"}, dir), before, dir,
                 {"param.json", "key 'materials.g'", "alpah"});
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0);
+}
+
+TEST_CASE("all or nothing: facet run killed at any point leaves the previous complete set of outputs or the new one",
+          "[app]") {
+  std::string dir = test::scratch_dir("harden_run_atomic");
+  // A measured material: the run renders, fits, renders again, plots, writing as it goes (a
+  // kill between two outputs left a mix of two runs before).
+  auto m = test::run_facet({"measure", "--model", "lambertian", "--preset", "small", "--isotropic", "-o", "m.bsdf"}, dir);
+  REQUIRE(m.status == 0);
+  write_text(dir + "/s.json", R"({"film": {"width": 32, "height": 32}, "integrator": {"spp": 1},
+    "materials": {"m": {"type": "measured", "file": "m.bsdf"}},
+    "shapes": [{"type": "sphere", "radius": 1, "material": "m"}], "environment": {"type": "studio"}})");
+  const Strings common{"-o", "run", "--preset", "tiny", "--cache", "cache"};
+  auto run_args = [&](const std::string& spp) {
+    Strings a{"run", "s.json"};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), {"--spp", spp});
+    return a;
+  };
+  // The set's spp, read from each of its files: they must agree (one run's outputs).
+  auto set_spp = [&](const std::string& out) -> int {
+    for (const char* f : {"reference.exr", "compressed.exr", "heatmap.png", "report.json", "report.md"})
+      if (!fs::exists(out + "/" + f)) return -1;
+    std::ifstream in(out + "/report.json");
+    const std::string js((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t at = js.find("\n  \"spp\":");  // the run's own, at the top level
+    if (at == std::string::npos) return -3;
+    const int report_spp = std::stoi(js.substr(at + 9));
+    const int reference_spp = std::stoi(render::read_image_header(out + "/reference.exr").meta.at("facet:spp"));
+    const int compressed_spp = std::stoi(render::read_image_header(out + "/compressed.exr").meta.at("facet:spp"));
+    std::ifstream md(out + "/report.md");
+    const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+    const bool md_agrees = text.find(", " + std::to_string(report_spp) + " spp;") != std::string::npos;
+    return report_spp == reference_spp && report_spp == compressed_spp && md_agrees ? report_spp : -2;
+  };
+  REQUIRE(test::run_facet(run_args("4"), dir).status == 0);
+  REQUIRE(set_spp(dir + "/run") == 4);
+  write_text(dir + "/run/mine.txt", "a file of the user's, kept");
+  // How long the new run takes (its fit cached), then kills spread over it.
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE(test::run_facet(run_args("16"), dir).status == 0);
+  const double full = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  REQUIRE(set_spp(dir + "/run") == 16);
+  REQUIRE(test::run_facet(run_args("4"), dir).status == 0);  // back to the first set
+  int old_sets = 0, new_sets = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double at = full * (k + 0.5) / 8;
+    std::string cmd = "cd '" + dir + "' && timeout -s KILL " + std::to_string(at) + " '" + test::facet_executable() + "' -q";
+    for (const auto& a : run_args("16")) cmd += " '" + a + "'";
+    (void)std::system((cmd + " > /dev/null 2>&1").c_str());
+    const int spp = set_spp(dir + "/run");
+    INFO("killed after " << at << " s of " << full << ": the set's spp " << spp);
+    CHECK((spp == 4 || spp == 16));
+    old_sets += spp == 4;
+    new_sets += spp == 16;
+    CHECK(fs::exists(dir + "/run/mine.txt"));
+    if (spp == 16) REQUIRE(test::run_facet(run_args("4"), dir).status == 0);  // the first set again
+  }
+  INFO(old_sets << " kills found the previous set, " << new_sets << " the new one");
+  CHECK(old_sets > 0);  // at least one kill landed before the end
 }
