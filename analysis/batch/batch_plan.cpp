@@ -14,6 +14,7 @@
 #include "brdf/measured_file.h"
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "brdf/util/quoted.h"
 #include "compress/presets.h"
 #include "renderer/scene/scene_loader.h"
 
@@ -57,16 +58,29 @@ std::string BatchPlan::task_command(size_t i) const {
   return str(sh(facet), " -q batch task ", sh(dir), " ", i, " > ", sh(log_path(i)), " 2>&1");
 }
 
-std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args) {
+std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args, SkippedInputs* skipped) {
   std::vector<std::string> out;
+  SkippedInputs skip;
   for (const std::string& a : args) {
     std::error_code ec;
     if (fs::is_directory(a, ec)) {
       std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(a, ec))
-        if (e.is_regular_file() && is_material_file(e.path())) found.push_back(absolute(e.path().string()));
+      size_t hidden = 0;
+      for (const auto& e : fs::directory_iterator(a, ec)) {
+        if (!e.is_regular_file() || !is_material_file(e.path())) continue;
+        const std::string name = e.path().filename().string();
+        if (name[0] == '.') {  // hidden, or a temporary of an interrupted write: not an input
+          skip.hidden.push_back(e.path().string());
+          skip.temporaries += is_temp_sibling_name(name);
+          ++hidden;
+          continue;
+        }
+        found.push_back(absolute(e.path().string()));
+      }
       if (ec) fail(a, ": cannot list the folder (", ec.message(), ")");
-      if (found.empty()) fail(a, ": the folder holds no material files (.bsdf, .binary)");
+      if (found.empty())
+        fail(a, ": the folder holds no material files (.bsdf, .binary)",
+             hidden ? str("; ", hidden, " hidden ones skipped (names starting with '.')") : std::string());
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
     } else if (!fs::exists(a, ec)) {
@@ -94,10 +108,25 @@ std::vector<std::string> collect_fit_inputs(const std::vector<std::string>& args
     }
   }
   if (out.empty()) fail("facet batch fit: no material files given");
+  std::sort(skip.hidden.begin(), skip.hidden.end());
+  if (skipped) *skipped = skip;
   std::set<std::string> seen;
   for (const auto& p : out)
     if (!seen.insert(p).second) fail(p, ": listed twice (each file is fitted once)");
   return out;
+}
+
+std::string describe_skipped(const SkippedInputs& s) {
+  if (s.hidden.empty()) return {};
+  std::string names;
+  for (size_t i = 0; i < s.hidden.size() && i < 5; ++i)
+    names += (i ? ", " : "") + fs::path(s.hidden[i]).filename().string();
+  if (s.hidden.size() > 5) names += str(", and ", s.hidden.size() - 5, " more");
+  return str("skipped ", s.hidden.size(), " hidden file", s.hidden.size() == 1 ? "" : "s",
+             s.temporaries ? str(" (", s.temporaries, s.temporaries == 1 ? " a temporary" : " temporaries",
+                                 " of an interrupted write)")
+                           : std::string(),
+             ": ", names);
 }
 
 // The cost model of one fit, measured with `facet fit --threads 1` (/usr/bin/time, CPU seconds
@@ -190,6 +219,7 @@ BatchPlan make_render_plan(const std::string& scene, const std::string& dir, con
   // materials are loaded too, which a render needs anyway.
   render::SceneOptions so;
   so.check_output = false;
+  so.check_memory = false;  // the parts are rendered on the cluster's nodes, not here
   if (o.spp > 0) so.spp = int(o.spp);
   render::Scene s = render::load_scene(scene, so);
   BatchPlan p;
@@ -234,9 +264,28 @@ json to_json(const BatchPlan& p) {
   return j;
 }
 
+/// A path as a SLURM filename pattern: '%' doubled (SLURM reads %x, %j, %a... as patterns).
+std::string slurm_literal(const std::string& path) {
+  std::string out;
+  for (char c : path) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return out;
+}
+
+/// A value of an #SBATCH line, as sbatch reads one: in double quotes (spaces and '#' kept), '"'
+/// and '\\' escaped with a backslash.
+std::string sbatch_quoted(const std::string& value) {
+  std::string out = "\"";
+  for (char c : value) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+/// `log` is a SLURM filename pattern (slurm_literal of the path, plus %a where wanted).
 std::string sbatch_header(const BatchPlan& p, const std::string& job, const TaskRequest& r, const std::string& log) {
   std::string s = str("#SBATCH --job-name=", job, "\n#SBATCH --cpus-per-task=", r.cpus, "\n#SBATCH --mem=", r.mem_mb,
-                      "M\n#SBATCH --time=", r.minutes, "\n#SBATCH --output=", log, "\n");
+                      "M\n#SBATCH --time=", r.minutes, "\n#SBATCH --output=", sbatch_quoted(log), "\n");
   for (const auto& a : p.sbatch_args) s += "#SBATCH " + a + "\n";
   return s;
 }
@@ -309,7 +358,9 @@ if [ "${1:-}" = --missing ]; then
     fi
   fi
   missing=$("$facet" batch status "$plan" --missing-indices)
-  if [ -z "$missing" ]; then array=(none); else array=(--array="$missing"); fi
+  # The array's throttle (%N, --jobs) goes with the indices: --array on the command line
+  # replaces the script's #SBATCH --array, throttle included.
+  if [ -z "$missing" ]; then array=(none); else array=(--array="$missing@THROTTLE@"); fi
 fi
 dep=()
 if [ "${array[*]:-}" != none ]; then
@@ -353,6 +404,15 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     if (!same)
       fail(p.dir, ": holds another plan (", plan_file, "); give another -o folder or remove this one");
   }
+  // Every path in the scripts is quoted (sh, sbatch_quoted); a line break cannot be, in a
+  // jobs.txt line (one command a line) or an #SBATCH line.
+  if (p.dir.find('\n') != std::string::npos || p.facet.find('\n') != std::string::npos)
+    fail(quoted(p.dir), ": the plan folder's (or facet's) path holds a line break, which the scripts cannot "
+                        "carry (a jobs.txt line, an #SBATCH line); give another -o folder");
+  // A backslash in an --output path turns SLURM's patterns off (the %a of each task's log).
+  if (emit_slurm && p.dir.find('\\') != std::string::npos)
+    fail(p.dir, ": the plan folder's path holds a backslash, which SLURM's --output takes as 'no patterns' "
+                "(each task's log, logs/task-%a.log); give another -o folder, or --emit list");
   for (const char* sub : {"", "/logs", "/results"}) {
     fs::create_directories(p.dir + sub, ec);
     if (ec) fail(p.dir + sub, ": cannot create the folder (", ec.message(), ")");
@@ -387,9 +447,10 @@ void write_plan(const BatchPlan& p, bool emit_slurm, bool emit_list) {
     v["LAST"] = std::to_string(p.size() - 1);
     v["THROTTLE"] = p.max_parallel > 0 ? str("%", p.max_parallel) : "";
     v["CACHE_NOTE"] = fit ? ", fitting through the plan's content-\n# addressed cache (cache/: a re-run of a done fit only reads it back)" : "";
-    v["HEADER"] = sbatch_header(p, prefix, p.task, p.dir + "/logs/task-%a.log");
+    v["HEADER"] = sbatch_header(p, prefix, p.task, slurm_literal(p.dir) + "/logs/task-%a.log");
     write_script(p.dir + "/tasks.sbatch", fill(kTasksSbatch, v));
-    v["HEADER"] = sbatch_header(p, prefix + (fit ? "-summary" : "-merge"), p.final_step, p.final_log_path());
+    v["HEADER"] = sbatch_header(p, prefix + (fit ? "-summary" : "-merge"), p.final_step,
+                                slurm_literal(p.final_log_path()));
     write_script(p.dir + "/final.sbatch", fill(kFinalSbatch, v));
     write_script(p.dir + "/submit.sh", fill(kSubmit, v));
   }

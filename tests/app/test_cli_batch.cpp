@@ -2,17 +2,27 @@
 // the plan's scripts (array range, --mem and --time from the cost model, the dependent final
 // step), a failed task named with its error and log, a killed one named with its log's last
 // line, re-running only the missing tasks, the cache skipping a done fit, the summary table,
-// and a 4-part render whose merge refuses a missing part and otherwise equals one render.
+// a 4-part render whose merge refuses a missing part and otherwise equals one render, and a
+// folder's hidden files and interrupted writes' temporaries skipped (and counted), not planned;
+// submit.sh --missing keeps the array's throttle; paths with spaces, % and quotes in the scripts;
+// a material edited after its fit, or a changed preset, is to do again; the summary's plot the
+// same size at 10 and at 1000 materials.
 // tests/batch/ runs the same plans through a real SLURM cluster and GNU parallel.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "analysis/batch/batch_plan.h"
+#include "analysis/batch/batch_run.h"
+#include "brdf/util/error.h"
+#include "compress/presets.h"
+#include "compress/report.h"
 #include "app/facet_cli.h"
+#include "brdf/util/atomic_file.h"
 #include "batch/batch_checks.h"
 #include "support/test_paths.h"
 
@@ -68,7 +78,7 @@ TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their 
   CHECK_THAT(sb, Contains("#SBATCH --array=0-2%2\n") && Contains("#SBATCH --cpus-per-task=2\n") &&
                      Contains("#SBATCH --mem=" + std::to_string(req.mem_mb) + "M\n") &&
                      Contains("#SBATCH --time=" + std::to_string(req.minutes) + "\n") &&
-                     Contains("#SBATCH --output=" + p + "/logs/task-%a.log") &&
+                     Contains("#SBATCH --output=\"" + p + "/logs/task-%a.log\"") &&
                      Contains("batch task '" + p + "' \"$SLURM_ARRAY_TASK_ID\""));
   CHECK_THAT(read_text(p + "/final.sbatch"), Contains("batch summary '" + p + "'"));
   CHECK_THAT(read_text(p + "/submit.sh"), Contains("--dependency=afterany:\"$aid\"") && Contains("--missing-indices"));
@@ -223,4 +233,223 @@ TEST_CASE("facet batch: bad inputs fail naming the file and what was wrong", "[a
   CHECK(again.status == 1);
   CHECK_THAT(again.err, Contains("holds another plan"));
   CHECK(test::run_facet({"batch", "render", "scene.json", "--parts", "2", "-o", "r"}, dir).status == 0);  // the same plan
+}
+
+TEST_CASE("facet batch fit: the atomic writer's temporaries and hidden files in a folder are skipped, and counted", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_hidden");
+  fs::create_directories(dir + "/mats");
+  measure(dir, {"--model", "lambertian", "-o", "mats/white.bsdf"});
+  // A leftover of an interrupted write (the name temp_sibling gives) and a hidden file.
+  const std::string temp = fs::path(temp_sibling(dir + "/mats/white.bsdf")).filename().string();
+  CHECK(is_temp_sibling_name(temp));
+  CHECK(is_temp_sibling_name(".a.b.tmp123-45.bsdf"));
+  CHECK_FALSE(is_temp_sibling_name("a.tmp123-45.bsdf"));
+  CHECK_FALSE(is_temp_sibling_name(".a.tmp12x-4.bsdf"));
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/mats/" + temp);
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/mats/.old.bsdf");
+  auto plan = test::run_facet({"batch", "fit", "mats", "-o", "plan", "--preset", "tiny"}, dir);
+  INFO(plan.out << plan.err);
+  REQUIRE(plan.status == 0);
+  CHECK_THAT(plan.out, Contains("planned 1 fits") &&
+                           Contains("skipped 2 hidden files (1 a temporary of an interrupted write)") &&
+                           Contains(temp) && Contains(".old.bsdf"));
+  CHECK(analysis::read_plan(dir + "/plan").fits.size() == 1);
+  // A folder of hidden files only: none to plan, and the message says why.
+  fs::create_directories(dir + "/only");
+  fs::copy_file(dir + "/mats/white.bsdf", dir + "/only/.x.bsdf");
+  auto none = test::run_facet({"batch", "fit", "only", "-o", "p2"}, dir);
+  CHECK(none.status == 1);
+  CHECK_THAT(none.err, Contains("no material files") && Contains("1 hidden ones skipped"));
+}
+
+TEST_CASE("facet batch: submit.sh --missing keeps the array's %N throttle", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_throttle");
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 4, "height": 4},
+  "integrator": {"spp": 3},
+  "materials": {"m": {"type": "diffuse", "reflectance": [0.5, 0.5, 0.5]}},
+  "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}]
+})";
+  REQUIRE(test::run_facet({"batch", "render", "scene.json", "--parts", "3", "-o", "plan", "--jobs", "2"}, dir).status == 0);
+  CHECK_THAT(read_text(dir + "/plan/tasks.sbatch"), Contains("#SBATCH --array=0-2%2\n"));
+  // A stand-in sbatch that records its arguments (and a squeue that sees nothing queued).
+  fs::create_directories(dir + "/bin");
+  std::ofstream(dir + "/bin/sbatch") << "#!/bin/sh\necho \"$@\" >> '" << dir << "/sbatch.args'\necho 17\n";
+  std::ofstream(dir + "/bin/squeue") << "#!/bin/sh\nexit 0\n";
+  for (const char* f : {"/bin/sbatch", "/bin/squeue"})
+    fs::permissions(dir + f, fs::perms::owner_all, fs::perm_options::add);
+  const std::string cmd = "cd '" + dir + "' && PATH='" + dir + "/bin':\"$PATH\" ./plan/submit.sh --missing > submit.out 2>&1";
+  CHECK(run_line(cmd) == 0);
+  INFO(read_text(dir + "/submit.out"));
+  const auto calls = lines(read_text(dir + "/sbatch.args"));
+  REQUIRE(calls.size() == 2);  // the array, then the merge
+  CHECK_THAT(calls[0], Contains("--array=0,1,2%2 ") && Contains("tasks.sbatch"));
+  CHECK_THAT(calls[1], Contains("--dependency=afterok:17") && Contains("final.sbatch"));
+}
+
+namespace {
+/// An #SBATCH line's value as sbatch reads it (quotes group, a backslash escapes the next
+/// character), then as a SLURM filename pattern for array task `task` ("%%" is '%', "%a" the
+/// task index).
+std::string slurm_output(const std::string& script, int task) {
+  const std::string key = "#SBATCH --output=";
+  size_t at = script.find(key);
+  if (at == std::string::npos) return "(no --output line)";
+  std::string arg;
+  char q = 0;
+  for (size_t i = at + key.size(); i < script.size() && script[i] != '\n'; ++i) {
+    char c = script[i];
+    if (c == '\\' && i + 1 < script.size()) arg += script[++i];
+    else if (q && c == q) q = 0;
+    else if (!q && (c == '"' || c == '\'')) q = c;
+    else if (!q && (c == ' ' || c == '#')) break;
+    else arg += c;
+  }
+  std::string out;
+  for (size_t i = 0; i < arg.size(); ++i) {
+    if (arg[i] == '%' && i + 1 < arg.size() && arg[i + 1] == '%') out += '%', ++i;
+    else if (arg[i] == '%' && i + 1 < arg.size() && arg[i + 1] == 'a') out += std::to_string(task), ++i;
+    else out += arg[i];
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("facet batch: paths with spaces, % and quotes are quoted and escaped in every script", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_quoting");
+  const std::string mats = "mats %x 'q'", plan = "plan dir %x 'q'";
+  fs::create_directories(dir + "/" + mats);
+  measure(dir, {"--model", "lambertian", "-o", mats + "/white.bsdf"});
+  auto r = test::run_facet({"batch", "fit", mats, "-o", plan, "--preset", "tiny"}, dir);
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const std::string p = dir + "/" + plan;
+  // SLURM reads the log paths as they are: quoted (the space), '%' doubled (not the job name).
+  const std::string tasks = read_text(p + "/tasks.sbatch");
+  CHECK_THAT(tasks, Contains("#SBATCH --output=\"" + dir + "/plan dir %%x 'q'/logs/task-%a.log\"\n"));
+  CHECK(slurm_output(tasks, 3) == p + "/logs/task-3.log");
+  CHECK(slurm_output(read_text(p + "/final.sbatch"), 0) == p + "/logs/summary.log");
+  // The shell scripts run as they are, here through GNU parallel (installed with the build's
+  // dependencies; tests/batch/ runs the same through SLURM).
+  if (std::system("parallel --version 2>/dev/null | grep -q 'GNU parallel'") != 0) {
+    WARN("GNU parallel not installed: run-local.sh not run");
+    return;
+  }
+  CHECK(run_line("cd '" + dir + "' && ./\"" + plan + "\"/run-local.sh > run.out 2>&1") == 0);
+  INFO(read_text(dir + "/run.out"));
+  CHECK(fs::exists(p + "/results/0.json"));
+  CHECK(fs::exists(p + "/logs/task-0.log"));
+  auto rows = test::read_summary_csv(p + "/summary.csv");
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0]["state"] == "done");
+  // --missing: nothing left to do, the same quoting.
+  CHECK(run_line("cd '" + dir + "' && ./\"" + plan + "\"/run-local.sh --missing > run2.out 2>&1") == 0);
+}
+
+TEST_CASE("facet batch: a material edited after its fit, or a changed preset, is stale: to do again", "[app]") {
+  const std::string dir = test::scratch_dir("cli_batch_stale");
+  fs::create_directories(dir + "/mats");
+  measure(dir, {"--model", "lambertian", "-o", "mats/white.bsdf"});
+  REQUIRE(test::run_facet({"batch", "fit", "mats", "-o", "plan", "--preset", "tiny"}, dir).status == 0);
+  const std::string p = dir + "/plan";
+  const auto jobs = lines(read_text(p + "/jobs.txt"));
+  REQUIRE(jobs.size() == 1);
+  REQUIRE(run_line(jobs[0]) == 0);
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+  // Touched (a new mtime, the same bytes): the content hash says it is the same file.
+  const std::string bytes = read_text(dir + "/mats/white.bsdf");
+  fs::last_write_time(dir + "/mats/white.bsdf", fs::last_write_time(dir + "/mats/white.bsdf") + std::chrono::seconds(5));
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+
+  // Edited: stale, named with why, and re-run by --missing.
+  measure(dir, {"--model", "lambertian", "--param", "albedo=0.3", "-o", "mats/white.bsdf"});
+  REQUIRE(read_text(dir + "/mats/white.bsdf") != bytes);
+  auto st = test::run_facet({"batch", "status", "plan"}, dir);
+  INFO(st.out);
+  CHECK(st.status == 1);
+  CHECK_THAT(st.out, Contains("task 0 white: stale") && Contains("white.bsdf changed since its fit"));
+  CHECK(test::run_facet({"batch", "status", "plan", "--missing-indices"}, dir).out == "0\n");
+  CHECK(lines(test::run_facet({"batch", "status", "plan", "--missing-commands"}, dir).out) == jobs);
+  auto sum = test::run_facet({"batch", "summary", "plan"}, dir);
+  CHECK(sum.status == 1);
+  CHECK(test::read_summary_csv(p + "/summary.csv").at(0)["state"] == "stale");
+  REQUIRE(run_line(jobs[0]) == 0);
+  CHECK_THAT(read_text(p + "/logs/task-0.log"), Contains("fitted white"));  // the new content: a new fit
+  CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
+
+  // A result fitted under another preset fingerprint (the preset's contents or the fitter changed).
+  std::string result = read_text(p + "/results/0.json");
+  const std::string key = "\"preset_fingerprint\":";
+  size_t at = result.find(key);
+  REQUIRE(at != std::string::npos);
+  result.insert(result.find('"', at + key.size()) + 1, "older ");
+  test::write_bytes(p + "/results/0.json", result);
+  st = test::run_facet({"batch", "status", "plan"}, dir);
+  CHECK(st.status == 1);
+  CHECK_THAT(st.out, Contains("stale") && Contains("the preset 'tiny' changed since the fit"));
+}
+
+namespace {
+/// A PNG's width and height (its IHDR chunk).
+std::pair<int, int> png_size(const std::string& path) {
+  const std::string b = read_text(path);
+  if (b.size() < 24) return {0, 0};
+  auto be32 = [&](size_t at) {
+    return int((unsigned char)b[at]) << 24 | int((unsigned char)b[at + 1]) << 16 | int((unsigned char)b[at + 2]) << 8 |
+           int((unsigned char)b[at + 3]);
+  };
+  return {be32(16), be32(20)};
+}
+
+/// A plan of `n` materials, each with a result as a task writes it (the fit's summary made up:
+/// material k's error rises with k), so that the summary is made without fitting.
+analysis::BatchPlan made_up_results(const std::string& dir, size_t n) {
+  fs::create_directories(dir + "/mats");
+  std::vector<std::string> inputs;
+  for (size_t k = 0; k < n; ++k) {
+    inputs.push_back(str(dir, "/mats/m", k, ".bsdf"));
+    test::write_bytes(inputs.back(), std::string(100 + k, 'x'));
+  }
+  analysis::FitPlanOptions o;
+  o.preset = "tiny";
+  analysis::BatchPlan p = analysis::make_fit_plan(inputs, dir + "/plan", test::facet_executable(), o);
+  analysis::write_plan(p, false, true);
+  for (size_t k = 0; k < n; ++k) {
+    compress::FitSummary s;
+    s.input_bytes = 100000 + 37 * k;
+    s.output_bytes = 2000 + 13 * ((k * 7919) % n);
+    s.ratio = double(s.input_bytes) / double(s.output_bytes);
+    s.overall.nrmse = 0.01 + 0.1 * double(k) / double(n);
+    const auto mtime = fs::last_write_time(inputs[k]);
+    nlohmann::json rec = {{"index", k}, {"name", p.fits[k].name}, {"input", inputs[k]}, {"cache", inputs[k]},
+                          {"reused", false}, {"report", s.to_json()}, {"seconds", 1.0}, {"line", "made up"},
+                          {"input_file", {{"bytes", fs::file_size(inputs[k])},
+                                          {"mtime_ns", int64_t(mtime.time_since_epoch().count())},
+                                          {"fnv1a64", "0"}}},
+                          {"preset_fingerprint", compress::preset_fingerprint(compress::make_preset("tiny"))}};
+    test::write_bytes(p.result_path(k), rec.dump());
+  }
+  return p;
+}
+}  // namespace
+
+TEST_CASE("facet batch summary: a plot that reads at 10 and at 1000 materials, its table in the summary", "[app]") {
+  for (size_t n : {size_t(10), size_t(1000)}) {
+    INFO(n << " materials");
+    const std::string dir = test::scratch_dir(str("cli_batch_plot_", n));
+    analysis::BatchPlan p = made_up_results(dir, n);
+    analysis::SummaryFiles f = analysis::write_fit_summary(p);
+    CHECK(f.done == n);
+    // The same size whatever the count (a bar per material made it 40 px wider per material).
+    CHECK(png_size(f.png) == std::pair<int, int>{1400, 600});
+    // The plot's data: one point per material, the worst few named, the distribution.
+    CHECK(lines(read_text(dir + "/plan/summary.dat")).size() == n + 1);
+    CHECK(lines(read_text(dir + "/plan/summary_worst.dat")).size() == 6);
+    CHECK_THAT(read_text(dir + "/plan/summary_worst.dat"), Contains(str("\"m", n - 1, "\"")));
+    const std::string md = read_text(f.md);
+    CHECK_THAT(md, Contains("## Distribution (summary.png)") && Contains("| nrmse_cos | 0.01 |") &&
+                       Contains(str("The worst fits by nrmse_cos:\n\n| material | nrmse_cos | ratio | output bytes |\n"
+                                    "|---|---:|---:|---:|\n| m", n - 1, " | ")));
+  }
 }
