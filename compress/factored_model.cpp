@@ -196,10 +196,11 @@ std::string FactoredBrdf::describe() const {
              (model_.source.empty() ? "" : ": "), model_.source);
 }
 
-void FactoredBrdf::build_ndf() {
+std::vector<float> FactoredBrdf::retro_table() const {
   // Retro-reflection, fr(h, h)·cos²θh = Σ_k ρs_k·D_k(h)·F_k(0)·G_k(h)² (Dupuy et al. 2015
   // estimate an NDF from it): the lobes' D seen through their own G, which is 0 at the horizon,
-  // where D itself is fitted by grazing data alone and is no distribution of normals.
+  // where D itself is fitted by grazing data alone and is no distribution of normals. Summed in
+  // double, lobe 0's bands first, then each further lobe's (sdk/fbrdf.h sums in this order).
   const GridSpec& g = model_.grid;
   const size_t nb = model_.bands.size();
   std::vector<double> d(g.d_size(), 0.0);
@@ -215,10 +216,7 @@ void FactoredBrdf::build_ndf() {
   for (const auto& t : model_.bands) add_lobe(t);
   for (const auto& lobe : model_.extra_lobes)
     for (const auto& t : lobe) add_lobe(t);
-  const double norm = d_cos_integral(d, g);
-  ndf_.assign(d.size(), 0.f);
-  if (norm > 0)
-    for (size_t k = 0; k < d.size(); ++k) ndf_[k] = float(d[k] / norm);
+  return std::vector<float>(d.begin(), d.end());
 }
 
 std::optional<float> FactoredBrdf::ndf(const Vec3& h) const {
@@ -289,11 +287,9 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
 void FactoredBrdf::build_sampler() {
   const GridSpec& g = model_.grid;
   size_t nb = model_.bands.size();
-  // Band-averaged specular distribution on the D nodes, and the two terms' albedos.
-  std::vector<float> dbar(g.d_size(), 0.f);
+  // The two terms' normal-incidence albedos.
   double a_d = 0, a_s = 0;
   auto add_lobe = [&](const BandTables& t) {
-    for (size_t k = 0; k < dbar.size(); ++k) dbar[k] += t.rho_s * t.D[k] / float(nb);
     std::vector<double> dd(t.D.begin(), t.D.end());
     a_s += 4.0 * t.rho_s * d_cos_integral(dd, g) * t.F[0] * t.G[0] * t.G[0] / double(nb);
   };
@@ -303,7 +299,15 @@ void FactoredBrdf::build_sampler() {
   }
   for (const auto& lobe : model_.extra_lobes)
     for (const auto& t : lobe) add_lobe(t);
-  build_ndf();
+  // Half vectors are drawn from the lobes' retro-reflection, not from D alone: a fitted D can
+  // hold mass near the horizon that G cancels (grazing data alone fit it there), and half
+  // vectors drawn from it reflect below the horizon (measured: a third of the samples on the
+  // main job's Morpho fit at every θi; 2 % at normal incidence from the retro-reflection).
+  const std::vector<float> retro = retro_table();
+  const double retro_norm = d_cos_integral(std::vector<double>(retro.begin(), retro.end()), g);
+  ndf_.assign(retro.size(), 0.f);
+  if (retro_norm > 0)
+    for (size_t k = 0; k < retro.size(); ++k) ndf_[k] = float(retro[k] / retro_norm);
   // Cell edges in θ: the D axis's cells halved, closed to [0, π/2].
   theta_edges_.clear();
   if (g.theta_h.lo > 0) theta_edges_.push_back(0.0);
@@ -329,7 +333,7 @@ void FactoredBrdf::build_sampler() {
       double p0 = j * dphi, p1 = (j + 1) * dphi;
       float m = 0;
       for (double tt : {a, b, 0.5 * (a + b)})
-        for (double pp : {p0, p1, 0.5 * (p0 + p1)}) m = std::max(m, eval_d(dbar, g, float(tt), float(pp)));
+        for (double pp : {p0, p1, 0.5 * (p0 + p1)}) m = std::max(m, eval_d(retro, g, float(tt), float(pp)));
       w[size_t(i) * np_ + j] = double(m) * band * dphi;
       total += w[size_t(i) * np_ + j];
     }

@@ -21,8 +21,10 @@
 // no data (measured: a very rough GGX fitted without this rose to 8x its data's largest value
 // at θ = 89.8°, where D and F met at entries that no data pair had combined).
 // Sampling: a half vector h from a piecewise 2-D distribution over (θh, φh ∈ [0, 2π)) cells
-// proportional to the band-averaged Σ_k ρs_k·D_k (the max over each cell's corners and centre)
-// times the cell's ∫ cos θ sin θ; inside a cell sin²θ and φ are uniform, so the density of h is
+// proportional to the lobes' band-averaged retro-reflection Σ_k ρs_k·D_k·F_k(0)·G_k(θh, φh)²
+// (the max over each cell's corners and centre; D alone can hold mass near the horizon, which
+// G cancels and which reflects below it) times the cell's ∫ cos θ sin θ; inside a cell sin²θ
+// and φ are uniform, so the density of h is
 // ∝ cos θh there; wo = reflect(wi, h), pdf = p(h) / (4 |wi·h|). Mixed with cosine sampling with
 // weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
 // Σ_k 4·mean ρs_k·∫D_k cos·F_k(0)·G_k(0)², the normal-incidence albedos of the terms), so the
@@ -128,7 +130,9 @@ class FactoredBrdf final : public Brdf {
 
  private:
   void build_sampler();
-  void build_ndf();  ///< ndf()'s table
+  /// The lobes' retro-reflection Σ_k ρs_k·D_k·F_k(0)·G_k(θh, φh)², band-averaged, on the D
+  /// nodes: what the sampler draws half vectors from, and ndf() normalised.
+  std::vector<float> retro_table() const;
   float pdf_h(const Vec3& h) const;
   int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
@@ -144,7 +148,7 @@ class FactoredBrdf final : public Brdf {
   std::vector<float> row_scale_;      ///< per θ row: 1 / (∫ cos θ sin θ dθ · Δφ)
   std::vector<float> col_cos_, col_sin_;  ///< cos φ, sin φ at the np_ + 1 column edges
   float w_diffuse_ = 1.f;
-  std::vector<float> ndf_;  ///< ndf()'s table on the D nodes (build_ndf)
+  std::vector<float> ndf_;  ///< ndf()'s table on the D nodes: retro_table() normalised
   IntervalIndex band_index_;  ///< over model_.wavelengths (spectral models)
   IntervalIndex cell_index_;  ///< over (0, cdf_...): interval k is upper_bound(cdf_)'s cell k
   IntervalIndex row_index_;   ///< over sin2_edges_: the θ row of a sin²θ

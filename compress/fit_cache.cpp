@@ -14,8 +14,6 @@ namespace facet::compress {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 uint64_t hash_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, ": cannot open file");
@@ -27,6 +25,8 @@ uint64_t hash_file(const std::string& path) {
   }
   return h;
 }
+
+namespace {
 
 }  // namespace
 

@@ -28,6 +28,9 @@ struct CachedFit {
 
 /// Where the fit of `measured_path` under `options` is cached ("" without a cache folder).
 std::string fit_cache_path(const std::string& measured_path, const CompressOptions& options);
+/// FNV-1a 64 of a file's bytes, read in 1 MiB steps (the cache key's part of the input, and
+/// what `facet batch` records to see an edited input); errors name the file.
+uint64_t hash_file(const std::string& path);
 
 /// Fit `measured_path` (or reuse its cached fit). `loaded`, if given, is the file already
 /// loaded with the options' band range, so it is not read twice.

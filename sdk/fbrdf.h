@@ -385,8 +385,8 @@ class Material {
   }
 
   // --- importance sampling (independent of wavelength)
-  /// wo for wi and two uniform numbers in [0, 1): half vectors from the band-averaged Σ ρs·D,
-  /// mixed with cosine sampling (weight diffuse_weight()).
+  /// wo for wi and two uniform numbers in [0, 1): half vectors from the lobes' band-averaged
+  /// retro-reflection Σ ρs·D·F(0)·G², mixed with cosine sampling (weight diffuse_weight()).
   Sample sample(const Vec3& wi_in, float u1, float u2) const {
     using namespace detail;
     Vec3 wi = wi_in, wo;
@@ -580,17 +580,24 @@ class Material {
 
 // The sampler's tables (facet's FactoredBrdf::build_sampler): a piecewise-constant density of
 // half vectors over cells whose θ edges are the θh axis's cell edges and centres and whose φ
-// columns split [0, 2π) into max(32, 4·nφh); each cell weighs the largest band-averaged Σ ρs·D
-// at its corners and centre times ∫ cos θ sin θ dθ dφ over it.
+// columns split [0, 2π) into max(32, 4·nφh); each cell weighs the largest band-averaged
+// retro-reflection of the lobes, Σ ρs·D·F(0)·G(θh, φh)², at its corners and centre times
+// ∫ cos θ sin θ dθ dφ over it.
 inline void Material::build_sampler() {
   const size_t nb = lambda_.size();
   if (kind_ == Kind::Spectral) band_index_ = detail::Index(lambda_);
-  std::vector<float> dbar(nd_, 0.f);
+  std::vector<double> retro_sum(nd_, 0.0);
   double a_d = 0, a_s = 0;
   auto add_lobe = [&](const Lobe& k, size_t b) {
     const float* D = k.D.data() + b * nd_;
-    for (size_t e = 0; e < nd_; ++e) dbar[e] += k.rho_s[b] * D[e] / float(nb);
-    const float g0 = k.G[b * ng_], f0 = k.F[b * nf_];
+    const float* G = k.G.data() + b * ng_;
+    const float g0 = G[0], f0 = k.F[b * nf_];
+    // the lobe's retro-reflection ρs·D·F(0)·G(θh, φh)² at every D node, summed in double
+    for (int i = 0; i < th_.n; ++i)
+      for (int j = 0; j < ph_.n; ++j) {
+        const float gh = detail::lerp2(G, gp_.n, g_.lerp(float(th_.node(i))), gp_.lerp(float(ph_.node(j))));
+        retro_sum[size_t(i) * ph_.n + j] += double(k.rho_s[b]) * D[size_t(i) * ph_.n + j] * f0 * gh * gh / double(nb);
+      }
     a_s += 4.0 * k.rho_s[b] * d_cos_integral(D) * f0 * g0 * g0 / double(nb);
   };
   for (size_t b = 0; b < nb; ++b) {
@@ -599,6 +606,7 @@ inline void Material::build_sampler() {
   }
   for (size_t k = 1; k < lobes_.size(); ++k)
     for (size_t b = 0; b < nb; ++b) add_lobe(lobes_[k], b);
+  const std::vector<float> retro(retro_sum.begin(), retro_sum.end());
   // θ edges: every θh cell halved, closed to [0, π/2].
   std::vector<double> edges;
   if (th_.lo > 0) edges.push_back(0.0);
@@ -624,7 +632,7 @@ inline void Material::build_sampler() {
       const double p0 = j * dphi, p1 = (j + 1) * dphi;
       float m = 0;
       for (double tt : {a, b, 0.5 * (a + b)})
-        for (double pp : {p0, p1, 0.5 * (p0 + p1)}) m = std::max(m, eval_d(dbar, float(tt), float(pp)));
+        for (double pp : {p0, p1, 0.5 * (p0 + p1)}) m = std::max(m, eval_d(retro, float(tt), float(pp)));
       w[size_t(i) * np_ + j] = double(m) * band * dphi;
       total += w[size_t(i) * np_ + j];
     }

@@ -66,14 +66,7 @@ json input_record(const std::string& path) {
   if (ec) fail(path, ": cannot read the file's size (", ec.message(), ")");
   const auto mtime = fs::last_write_time(path, ec);
   if (ec) fail(path, ": cannot read the file's time (", ec.message(), ")");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, ": cannot open file");
-  std::vector<char> buf(1 << 20);
-  uint64_t h = 0xcbf29ce484222325ull;
-  while (in) {
-    in.read(buf.data(), std::streamsize(buf.size()));
-    h = compress::fnv1a64(buf.data(), size_t(in.gcount()), h);
-  }
+  const uint64_t h = compress::hash_file(path);
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   return {{"bytes", bytes}, {"mtime_ns", int64_t(mtime.time_since_epoch().count())}, {"fnv1a64", std::string(hex)}};
