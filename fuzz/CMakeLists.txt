@@ -15,7 +15,7 @@ target_compile_definitions(facet_renderer_parsers PUBLIC FACET_IMAGE_IO_STATIC)
 target_link_libraries(facet_renderer_parsers PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
   tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 
-foreach(t rgl merl fbrdf scene obj exr)
+foreach(t rgl merl fbrdf scene obj exr exr_header)
   add_executable(fuzz_${t} main_libfuzzer.cpp fuzz_util.cpp target_${t}.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE FACET_FUZZ_ENTRY=fuzz_${t})
   target_link_libraries(fuzz_${t} PRIVATE facet_renderer_parsers)

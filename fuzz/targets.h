@@ -18,12 +18,14 @@ int fuzz_fbrdf(const uint8_t* data, size_t size);  // .fbrdf (compress/fbrdf_fil
 int fuzz_scene(const uint8_t* data, size_t size);  // scene JSON (renderer/scene/)
 int fuzz_obj(const uint8_t* data, size_t size);    // Wavefront OBJ (renderer/geometry/)
 int fuzz_exr(const uint8_t* data, size_t size);    // EXR headers and pixels as compare/merge read them
+int fuzz_exr_header(const uint8_t* data, size_t size);  // the EXR header walk alone (image.cpp's guard)
 
 struct Target {
   const char* name;
   int (*run)(const uint8_t*, size_t);
 };
 inline constexpr Target kTargets[] = {{"rgl", fuzz_rgl},     {"merl", fuzz_merl}, {"fbrdf", fuzz_fbrdf},
-                                      {"scene", fuzz_scene}, {"obj", fuzz_obj},   {"exr", fuzz_exr}};
+                                      {"scene", fuzz_scene}, {"obj", fuzz_obj},   {"exr", fuzz_exr},
+                                      {"exr_header", fuzz_exr_header}};
 
 }  // namespace facet::fuzz

@@ -32,12 +32,15 @@ std::vector<std::string> inputs_of(const std::string& target) {
   return files;
 }
 
-void replay(const std::string& name) {
+/// `also`: another target whose seeds and saved inputs it replays too.
+void replay(const std::string& name, const std::string& also = "") {
   const facet::fuzz::Target* t = nullptr;
   for (const auto& k : facet::fuzz::kTargets)
     if (name == k.name) t = &k;
   REQUIRE(t);
   auto files = inputs_of(name);
+  if (!also.empty())
+    for (auto& f : inputs_of(also)) files.push_back(f);
   CHECK(!files.empty());
   for (const auto& f : files) {
     std::ifstream in(f, std::ios::binary);
@@ -55,3 +58,6 @@ TEST_CASE("fuzz replay: .fbrdf files", "[fuzz]") { replay("fbrdf"); }
 TEST_CASE("fuzz replay: scene files", "[fuzz]") { replay("scene"); }
 TEST_CASE("fuzz replay: OBJ files", "[fuzz]") { replay("obj"); }
 TEST_CASE("fuzz replay: EXR headers and pixels (compare, merge)", "[fuzz]") { replay("exr"); }
+TEST_CASE("fuzz replay: the EXR header walk alone, its corpus and the EXR target's inputs", "[fuzz]") {
+  replay("exr_header", "exr");
+}
