@@ -13,13 +13,14 @@
 //        bench_fit --synthetic [options]  a synthetic Morpho-like stand-in (see below)
 //        bench_fit --cases     the stiff and extreme cases of issue 3 as a table (small grid)
 //        bench_fit --model NAME [--param k=v ...] [options]  an analytic model, fitted at
-//                  --bands N wavelengths over 360-1000 nm (195 by default)
+//                  --bands N wavelengths over 360-1000 nm (195 by default; --lambda-min/max narrow it)
 // Options: --presets tiny,default,fine,paper  --threads N  --lambda-min X --lambda-max Y  --bands N
 //          (synthetic: N bands instead of 195)
 //          --grid TH,PH,TD,PD,G[,GPHI] --sqrt 0|1 --sweeps N --tol X --rank K --warm 0|1 --chains N
 //          --wi-exp Q (wI^Q) --wc-p P
 //          --lobes K --rounds R --round-sweeps S (every preset: K lobes, R back-fitting rounds of S sweeps)
 //          --f-phi 0|1 (every preset: F of θd, or of θd and φd)
+//          --narrowing 0|1 (every preset: D without or with the narrowing toward grazing, narrowing.h)
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
@@ -72,6 +73,7 @@ struct Args {
   int f_phi = -1;                                  // every preset: F of (θd, φd) (1) or θd (0)
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
+  int narrowing = -1;   ///< --narrowing 0|1: every preset without or with the lobes' narrowing
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
 };
 
@@ -190,6 +192,21 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
   }
 }
 
+// An analytic model's fit at the mirror direction (issue 20's glossy target: within a factor 2
+// of the data for θi from 60° to 85°): fit / data at 550 nm in the plane φ = 0.
+void print_mirror_ratios(const Brdf& ref, const Brdf& fit, const std::string& preset) {
+  std::printf("%-8s fit/data at the mirror, 550 nm, theta_i:", preset.c_str());
+  for (double deg : {0.0, 30.0, 60.0, 70.0, 75.0, 80.0, 85.0}) {
+    const double t = deg * kPiD / 180;
+    Vec3 wi{float(std::sin(t)), 0.f, float(std::cos(t))}, wo{-wi.x, 0.f, wi.z};
+    float l[1] = {550.f}, a[1], b[1];
+    ref.eval(wi, wo, l, a);
+    fit.eval(wi, wo, l, b);
+    std::printf("  %g: %.3g", deg, double(b[0]) / double(a[0]));
+  }
+  std::printf("\n");
+}
+
 // Run one preset; returns the report as JSON text (in the child).
 std::string run_one(const Args& a, const std::string& preset) {
   BrdfPtr brdf;
@@ -202,7 +219,8 @@ std::string run_one(const Args& a, const std::string& preset) {
   if (!a.model.empty()) {
     brdf = make_model(a.model, ModelParams::parse(a.params, "--param"));
     o.input_name = "model " + a.model;
-    for (int i = 0; i < a.bands; ++i) o.wavelengths.push_back(360.f + 640.f * i / float(std::max(1, a.bands - 1)));
+    const float lo = a.lmin > 0 ? a.lmin : 360.f, hi = a.lmax < 1e29f ? a.lmax : 1000.f;
+    for (int i = 0; i < a.bands; ++i) o.wavelengths.push_back(lo + (hi - lo) * i / float(std::max(1, a.bands - 1)));
     o.input_bytes = uint64_t(111e6 * a.bands / 195.0);
   } else if (a.synthetic) {
     brdf = synthetic(a.bands);
@@ -239,6 +257,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     grid.f_phi.n = a.f_phi == 1 ? grid.phi_d.n : 1;
     o.grid = &grid;
   }
+  o.narrowing = a.narrowing;
   if (a.lobes > 0 || a.rounds >= 0 || a.round_sweeps > 0 || a.chains > 0) {
     if (a.chains > 0) fo.chains = a.chains;
     if (a.lobes > 0) fo.lobes = a.lobes;
@@ -248,6 +267,7 @@ std::string run_one(const Args& a, const std::string& preset) {
   }
   compress::FitResult r = compress::fit_brdf(*brdf, o);
   if (a.diag) print_diag(*brdf, r);
+  if (!a.model.empty()) print_mirror_ratios(*brdf, *r.brdf, preset);
   std::fflush(stdout);
   auto j = r.report.to_json(false);
   return j.dump();
@@ -482,6 +502,7 @@ int main(int argc, char** argv) {
     else if (s == "--wc-p") a.wc_p = std::stod(next());
     else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();
+    else if (s == "--narrowing") a.narrowing = std::stoi(next());
     else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());
     else if (s == "--scene") a.scene = next();

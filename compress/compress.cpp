@@ -18,6 +18,7 @@
 #include "compress/fit_cache.h"
 #include "compress/metrics.h"
 #include "compress/resample.h"
+#include "compress/narrowing.h"
 #include "compress/symmetry.h"
 
 namespace facet::compress {
@@ -59,6 +60,7 @@ Preset preset_for(const FitOptions& opt) {
   if (opt.g_max_rank >= 0) preset.g_max_rank = opt.g_max_rank;
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
   if (opt.lobes > 0) preset.fitter.lobes = opt.lobes;
+  if (opt.narrowing >= 0) preset.narrowing = opt.narrowing == 1;
   preset.fitter.progress = opt.progress;
   return preset;
 }
@@ -100,6 +102,17 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
     if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;
   } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
+}
+
+// The lobes' narrowing toward grazing (narrowing.h), measured from the input where the preset
+// asks for it and the grid has none yet.
+void choose_narrowing(const Brdf& brdf, const FitOptions& opt, Preset& preset) {
+  if (!preset.narrowing || !preset.grid.narrowing.empty()) return;
+  bool native;
+  std::vector<float> lambdas = bands_to_fit(brdf, opt, native);
+  NarrowingEstimate est =
+      estimate_narrowing(brdf, native ? std::span<const float>() : std::span<const float>(lambdas), preset.grid);
+  preset.grid.narrowing = est.w;
 }
 
 // The input on the preset's grid; refuses an input with nothing valid to fit.
@@ -328,6 +341,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
   tbb::task_arena arena(threads);
   arena.execute([&] {
     choose_azimuth_axes(brdf, opt, preset, rep);
+    choose_narrowing(brdf, opt, preset);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
     auto tf = Clock::now();
@@ -415,6 +429,15 @@ std::string describe_fbrdf(const std::string& path) {
     std::string r;
     for (const auto& [d, g] : c.lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
     s += str("lobes       ", m.lobes(), " (D/G basis ranks per lobe: ", r, ")\n");
+  }
+  if (!m.grid.narrowing.empty()) {
+    // W at a few θd (the table's own nodes are in the grid line's range).
+    std::string w;
+    for (double deg : {0.0, 30.0, 60.0, 75.0, 85.0}) {
+      const Lerp l = m.grid.theta_d.lerp(float(deg * kPiD / 180));
+      w += str(w.empty() ? "" : ", ", deg, " deg ", (1 - l.t) * m.grid.narrowing[l.i0] + l.t * m.grid.narrowing[l.i1]);
+    }
+    s += str("narrowing   D at tan(theta_h) / W(theta_d), W: ", w, "\n");
   }
   s += str("source      ", m.source, "\n");
   if (!c.summary.empty()) {

@@ -94,9 +94,15 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
   if (h.x == 0 && h.y == 0 && h.z == 0) h = {0, 0, 1};
   Vec3 dh = wi - h;
   float theta_d = 2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh)));
-  l.th = g.theta_h.lerp(theta_poly(h));
-  l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
   l.td = g.theta_d.lerp(theta_d);
+  if (g.narrowing.empty()) {
+    l.th = g.theta_h.lerp(theta_poly(h));
+  } else {
+    // D's coordinate θh' (grid.h): tan θh' = tan θh / W(θd).
+    const float w = (1 - l.td.t) * g.narrowing[l.td.i0] + l.td.t * g.narrowing[l.td.i1];
+    l.th = g.theta_h.lerp(atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w));
+  }
+  l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
   if (g.f_phi.n > 1) {
     // φd: wi in the half vector's frame, R_y(−θh)·R_z(−φh)·wi (brdf/angles.h), from h's own
     // components (cos φh = hx / sin θh, ...); at θh = 0 the frame is the surface's.
@@ -224,7 +230,10 @@ std::optional<float> FactoredBrdf::ndf(const Vec3& h) const {
   // The lobes' distribution mixed with the diffuse term's, a constant 1/π (∫ cos θh / π = 1),
   // by the sampler's weights: an acquisition placed by the lobes alone would hold no node (and
   // read 0) where the lobes' D is 0 but ρd is not.
-  const float d = eval_d(ndf_, model_.grid, std::acos(std::min(1.f, h.z)), std::atan2(h.y, h.x));
+  // With narrowing, D's coordinate at retro-reflection (θd = 0): tan θh' = tan θh / W(0).
+  const float w0 = model_.grid.narrowing.empty() ? 1.f : model_.grid.narrowing[0];
+  const float th = w0 == 1.f ? std::acos(std::min(1.f, h.z)) : std::atan2(std::sqrt(h.x * h.x + h.y * h.y), h.z * w0);
+  const float d = eval_d(ndf_, model_.grid, th, std::atan2(h.y, h.x));
   return (1.f - w_diffuse_) * d + w_diffuse_ * kInvPi;
 }
 
@@ -421,6 +430,8 @@ BrdfSample FactoredBrdf::sample(const Vec3& wi_in, Vec2 u) const {
     sincos_quarter(delta, sd, cd);
     float cp = col_cos_[j] * cd - col_sin_[j] * sd, sp = col_sin_[j] * cd + col_cos_[j] * sd;
     Vec3 h{st * cp, st * sp, ct};
+    const float ws = sampling_narrowing(wi);
+    if (ws != 1.f) h = normalize(Vec3{h.x, h.y, h.z / ws});  // h' → h: tan θh = W tan θh'
     if (!(dot(wi, h) > 0)) return {};
     wo = normalize(reflect(wi, h));
   }
@@ -438,9 +449,29 @@ float FactoredBrdf::pdf(const Vec3& wi_in, const Vec3& wo_in) const {
   if (w_diffuse_ < 1.f) {
     Vec3 h = normalize(wi + wo);
     float c = dot(wi, h);
-    if (c > 0) p += (1 - w_diffuse_) * pdf_h(h) / (4 * c);
+    if (c > 0) {
+      const float ws = sampling_narrowing(wi);
+      float ph;
+      if (ws == 1.f) {
+        ph = pdf_h(h);
+      } else {
+        // The table's density at h' (tan θh' = tan θh / W) times dω'/dω = cos³θh' / (W² cos³θh).
+        const Vec3 hp = normalize(Vec3{h.x, h.y, h.z * ws});
+        const float r = hp.z / (ws * h.z);
+        ph = pdf_h(hp) * r * r * r * ws;
+      }
+      p += (1 - w_diffuse_) * ph / (4 * c);
+    }
   }
   return p;
+}
+
+float FactoredBrdf::sampling_narrowing(const Vec3& wi) const {
+  const std::vector<float>& w = model_.grid.narrowing;
+  if (w.empty()) return 1.f;
+  // The mirror configuration's: θd = θi where h is the normal.
+  const Lerp l = model_.grid.theta_d.lerp(std::acos(std::clamp(wi.z, 0.f, 1.f)));
+  return (1 - l.t) * w[l.i0] + l.t * w[l.i1];
 }
 
 }  // namespace facet::compress

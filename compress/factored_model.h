@@ -7,7 +7,10 @@
 // approximation of the (θh, θd) table; the specular peak of glossy dielectrics grows toward
 // grazing *and narrows* there, which F can follow but one D cannot. K non-negative lobes are a
 // rank-K non-negative factorisation (Lawrence et al. 2004; REFERENCES.md §5): a narrow lobe
-// whose F rises at grazing beside a wider one whose F does not (the fit: fitter.h).
+// whose F rises at grazing beside a wider one whose F does not (the fit: fitter.h). Where the
+// data's peak narrows toward grazing, the grid carries a narrowing table W(θd) (narrowing.h,
+// measured from the data before the fit) and every lobe's D is read at θh' with
+// tan θh' = tan θh / W(θd): a GGX lobe whose roughness falls with θd is then one table.
 // Tables and interpolation (our decisions): D lives on the (θh, φh) nodes of the fit grid and
 // is bilinearly interpolated, periodic in φh with the grid's period (π for data symmetric
 // under a half turn, 2π for data without that symmetry; any 2π/k is accepted); F on the θd
@@ -25,7 +28,9 @@
 // (the max over each cell's corners and centre; D alone can hold mass near the horizon, which
 // G cancels and which reflects below it) times the cell's ∫ cos θ sin θ; inside a cell sin²θ
 // and φ are uniform, so the density of h is
-// ∝ cos θh there; wo = reflect(wi, h), pdf = p(h) / (4 |wi·h|). Mixed with cosine sampling with
+// ∝ cos θh there; wo = reflect(wi, h), pdf = p(h) / (4 |wi·h|). With a narrowing table the
+// cells are over θh' and a drawn h' is narrowed by W_s = W(θd = θi) (the mirror configuration's):
+// tan θh = W_s tan θh', the density times dω'/dω = cos³θh' / (W_s² cos³θh). Mixed with cosine sampling with
 // weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
 // Σ_k 4·mean ρs_k·∫D_k cos·F_k(0)·G_k(0)², the normal-incidence albedos of the terms), so the
 // whole hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
@@ -134,6 +139,8 @@ class FactoredBrdf final : public Brdf {
   /// nodes: what the sampler draws half vectors from, and ndf() normalised.
   std::vector<float> retro_table() const;
   float pdf_h(const Vec3& h) const;
+  /// The narrowing W the sampler scales half vectors by for this wi (1 without narrowing).
+  float sampling_narrowing(const Vec3& wi) const;
   int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
   float eval_band(size_t b, const Lookup& l) const;  ///< ρd + Σ lobes, clamped

@@ -128,6 +128,11 @@ Axis get_axis(Reader& r, const char* name) {
 
 namespace {
 
+// The version a model needs: 5 with a narrowing table, else 4 (read by every reader since lobes).
+uint32_t version_for(const FactoredModel& m) { return m.grid.narrowing.empty() ? 4 : 5; }
+// Bytes of the narrowing table (version 5: its entry count and entries).
+uint64_t narrowing_bytes(const FactoredModel& m) { return version_for(m) >= 5 ? 4 + 4 * m.grid.narrowing.size() : 0; }
+
 // Bytes of one lobe's section in a version 4 file (after its two rank fields); nf: F entries.
 uint64_t lobe_bytes(uint64_t nb, uint64_t nd, uint64_t ng, uint64_t ntd, Precision p, uint64_t rank, uint64_t g_rank) {
   uint64_t n = 4 * nb + nb * vec_bytes(ntd, p);  // ρs, F
@@ -166,7 +171,7 @@ uint64_t fbrdf_size(const FactoredModel& m, Precision p, const std::vector<LobeB
                     const std::string& summary) {
   std::vector<LobeBases> bases = bases_for(m, given, "fbrdf_size");
   const uint64_t nb = m.bands.size();
-  uint64_t n = kHeaderV4 + 4 + m.source.size() + 4 + summary.size() + 12 * nb;  // wavelengths, ρd, clamp
+  uint64_t n = kHeaderV4 + narrowing_bytes(m) + 4 + m.source.size() + 4 + summary.size() + 12 * nb;  // wavelengths, ρd, clamp
   for (const auto& lb : bases)
     n += 8 + lobe_bytes(nb, m.grid.d_size(), m.grid.g_size(), m.grid.f_size(), p, uint64_t(lb.d.rank),
                         uint64_t(lb.g.rank));
@@ -192,7 +197,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   std::vector<LobeBases> bases = bases_for(m, given, path);
   Writer w;
   w.buf.append(kFbrdfMagic, 8);
-  w.put(kFbrdfVersion);
+  w.put(version_for(m));
   w.put(uint32_t(m.bands.size()));
   w.put(uint8_t(m.kind == BandKind::Rgb ? 1 : 0));
   w.put(uint8_t(m.two_sided ? 1 : 0));
@@ -202,6 +207,10 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   for (const Axis* a :
        {&m.grid.theta_h, &m.grid.phi_h, &m.grid.theta_d, &m.grid.phi_d, &m.grid.g, &m.grid.g_phi, &m.grid.f_phi})
     put_axis(w, *a);
+  if (version_for(m) >= 5) {
+    w.put(uint32_t(m.grid.narrowing.size()));
+    for (float x : m.grid.narrowing) w.put(x);
+  }
   w.bytes(m.source);
   w.bytes(summary);
   for (float l : m.wavelengths) w.put(l);
@@ -369,6 +378,13 @@ FbrdfContents read_fbrdf(const std::string& path) {
   m.grid.g = get_axis(r, "G");
   if (version >= 3) m.grid.g_phi = get_axis(r, "G azimuth");
   if (version >= 4) m.grid.f_phi = get_axis(r, "F azimuth");
+  if (version >= 5) {
+    const uint32_t nw = r.get<uint32_t>("narrowing entries");
+    if (nw != uint32_t(m.grid.theta_d.n))
+      fail(path, ": the narrowing table has ", nw, " entries, expected one per theta_d node (", m.grid.theta_d.n, ")");
+    m.grid.narrowing.resize(nw);
+    for (auto& x : m.grid.narrowing) x = r.finite("narrowing factor");
+  }
   validate_grid(m.grid, path);
   m.source = r.text("source description");
   c.summary = r.text("fit summary");

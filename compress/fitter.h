@@ -4,7 +4,8 @@
 //
 // What the paper leaves open, and what we do:
 //  - Blocks, in this order per sweep: D, F, G, ρs, ρd. Every sample sits on one (θh, φh) node
-//    and one θd node (grid.h), so each D entry and each F entry is the exact 1-D weighted least
+//    and one θd node (grid.h; with a narrowing table the node sits at tan θh = W(θd)·tan θh',
+//    θh' the D node, so this still holds), so each D entry and each F entry is the exact 1-D weighted least
 //    squares minimiser over the samples that depend on it, and the entries of a block do not
 //    interact: the block update is the exact block minimiser. ρs and ρd are exact scalar
 //    minimisers. E cannot increase in these updates.

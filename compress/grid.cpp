@@ -45,7 +45,10 @@ std::string GridSpec::describe() const {
   return str("theta_h ", theta_h.describe(), ", phi_h ", phi_h.describe(), ", theta_d ",
              theta_d.describe(), ", phi_d ", phi_d.describe(), ", G ", g.describe(),
              g_phi.n > 1 ? str(" x phi ", g_phi.describe()) : std::string(),
-             f_phi.n > 1 ? str(", F of theta_d x phi_d (", f_phi.n, ")") : std::string());
+             f_phi.n > 1 ? str(", F of theta_d x phi_d (", f_phi.n, ")") : std::string(),
+             narrowing.empty() ? std::string()
+                               : str(", narrowing ", *std::min_element(narrowing.begin(), narrowing.end()), "..",
+                                     *std::max_element(narrowing.begin(), narrowing.end())));
 }
 
 void validate_grid(const GridSpec& g, const std::string& what) {
@@ -87,6 +90,14 @@ void validate_grid(const GridSpec& g, const std::string& what) {
     fail(what, ": F's azimuth axis must be periodic over [0, pi) with the phi_d axis's nodes (",
          g.phi_d.describe(), ", uniform cell centres over [0, pi]) and F at most 65535 entries, got ", g.f_phi.describe());
   check(g.g_phi, "G phi", true);
+  if (!g.narrowing.empty()) {
+    if (g.narrowing.size() != size_t(g.theta_d.n))
+      fail(what, ": the narrowing table has ", g.narrowing.size(), " entries, expected one per theta_d node (",
+           g.theta_d.n, ")");
+    for (float w : g.narrowing)
+      if (!(w >= kMinNarrowing && w <= kMaxNarrowing))
+        fail(what, ": a narrowing factor is ", w, " (expected ", kMinNarrowing, " to ", kMaxNarrowing, ")");
+  }
   if (!g.g_phi.periodic || g.g_phi.lo != 0.f ||
       (std::abs(g.g_phi.hi - kPi) > 1e-5f && std::abs(g.g_phi.hi - 2 * kPi) > 1e-5f) || g.g_phi.n > 128)
     fail(what, ": G's azimuth axis must be periodic over [0, pi) or [0, 2 pi) with 1..128 nodes, got ",

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace facet::compress {
 
@@ -96,10 +97,17 @@ inline Lerp Axis::lerp(float x) const {
 /// the default — for a G of elevation only). The G table is [θ node][φ node]. F lives on the
 /// θd nodes, and with f_phi (more than one node: exactly the φd axis's nodes, periodic over
 /// [0, π), the period reciprocity gives φd) on (θd, φd): F table [θd node][φd node].
+/// The range of a narrowing factor W (grid.narrowing).
+constexpr float kMinNarrowing = 0.02f, kMaxNarrowing = 1.f;
+
 struct GridSpec {
   Axis theta_h, phi_h, theta_d, phi_d, g;
   Axis g_phi{1, 0.f, 3.14159265358979f, Spacing::Uniform, Nodes::CellCentres, true};
   Axis f_phi{1, 0.f, 3.14159265358979f, Spacing::Uniform, Nodes::CellCentres, true};
+  /// The lobes' narrowing toward grazing (narrowing.h): W per θd node, D looked up at θh' with
+  /// tan θh' = tan θh / W(θd) (W linear between θd nodes, clamped at the ends); empty: none
+  /// (W ≡ 1, the paper's D(θh, φh)).
+  std::vector<float> narrowing;
   size_t g_size() const { return size_t(g.n) * size_t(g_phi.n); }
   size_t f_size() const { return size_t(theta_d.n) * size_t(f_phi.n); }
   size_t size() const {
@@ -108,6 +116,12 @@ struct GridSpec {
   size_t d_size() const { return size_t(theta_h.n) * size_t(phi_h.n); }
   std::string describe() const;
 };
+
+/// θh of a D node's coordinate θh' at a θd position of W (the inverse of the lookup's warp):
+/// tan θh = W · tan θh'.
+inline double unwarp_theta_h(double theta_h_prime, double w) {
+  return std::atan2(w * std::sin(theta_h_prime), std::cos(theta_h_prime));
+}
 
 /// Validate a grid (sizes 1..4096, ranges inside [0, π], φh periodic with a period π/k that
 /// divides the circle); throws naming `what`.

@@ -27,7 +27,7 @@ std::string preset_fingerprint(const Preset& p) {
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
              f.weights.log_error ? " log-error" : "", "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, ") rounds ",
-             f.lobe_rounds, " x ", f.lobe_round_sweeps, "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
+             f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
 }
 
 std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "fine"}; }
@@ -42,6 +42,11 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
                      int lobes, int isotropic_lobes) {
   p.fitter.lobes = lobes;
   p.isotropic_lobes = isotropic_lobes;
+  // The lobes' narrowing toward grazing, measured from the data (narrowing.h): on the glossy
+  // stand-in the default fit's mirror peak at 75/80/85° reads 1.2/1.1/1.35 of the data with it
+  // against 0.37/0.19/0.06 without (log-RMSE 0.21 against 0.55); on data whose peak keeps its
+  // width (the Morpho file) no table is kept and the fit is unchanged.
+  p.narrowing = true;
   // The log-error weight (weights.h) instead of the paper's wI·wC: on the Morpho file's image
   // the one-lobe default fit reads 6.3 % with it against 7.5 % without (noise removed, same
   // size), and several lobes need it (fitter.h).

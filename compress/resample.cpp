@@ -33,7 +33,8 @@ int node_dirs(const GridSpec& g, size_t flat, Vec3& wi, Vec3& wo, HalfDiff& a) {
   r /= g.theta_d.n;
   size_t jh = r % g.phi_h.n;
   size_t ih = r / g.phi_h.n;
-  a.theta_h = float(g.theta_h.node(int(ih)));
+  a.theta_h = float(g.narrowing.empty() ? g.theta_h.node(int(ih))
+                                        : unwarp_theta_h(g.theta_h.node(int(ih)), g.narrowing[id]));
   a.phi_h = float(g.phi_h.node(int(jh)));
   a.theta_d = float(g.theta_d.node(int(id)));
   a.phi_d = float(g.phi_d.node(int(kd)));
@@ -127,6 +128,12 @@ SampleSet make_sample_set(const GridSpec& grid) {
       double wv = 4.0 * std::sin(double(a.theta_h)) * std::sin(double(a.theta_d)) *
                   std::cos(double(a.theta_d)) * width_ratio(grid.theta_h, int(ih)) *
                   width_ratio(grid.theta_d, int(id));
+      if (!grid.narrowing.empty()) {
+        // The cell of θh' around the node spans dθh/dθh' times as much θh (tan θh = W tan θh').
+        const double w = grid.narrowing[id], t = grid.theta_h.node(int(ih));
+        const double c = std::cos(t), sn = std::sin(t);
+        wv *= w / (c * c + w * w * sn * sn);
+      }
       s.wvi[j] = float(wv * wi.z * wo.z);
       s.grazing80[j] = (wi.z < cos80 || wo.z < cos80) ? 1 : 0;
       s.wi[j] = wi;

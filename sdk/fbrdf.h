@@ -1,7 +1,8 @@
 // fbrdf.h — a standalone reader and evaluator of facet's compressed BRDF files (.fbrdf), for
 // renderers that do not link facet. One header, C++17 standard library only.
 //
-// Reads every format version facet writes: 1, 2, 3 (one lobe) and 4 (one to 16 lobes), f32 or
+// Reads every format version facet writes: 1, 2, 3 (one lobe), 4 (one to 16 lobes) and 5 (lobes
+// with a narrowing table: D looked up at tan θh' = tan θh / W(θd)), f32 or
 // f16 storage, with or without spectral bases for D and G (sdk/FORMAT.md is the byte layout).
 // It checks what facet's reader checks (compress/fbrdf_file.cpp): magic, version, every count
 // against its limits, the size the header implies against the file's size before allocating,
@@ -409,7 +410,9 @@ class Material {
       float sd, cd;
       sincos_quarter(u2 * (2 * kPi / float(np_)), sd, cd);
       const float cp = col_cos_[j] * cd - col_sin_[j] * sd, sp = col_sin_[j] * cd + col_cos_[j] * sd;
-      const Vec3 h{st * cp, st * sp, ct};
+      Vec3 h{st * cp, st * sp, ct};
+      const float ws = sampling_narrowing(wi);
+      if (ws != 1.f) h = normalize(Vec3{h.x, h.y, h.z / ws});  // h' → h: tan θh = W tan θh'
       if (!(dot(wi, h) > 0)) return {};
       wo = normalize(reflect(wi, h));
     }
@@ -428,10 +431,23 @@ class Material {
     if (w_diffuse_ < 1.f) {
       const Vec3 h = normalize(add(wi, wo));
       const float c = dot(wi, h);
-      if (c > 0) p += (1 - w_diffuse_) * pdf_h(h) / (4 * c);
+      if (c > 0) {
+        const float ws = sampling_narrowing(wi);
+        float ph;
+        if (ws == 1.f) {
+          ph = pdf_h(h);
+        } else {  // the table's density at h' times dω'/dω = cos³θh' / (W² cos³θh)
+          const Vec3 hp = normalize(Vec3{h.x, h.y, h.z * ws});
+          const float r = hp.z / (ws * h.z);
+          ph = pdf_h(hp) * r * r * r * ws;
+        }
+        p += (1 - w_diffuse_) * ph / (4 * c);
+      }
     }
     return p;
   }
+  /// The narrowing factor W(θd) at each θd node (empty: none; version 5 files).
+  const std::vector<float>& narrowing() const { return narrowing_; }
 
  private:
   using Axis = detail::Axis;
@@ -448,6 +464,7 @@ class Material {
   Axis th_, ph_, td_, pd_, g_, gp_{1, 0.f, 3.14159265358979f, false, false, true}, fp_{gp_};
   size_t nd_ = 0, nf_ = 0, ng_ = 0;  // entries of D, F, G per band
   std::vector<float> lambda_, rho_d_, clamp_;
+  std::vector<float> narrowing_;  // W per θd node (version 5), empty: none
   std::vector<Lobe> lobes_;
   Kind kind_ = Kind::Spectral;
   bool two_sided_ = false, half_ = false;
@@ -481,9 +498,14 @@ class Material {
     Vec3 h = normalize(add(wi, wo));
     if (h.x == 0 && h.y == 0 && h.z == 0) h = {0, 0, 1};
     const Vec3 dh = sub(wi, h);
-    l.th = th_.lerp(theta_of(h));
-    l.ph = ph_.lerp(atan2_poly(h.y, h.x));
     l.td = td_.lerp(2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh))));
+    if (narrowing_.empty()) {
+      l.th = th_.lerp(theta_of(h));
+    } else {  // D's coordinate: tan θh' = tan θh / W(θd)
+      const float w = (1 - l.td.t) * narrowing_[l.td.i0] + l.td.t * narrowing_[l.td.i1];
+      l.th = th_.lerp(atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w));
+    }
+    l.ph = ph_.lerp(atan2_poly(h.y, h.x));
     if (fp_.n > 1) {  // φd: wi's azimuth in the half vector's frame
       const float st = std::sqrt(h.x * h.x + h.y * h.y);
       const float cp = st > 1e-7f ? h.x / st : 1.f, sp = st > 1e-7f ? h.y / st : 0.f;
@@ -562,6 +584,12 @@ class Material {
     if (j > 0 && side(j) < 0) --j;
     else if (j + 1 < np_ && side(j + 1) >= 0) ++j;
     return j;
+  }
+  // The W the sampler scales half vectors by: W(θd = θi), the mirror configuration's.
+  float sampling_narrowing(const Vec3& wi) const {
+    if (narrowing_.empty()) return 1.f;
+    const Lerp l = td_.lerp(std::acos(std::clamp(wi.z, 0.f, 1.f)));
+    return (1 - l.t) * narrowing_[l.i0] + l.t * narrowing_[l.i1];
   }
   float pdf_h(const Vec3& h) const {
     if (!(h.z > 0) || w_diffuse_ >= 1.f) return 0.f;
@@ -799,7 +827,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   if (std::memcmp(r.data.data(), "FBRDF\0\0\0", 8) != 0) r.fail("bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   version_ = r.get<uint32_t>("version");
-  if (version_ < 1 || version_ > 4) r.fail("version ", version_, " (this reader knows versions 1 to 4)");
+  if (version_ < 1 || version_ > 5) r.fail("version ", version_, " (this reader knows versions 1 to 5)");
   const uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > 100000) r.fail("band count ", nb, " (expected 1..100000)");
   const uint8_t kind = r.get<uint8_t>("band kind"), two = r.get<uint8_t>("two-sided flag");
@@ -829,6 +857,15 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   g_ = read_axis(r, "G");
   if (version_ >= 3) gp_ = read_axis(r, "G azimuth");
   if (version_ >= 4) fp_ = read_axis(r, "F azimuth");
+  if (version_ >= 5) {
+    const uint32_t nw = r.get<uint32_t>("narrowing entries");
+    if (nw != uint32_t(td_.n)) r.fail("the narrowing table has ", nw, " entries, expected one per theta_d node (", td_.n, ")");
+    narrowing_.resize(nw);
+    for (auto& x : narrowing_) {
+      x = r.finite("narrowing factor");
+      if (!(x >= 0.02f && x <= 1.f)) r.fail("a narrowing factor is ", x, " (expected 0.02 to 1)");
+    }
+  }
   check_grid(r);
   auto text = [&](const char* field) {
     const uint32_t n = r.get<uint32_t>(field);

@@ -1,9 +1,9 @@
 // The fitter on the glossy stand-in (brdf/analytic/glossy.h: a dielectric coat whose peak grows
 // ~2·10⁴× and narrows ~4× from normal incidence to 85°, the property of measured paints and
 // plastics that one lobe cannot hold), at every preset, near the mirror direction and at
-// grazing. What is asserted is what the lobes buy over one lobe, the issue's factor-2 target at
-// the mirror where it is reached (θi up to 70°), and the bounds; beyond 75° the fit is still
-// short of it (README, issue 20's note), and the test holds it to at least the one-lobe fit there.
+// grazing. What is asserted is what the lobes and their narrowing (narrowing.h) buy over one
+// lobe, the issue's factor-2 target at the mirror from normal incidence to 85° (80° at `tiny`,
+// which at 85° is held to beating the one-lobe fit), and the bounds.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -60,18 +60,22 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
     // Grazing: finite, and the model's largest value within the global bound (checked above)
     // at every grazing pair.
     for (double deg : {80.0, 85.0, 89.0, 89.9}) CHECK(std::isfinite(mirror_ratio(*r.brdf, *glossy, deg)));
-    if (preset.isotropic_lobes < 3) continue;
-    // Three lobes or more: within a factor 2 of the data at the mirror up to 70° (measured:
-    // 1.11, 1.11, 0.93, 0.70 at 0, 30, 60, 70°), and from 75° to 85°, where they are not yet
-    // (0.50, 0.27, 0.09), closer than the one-lobe paper fit (0.004, 0.001, 0.002).
-    for (double deg : {0.0, 30.0, 60.0, 70.0}) {
+    // The narrowing is measured (the peak's half width falls ~3x from 0 to 85°).
+    REQUIRE(!r.model.grid.narrowing.empty());
+    CHECK(r.model.grid.narrowing.back() < 0.5f);
+    // Within a factor 2 of the data at the mirror (measured at tiny / default / fine, 0..85°:
+    // 1.06 1.04 1.07 1.19 1.32 1.31 4.61 / 1.01 0.86 1.04 1.14 1.2 1.1 1.35 / 1.3 1.1 0.98
+    // 1.02 1.11 1.16 1.13; without the narrowing default read 0.37, 0.19, 0.06 at 75, 80, 85°).
+    for (double deg : {0.0, 30.0, 60.0, 70.0, 75.0, 80.0, 85.0}) {
       INFO("mirror at " << deg << " deg: " << mirror_ratio(*r.brdf, *glossy, deg));
-      CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) < std::log(2.0));
+      if (deg < 85 || preset.isotropic_lobes >= 3)
+        CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) < std::log(2.0));
+      else
+        CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) <
+              std::abs(std::log(mirror_ratio(*one.brdf, *glossy, deg))));
     }
-    for (double deg : {75.0, 80.0, 85.0})
-      CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) <
-            std::abs(std::log(mirror_ratio(*one.brdf, *glossy, deg))));
-    // The cosine-weighted log error: at most half the one-lobe paper fit's (measured 0.46 vs 1.26).
-    CHECK(r.report.errors.overall.log_rmse < 0.5 * one.report.errors.overall.log_rmse);
+    // The cosine-weighted log error: at most a third of the one-lobe paper fit's (measured
+    // 0.27 / 0.21 / 0.16 against 1.26).
+    CHECK(r.report.errors.overall.log_rmse < 0.34 * one.report.errors.overall.log_rmse);
   }
 }

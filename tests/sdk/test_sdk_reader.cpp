@@ -1,7 +1,8 @@
-// The standalone reader sdk/fbrdf.h (format versions 1-4, sdk/FORMAT.md) against facet's own
+// The standalone reader sdk/fbrdf.h (format versions 1-5, sdk/FORMAT.md) against facet's own
 // reader and model (compress/fbrdf_file.h, facet::compress::FactoredBrdf): on files of every
 // preset (paper, tiny, default, fine), spectral and RGB, one and several lobes, f16 and f32,
-// with and without spectral bases, two-sided, and versions 1, 2 and 3 (the v3 fixtures and
+// with and without spectral bases, two-sided, with a narrowing table (version 5; and the
+// glossy stand-in's fit, which measures one), and versions 1, 2 and 3 (the v3 fixtures and
 // files cut down from version 4 by the older layouts' rules), the header's eval (all bands and
 // at 4 wavelengths), pdf and sample (same wi and u) equal facet's, on random pairs and at
 // grazing (θ up to 89.9°); and bad input (truncation, a flipped byte, NaN) is refused naming
@@ -33,6 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "brdf/model_registry.h"
+#include "brdf/params.h"
 #include "compress/compress.h"
 #include "compress/fbrdf_file.h"
 #include "compress/presets.h"
@@ -275,6 +278,22 @@ TEST_CASE("fbrdf.h: a fit at the default preset evaluates and samples as facet's
   check_equal(fit_to_file(ggx(0.15f, 0.35f), "default", dir + "/default.fbrdf"));
 }
 
+TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing, version 5) evaluates and samples as facet's") {
+  const std::string dir = test::scratch_dir("sdk_glossy");
+  BrdfPtr glossy = make_model("glossy", ModelParams::parse({}, "test"));
+  FitOptions o;
+  o.preset = "default";
+  o.progress = false;
+  o.validation_pairs = 0;
+  o.wavelengths = {450.f, 550.f, 650.f};
+  FitResult r = fit_brdf(*glossy, o);
+  REQUIRE(!r.model.grid.narrowing.empty());
+  const std::string f = dir + "/glossy.fbrdf";
+  save_fit(r, f);
+  CHECK(fbrdf::Material(f).version() == 5u);
+  check_equal(f);
+}
+
 TEST_CASE("fbrdf.h: fits at the fine preset (3 lobes, 4 on isotropic data) evaluate and sample as facet's") {
   const std::string dir = test::scratch_dir("sdk_fine");
   FitResult r;
@@ -350,6 +369,7 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     bool f_phi, full, two_sided;
     Precision p;
     int d_rank, g_rank;
+    bool narrowing = false;  // a narrowing table W(θd) (version 5)
   };
   const Case cases[] = {
       {"three_f32", 3, 5, false, 4, true, false, false, Precision::F32, 0, 0},
@@ -358,12 +378,19 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
       {"rgb_three_f16_bases", 3, 3, true, 4, true, false, true, Precision::F16, 2, 2},
       {"rgb_one_f32", 1, 3, true, 1, false, false, false, Precision::F32, 0, 0},
       {"one_g_basis_f32", 1, 6, false, 8, false, false, false, Precision::F32, 0, 2},
+      {"narrowing_two_f16_bases", 2, 4, false, 4, false, false, true, Precision::F16, 2, 1, true},
+      {"narrowing_rgb_three_f32", 3, 3, true, 1, true, true, false, Precision::F32, 0, 0, true},
   };
   for (const Case& c : cases) {
     INFO(c.name);
     FactoredModel m = synthetic(c.lobes, c.bands, c.rgb, c.ng_phi, c.f_phi, c.full, c.two_sided);
+    if (c.narrowing)  // narrower toward grazing, down to 0.1 (the last θd node)
+      for (int j = 0; j < m.grid.theta_d.n; ++j)
+        m.grid.narrowing.push_back(float(1.0 - 0.9 * std::pow(m.grid.theta_d.node(j) / (kPiD / 2), 2)));
     const std::string f = dir + "/" + c.name + ".fbrdf";
     write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16), "{\"case\":\"synthetic\"}");
+    CHECK(fbrdf::Material(f).version() == (c.narrowing ? 5u : 4u));
+    CHECK(fbrdf::Material(f).narrowing().size() == (c.narrowing ? size_t(m.grid.theta_d.n) : 0));
     check_equal(f, 2000);
   }
 }
