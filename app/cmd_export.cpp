@@ -25,11 +25,11 @@ void add_export_command(CLI::App& app) {
                                       "as the RGL database) or small")
       ->check(CLI::IsMember({"database", "small"}));
   cmd->callback([] {
-    is_merl_output(out);  // an unknown extension is refused before the input is read
+    const MeasuredOutput target(out);  // an unknown extension is refused before the input is read
     BrdfPtr material = compress::load_material_file(in);
-    MeasuredWriteOptions o = export_options(*material, in, out, preset);
+    MeasuredWriteOptions o = export_options(*material, in, target, preset);
     o.progress = progress_enabled();
-    MeasuredWriteResult r = write_measured(*material, out, o);
+    MeasuredWriteResult r = write_measured(*material, target, o);
     std::printf("wrote %s: %s, %.2f MB in %.1f s\n", out.c_str(), r.layout.c_str(), r.bytes / 1e6, r.seconds);
   });
 }

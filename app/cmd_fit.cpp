@@ -82,9 +82,7 @@ void add_fit_command(CLI::App& app) {
       if (ec || !std::filesystem::is_directory(a.report))
         fail(a.report, ": cannot create the report folder (", ec ? ec.message() : "not a folder", ")");
     }
-    auto out_dir = std::filesystem::path(a.output).parent_path();
-    if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
-      fail(a.output, ": the output folder ", out_dir.string(), " does not exist");
+    compress::check_fit_output(a.output);
     compress::FitResult r;
     if (a.target > 0)
       r = compress::fit_to_target(*brdf, o, a.target, [](const std::string& line) { std::cerr << "facet fit: " << line << "\n"; });

@@ -8,7 +8,6 @@
 #include "app/commands.h"
 #include "brdf/measured_writer.h"
 #include "brdf/model_registry.h"
-#include "brdf/util/error.h"
 #include "brdf/util/progress.h"
 
 namespace facet::app {
@@ -41,8 +40,6 @@ void add_measure_command(CLI::App& app) {
   for (const auto& m : list_models()) names += "\n  " + m.name + ": " + m.summary;
   cmd->footer("Models:" + names);
   cmd->callback([] {
-    is_merl_output(out);  // an unknown extension is refused before any work
-    BrdfPtr brdf = make_model(model, ModelParams::parse(params, "--param"));
     MeasuredWriteOptions o;
     o.preset = preset;
     o.rgb = rgb;
@@ -50,13 +47,7 @@ void add_measure_command(CLI::App& app) {
     o.reduction = reduction;
     o.merl_max_theta = merl_max_theta;
     o.progress = progress_enabled();
-    std::string param_text;
-    for (const auto& p : params) param_text += " " + p;
-    o.description = str("facet measure --model ", model, param_text, " --preset ", preset,
-                        rgb ? " --rgb" : "", isotropic ? " --isotropic" : "",
-                        !isotropic && reduction != 1 ? str(" --reduction ", reduction) : "",
-                        " (", brdf->describe(), ")");
-    MeasuredWriteResult r = write_measured(*brdf, out, o);
+    MeasuredWriteResult r = measure_model("facet measure", model, params, "--param", out, o);
     std::printf("wrote %s: %s, %.1f MB in %.1f s\n", out.c_str(), r.layout.c_str(), r.bytes / 1e6, r.seconds);
   });
 }

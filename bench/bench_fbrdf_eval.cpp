@@ -8,29 +8,19 @@
 //   bench_fbrdf_eval A.fbrdf [B.fbrdf ...] [--pairs N] [--rounds R]
 #include <chrono>
 #include <cstdio>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "brdf/sampling.h"
+#include "bench/eval_bench.h"
 #include "compress/compress.h"
 
 using namespace facet;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char** argv) {
-  std::vector<std::string> files;
-  int pairs = 1 << 20, rounds = 5;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--pairs" && i + 1 < argc) pairs = std::stoi(argv[++i]);
-    else if (a == "--rounds" && i + 1 < argc) rounds = std::stoi(argv[++i]);
-    else files.push_back(a);
-  }
-  if (files.empty()) {
-    std::fprintf(stderr, "usage: bench_fbrdf_eval A.fbrdf [B.fbrdf ...] [--pairs N] [--rounds R]\n");
-    return 2;
-  }
+  const bench::EvalBenchArgs args = bench::parse_eval_bench_args(argc, argv, "bench_fbrdf_eval");
+  const std::vector<std::string>& files = args.files;
+  const int pairs = args.pairs, rounds = args.rounds;
   std::vector<std::shared_ptr<const Brdf>> models;
   std::vector<compress::FbrdfContents> info;
   try {
@@ -42,15 +32,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_fbrdf_eval: %s\n", e.what());
     return 1;
   }
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> U(0.f, 0.99999994f), L(400.f, 700.f);
-  std::vector<Vec3> wi(static_cast<size_t>(pairs)), wo(static_cast<size_t>(pairs));
-  std::vector<float> lambda(static_cast<size_t>(pairs) * 4);
-  for (int p = 0; p < pairs; ++p) {
-    wi[size_t(p)] = sample_cosine_hemisphere({U(rng), U(rng)});
-    wo[size_t(p)] = sample_cosine_hemisphere({U(rng), U(rng)});
-    for (int k = 0; k < 4; ++k) lambda[size_t(p) * 4 + k] = L(rng);
-  }
+  const bench::EvalPairs input = bench::random_eval_pairs(size_t(pairs));
+  const std::vector<Vec3>&wi = input.wi, &wo = input.wo;
+  const std::vector<float>& lambda = input.lambda;
   std::vector<double> best(files.size(), 1e30);
   double sink = 0;
   for (int r = 0; r < rounds; ++r)

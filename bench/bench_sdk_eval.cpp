@@ -8,11 +8,10 @@
 //   bench_sdk_eval A.fbrdf [B.fbrdf ...] [--pairs N] [--rounds R]
 #include <chrono>
 #include <cstdio>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "brdf/sampling.h"
+#include "bench/eval_bench.h"
 #include "compress/compress.h"
 #include "sdk/fbrdf.h"
 
@@ -20,33 +19,19 @@ using namespace facet;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char** argv) {
-  std::vector<std::string> files;
-  int pairs = 1 << 20, rounds = 5;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--pairs" && i + 1 < argc) pairs = std::stoi(argv[++i]);
-    else if (a == "--rounds" && i + 1 < argc) rounds = std::stoi(argv[++i]);
-    else files.push_back(a);
-  }
-  if (files.empty()) {
-    std::fprintf(stderr, "usage: bench_sdk_eval A.fbrdf [B.fbrdf ...] [--pairs N] [--rounds R]\n");
-    return 2;
-  }
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> U(0.f, 0.99999994f), L(400.f, 700.f);
+  const bench::EvalBenchArgs args = bench::parse_eval_bench_args(argc, argv, "bench_sdk_eval");
+  const int pairs = args.pairs, rounds = args.rounds;
   const size_t n = size_t(pairs);
-  std::vector<Vec3> wi(n), wo(n);
+  const bench::EvalPairs input = bench::random_eval_pairs(n);
+  const std::vector<Vec3>&wi = input.wi, &wo = input.wo;
+  const std::vector<float>& lambda = input.lambda;
   std::vector<fbrdf::Vec3> swi(n), swo(n);
-  std::vector<float> lambda(n * 4);
-  for (size_t p = 0; p < size_t(pairs); ++p) {
-    wi[p] = sample_cosine_hemisphere({U(rng), U(rng)});
-    wo[p] = sample_cosine_hemisphere({U(rng), U(rng)});
+  for (size_t p = 0; p < n; ++p) {
     swi[p] = {wi[p].x, wi[p].y, wi[p].z};
     swo[p] = {wo[p].x, wo[p].y, wo[p].z};
-    for (int k = 0; k < 4; ++k) lambda[p * 4 + k] = L(rng);
   }
   std::printf("bench_sdk_eval: %d pairs, 4 wavelengths each, one thread, best of %d rounds\n", pairs, rounds);
-  for (const auto& f : files) {
+  for (const auto& f : args.files) {
     std::shared_ptr<const Brdf> facet_model;
     std::unique_ptr<fbrdf::Material> header;
     try {

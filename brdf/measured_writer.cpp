@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "brdf/merl/merl_brdf.h"
+#include "brdf/model_registry.h"
+#include "brdf/params.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/util/error.h"
 
@@ -17,9 +19,10 @@ bool is_merl_output(const std::string& path) {
   fail(path, ": unknown output format '", ext, "' (expected .bsdf, an RGL file, or .binary, a MERL file)");
 }
 
-MeasuredWriteResult write_measured(const Brdf& model, const std::string& path, const MeasuredWriteOptions& o) {
+MeasuredWriteResult write_measured(const Brdf& model, const MeasuredOutput& out, const MeasuredWriteOptions& o) {
+  const std::string& path = out.path;
   MeasuredWriteResult r;
-  r.merl = is_merl_output(path);
+  r.merl = out.merl;
   const auto t0 = std::chrono::steady_clock::now();
   if (r.merl) {
     write_merl_from_model(model, path, o.merl_max_theta, o.merl_channels == MerlChannels::Colour);
@@ -41,7 +44,7 @@ MeasuredWriteResult write_measured(const Brdf& model, const std::string& path, c
   return r;
 }
 
-MeasuredWriteOptions export_options(const Brdf& material, const std::string& source, const std::string& out,
+MeasuredWriteOptions export_options(const Brdf& material, const std::string& source, const MeasuredOutput& out,
                                     const std::string& preset) {
   MeasuredWriteOptions o;
   o.preset = preset;
@@ -53,13 +56,29 @@ MeasuredWriteOptions export_options(const Brdf& material, const std::string& sou
     if (bands.empty()) fail(source, ": the material has no bands of its own to export");
     o.wavelengths.assign(bands.begin(), bands.end());
   }
-  if (is_merl_output(out) && !o.isotropic)
-    fail(source, ": an anisotropic material cannot be written as MERL (", out,
+  if (out.merl && !o.isotropic)
+    fail(source, ": an anisotropic material cannot be written as MERL (", out.path,
          "): a MERL file holds isotropic data only (θh, θd, φd, no azimuth of the half vector); "
          "export it as an RGL .bsdf instead");
   o.description = str("facet export of ", std::filesystem::path(source).filename().string(), " (",
                       material.describe(), ")");
   return o;
+}
+
+MeasuredWriteResult measure_model(const std::string& caller, const std::string& model,
+                                  const std::vector<std::string>& params, const std::string& params_option,
+                                  const MeasuredOutput& out, MeasuredWriteOptions o) {
+  if (!(o.merl_max_theta >= 1.f && o.merl_max_theta <= 90.f))
+    fail(out.path, ": a MERL no-data angle (merl max theta) of ", o.merl_max_theta, " degrees; expected 1 to 90");
+  BrdfPtr brdf = make_model(model, ModelParams::parse(params, params_option));
+  std::string param_text;
+  for (const auto& p : params) param_text += " --param " + p;
+  o.description = str(caller, " --model ", model, param_text, " --preset ", o.preset, o.rgb ? " --rgb" : "",
+                      o.isotropic ? " --isotropic" : "",
+                      !o.isotropic && o.reduction != 1 ? str(" --reduction ", o.reduction) : "",
+                      o.merl_max_theta < 90.f ? str(" --merl-max-theta ", o.merl_max_theta) : "", " (",
+                      brdf->describe(), ")");
+  return write_measured(*brdf, out, o);
 }
 
 }  // namespace facet

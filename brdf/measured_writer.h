@@ -2,8 +2,9 @@
 // .bsdf (Dupuy & Jakob 2018, the layout of REFERENCES.md §1, readable by pbrt-v4's `measured`
 // material and Mitsuba 3's `measured` plugin; brdf/rgl/acquisition.h) or a MERL .binary
 // (Matusik et al. 2003, isotropic RGB; brdf/merl/merl_brdf.h). One entry for `facet measure`
-// (an analytic model, the acquisition's own settings) and `facet export` (a material file
-// written in its own terms: spectral at its own bands or RGB, isotropic where it is).
+// (an analytic model, the acquisition's own settings; measure_model, shared with Python's
+// facet.measure) and `facet export` (a material file written in its own terms: spectral at its
+// own bands or RGB, isotropic where it is).
 #pragma once
 
 #include <cstdint>
@@ -43,12 +44,29 @@ struct MeasuredWriteResult {
 
 /// The format from the output's extension (.bsdf or .binary); anything else throws naming it.
 bool is_merl_output(const std::string& path);
-/// Measure `model` and write it atomically to `path` (.bsdf or .binary).
-MeasuredWriteResult write_measured(const Brdf& model, const std::string& path, const MeasuredWriteOptions& options);
+
+/// An output path with its format, told by its extension once (is_merl_output: an unknown one
+/// throws naming the path), before any work; then handed to export_options and write_measured.
+struct MeasuredOutput {
+  std::string path;
+  bool merl;
+  MeasuredOutput(std::string p) : path(std::move(p)), merl(is_merl_output(path)) {}  // NOLINT: implicit
+  MeasuredOutput(const char* p) : MeasuredOutput(std::string(p)) {}                   // NOLINT: implicit
+};
+
+/// Measure `model` and write it atomically to `out` (.bsdf or .binary).
+MeasuredWriteResult write_measured(const Brdf& model, const MeasuredOutput& out, const MeasuredWriteOptions& options);
 /// The options that write a material file in its own terms: spectral at its bands (RGB for RGB
 /// data), isotropic where the material is (Brdf::isotropic), reduction 1, MERL channels as
 /// colours. Writing an anisotropic material as MERL throws, naming `source` and why.
-MeasuredWriteOptions export_options(const Brdf& material, const std::string& source, const std::string& out,
+MeasuredWriteOptions export_options(const Brdf& material, const std::string& source, const MeasuredOutput& out,
                                     const std::string& preset);
+/// `facet measure` and Python's facet.measure: the analytic model `model` made from `params`
+/// ("key=value"; an error names `params_option`), measured with `options` (its description
+/// set here: `caller` and the settings that give the file, then the model's own description)
+/// and written to `out`. An unknown output format is refused before the model is made.
+MeasuredWriteResult measure_model(const std::string& caller, const std::string& model,
+                                  const std::vector<std::string>& params, const std::string& params_option,
+                                  const MeasuredOutput& out, MeasuredWriteOptions options);
 
 }  // namespace facet

@@ -355,11 +355,13 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     check_and_measure(brdf, opt, vs, std::move(data_max), res);
     rep.metrics_seconds = since(tm);
   });
-  rep.output_bytes = fbrdf_size(res.model, res.precision, res.bases, rep.stored_summary());
-  rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
   rep.total_seconds = since(t0);
   rep.cpu_seconds = process_cpu_seconds() - cpu0;
   rep.peak_rss_mb = peak_rss_mb();
+  // Last, once every figure is in: the size of the file save_fit writes, its stored summary
+  // (with its times) included.
+  rep.output_bytes = fbrdf_size(res.model, res.precision, res.bases, rep.stored_summary());
+  rep.ratio = rep.output_bytes ? double(rep.input_bytes) / double(rep.output_bytes) : 0.0;
   return res;
 }
 
@@ -384,6 +386,12 @@ FitResult fit_to_target(const Brdf& brdf, FitOptions o, double target,
   }
   fail("--target-error ", target, ": no preset reaches it (nrmse_cos on the validation pairs: ", tried,
        "); nothing written");
+}
+
+void check_fit_output(const std::string& out) {
+  const auto dir = std::filesystem::path(out).parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir))
+    fail(out, ": the output folder ", dir.string(), " does not exist");
 }
 
 BrdfPtr compressed_from_file(const std::string& path, const CompressOptions& o) {

@@ -85,6 +85,10 @@ void save_fit(const FitResult& fit, const std::string& path);
 FitResult fit_to_target(const Brdf& brdf, FitOptions options, double target,
                         const std::function<void(const std::string&)>& log = {});
 
+/// Before minutes of fitting (`facet fit`, Python's facet.fit): the folder of the .fbrdf to
+/// write exists; throws naming `out` and the folder otherwise.
+void check_fit_output(const std::string& out);
+
 /// Bands of `all` inside [lo, hi] plus the nearest one outside on each side.
 std::vector<float> select_bands(std::span<const float> all, float lo, float hi);
 

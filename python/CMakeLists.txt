@@ -19,6 +19,9 @@ configure_file(facet/__init__.py ${PROJECT_BINARY_DIR}/python/facet/__init__.py 
 if(FACET_BUILD_TESTS)
   file(GLOB _py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(_t ${_py_tests})
+    if(NOT EXISTS "${_t}")  # a piece of a file name with a semicolon, which CMake's lists split
+      message(FATAL_ERROR "python/tests: a test file's name holds a semicolon (${_t} is part of it); rename it")
+    endif()
     get_filename_component(_name ${_t} NAME_WE)
     add_test(NAME "python: ${_name}" COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_t})
     set_tests_properties("python: ${_name}" PROPERTIES TIMEOUT 600 ENVIRONMENT

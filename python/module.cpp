@@ -180,11 +180,7 @@ std::string fit(const std::string& path, const std::string& preset, const std::o
   o.validation_pairs = validation_pairs;
   o.input_name = path;
   o.input_file = path;
-  if (out) {
-    auto dir = std::filesystem::path(*out).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-      fail(*out, ": the output folder ", dir.string(), " does not exist");
-  }
+  if (out) compress::check_fit_output(*out);
   py::gil_scoped_release release;
   const bool was = progress_enabled();
   set_progress_enabled(progress);
@@ -218,38 +214,35 @@ py::dict written(const MeasuredWriteResult& r, const std::string& out) {
 
 py::dict measure(const std::string& model, const std::map<std::string, std::string>& params,
                  const std::string& preset, const std::string& out, bool rgb, bool isotropic, int reduction,
-                 bool progress) {
-  is_merl_output(out);
+                 float merl_max_theta, bool progress) {
+  const MeasuredOutput target(out);
   std::vector<std::string> kv;
   for (const auto& [k, v] : params) kv.push_back(k + "=" + v);
-  BrdfPtr brdf = make_model(model, ModelParams::parse(kv, "params"));
   MeasuredWriteOptions o;
   o.preset = preset;
   o.rgb = rgb;
   o.isotropic = isotropic;
   o.reduction = reduction;
+  o.merl_max_theta = merl_max_theta;
   o.progress = progress;
-  std::string text;
-  for (const auto& p : kv) text += " --param " + p;
-  o.description = str("facet.measure ", model, text, " --preset ", preset, " (", brdf->describe(), ")");
   MeasuredWriteResult r;
   {
     py::gil_scoped_release release;
-    r = write_measured(*brdf, out, o);
+    r = measure_model("facet.measure", model, kv, "params", target, o);
   }
   return written(r, out);
 }
 
 py::dict export_file(const std::string& path, const std::string& out, const std::string& preset, bool progress) {
   if (!std::filesystem::exists(path)) fail(path, ": no such file");
-  is_merl_output(out);
+  const MeasuredOutput target(out);
   MeasuredWriteResult r;
   {
     py::gil_scoped_release release;
     BrdfPtr m = compress::load_material_file(path);
-    MeasuredWriteOptions o = export_options(*m, path, out, preset);
+    MeasuredWriteOptions o = export_options(*m, path, target, preset);
     o.progress = progress;
-    r = write_measured(*m, out, o);
+    r = write_measured(*m, target, o);
   }
   return written(r, out);
 }
@@ -288,7 +281,7 @@ PYBIND11_MODULE(_facet, m) {
         py::arg("progress"), py::arg("threads"), py::arg("lambda_min"), py::arg("lambda_max"),
         py::arg("validation_pairs"));
   m.def("measure", &measure, py::arg("model"), py::arg("params"), py::arg("preset"), py::arg("out"),
-        py::arg("rgb"), py::arg("isotropic"), py::arg("reduction"), py::arg("progress"));
+        py::arg("rgb"), py::arg("isotropic"), py::arg("reduction"), py::arg("merl_max_theta"), py::arg("progress"));
   m.def("export", &export_file, py::arg("path"), py::arg("out"), py::arg("preset"), py::arg("progress"));
   m.def("preset_names", [] { return compress::preset_names(); });
   m.def("model_names", [] {

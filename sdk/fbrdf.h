@@ -22,6 +22,31 @@
 //   float f = m.eval(wi, wo, 550.f);                    // one wavelength (nm); or eval(wi, wo, λ[], out[], n)
 //   fbrdf::Sample s = m.sample(wi, 0.7f, 0.3f);         // s.wo, s.pdf (pdf 0: no sample) == m.pdf(wi, s.wo)
 // (sdk/example.cpp is a whole program.)
+//
+// Contents, in file order (search for the names):
+//   Vec3, Sample, Kind                  the public value types
+//   namespace detail                    what the reader and evaluator share:
+//     add, sub, dot, normalize, reflect   vector helpers
+//     sincos_quarter, atan2_poly,         facet's float trigonometry (brdf/util/fast_trig.h)
+//       asin01_poly, theta_of
+//     half_to_float, fnv1a64              f16 storage, the checksum
+//     rgb_basis                           facet's RGB -> spectrum basis (RGB files at a wavelength)
+//     Index, Lerp, Axis, lerp1, lerp2     the grid's axes and their interpolation
+//     Bytes, vec_bytes                    the file's bytes, read with bounds checks
+//   class Material                      the public interface:
+//     constructors                        from a path or from bytes in memory
+//     "what the file holds"               bands, wavelengths, lobes, kind, two-sided, ...
+//     "evaluation"                        eval_bands, eval (several wavelengths or one)
+//     "importance sampling"               sample, pdf
+//     private: upper, lookup, lobe_term,  the evaluation's steps (facet's FactoredBrdf)
+//       band_lerp, eval_d, d_cos_integral,
+//       phi_cell, pdf_h
+//   Material::build_sampler             the sampler's tables
+//   Material::read_axis, check_grid     the grid as read, and its rules
+//   Material::basis, g_shape,           spectral bases, G's shape, a lobe's tables
+//     read_lobe_tables
+//   Material::read                      the file: header, sizes checked before allocating,
+//                                       tables, the model's rules
 #pragma once
 
 #include <algorithm>

@@ -36,6 +36,9 @@ foreach(layer brdf compress renderer analysis app fuzz sdk)
       PROPERTIES TIMEOUT 600)
     add_test(NAME "${layer}: slow tests" COMMAND facet_tests_${layer} "[slow]")
     set_tests_properties("${layer}: slow tests" PROPERTIES LABELS slow TIMEOUT 3000)
+    # A test case name with a semicolon would be split by catch_discover_tests and never run.
+    add_test(NAME "${layer}: test case names hold no semicolon"
+      COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:facet_tests_${layer}> -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_test_names.cmake)
   endif()
 endforeach()
 

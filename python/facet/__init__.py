@@ -135,7 +135,7 @@ def fit(path, preset="default", out=None, target_error=None, progress=False, thr
 
 
 def measure(model, params=None, preset="small", out=None, rgb=False, isotropic=False, reduction=1,
-            progress=False):
+            merl_max_theta=90.0, progress=False):
     """Virtual acquisition of an analytic model into a measured file, as ``facet measure``.
 
     Args:
@@ -144,6 +144,8 @@ def measure(model, params=None, preset="small", out=None, rgb=False, isotropic=F
         preset: the acquisition grid, ``"database"`` (as the RGL database, ~111 MB spectral) or
             ``"small"``.
         out: the file to write: ``.bsdf`` (RGL) or ``.binary`` (MERL, isotropic RGB).
+        merl_max_theta: MERL output: cells with theta_i or theta_o beyond this (degrees, 1 to
+            90) are written as no-data, as ``facet measure --merl-max-theta``.
 
     Returns:
         dict with path, format, layout, bytes, seconds.
@@ -152,7 +154,7 @@ def measure(model, params=None, preset="small", out=None, rgb=False, isotropic=F
         raise ValueError("out: give the file to write (.bsdf or .binary)")
     p = {str(k): str(v) for k, v in (params or {}).items()}
     return _facet.measure(str(model), p, preset, str(out), bool(rgb), bool(isotropic), int(reduction),
-                          bool(progress))
+                          float(merl_max_theta), bool(progress))
 
 
 def export(path, out, preset="database", progress=False):
