@@ -1,6 +1,7 @@
 """facet.fit, facet.measure, facet.export from Python: the fit equals `facet fit` on the same
 input (the same model: the same floats at every pair; the same sizes and errors in the report),
---target-error's ladder, the measured and exported files readable and what they say they are,
+--target-error's ladder, the measured and exported files readable and what they say they are
+(a MERL file measured with merl_max_theta the CLI's own, byte for byte),
 and the example script of python/examples/ runs."""
 
 import os
@@ -60,6 +61,19 @@ def test_measure_and_export(materials, tmp_path):
         facet.measure("lambertian", {}, "small", tmp_path / "l.txt")
     with pytest.raises(facet.Error, match="unknown model|lambertianx"):
         facet.measure("lambertianx", {}, "small", tmp_path / "l.bsdf")
+
+
+def test_measure_merl_max_theta_as_cli(tmp_path):
+    # the same file as `facet measure --merl-max-theta` (one measure_model behind both)
+    py, cli = tmp_path / "py.binary", tmp_path / "cli.binary"
+    facet.measure("plastic", {"alpha": 0.2}, "small", py, merl_max_theta=60)
+    run_cli("measure", "--model", "plastic", "--param", "alpha=0.2", "--merl-max-theta", "60", "-o", cli)
+    assert py.read_bytes() == cli.read_bytes()
+    full = tmp_path / "full.binary"
+    facet.measure("plastic", {"alpha": 0.2}, "small", full)
+    assert full.read_bytes() != py.read_bytes()  # the angle was applied: more no-data cells
+    with pytest.raises(facet.Error, match="expected 1 to 90"):
+        facet.measure("plastic", {}, "small", tmp_path / "bad.binary", merl_max_theta=100)
 
 
 def test_example_script(materials, tmp_path):
