@@ -116,7 +116,7 @@ void add_batch_command(CLI::App& app) {
     cmd->add_option("scene", a->scene, "scene file (JSON, scenes/README.md)")->required()->check(CLI::ExistingFile);
     cmd->add_option("--parts", a->parts, "number of parts (array tasks)")->required()->check(CLI::Range(1, 100000));
     cmd->add_option("--spp", a->spp, "samples per pixel of the whole render (default: the scene's)")->check(CLI::Range(1, 1 << 24));
-    cmd->add_option("-o,--output", a->out, "the plan folder (parts/, logs/, merged.exr + merged.png)")->required();
+    cmd->add_option("-o,--output", a->out, "the plan folder (parts/, logs/, merged/merged.exr + merged.png)")->required();
     add_sched_options(cmd, a->emit, a->sched);
     cmd->callback([a] {
       Emit e = parse_emit(a->emit);
@@ -178,7 +178,7 @@ void add_batch_command(CLI::App& app) {
     });
   }
   {
-    auto* cmd = batch->add_subcommand("summary", "the fits' table (summary.csv, summary.md) and plot (summary.png)");
+    auto* cmd = batch->add_subcommand("summary", "the fits' table (summary/summary.csv, summary.md) and plot (summary.png)");
     auto dir = std::make_shared<std::string>();
     cmd->add_option("plan", *dir, "the plan folder")->required();
     cmd->callback([dir] {

@@ -63,7 +63,7 @@ slurm/submit.sh > /dev/null
 wait_jobs slurm
 t_slurm=$(sub "$(now)" "$t0")
 tail -n 1 slurm/logs/summary.log | sed 's/^/   /'
-tail -n 1 slurm/summary.md | sed 's/^/   /'
+tail -n 1 slurm/summary/summary.md | sed 's/^/   /'
 echo "   wall ${t_slurm} s (first sbatch to the summary's end)"
 
 echo "== 3. GNU parallel: facet batch fit mats -o local --preset $preset --emit list --jobs $(( $(nproc) / cpus )); local/run-local.sh"
@@ -82,7 +82,7 @@ t_render=$(sub "$(now)" "$t0")
 cat render/logs/merge.log | sed 's/^/   /'
 echo "   wall ${t_render} s"
 "$facet" -q render "$root/scenes/default.json" --spp 64 -o single-render > /dev/null 2>&1
-"$facet" -q compare render/merged.exr single-render.exr -o merge-vs-single.png --json merge-vs-single.json > /dev/null
+"$facet" -q compare render/merged/merged.exr single-render.exr -o merge-vs-single.png --json merge-vs-single.json > /dev/null
 echo "   merged vs single render, relative luminance difference per pixel (merge-vs-single.json, \"object\"):"
 sed -n '/"object"/,/}/p' merge-vs-single.json | grep -E '"(max|mean|p99)"' | sed 's/^ */     /'
 

@@ -63,8 +63,12 @@ struct BatchPlan {
   std::string result_path(size_t i) const;       ///< results/<i>.json
   std::string failure_path(size_t i) const;      ///< results/<i>.failed
   std::string part_stem(size_t i) const;         ///< parts/part-<i> (render)
-  std::string merged_stem() const { return dir + "/merged"; }
-  std::string summary_stem() const { return dir + "/summary"; }  ///< .csv .md .png
+  /// The final step's outputs, each set in a folder of its own, replaced all at once
+  /// (StagedFolder): merged/merged.exr + .png; summary/summary.csv, .md, .png (+ the plot's data).
+  std::string merged_dir() const { return dir + "/merged"; }
+  std::string merged_stem() const { return merged_dir() + "/merged"; }
+  std::string summary_dir() const { return dir + "/summary"; }
+  std::string summary_stem() const { return summary_dir() + "/summary"; }  ///< .csv .md .png
   std::string task_command(size_t i) const;      ///< the jobs.txt line of task i (log redirected)
 };
 

@@ -473,10 +473,14 @@ SummaryFiles write_fit_summary(const BatchPlan& p) {
   m += str("\n", out.done, " of ", st.size(), " fits done; the fits took ", num(fit_s, 4), " s (sum of the fits' own times), the tasks ",
            num(task_s, 4), " s in all.\n");
   m += error_distribution_markdown(points);
-  write_text_file_atomic(out.csv, c);
-  write_text_file_atomic(out.md, m);
-  if (!points.empty()) write_summary_plot(points, out.png, str("facet batch fit: ", out.done, " of ", st.size(),
-                                                                " materials, preset ", p.preset));
+  // All or nothing: the table, its text and the plot replace the previous ones at once.
+  StagedFolder staged(p.summary_dir(), StagedFolder::Others::Drop, p.dir);
+  const std::string stem = (fs::path(staged.path()) / "summary").string();
+  write_text_file_atomic(stem + ".csv", c);
+  write_text_file_atomic(stem + ".md", m);
+  if (!points.empty()) write_summary_plot(points, stem + ".png", str("facet batch fit: ", out.done, " of ", st.size(),
+                                                                      " materials, preset ", p.preset));
+  staged.commit();
   if (out.done < st.size())
     fail(st.size() - out.done, " of ", st.size(), " fits of ", p.dir, " are not done (the summary lists the ", out.done,
          " that are):", not_done, "\n  re-run them: ", p.dir, "/submit.sh --missing (SLURM) or ", p.dir,
@@ -506,7 +510,9 @@ std::string merge_batch_render(const BatchPlan& p) {
   if (render::format_sample_ranges(m.ranges) != render::format_sample_ranges(whole))  // adjacent ranges joined
     fail(p.dir, ": the parts hold samples ", render::format_sample_ranges(m.ranges), ", the plan ",
          render::format_sample_ranges(whole), "; nothing merged");
-  render::write_merged_render(m, p.merged_stem());
+  StagedFolder staged(p.merged_dir(), StagedFolder::Others::Drop, p.dir);  // the EXR and PNG at once
+  render::write_merged_render(m, (fs::path(staged.path()) / "merged").string());
+  staged.commit();
   return str("merged ", files.size(), " parts: ", m.mean.width, "×", m.mean.height, ", ", m.spp, " spp (samples ",
              m.meta.at("facet:sample_ranges"), "), ", m.nan_samples, " NaN/Inf samples dropped -> ", p.merged_stem(),
              ".exr and .png");

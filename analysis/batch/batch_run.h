@@ -3,7 +3,8 @@
 // expects: a re-run skips what is done (the fit cache; a part already rendered); a task that
 // fails leaves results/<i>.failed with its error, a killed one leaves no result record, and
 // both are named with their logs; nothing half-written is ever taken for a result (every
-// file is written atomically, the result record last); a merge refuses missing parts.
+// file is written atomically, the result record last); a merge refuses missing parts; the
+// summary's and the merge's sets of outputs replace the previous ones all at once.
 #pragma once
 
 #include <string>
@@ -48,16 +49,19 @@ struct SummaryFiles {
   std::string csv, md, png;
   size_t done = 0, total = 0;
 };
-/// The fits' summary: DIR/summary.csv and summary.md (one row per material: the fit's size,
+/// The fits' summary: DIR/summary/summary.csv and summary.md (one row per material: the fit's size,
 /// ratio, BRDF-space errors, time, whether it was reused; a failed or missing task's row says
 /// so and names its log; then the error's and the ratio's distribution and the worst fits) and
 /// summary.png (gnuplot, 1400×600 at any count: compressed size against nrmse_cos, one point
 /// per material, the worst few named; and the error's distribution over the materials).
+/// The folder's files replace the previous summary's at once (StagedFolder: a summary killed
+/// at any point leaves the previous complete set or the new one, never a mix).
 /// Throws facet::Error naming every task that is not done, after writing the files for the
 /// done ones (the scheduler marks the summary job failed; `submit.sh --missing` re-runs them).
 SummaryFiles write_fit_summary(const BatchPlan& plan);
 
-/// The render's parts merged into DIR/merged.exr + .png (renderer/merge/render_merge.h) after
+/// The render's parts merged into DIR/merged/merged.exr + .png (renderer/merge/render_merge.h;
+/// the two replace the previous merge's at once) after
 /// checking that every planned part is done and holds exactly its planned sample range;
 /// throws facet::Error naming each missing part and its log (nothing written) otherwise.
 /// Returns the merge's one-line description.

@@ -14,7 +14,8 @@
 //  8. plots (gnuplot) and report.md / report.json.
 // All or nothing: every output is written into a staging folder beside the output folder
 // (.NAME.tmpPID-N), which then takes the output folder's place in one rename (RENAME_EXCHANGE),
-// so a run killed at any point leaves the previous complete set of outputs or the new one.
+// so a run killed at any point leaves the previous complete set of outputs or the new one
+// (brdf/util/atomic_file.h: StagedFolder; a killed run's stage is removed by the next run).
 #include "analysis/run/scene_run.h"
 
 #include <algorithm>
@@ -22,12 +23,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
-#include <fcntl.h>
-
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
@@ -64,71 +59,13 @@ json render_json(const RenderResult& r) {
           {"threads", r.threads}};
 }
 
-/// The staging folder of a run: created beside the output folder, removed unless committed.
-class StagedFolder {
- public:
-  explicit StagedFolder(const std::string& final_dir) : final_(folder_path(final_dir)), stage_(temp_sibling(final_)) {
-    std::error_code ec;
-    fs::create_directories(stage_, ec);
-    if (ec) fail("-o: cannot create the staging folder ", stage_, " beside ", final_, ": ", ec.message());
-  }
-  ~StagedFolder() {
-    std::error_code ec;
-    if (!stage_.empty()) fs::remove_all(stage_, ec);
-  }
-  StagedFolder(const StagedFolder&) = delete;
-  StagedFolder& operator=(const StagedFolder&) = delete;
-  const std::string& path() const { return stage_; }
-
-  /// The folder as an absolute path without a trailing '/' (so that its sibling is beside it).
-  static std::string folder_path(const std::string& dir) {
-    fs::path f = fs::absolute(dir).lexically_normal();
-    if (f.filename().empty()) f = f.parent_path();
-    return f.string();
-  }
-
-  /// Put the staged outputs in the output folder's place, at once: what the folder holds that
-  /// the run did not write (the fit cache, a user's own files) is linked into the stage first,
-  /// then the two folders are exchanged in one rename, and the old one removed.
-  void commit() {
-    std::error_code ec;
-    if (fs::exists(final_, ec)) {
-      for (const auto& e : fs::directory_iterator(final_, ec)) {
-        const fs::path to = fs::path(stage_) / e.path().filename();
-        if (fs::exists(to)) continue;  // written by this run: the new one
-        fs::copy(e.path(), to, fs::copy_options::recursive | fs::copy_options::create_hard_links, ec);
-        if (ec) {  // a file system without hard links: a copy
-          ec.clear();
-          fs::copy(e.path(), to, fs::copy_options::recursive, ec);
-        }
-        if (ec) fail(final_, ": cannot carry ", e.path().string(), " over to the new outputs (", ec.message(), ")");
-      }
-      if (::renameat2(AT_FDCWD, stage_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) != 0) {
-        // No RENAME_EXCHANGE here: move the old folder aside, then the new one in.
-        const std::string old = temp_sibling(final_);
-        if (std::rename(final_.c_str(), old.c_str()) != 0 || std::rename(stage_.c_str(), final_.c_str()) != 0)
-          fail(final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
-        stage_ = old;
-      }
-      // stage_ now names the previous outputs: the destructor removes them.
-    } else {
-      if (std::rename(stage_.c_str(), final_.c_str()) != 0)
-        fail(final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
-      stage_.clear();
-    }
-  }
-
- private:
-  std::string final_, stage_;
-};
-
 }  // namespace
 
 json run_scene(const RunOptions& opt) {
   auto t_start = std::chrono::steady_clock::now();
   const std::string shown = opt.out_dir;  // where the outputs end up (named in the reports)
   check_output_path((fs::path(shown) / "report.md").string(), "-o", true);
-  StagedFolder staged(shown);
+  StagedFolder staged(shown, StagedFolder::Others::Keep, "-o");
   const std::string out = staged.path();  // where they are written
   // A wrong preset name fails before any work.
   const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);

@@ -1,13 +1,19 @@
 // Atomic file writes (see atomic_file.h).
 #include "brdf/util/atomic_file.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "brdf/util/error.h"
 
@@ -16,8 +22,9 @@ namespace facet {
 std::string temp_sibling(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   std::filesystem::path p(path);
-  std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + "-" +
-                     std::to_string(counter++) + p.extension().string();
+  std::string name = ".";  // (appended, not "." + ...: GCC 12 warns falsely of an overlap there)
+  name += p.stem().string() + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+          p.extension().string();
   return (p.parent_path() / name).string();
 }
 
@@ -76,6 +83,96 @@ void AtomicFile::commit() {
     fail(path_, ": cannot move the written file into place (", std::strerror(e), ")");
   }
   committed_ = true;
+}
+
+namespace fs = std::filesystem;
+
+StagedFolder::StagedFolder(const std::string& final_dir, Others others, const std::string& label)
+    : final_(folder_path(final_dir)), label_(label), others_(others) {
+  remove_stale_stages(final_);
+  stage_ = temp_sibling(final_);
+  std::error_code ec;
+  fs::create_directories(stage_, ec);
+  if (ec) fail(label_, ": cannot create the staging folder ", stage_, " beside ", final_, ": ", ec.message());
+}
+
+StagedFolder::~StagedFolder() {
+  std::error_code ec;
+  if (!stage_.empty()) fs::remove_all(stage_, ec);
+}
+
+std::string StagedFolder::folder_path(const std::string& dir) {
+  fs::path f = fs::absolute(dir).lexically_normal();
+  if (f.filename().empty()) f = f.parent_path();
+  return f.string();
+}
+
+void StagedFolder::commit() {
+  std::error_code ec;
+  if (fs::exists(final_, ec)) {
+    if (others_ == Others::Keep)
+      for (const auto& e : fs::directory_iterator(final_, ec)) {
+        const fs::path to = fs::path(stage_) / e.path().filename();
+        if (fs::exists(to)) continue;  // written by this run: the new one
+        fs::copy(e.path(), to, fs::copy_options::recursive | fs::copy_options::create_hard_links, ec);
+        if (ec) {  // a file system without hard links: a copy
+          ec.clear();
+          fs::copy(e.path(), to, fs::copy_options::recursive, ec);
+        }
+        if (ec) fail(label_, ": ", final_, ": cannot carry ", e.path().string(), " over to the new outputs (", ec.message(), ")");
+      }
+    if (::renameat2(AT_FDCWD, stage_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) != 0) {
+      // No RENAME_EXCHANGE here: move the old folder aside, then the new one in.
+      const std::string old = temp_sibling(final_);
+      if (std::rename(final_.c_str(), old.c_str()) != 0 || std::rename(stage_.c_str(), final_.c_str()) != 0)
+        fail(label_, ": ", final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
+      stage_ = old;
+    }
+    // stage_ now names the previous outputs: the destructor removes them.
+  } else {
+    if (std::rename(stage_.c_str(), final_.c_str()) != 0)
+      fail(label_, ": ", final_, ": cannot put the new outputs in place (", std::strerror(errno), "); they are in ", stage_);
+    stage_.clear();
+  }
+}
+
+namespace {
+
+/// Whether process `pid` runs on this machine: it exists (or is another user's) and is not a
+/// zombie (a killed process whose parent has not reaped it yet is gone all the same).
+bool process_running(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const size_t paren = text.rfind(')');  // "PID (NAME) STATE ...": the name may hold spaces
+  if (paren == std::string::npos || paren + 2 >= text.size()) return true;  // no /proc: take it as running
+  const char state = text[paren + 2];
+  return state != 'Z' && state != 'X';
+}
+
+}  // namespace
+
+size_t remove_stale_stages(const std::string& final_dir) {
+  const fs::path f(StagedFolder::folder_path(final_dir));
+  // temp_sibling's names for this folder: ".STEM.tmpPID-N" then the extension.
+  std::string head = ".";  // (appended: see temp_sibling)
+  head += f.stem().string() + ".tmp";
+  const std::string ext = f.extension().string();
+  std::error_code ec;
+  size_t removed = 0;
+  for (const auto& e : fs::directory_iterator(f.parent_path(), ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() <= head.size() + ext.size() || n.compare(0, head.size(), head) != 0 ||
+        n.compare(n.size() - ext.size(), ext.size(), ext) != 0 || !is_temp_sibling_name(n) ||
+        !e.is_directory(ec))
+      continue;
+    const long pid = std::strtol(n.c_str() + head.size(), nullptr, 10);
+    if (pid <= 0 || process_running(pid_t(pid))) continue;
+    std::error_code rm;
+    fs::remove_all(e.path(), rm);
+    removed += !rm;
+  }
+  return removed;
 }
 
 void write_file_atomic(const std::string& path, const void* data, size_t size) {

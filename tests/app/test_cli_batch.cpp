@@ -110,12 +110,12 @@ TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their 
   CHECK(sum.status == 1);
   CHECK_THAT(sum.err, Contains("2 of 3 fits") && Contains("task 0 bad") && Contains(p + "/logs/task-0.log") &&
                           Contains("task 2 plastic"));
-  auto rows = test::read_summary_csv(p + "/summary.csv");
+  auto rows = test::read_summary_csv(p + "/summary/summary.csv");
   REQUIRE(rows.size() == 3);
   CHECK(rows[0]["state"] == "failed");
   CHECK(rows[1]["state"] == "done");
   CHECK(rows[2]["state"] == "missing");
-  CHECK(fs::exists(p + "/summary.png"));
+  CHECK(fs::exists(p + "/summary/summary.png"));
 
   // Fix the file; re-run exactly the missing tasks.
   measure(dir, {"--model", "lambertian", "--isotropic", "-o", "mats/bad.bsdf"});
@@ -132,7 +132,7 @@ TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their 
   sum = test::run_facet({"batch", "summary", "plan"}, dir);
   INFO(sum.err);
   REQUIRE(sum.status == 0);
-  rows = test::read_summary_csv(p + "/summary.csv");
+  rows = test::read_summary_csv(p + "/summary/summary.csv");
   REQUIRE(rows.size() == 3);
   for (auto& r : rows) {
     INFO(r["material"]);
@@ -143,9 +143,9 @@ TEST_CASE("facet batch fit: a plan, a failed and a killed task named with their 
   }
   CHECK(rows[0]["material"] == "bad");
   CHECK(rows[2]["reused"] == "yes");
-  const std::string md = read_text(p + "/summary.md");
+  const std::string md = read_text(p + "/summary/summary.md");
   CHECK_THAT(md, Contains("| gold | done |") && Contains("3 of 3 fits done"));
-  CHECK(fs::file_size(p + "/summary.png") > 0);
+  CHECK(fs::file_size(p + "/summary/summary.png") > 0);
 }
 
 TEST_CASE("facet batch render: 4 parts, a missing part refused by the merge, then the image of one render", "[app]") {
@@ -340,7 +340,7 @@ TEST_CASE("facet batch: paths with spaces, % and quotes are quoted and escaped i
   INFO(read_text(dir + "/run.out"));
   CHECK(fs::exists(p + "/results/0.json"));
   CHECK(fs::exists(p + "/logs/task-0.log"));
-  auto rows = test::read_summary_csv(p + "/summary.csv");
+  auto rows = test::read_summary_csv(p + "/summary/summary.csv");
   REQUIRE(rows.size() == 1);
   CHECK(rows[0]["state"] == "done");
   // --missing: nothing left to do, the same quoting.
@@ -373,7 +373,7 @@ TEST_CASE("facet batch: a material edited after its fit, or a changed preset, is
   CHECK(lines(test::run_facet({"batch", "status", "plan", "--missing-commands"}, dir).out) == jobs);
   auto sum = test::run_facet({"batch", "summary", "plan"}, dir);
   CHECK(sum.status == 1);
-  CHECK(test::read_summary_csv(p + "/summary.csv").at(0)["state"] == "stale");
+  CHECK(test::read_summary_csv(p + "/summary/summary.csv").at(0)["state"] == "stale");
   REQUIRE(run_line(jobs[0]) == 0);
   CHECK_THAT(read_text(p + "/logs/task-0.log"), Contains("fitted white"));  // the new content: a new fit
   CHECK(test::run_facet({"batch", "status", "plan"}, dir).status == 0);
@@ -444,9 +444,9 @@ TEST_CASE("facet batch summary: a plot that reads at 10 and at 1000 materials, i
     // The same size whatever the count (a bar per material made it 40 px wider per material).
     CHECK(png_size(f.png) == std::pair<int, int>{1400, 600});
     // The plot's data: one point per material, the worst few named, the distribution.
-    CHECK(lines(read_text(dir + "/plan/summary.dat")).size() == n + 1);
-    CHECK(lines(read_text(dir + "/plan/summary_worst.dat")).size() == 6);
-    CHECK_THAT(read_text(dir + "/plan/summary_worst.dat"), Contains(str("\"m", n - 1, "\"")));
+    CHECK(lines(read_text(dir + "/plan/summary/summary.dat")).size() == n + 1);
+    CHECK(lines(read_text(dir + "/plan/summary/summary_worst.dat")).size() == 6);
+    CHECK_THAT(read_text(dir + "/plan/summary/summary_worst.dat"), Contains(str("\"m", n - 1, "\"")));
     const std::string md = read_text(f.md);
     CHECK_THAT(md, Contains("## Distribution (summary.png)") && Contains("| nrmse_cos | 0.01 |") &&
                        Contains(str("The worst fits by nrmse_cos:\n\n| material | nrmse_cos | ratio | output bytes |\n"

@@ -2,8 +2,9 @@
 // crashed, what was silently accepted, what hung, what lost or clobbered an output, and what
 // gave an unclear message. Each asserts the exit status, that the message names the file, the
 // key and the value, and that every file that existed before the command is unchanged (and
-// nothing new is left behind). Issue 22, item 10: `facet run` killed at any point leaves one
-// run's complete outputs, the previous or the new.
+// nothing new is left behind). Issue 22, item 10: `facet run`, `facet batch summary` and
+// `facet batch merge` killed at any point leave one run's complete outputs, the previous or
+// the new, and the next run removes the killed runs' staging folders.
 #include <catch2/catch.hpp>
 
 #include <OpenImageIO/imageio.h>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <sstream>
 
 #include "facet_cli.h"
 #include "renderer/image/image.h"
@@ -325,4 +327,137 @@ TEST_CASE("all or nothing: facet run killed at any point leaves the previous com
   }
   INFO(old_sets << " kills found the previous set, " << new_sets << " the new one");
   CHECK(old_sets > 0);  // at least one kill landed before the end
+  // The killed runs' staging folders (.run.tmpPID-N) are removed by the next run.
+  REQUIRE(test::run_facet(run_args("4"), dir).status == 0);
+  for (const auto& name : test::folder_entries(dir)) {
+    INFO(name);
+    CHECK_FALSE(name.rfind(".run.tmp", 0) == 0);
+  }
+}
+
+namespace {
+
+/// A folder's set of outputs, as snapshot() reads it, but for the time an EXR was written
+/// (OpenEXR's capDate attribute, blanked): the same inputs give the same set.
+std::map<std::string, std::string> output_set(const std::string& dir) {
+  auto s = snapshot(dir);
+  const std::string cap("capDate\0string\0", 15);
+  for (auto& [rel, content] : s) {
+    const size_t at = content.find(cap);
+    if (at == std::string::npos || at + 19 > content.size()) continue;
+    int32_t n = 0;
+    std::memcpy(&n, content.data() + at + 15, 4);
+    if (n > 0 && at + 19 + size_t(n) <= content.size()) content.replace(at + 19, size_t(n), size_t(n), '0');
+  }
+  return s;
+}
+
+/// Put a snapshot's files back as the folder's only content.
+void restore(const std::string& dir, const std::map<std::string, std::string>& snap) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [rel, content] : snap) {
+    if (content == "<dir>") fs::create_directories(fs::path(dir) / rel);
+    else write_text((fs::path(dir) / rel).string(), content);
+  }
+}
+
+/// `facet ARGS` (run in `dir`) writes a set of outputs in `set_dir`, over `previous`, another
+/// complete set (the folder as an earlier run left it; read by output_set). Killed at points spread over the run,
+/// the folder holds one set, whole: the previous or the new; and once a run completes, the
+/// stages of the killed runs are gone. `max_status`: what a complete run may exit with (the
+/// summary fails, after writing, while a fit is missing).
+void check_all_or_nothing(const std::string& dir, const Strings& args, const std::string& set_dir,
+                          const std::map<std::string, std::string>& previous, int max_status) {
+  auto run = [&] {
+    auto r = test::run_facet(args, dir);
+    INFO(r.err);
+    REQUIRE((r.status >= 0 && r.status <= max_status));
+  };
+  restore(set_dir, previous);
+  const auto t0 = std::chrono::steady_clock::now();
+  run();
+  const double full = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto next = output_set(set_dir);
+  REQUIRE(next != previous);
+  int kept = 0, replaced = 0;
+  const int kills = 16;
+  for (int k = 0; k < kills; ++k) {
+    restore(set_dir, previous);
+    const double at = full * (k + 0.5) / kills;
+    std::string cmd = "cd '" + dir + "' && timeout -s KILL " + std::to_string(at) + " '" + test::facet_executable() + "' -q";
+    for (const auto& x : args) cmd += " '" + x + "'";
+    (void)std::system((cmd + " > /dev/null 2>&1").c_str());
+    const auto s = fs::exists(set_dir) ? output_set(set_dir) : std::map<std::string, std::string>{};
+    INFO("killed after " << at << " s of " << full);
+    CHECK((s == previous || s == next));
+    kept += s == previous;
+    replaced += s == next;
+  }
+  INFO(kept << " kills found the previous set, " << replaced << " the new one");
+  CHECK(kept > 0);  // at least one kill landed before the end
+  run();
+  CHECK(output_set(set_dir) == next);
+  const std::string stage_head = "." + fs::path(set_dir).filename().string() + ".tmp";
+  for (const auto& name : test::folder_entries(fs::path(set_dir).parent_path().string())) {
+    INFO(name);
+    CHECK_FALSE(name.rfind(stage_head, 0) == 0);  // the killed runs' stages were removed
+  }
+}
+
+std::string jobs_of(const std::string& plan) {
+  std::ifstream in(plan + "/jobs.txt");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void run_jobs(const std::string& plan) {
+  std::istringstream jobs(jobs_of(plan));
+  for (std::string line; std::getline(jobs, line);)
+    if (!line.empty()) REQUIRE(std::system(line.c_str()) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("all or nothing: facet batch summary killed at any point leaves the previous complete summary or the new one",
+          "[app]") {
+  std::string dir = test::scratch_dir("harden_summary_atomic");
+  fs::create_directories(dir + "/mats");
+  for (const Strings& m : {Strings{"--model", "lambertian", "--isotropic", "--rgb", "-o", "mats/a.bsdf"},
+                           Strings{"--model", "plastic", "--rgb", "-o", "mats/b.bsdf"},
+                           Strings{"--model", "ggx_conductor", "--param", "alpha=0.3", "-o", "mats/c.bsdf"}}) {
+    Strings a{"measure", "--preset", "small"};
+    a.insert(a.end(), m.begin(), m.end());
+    REQUIRE(test::run_facet(a, dir).status == 0);
+  }
+  REQUIRE(test::run_facet({"batch", "fit", "mats", "-o", "fits", "--preset", "tiny"}, dir).status == 0);
+  run_jobs(dir + "/fits");
+  // The previous summary: the third fit's result missing (a row that says so, no point on the
+  // plot; the summary fails after writing); the new one: every fit done.
+  const std::string result = dir + "/fits/results/2.json", aside = dir + "/2.json";
+  fs::rename(result, aside);
+  REQUIRE(test::run_facet({"batch", "summary", "fits"}, dir).status == 1);
+  const auto previous = output_set(dir + "/fits/summary");
+  fs::rename(aside, result);
+  check_all_or_nothing(dir, {"batch", "summary", "fits"}, dir + "/fits/summary", previous, 0);
+  CHECK(fs::exists(dir + "/fits/summary/summary.csv"));
+  CHECK(fs::exists(dir + "/fits/summary/summary.png"));
+}
+
+TEST_CASE("all or nothing: facet batch merge killed at any point leaves the previous complete merge or the new one",
+          "[app]") {
+  std::string dir = test::scratch_dir("harden_merge_atomic");
+  // Two plans of the same scene but its colour: the previous merge is the other plan's.
+  for (const auto& [plan, colour] : {std::pair<std::string, std::string>{"render", "[0.6, 0.5, 0.3]"},
+                                     {"other", "[0.2, 0.7, 0.4]"}}) {
+    write_text(dir + "/" + plan + ".json", std::string(R"({"camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+      "film": {"width": 512, "height": 512}, "integrator": {"spp": 2, "max_depth": 2, "seed": 5},
+      "materials": {"m": {"type": "diffuse", "reflectance": )") + colour + R"(}},
+      "shapes": [{"type": "sphere", "radius": 0.8, "material": "m"}], "environment": {"type": "studio"}})");
+    REQUIRE(test::run_facet({"batch", "render", plan + ".json", "--parts", "2", "--spp", "2", "-o", plan}, dir).status == 0);
+    run_jobs(dir + "/" + plan);
+  }
+  REQUIRE(test::run_facet({"batch", "merge", "other"}, dir).status == 0);
+  const std::string p = dir + "/render";
+  check_all_or_nothing(dir, {"batch", "merge", "render"}, p + "/merged", output_set(dir + "/other/merged"), 0);
+  CHECK(fs::exists(p + "/merged/merged.exr"));
 }

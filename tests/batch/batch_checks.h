@@ -25,7 +25,7 @@ inline std::string read_text(const std::string& path) {
   return s.str();
 }
 
-/// summary.csv as rows of column → value (the tests' fields hold no commas or quotes).
+/// summary/summary.csv as rows of column → value (the tests' fields hold no commas or quotes).
 inline std::vector<std::map<std::string, std::string>> read_summary_csv(const std::string& path) {
   std::ifstream in(path);
   REQUIRE(in);
@@ -51,7 +51,7 @@ inline std::vector<std::map<std::string, std::string>> read_summary_csv(const st
   return rows;
 }
 
-/// The merged render of PLAN (merged.exr) against `single_exr`, one render of all the samples
+/// The merged render of PLAN (merged/merged.exr) against `single_exr`, one render of all the samples
 /// with the same seed, pixel by pixel. The bound is tests/app/test_cli_merge.cpp's, for N
 /// parts: each part's mean is rounded to float (≤ 2^-24 relative) and enters with weight
 /// n_i/n ≤ 1, and the merged and the single means are each rounded once more, so
@@ -60,7 +60,7 @@ inline std::vector<std::map<std::string, std::string>> read_summary_csv(const st
 inline void check_merge_matches_single(const std::string& plan, int parts, const std::string& single_exr,
                                        int64_t spp) {
   render::ImageMetadata meta;
-  render::Image merged = render::read_image(plan + "/merged.exr", &meta);
+  render::Image merged = render::read_image(plan + "/merged/merged.exr", &meta);
   render::Image single = render::read_image(single_exr);
   CHECK(meta["facet:spp"] == std::to_string(spp));
   CHECK(meta["facet:sample_ranges"] == "0-" + std::to_string(spp));

@@ -103,7 +103,7 @@ void write_scene(const std::string& path) {
 }
 
 void check_fit_summary(const std::string& plan, size_t done) {
-  auto rows = test::read_summary_csv(plan + "/summary.csv");
+  auto rows = test::read_summary_csv(plan + "/summary/summary.csv");
   REQUIRE(rows.size() == 4);
   CHECK(rows[0]["material"] == "bad");
   CHECK(rows[0]["state"] == (done == 4 ? "done" : "failed"));
@@ -114,8 +114,8 @@ void check_fit_summary(const std::string& plan, size_t done) {
     CHECK(std::stod(rows[i]["nrmse_cos"]) > 0);
     CHECK(fs::exists(rows[i]["fbrdf"]));
   }
-  CHECK(fs::file_size(plan + "/summary.png") > 0);
-  CHECK_THAT(read_text(plan + "/summary.md"), Contains(std::to_string(done) + " of 4 fits done"));
+  CHECK(fs::file_size(plan + "/summary/summary.png") > 0);
+  CHECK_THAT(read_text(plan + "/summary/summary.md"), Contains(std::to_string(done) + " of 4 fits done"));
 }
 
 }  // namespace
@@ -177,7 +177,7 @@ TEST_CASE("facet batch on a single-node SLURM cluster: a fit array with its summ
   // The render: every part done, merged by the dependent job, equal to one render.
   REQUIRE(wait_for_jobs(c, render, 240, dir));
   INFO(read_text(render + "/logs/merge.log"));
-  REQUIRE(fs::exists(render + "/merged.exr"));
+  REQUIRE(fs::exists(render + "/merged/merged.exr"));
   CHECK_THAT(read_text(render + "/logs/merge.log"), Contains("merged 4 parts: 16×16, 12 spp (samples 0-12)"));
   REQUIRE(test::run_facet({"render", "scene.json", "--spp", "12", "-o", "single"}, dir).status == 0);
   test::check_merge_matches_single(render, 4, dir + "/single.exr", 12);
@@ -194,7 +194,7 @@ TEST_CASE("facet batch through GNU parallel: the same fit plan and 4-part render
   Shell run = shell("'" + fits + "/run-local.sh'", dir);
   CHECK(run.status == 1);  // the broken file: named, and the summary not run
   CHECK_THAT(run.out, Contains("task 0 bad: FAILED") && Contains(fits + "/logs/task-0.log"));
-  CHECK(!fs::exists(fits + "/summary.csv"));
+  CHECK(!fs::exists(fits + "/summary/summary.csv"));
   measure(dir, {"--model", "beckmann_conductor", "--param", "metal=copper", "--param", "alpha=0.25", "-o", "mats/bad.bsdf"});
   run = shell("'" + fits + "/run-local.sh' --missing", dir);
   INFO(run.out);
