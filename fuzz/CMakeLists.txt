@@ -15,10 +15,14 @@ target_compile_definitions(facet_renderer_parsers PUBLIC FACET_IMAGE_IO_STATIC)
 target_link_libraries(facet_renderer_parsers PUBLIC facet_compress facet_brdf embree OpenImageIO::OpenImageIO
   tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 
-foreach(t rgl merl fbrdf scene obj exr exr_header)
+foreach(t rgl merl merl_reduced fbrdf scene obj exr exr_header)
   add_executable(fuzz_${t} main_libfuzzer.cpp fuzz_util.cpp target_${t}.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE FACET_FUZZ_ENTRY=fuzz_${t})
-  target_link_libraries(fuzz_${t} PRIVATE facet_renderer_parsers)
+  if(t STREQUAL "merl_reduced")  # the MERL parser alone: brdf/ is all it needs
+    target_link_libraries(fuzz_${t} PRIVATE facet_brdf)
+  else()
+    target_link_libraries(fuzz_${t} PRIVATE facet_renderer_parsers)
+  endif()
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endforeach()

@@ -1,4 +1,4 @@
-// Writes the binary seed corpora of fuzz/corpus/ (rgl, merl, fbrdf, exr) into the folder
+// Writes the binary seed corpora of fuzz/corpus/ (rgl, merl, merl_reduced, fbrdf, exr) into the folder
 // given as the only argument: small valid files of each format (and a few near misses), so
 // that the fuzzers start from inputs the parsers accept. Run once by hand when a format
 // changes (scripts/fuzz.sh --make-seeds); the text seeds (scene, obj) are written by hand.
@@ -16,6 +16,7 @@
 #include "compress/presets.h"
 #include "compress/spectral_basis.h"
 #include "brdf/rgl_test_tables.h"
+#include "fuzz/targets.h"
 #include "renderer/image/image.h"
 #include "renderer/image/render_files.h"
 
@@ -59,11 +60,11 @@ compress::FactoredModel small_model(int bands) {
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::fprintf(stderr, "usage: fuzz_make_seeds OUT_DIR (writes OUT_DIR/{rgl,merl,fbrdf,exr}/...)\n");
+    std::fprintf(stderr, "usage: fuzz_make_seeds OUT_DIR (writes OUT_DIR/{rgl,merl,merl_reduced,fbrdf,exr}/...)\n");
     return 2;
   }
   const fs::path out = argv[1];
-  for (const char* t : {"rgl", "merl", "fbrdf", "exr"}) fs::create_directories(out / t);
+  for (const char* t : {"rgl", "merl", "merl_reduced", "fbrdf", "exr"}) fs::create_directories(out / t);
   try {
     // RGL: tiny spectral anisotropic and RGB isotropic tables.
     test::RandomTablesSpec spec;
@@ -86,6 +87,23 @@ int main(int argc, char** argv) {
       std::vector<char> body = header;
       body.insert(body.end(), reinterpret_cast<char*>(block.data()), reinterpret_cast<char*>(block.data() + block.size()));
       with_mode((out / ("merl/filled_" + std::to_string(variant))).string(), 1, body);
+    }
+
+    // The reduced MERL table (fuzz_merl_reduced: the file as it is): whole files of its
+    // dimensions, all data, with a no-data cell, a NaN, and one cut short.
+    {
+      const int32_t rd[3] = {fuzz::kMerlReducedDims[0], fuzz::kMerlReducedDims[1], fuzz::kMerlReducedDims[2]};
+      const size_t n = 3 * size_t(rd[0]) * size_t(rd[1]) * size_t(rd[2]);
+      for (int variant = 0; variant < 4; ++variant) {
+        std::vector<double> v(n);
+        for (size_t i = 0; i < n; ++i) v[i] = 0.01 * double(i + 1);
+        if (variant == 1) v[n / 3 + 2] = -1.0;
+        if (variant == 2) v[5] = std::nan("");
+        std::vector<char> f(reinterpret_cast<const char*>(rd), reinterpret_cast<const char*>(rd) + 12);
+        f.insert(f.end(), reinterpret_cast<char*>(v.data()), reinterpret_cast<char*>(v.data() + n));
+        if (variant == 3) f.resize(f.size() - 8);
+        spit((out / ("merl_reduced/table_" + std::to_string(variant))).string(), f.data(), f.size());
+      }
     }
 
     // .fbrdf: f32 without a basis, f16 with a rank-1 basis; as is (even) and without their

@@ -14,6 +14,9 @@ namespace facet::fuzz {
 
 int fuzz_rgl(const uint8_t* data, size_t size);    // RGL tensor file → RglBrdf (brdf/rgl/)
 int fuzz_merl(const uint8_t* data, size_t size);   // MERL .binary (brdf/merl/)
+int fuzz_merl_reduced(const uint8_t* data, size_t size);  // the MERL parser on a reduced table (merl_table.h)
+/// The reduced table's dimensions (θh, θd, φd bins): its files are 12 + 3·2·4·3·8 = 588 bytes.
+inline constexpr int kMerlReducedDims[3] = {3, 2, 4};
 int fuzz_fbrdf(const uint8_t* data, size_t size);  // .fbrdf (compress/fbrdf_file.h)
 int fuzz_scene(const uint8_t* data, size_t size);  // scene JSON (renderer/scene/)
 int fuzz_obj(const uint8_t* data, size_t size);    // Wavefront OBJ (renderer/geometry/)
@@ -24,8 +27,8 @@ struct Target {
   const char* name;
   int (*run)(const uint8_t*, size_t);
 };
-inline constexpr Target kTargets[] = {{"rgl", fuzz_rgl},     {"merl", fuzz_merl}, {"fbrdf", fuzz_fbrdf},
-                                      {"scene", fuzz_scene}, {"obj", fuzz_obj},   {"exr", fuzz_exr},
-                                      {"exr_header", fuzz_exr_header}};
+inline constexpr Target kTargets[] = {{"rgl", fuzz_rgl},     {"merl", fuzz_merl}, {"merl_reduced", fuzz_merl_reduced},
+                                      {"fbrdf", fuzz_fbrdf}, {"scene", fuzz_scene}, {"obj", fuzz_obj},
+                                      {"exr", fuzz_exr},     {"exr_header", fuzz_exr_header}};
 
 }  // namespace facet::fuzz

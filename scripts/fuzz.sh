@@ -6,7 +6,7 @@
 # sanitizer report or timeout fails the script and leaves the input in
 # BUILD/crashes/T/ — fix it, then copy the input into fuzz/regression/T/ (the default test
 # suite replays that folder: tests/fuzz/).
-# Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 45)] [TARGET ...]   (targets: rgl merl fbrdf scene obj exr exr_header)
+# Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 45)] [TARGET ...]   (targets: rgl merl merl_reduced fbrdf scene obj exr exr_header)
 #        scripts/fuzz.sh --make-seeds    (rewrite the binary seeds of fuzz/corpus with fuzz_make_seeds)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -21,7 +21,7 @@ fi
 seconds="${1:-45}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(rgl merl fbrdf scene obj exr exr_header)
+[ ${#targets[@]} -eq 0 ] && targets=(rgl merl merl_reduced fbrdf scene obj exr exr_header)
 
 run_one() {  # target seconds root build
   local t="$1" s="$2" root="$3" build="$4"

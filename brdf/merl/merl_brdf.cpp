@@ -1,5 +1,7 @@
-// MERL .binary reader and writer (see merl_brdf.h; REFERENCES.md §2).
+// MERL .binary reader and writer (see merl_brdf.h; REFERENCES.md §2); the parser itself takes
+// the table's dimensions (merl_table.h: the format's here, a reduced table in the fuzz target).
 #include "brdf/merl/merl_brdf.h"
+#include "brdf/merl/merl_table.h"
 
 #include <tbb/parallel_for.h>
 #include <unistd.h>
@@ -24,11 +26,11 @@ namespace facet {
 namespace {
 
 constexpr const char* kChannel[3] = {"red", "green", "blue"};
-constexpr uint64_t kFileBytes = 12 + uint64_t(MerlBrdf::kCells) * 3 * sizeof(double);
+constexpr merl_detail::TableDims kFormat{MerlBrdf::kThetaH, MerlBrdf::kThetaD, MerlBrdf::kPhiD};
 
-std::string cell_name(size_t cell) {
-  size_t ip = cell % MerlBrdf::kPhiD, id = (cell / MerlBrdf::kPhiD) % MerlBrdf::kThetaD,
-         ih = cell / (size_t(MerlBrdf::kPhiD) * MerlBrdf::kThetaD);
+std::string cell_name(size_t cell, const merl_detail::TableDims& d = kFormat) {
+  size_t ip = cell % size_t(d.phi_d), id = (cell / size_t(d.phi_d)) % size_t(d.theta_d),
+         ih = cell / (size_t(d.phi_d) * size_t(d.theta_d));
   return str("cell ", cell, " (theta_h bin ", ih, ", theta_d bin ", id, ", phi_d bin ", ip, ")");
 }
 
@@ -44,10 +46,9 @@ uint64_t merl_file_bytes(const int32_t dims[3]) {
   return 12 + uint64_t(dims[0]) * uint64_t(dims[1]) * uint64_t(dims[2]) * 3 * sizeof(double);
 }
 
-namespace {
+namespace merl_detail {
 
-// Read and validate the whole file into scaled floats.
-std::vector<float> read_file(const std::string& path, uint64_t* file_size = nullptr) {
+std::vector<float> read_table(const std::string& path, const TableDims& want, uint64_t* file_size) {
   std::error_code ec;
   uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) fail(path, ": cannot open MERL file (", ec.message(), ")");
@@ -58,8 +59,11 @@ std::vector<float> read_file(const std::string& path, uint64_t* file_size = null
   int32_t dims[3];
   in.read(reinterpret_cast<char*>(dims), sizeof dims);
   if (!in) fail(path, ": cannot read the MERL header");
-  const bool standard = dims[0] == MerlBrdf::kThetaH && dims[1] == MerlBrdf::kThetaD && dims[2] == MerlBrdf::kPhiD;
+  const bool standard = dims[0] == want.theta_h && dims[1] == want.theta_d && dims[2] == want.phi_d;
   const std::string got = str(dims[0], " x ", dims[1], " x ", dims[2]);
+  const std::string wanted = str(want.theta_h, " x ", want.theta_d, " x ", want.phi_d);
+  const size_t cells = want.cells();
+  const uint64_t file_bytes = 12 + uint64_t(cells) * 3 * sizeof(double);
   // A header of plausible dimensions: first whether the file holds what that header says (a
   // file cut short or with bytes after its table is the commonest damage), then the dimensions.
   if (merl_header_plausible(dims)) {
@@ -69,34 +73,33 @@ std::vector<float> read_file(const std::string& path, uint64_t* file_size = null
            " (12-byte header + ", dims[0], "*", dims[1], "*", dims[2], "*3 doubles): ",
            size < holds ? str("truncated, ", holds - size, " bytes missing")
                         : str(size - holds, " trailing byte", size - holds == 1 ? "" : "s", " after the table"),
-           standard ? "" : "; and facet reads only 90 x 90 x 180 (theta_h, theta_d, phi_d)");
+           standard ? "" : str("; and facet reads only ", wanted, " (theta_h, theta_d, phi_d)"));
   }
   if (!standard)
-    fail(path, ": MERL dimensions must be 90 x 90 x 180 (theta_h, theta_d, phi_d), got ", got);
-  if (size != kFileBytes)
-    fail(path, ": MERL file size is ", size, " bytes, expected exactly ", kFileBytes,
-         " (12-byte header + 90*90*180*3 doubles)");
-  std::vector<double> raw(MerlBrdf::kCells * 3);
+    fail(path, ": MERL dimensions must be ", wanted, " (theta_h, theta_d, phi_d), got ", got);
+  if (size != file_bytes)
+    fail(path, ": MERL file size is ", size, " bytes, expected exactly ", file_bytes, " (12-byte header + ",
+         want.theta_h, "*", want.theta_d, "*", want.phi_d, "*3 doubles)");
+  std::vector<double> raw(cells * 3);
   in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size() * sizeof(double)));
   if (in.gcount() != std::streamsize(raw.size() * sizeof(double)))
     fail(path, ": MERL file ended early while reading the data");
   std::vector<float> values(raw.size());
   for (int c = 0; c < 3; ++c)
-    for (size_t i = 0; i < MerlBrdf::kCells; ++i) {
-      double v = raw[c * MerlBrdf::kCells + i];
+    for (size_t i = 0; i < cells; ++i) {
+      double v = raw[c * cells + i];
       if (!std::isfinite(v))
-        fail(path, ": non-finite value (", v, ") in the ", kChannel[c], " channel at ",
-             cell_name(i), ", data index ", c * MerlBrdf::kCells + i);
+        fail(path, ": non-finite value (", v, ") in the ", kChannel[c], " channel at ", cell_name(i, want),
+             ", data index ", c * cells + i);
       double s = v * MerlBrdf::kScale[c];
       if (v >= 0 && s > std::numeric_limits<float>::max())
-        fail(path, ": value ", v, " in the ", kChannel[c], " channel at ", cell_name(i),
-             " is too large");
-      values[c * MerlBrdf::kCells + i] = v < 0 ? -1.f : float(s);
+        fail(path, ": value ", v, " in the ", kChannel[c], " channel at ", cell_name(i, want), " is too large");
+      values[c * cells + i] = v < 0 ? -1.f : float(s);
     }
   return values;
 }
 
-}  // namespace
+}  // namespace merl_detail
 
 MerlBrdf::MerlBrdf(std::vector<float> values, std::string name)
     : values_(std::move(values)), name_(std::move(name)) {
@@ -107,7 +110,7 @@ MerlBrdf::MerlBrdf(std::vector<float> values, std::string name)
 }
 
 std::shared_ptr<const MerlBrdf> MerlBrdf::load(const std::string& path) {
-  return std::make_shared<MerlBrdf>(read_file(path), path);
+  return std::make_shared<MerlBrdf>(merl_detail::read_table(path, kFormat), path);
 }
 
 std::string MerlBrdf::describe() const {
@@ -188,7 +191,7 @@ BrdfPtr load_merl(const std::string& path) { return MerlBrdf::load(path); }
 
 std::string describe_merl(const std::string& path) {
   uint64_t size = 0;
-  std::vector<float> v = read_file(path, &size);
+  std::vector<float> v = merl_detail::read_table(path, kFormat, &size);
   MerlBrdf m(std::move(v), path);
   float lo[3], hi[3];
   for (int c = 0; c < 3; ++c) {

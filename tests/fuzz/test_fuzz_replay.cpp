@@ -54,6 +54,7 @@ void replay(const std::string& name, const std::string& also = "") {
 
 TEST_CASE("fuzz replay: RGL tensor files", "[fuzz]") { replay("rgl"); }
 TEST_CASE("fuzz replay: MERL files", "[fuzz]") { replay("merl"); }
+TEST_CASE("fuzz replay: the MERL parser on a reduced table", "[fuzz]") { replay("merl_reduced"); }
 TEST_CASE("fuzz replay: .fbrdf files", "[fuzz]") { replay("fbrdf"); }
 TEST_CASE("fuzz replay: scene files", "[fuzz]") { replay("scene"); }
 TEST_CASE("fuzz replay: OBJ files", "[fuzz]") { replay("obj"); }
