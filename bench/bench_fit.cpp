@@ -239,9 +239,14 @@ std::string run_one(const Args& a, const std::string& preset) {
   compress::GridSpec grid = p.grid;
   compress::FitterOptions fo = p.fitter;
   if (preset == "default") {
-    if (a.grid.size() == 5 || a.grid.size() == 6)
+    // Only what is overridden is passed: a grid or fitter options given are fitted as given
+    // (compress.h: no azimuth axes from the data's symmetry, the fitter's lobe count).
+    if (a.grid.size() == 5 || a.grid.size() == 6) {
       grid = compress::make_grid(a.grid[0], a.grid[1], a.grid[2], a.grid[3], a.grid[4],
                                  a.sqrt_th < 0 ? true : a.sqrt_th == 1, a.grid.size() == 6 ? a.grid[5] : 1);
+      o.grid = &grid;
+    }
+    const bool fitter_override = a.sweeps > 0 || a.tol >= 0 || a.warm >= 0 || a.chains > 0 || a.wi_exp >= 0 || a.wc_p >= 0;
     if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
     if (a.tol >= 0) fo.rel_tol = a.tol;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
@@ -249,8 +254,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
     if (a.wc_p >= 0) fo.weights.p = a.wc_p;
     if (a.rank >= 0) o.max_rank = a.rank;
-    o.grid = &grid;
-    o.fitter = &fo;
+    if (fitter_override) o.fitter = &fo;
   }
   if (a.f_phi >= 0) {
     if (!o.grid) grid = p.grid;

@@ -43,8 +43,9 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.fitter.lobes = lobes;
   p.isotropic_lobes = isotropic_lobes;
   // The lobes' narrowing toward grazing, measured from the data (narrowing.h): on the glossy
-  // stand-in the default fit's mirror peak at 75/80/85° reads 1.2/1.1/1.35 of the data with it
-  // against 0.37/0.19/0.06 without (log-RMSE 0.21 against 0.55); on data whose peak keeps its
+  // stand-in the default fit's mirror peak at 75/80/85° reads 1.18/1.09/1.37 of the data with it
+  // against 0.50/0.27/0.09 without (log-RMSE 0.21 against 0.48; `bench_fit --model glossy
+  // --bands 3 --lambda-min 450 --lambda-max 650 [--narrowing 0]`); on data whose peak keeps its
   // width (the Morpho file) no table is kept and the fit is unchanged.
   p.narrowing = true;
   // The log-error weight (weights.h) instead of the paper's wI·wC: on the Morpho file's image

@@ -38,10 +38,10 @@
 //     constructors                        from a path or from bytes in memory
 //     "what the file holds"               bands, wavelengths, lobes, kind, two-sided, ...
 //     "evaluation"                        eval_bands, eval (several wavelengths or one)
-//     "importance sampling"               sample, pdf
+//     "importance sampling"               sample, pdf, narrowing
 //     private: upper, lookup, lobe_term,  the evaluation's steps (facet's FactoredBrdf)
 //       band_lerp, eval_d, d_cos_integral,
-//       phi_cell, pdf_h
+//       phi_cell, sampling_narrowing, pdf_h
 //   Material::build_sampler             the sampler's tables
 //   Material::read_axis, check_grid     the grid as read, and its rules
 //   Material::basis, g_shape,           spectral bases, G's shape, a lobe's tables

@@ -64,8 +64,8 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
     REQUIRE(!r.model.grid.narrowing.empty());
     CHECK(r.model.grid.narrowing.back() < 0.5f);
     // Within a factor 2 of the data at the mirror (measured at tiny / default / fine, 0..85°:
-    // 1.06 1.04 1.07 1.19 1.32 1.31 4.61 / 1.01 0.86 1.04 1.14 1.2 1.1 1.35 / 1.3 1.1 0.98
-    // 1.02 1.11 1.16 1.13; without the narrowing default read 0.37, 0.19, 0.06 at 75, 80, 85°).
+    // 1.06 1.04 1.07 1.19 1.32 1.31 4.61 / 1.02 0.91 1.02 1.12 1.18 1.09 1.37 / 1.02 0.91 1.02
+    // 1.12 1.17 1.08 1.37; without the narrowing default read 0.50, 0.27, 0.09 at 75, 80, 85°).
     for (double deg : {0.0, 30.0, 60.0, 70.0, 75.0, 80.0, 85.0}) {
       INFO("mirror at " << deg << " deg: " << mirror_ratio(*r.brdf, *glossy, deg));
       if (deg < 85 || preset.isotropic_lobes >= 3)
@@ -74,8 +74,8 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
         CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) <
               std::abs(std::log(mirror_ratio(*one.brdf, *glossy, deg))));
     }
-    // The cosine-weighted log error: at most a third of the one-lobe paper fit's (measured
-    // 0.27 / 0.21 / 0.16 against 1.26).
+    // The cosine-weighted log error: at most a third of the one-lobe paper fit's (bench_fit's
+    // pairs: 0.27 / 0.21 / 0.21 against 0.48 / 0.48 / 0.48 without the narrowing).
     CHECK(r.report.errors.overall.log_rmse < 0.34 * one.report.errors.overall.log_rmse);
   }
 }

@@ -129,7 +129,7 @@ TEST_CASE("narrowing: the sampler matches its pdf (chi-square), at normal and gr
   }
 }
 
-TEST_CASE("narrowing: written as version 5 and read back; version 4 without it; bad tables refused") {
+TEST_CASE("narrowing: written as version 5 and read back, version 4 without it, bad tables refused") {
   const std::string dir = test::scratch_dir("narrowing_file");
   FactoredModel m = narrowing_model(0.3f);
   const std::string f5 = dir + "/n.fbrdf", f4 = dir + "/plain.fbrdf";
