@@ -131,6 +131,12 @@ int main(int argc, char** argv) {
     std::vector<char> lobes = slurp(p);
     fs::remove(p);
     with_mode((out / "fbrdf/v4_lobes_nochecksum").string(), 1, std::vector<char>(lobes.begin(), lobes.end() - 8));
+    // Version 5: the same two lobes with a narrowing table (narrowing.h), without its checksum.
+    for (int j = 0; j < two.grid.theta_d.n; ++j) two.grid.narrowing.push_back(1.f - 0.8f * float(j) / float(two.grid.theta_d.n));
+    compress::write_fbrdf(p, two, compress::Precision::F16, bases, "{}");
+    std::vector<char> narrow = slurp(p);
+    fs::remove(p);
+    with_mode((out / "fbrdf/v5_narrowing_nochecksum").string(), 1, std::vector<char>(narrow.begin(), narrow.end() - 8));
 
     // EXR: a render (mean + variance layers and the facet:* keys), RGB, RGBA, 1 and 2 channels.
     render::Image mean(3, 2, 3), var(3, 2, 3);
