@@ -61,6 +61,10 @@ TEST_CASE("every preset on a small Morpho file: BRDF-space errors within the mea
     if (make_preset(p).fitter.lobes == 1) CHECK(r.report.bound.ok());
     else CHECK(r.report.bound.max_ratio < 10);
     CHECK(err.back() <= threshold[err.size() - 1]);
+    // The Morpho's lobe keeps its width toward grazing (its lamellae's roughness does not
+    // depend on the angle): the narrowing estimate (narrowing.h) keeps no table, and every
+    // preset fits this anisotropic file with the plain D(θh, φh).
+    CHECK(r.model.grid.narrowing.empty());
   }
   REQUIRE(err.size() == 3);
   CHECK(bytes[0] < bytes[1]);
