@@ -443,7 +443,7 @@ std::string describe_fbrdf(const std::string& path) {
     std::string w;
     for (double deg : {0.0, 30.0, 60.0, 75.0, 85.0}) {
       const Lerp l = m.grid.theta_d.lerp(float(deg * kPiD / 180));
-      w += str(w.empty() ? "" : ", ", deg, " deg ", (1 - l.t) * m.grid.narrowing[l.i0] + l.t * m.grid.narrowing[l.i1]);
+      w += str(w.empty() ? "" : ", ", deg, " deg ", m.grid.narrowing_at(l));
     }
     s += str("narrowing   D at tan(theta_h) / W(theta_d), W: ", w, "\n");
   }

@@ -99,7 +99,7 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
     l.th = g.theta_h.lerp(theta_poly(h));
   } else {
     // D's coordinate θh' (grid.h): tan θh' = tan θh / W(θd).
-    const float w = (1 - l.td.t) * g.narrowing[l.td.i0] + l.td.t * g.narrowing[l.td.i1];
+    const float w = g.narrowing_at(l.td);
     l.th = g.theta_h.lerp(atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w));
   }
   l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
@@ -231,7 +231,7 @@ std::optional<float> FactoredBrdf::ndf(const Vec3& h) const {
   // by the sampler's weights: an acquisition placed by the lobes alone would hold no node (and
   // read 0) where the lobes' D is 0 but ρd is not.
   // With narrowing, D's coordinate at retro-reflection (θd = 0): tan θh' = tan θh / W(0).
-  const float w0 = model_.grid.narrowing.empty() ? 1.f : model_.grid.narrowing[0];
+  const float w0 = model_.grid.narrowing_at(Lerp{});  // θd = 0: the first node's
   const float th = w0 == 1.f ? std::acos(std::min(1.f, h.z)) : std::atan2(std::sqrt(h.x * h.x + h.y * h.y), h.z * w0);
   const float d = eval_d(ndf_, model_.grid, th, std::atan2(h.y, h.x));
   return (1.f - w_diffuse_) * d + w_diffuse_ * kInvPi;
@@ -467,11 +467,9 @@ float FactoredBrdf::pdf(const Vec3& wi_in, const Vec3& wo_in) const {
 }
 
 float FactoredBrdf::sampling_narrowing(const Vec3& wi) const {
-  const std::vector<float>& w = model_.grid.narrowing;
-  if (w.empty()) return 1.f;
+  if (model_.grid.narrowing.empty()) return 1.f;
   // The mirror configuration's: θd = θi where h is the normal.
-  const Lerp l = model_.grid.theta_d.lerp(std::acos(std::clamp(wi.z, 0.f, 1.f)));
-  return (1 - l.t) * w[l.i0] + l.t * w[l.i1];
+  return model_.grid.narrowing_at(model_.grid.theta_d.lerp(std::acos(std::clamp(wi.z, 0.f, 1.f))));
 }
 
 }  // namespace facet::compress

@@ -108,6 +108,10 @@ struct GridSpec {
   /// tan θh' = tan θh / W(θd) (W linear between θd nodes, clamped at the ends); empty: none
   /// (W ≡ 1, the paper's D(θh, φh)).
   std::vector<float> narrowing;
+  /// W at a position on the θd axis (1 without a narrowing table).
+  float narrowing_at(const Lerp& td) const {
+    return narrowing.empty() ? 1.f : (1 - td.t) * narrowing[td.i0] + td.t * narrowing[td.i1];
+  }
   size_t g_size() const { return size_t(g.n) * size_t(g_phi.n); }
   size_t f_size() const { return size_t(theta_d.n) * size_t(f_phi.n); }
   size_t size() const {
