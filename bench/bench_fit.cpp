@@ -21,6 +21,7 @@
 //          --lobes K --rounds R --round-sweeps S (every preset: K lobes, R back-fitting rounds of S sweeps)
 //          --f-phi 0|1 (every preset: F of θd, or of θd and φd)
 //          --narrowing 0|1 (every preset: D without or with the narrowing toward grazing, narrowing.h)
+//          --log-floor E (default preset: ε of the log-error weight, weights.h; 1 is the shipped)
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
@@ -74,6 +75,7 @@ struct Args {
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
   int narrowing = -1;   ///< --narrowing 0|1: every preset without or with the lobes' narrowing
+  double log_floor = -1;  ///< --log-floor E: ε of the log-error weight (weights.h)
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
 };
 
@@ -121,7 +123,7 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
   auto rnb = ref.bands();
   auto errs = [&](const std::vector<Vec3>& wi, const std::vector<Vec3>& wo, size_t b, std::vector<float>& rel,
                   std::vector<float>& frv) {
-    std::vector<float> a(rnb.size()), m(lam.size());
+    std::vector<float> a(std::max<size_t>(1, rnb.size())), m(lam.size());
     rel.clear();
     frv.clear();
     double mean = 0;
@@ -129,9 +131,10 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
     size_t rb = 0;
     for (size_t k = 0; k < rnb.size(); ++k) if (rnb[k] == lam[b]) rb = k;
     for (size_t p = 0; p < wi.size(); ++p) {
-      ref.eval_bands(wi[p], wo[p], a);
+      if (rnb.empty()) ref.eval(wi[p], wo[p], std::span<const float>(&lam[b], 1), std::span<float>(a.data(), 1));
+      else ref.eval_bands(wi[p], wo[p], a);
       r.brdf->eval_bands(wi[p], wo[p], m);
-      fr[p] = a[rb];
+      fr[p] = rnb.empty() ? a[0] : a[rb];
       fm[p] = m[b];
       mean += fr[p];
     }
@@ -246,13 +249,15 @@ std::string run_one(const Args& a, const std::string& preset) {
                                  a.sqrt_th < 0 ? true : a.sqrt_th == 1, a.grid.size() == 6 ? a.grid[5] : 1);
       o.grid = &grid;
     }
-    const bool fitter_override = a.sweeps > 0 || a.tol >= 0 || a.warm >= 0 || a.chains > 0 || a.wi_exp >= 0 || a.wc_p >= 0;
+    const bool fitter_override = a.sweeps > 0 || a.tol >= 0 || a.warm >= 0 || a.chains > 0 || a.wi_exp >= 0 || a.wc_p >= 0 ||
+                                 a.log_floor > 0;
     if (a.sweeps > 0) fo.max_sweeps = a.sweeps;
     if (a.tol >= 0) fo.rel_tol = a.tol;
     if (a.warm >= 0) fo.warm_start = a.warm == 1;
     if (a.chains > 0) fo.chains = a.chains;
     if (a.wi_exp >= 0) fo.weights.importance_exponent = a.wi_exp;
     if (a.wc_p >= 0) fo.weights.p = a.wc_p;
+    if (a.log_floor > 0) fo.weights.log_floor = a.log_floor;
     if (a.rank >= 0) o.max_rank = a.rank;
     if (fitter_override) o.fitter = &fo;
   }
@@ -507,6 +512,7 @@ int main(int argc, char** argv) {
     else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();
     else if (s == "--narrowing") a.narrowing = std::stoi(next());
+    else if (s == "--log-floor") a.log_floor = std::stod(next());
     else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());
     else if (s == "--scene") a.scene = next();

@@ -26,7 +26,7 @@ std::string preset_fingerprint(const Preset& p) {
              p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
-             f.weights.log_error ? " log-error" : "", "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, ") rounds ",
+             f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, ") rounds ",
              f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
 }
 

@@ -36,7 +36,7 @@ double compute_weights(const SampleSet& s, const float* values, const WeightPara
     float v = values[j];
     double wvi = s.wvi[j];
     if (wp.log_error) {
-      const double c = double(s.wi[j].z) * s.wo[j].z, x = 1.0 + double(v) * c;  // wvi = wV·c
+      const double c = double(s.wi[j].z) * s.wo[j].z, x = wp.log_floor + double(v) * c;  // wvi = wV·c
       w[j] = std::isnan(v) ? 0.f : float(wvi * c / (x * x));
       continue;
     }

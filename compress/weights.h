@@ -29,6 +29,9 @@ struct WeightParams {
   /// glossy paints) counts by its relative error, where the paper's weights give it ~1e-10 of
   /// the body's say (wI → cos² and wC → (αx)^-p at once).
   bool log_error = false;
+  /// ε of the log-error weight: w = wV·c² / (ε + ρ*·c)², the error of ln(ε + fr·c) (1: the
+  /// metric's own ln(1 + fr·c); smaller: relative down to darker values).
+  double log_floor = 1.0;
 };
 
 /// (f(x; α)/x)^p, with its limit 1 at x = 0.

@@ -91,6 +91,25 @@ TEST_CASE("compressive weight and the reference value") {
   CHECK(reference_value(s, z.data()) == 1.0);
 }
 
+TEST_CASE("the log-error weight and its floor") {
+  // w = wV·c²/(ε + ρ*·c)², c = cos θi cos θo (weights.h; wvi = wV·c): ε = 1 by default.
+  GridSpec g = make_grid(8, 4, 8, 8, 8, false);
+  SampleSet s = make_sample_set(g);
+  std::vector<float> v(s.size());
+  for (size_t j = 0; j < v.size(); ++j) v[j] = 0.05f * float(j % 7);
+  for (double eps : {1.0, 0.1}) {
+    WeightParams wp;
+    wp.log_error = true;
+    wp.log_floor = eps;
+    std::vector<float> w;
+    compute_weights(s, v.data(), wp, w);
+    for (size_t j = 0; j < s.size(); j += 97) {
+      const double c = double(s.wi[j].z) * s.wo[j].z, x = eps + double(v[j]) * c;
+      CHECK(w[j] == Approx(s.wvi[j] * c / (x * x)).epsilon(1e-5));
+    }
+  }
+}
+
 TEST_CASE("resampling counts value masks per band") {
   test::TestGgx base;
   test::EditedBrdf e(base, [](const Vec3& wi, const Vec3&, float l, float v) {
