@@ -21,6 +21,7 @@
 //          --lobes K --rounds R --round-sweeps S (every preset: K lobes, R back-fitting rounds of S sweeps)
 //          --f-phi 0|1 (every preset: F of θd, or of θd and φd)
 //          --narrowing 0|1 (every preset: D without or with the narrowing toward grazing, narrowing.h)
+//          --diffuse-shape 0|1 (every preset: a constant ρd or ρd·Q(θi)·Q(θo), factored_model.h)
 //          --log-floor E (default preset: ε of the log-error weight, weights.h; 1 is the shipped)
 //          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
@@ -75,6 +76,7 @@ struct Args {
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
   int narrowing = -1;   ///< --narrowing 0|1: every preset without or with the lobes' narrowing
+  int diffuse_shape = -1;  ///< --diffuse-shape 0|1: every preset with a constant ρd or ρd·Q(θi)·Q(θo)
   double log_floor = -1;  ///< --log-floor E: ε of the log-error weight (weights.h)
   std::string vs_model;  ///< --vs-model NAME: error of the file itself against an analytic model
 };
@@ -267,6 +269,7 @@ std::string run_one(const Args& a, const std::string& preset) {
     o.grid = &grid;
   }
   o.narrowing = a.narrowing;
+  o.diffuse_shape = a.diffuse_shape;
   if (a.lobes > 0 || a.rounds >= 0 || a.round_sweeps > 0 || a.chains > 0) {
     if (a.chains > 0) fo.chains = a.chains;
     if (a.lobes > 0) fo.lobes = a.lobes;
@@ -512,6 +515,7 @@ int main(int argc, char** argv) {
     else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();
     else if (s == "--narrowing") a.narrowing = std::stoi(next());
+    else if (s == "--diffuse-shape") a.diffuse_shape = std::stoi(next());
     else if (s == "--log-floor") a.log_floor = std::stod(next());
     else if (s == "--param") a.params.push_back(next());
     else if (s == "--presets") a.presets = split(next());

@@ -61,6 +61,7 @@ Preset preset_for(const FitOptions& opt) {
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
   if (opt.lobes > 0) preset.fitter.lobes = opt.lobes;
   if (opt.narrowing >= 0) preset.narrowing = opt.narrowing == 1;
+  if (opt.diffuse_shape >= 0) preset.fitter.diffuse_shape = opt.diffuse_shape == 1;
   preset.fitter.progress = opt.progress;
   return preset;
 }
@@ -100,6 +101,7 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
   if (sym.isotropic()) {
     preset.grid = isotropic_grid(preset.grid);
     if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;
+    if (!opt.fitter && opt.diffuse_shape < 0) preset.fitter.diffuse_shape = preset.isotropic_diffuse_shape;
   } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
 }
@@ -204,6 +206,7 @@ void quantise_tables(LobeTables& tables, const std::vector<LobeBases>& bases) {
   for (auto& band : tables)
     for (size_t k = 0; k < band.size(); ++k) {
       quantise_half(band[k].F);
+      if (!band[k].Q.empty()) quantise_half(band[k].Q);
       if (bases[k].g.rank == 0) quantise_half(band[k].G);
       if (bases[k].d.rank == 0) quantise_half(band[k].D);
     }
@@ -423,7 +426,7 @@ std::string describe_fbrdf(const std::string& path) {
   std::string s;
   s += str("format      facet compressed BRDF (.fbrdf), version ", c.version, "\n");
   s += str("file        ", path, " (", c.file_bytes, " bytes)\n");
-  s += str("model       factored microfacet (rho_d + ", m.lobes() > 1 ? "sum of lobes " : "",
+  s += str("model       factored microfacet (rho_d", m.has_diffuse_shape() ? " Q Q" : "", " + ", m.lobes() > 1 ? "sum of lobes " : "",
            "rho_s D F G G / cos cos), ",
            m.kind == BandKind::Rgb ? "RGB" : "spectral", m.two_sided ? ", two-sided" : "",
            m.grid.g_phi.n > 1 ? str(", G of elevation x azimuth (", m.grid.g.n, " x ", m.grid.g_phi.n, ")")
@@ -437,6 +440,17 @@ std::string describe_fbrdf(const std::string& path) {
     std::string r;
     for (const auto& [d, g] : c.lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
     s += str("lobes       ", m.lobes(), " (D/G basis ranks per lobe: ", r, ")\n");
+  }
+  if (m.has_diffuse_shape()) {
+    // Q at a few elevations, band-averaged (Q(0) = 1 as the fit leaves it).
+    std::string q;
+    for (double deg : {0.0, 60.0, 75.0, 85.0}) {
+      const Lerp l = m.grid.g.lerp(float(deg * kPiD / 180));
+      double sum = 0;
+      for (const auto& t : m.bands) sum += (1 - l.t) * t.Q[size_t(l.i0)] + l.t * t.Q[size_t(l.i1)];
+      q += str(q.empty() ? "" : ", ", deg, " deg ", sum / double(m.bands.size()));
+    }
+    s += str("diffuse     rho_d Q(theta_i) Q(theta_o), Q (band mean): ", q, "\n");
   }
   if (!m.grid.narrowing.empty()) {
     // W at a few θd (the table's own nodes are in the grid line's range).

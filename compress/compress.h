@@ -61,6 +61,7 @@ struct FitOptions {
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
   int lobes = 0;                   ///< 0: the preset's
   int narrowing = -1;              ///< -1: the preset's; 0 off, 1 on (narrowing.h)
+  int diffuse_shape = -1;          ///< -1: the preset's; 0 a constant ρd, 1 ρd·Q(θi)·Q(θo) (factored_model.h)
   /// Measure the input's symmetries (symmetry.h): no azimuth in D and G for isotropic data,
   /// the whole circle where there is no half-turn symmetry; false: the preset's grid as it is.
   /// With `grid` given, that grid is fitted as it is (the symmetry measured and reported only).

@@ -32,6 +32,8 @@ void FactoredModel::validate(const std::string& what) const {
     check(t.D, grid.d_size(), b, "D");
     check(t.F, grid.f_size(), b, "F");
     check(t.G, grid.g_size(), b, "G");
+    // The diffuse shape: every band has one (on G's elevation nodes) or none does.
+    check(t.Q, has_diffuse_shape() ? size_t(grid.g.n) : 0, b, "Q");
   }
   if (extra_lobes.size() + 1 > kMaxLobes) fail(what, ": ", extra_lobes.size() + 1, " lobes (at most ", kMaxLobes, ")");
   for (size_t k = 0; k < extra_lobes.size(); ++k) {
@@ -133,6 +135,11 @@ inline float lerp_d(const std::vector<float>& D, int nphi, const Lerp& th, const
 
 // One lobe's ρs·D·F·G·G/(cos cos) of one band, inline: FactoredBrdf::eval calls it for eight
 // bands per evaluation and every lobe.
+// ρd·Q(θi)·Q(θo) (ρd without a diffuse shape); Q lies on G's elevation nodes.
+inline float eval_diffuse(const BandTables& t, const Lookup& l) {
+  return t.Q.empty() ? t.rho_d : t.rho_d * lerp1(t.Q, l.gi) * lerp1(t.Q, l.go);
+}
+
 inline float eval_lobe(const BandTables& t, const GridSpec& g, const Lookup& l) {
   const int np = g.g_phi.n;
   const float gg = np == 1 ? lerp1(t.G, l.gi) * lerp1(t.G, l.go)
@@ -143,7 +150,7 @@ inline float eval_lobe(const BandTables& t, const GridSpec& g, const Lookup& l) 
 }  // namespace
 
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l) {
-  return std::min(t.rho_d + eval_lobe(t, g, l), t.fr_max);
+  return std::min(eval_diffuse(t, l) + eval_lobe(t, g, l), t.fr_max);
 }
 
 float eval_d(const std::vector<float>& D, const GridSpec& g, float theta_h, float phi_h) {
@@ -258,7 +265,7 @@ void FactoredBrdf::eval_bands(const Vec3& wi_in, const Vec3& wo_in, std::span<fl
 
 float FactoredBrdf::eval_band(size_t b, const Lookup& l) const {
   const BandTables& t = model_.bands[b];
-  float v = t.rho_d + eval_lobe(t, model_.grid, l);
+  float v = eval_diffuse(t, l) + eval_lobe(t, model_.grid, l);
   for (const auto& lobe : model_.extra_lobes) v += eval_lobe(lobe[b], model_.grid, l);
   return std::min(v, t.fr_max);
 }
@@ -293,6 +300,21 @@ void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const fl
   }
 }
 
+namespace {
+// Q(0)·2∫ Q(θ) cos θ sin θ dθ: the diffuse shape's factor in the diffuse term's normal-incidence
+// albedo (1 without a shape); the midpoint rule on 256 steps of the interpolated table.
+double diffuse_shape_albedo(const std::vector<float>& Q, const GridSpec& g) {
+  if (Q.empty()) return 1.0;
+  constexpr int n = 256;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double th = (i + 0.5) * (kPiD / 2) / n;
+    sum += lerp1(Q, g.g.lerp(float(th))) * std::cos(th) * std::sin(th);
+  }
+  return lerp1(Q, g.g.lerp(0.f)) * 2 * sum * (kPiD / 2) / n;
+}
+}  // namespace
+
 void FactoredBrdf::build_sampler() {
   const GridSpec& g = model_.grid;
   size_t nb = model_.bands.size();
@@ -304,7 +326,7 @@ void FactoredBrdf::build_sampler() {
   };
   for (const auto& t : model_.bands) {
     add_lobe(t);
-    a_d += kPiD * t.rho_d / double(nb);
+    a_d += kPiD * t.rho_d * diffuse_shape_albedo(t.Q, g) / double(nb);
   }
   for (const auto& lobe : model_.extra_lobes)
     for (const auto& t : lobe) add_lobe(t);

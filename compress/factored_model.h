@@ -1,6 +1,10 @@
 // The factored microfacet model of METHOD.md, extended to a sum of lobes, one set of tables per
 // band and lobe:
-//   ρM = ρd + Σ_k ρs_k · D_k(θh, φh) · F_k(θd) · G_k(θi) · G_k(θo) / (cos θi · cos θo),
+//   ρM = ρd·Q(θi)·Q(θo) + Σ_k ρs_k · D_k(θh, φh) · F_k(θd) · G_k(θi) · G_k(θo) / (cos θi · cos θo),
+// Q ≡ 1 (the paper's constant ρd) unless the model carries a diffuse shape: Q on G's elevation
+// nodes, linear between them, Q(0) = 1 as fitted, one per band (a base seen through a coat dims
+// toward grazing as (1 − F(θi))(1 − F(θo)), which a constant cannot; presets.cpp says where it
+// is used),
 // and FactoredBrdf, the model as a facet::Brdf (evaluation at any wavelength by interpolating
 // between the fitted bands, importance sampling driven by the lobes' D).
 // One lobe (K = 1) is the paper's model. Why several: a product D(θh)·F(θd) is a rank-1
@@ -59,6 +63,8 @@ struct BandTables {
   /// the band's largest data value): +inf for none.
   float fr_max = std::numeric_limits<float>::infinity();
   std::vector<float> D, F, G;  ///< sizes d_size(), θd.n, g_size() (G: [θ node][φ node])
+  /// The diffuse shape Q on G's elevation nodes (lobe 0 only; empty: Q ≡ 1, a constant ρd).
+  std::vector<float> Q;
 };
 
 /// The most lobes a model (and an .fbrdf file) may have.
@@ -74,6 +80,8 @@ struct FactoredModel {
   std::vector<std::vector<BandTables>> extra_lobes;
   std::string source;  ///< description of what was fitted
   size_t lobes() const { return 1 + extra_lobes.size(); }
+  /// ρd·Q(θi)·Q(θo) rather than a constant ρd (every band's Q on G's elevation nodes).
+  bool has_diffuse_shape() const { return !bands.empty() && !bands[0].Q.empty(); }
   /// Check sizes, finiteness and non-negativity; throws naming `what`.
   void validate(const std::string& what) const;
 };

@@ -128,10 +128,18 @@ Axis get_axis(Reader& r, const char* name) {
 
 namespace {
 
-// The version a model needs: 5 with a narrowing table, else 4 (read by every reader since lobes).
-uint32_t version_for(const FactoredModel& m) { return m.grid.narrowing.empty() ? 4 : 5; }
-// Bytes of the narrowing table (version 5: its entry count and entries).
+// The version a model needs: 6 with a diffuse shape, 5 with a narrowing table, else 4 (read by
+// every reader since lobes).
+uint32_t version_for(const FactoredModel& m) {
+  return m.has_diffuse_shape() ? 6 : m.grid.narrowing.empty() ? 4 : 5;
+}
+// Bytes of the narrowing table (version 5 on: its entry count and entries).
 uint64_t narrowing_bytes(const FactoredModel& m) { return version_for(m) >= 5 ? 4 + 4 * m.grid.narrowing.size() : 0; }
+// Bytes of the diffuse shape (version 6: its node count and every band's Q).
+uint64_t diffuse_shape_bytes(const FactoredModel& m, Precision p) {
+  if (version_for(m) < 6) return 0;
+  return 4 + m.bands.size() * vec_bytes(uint64_t(m.grid.g.n), p);
+}
 
 // Bytes of one lobe's section in a version 4 file (after its two rank fields); nf: F entries.
 uint64_t lobe_bytes(uint64_t nb, uint64_t nd, uint64_t ng, uint64_t ntd, Precision p, uint64_t rank, uint64_t g_rank) {
@@ -171,7 +179,8 @@ uint64_t fbrdf_size(const FactoredModel& m, Precision p, const std::vector<LobeB
                     const std::string& summary) {
   std::vector<LobeBases> bases = bases_for(m, given, "fbrdf_size");
   const uint64_t nb = m.bands.size();
-  uint64_t n = kHeaderV4 + narrowing_bytes(m) + 4 + m.source.size() + 4 + summary.size() + 12 * nb;  // wavelengths, ρd, clamp
+  uint64_t n = kHeaderV4 + narrowing_bytes(m) + 4 + m.source.size() + 4 + summary.size() + 12 * nb +  // wavelengths, ρd, clamp
+               diffuse_shape_bytes(m, p);
   for (const auto& lb : bases)
     n += 8 + lobe_bytes(nb, m.grid.d_size(), m.grid.g_size(), m.grid.f_size(), p, uint64_t(lb.d.rank),
                         uint64_t(lb.g.rank));
@@ -216,6 +225,10 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   for (float l : m.wavelengths) w.put(l);
   for (const auto& t : m.bands) w.put(t.rho_d);
   for (const auto& t : m.bands) w.put(t.fr_max);
+  if (version_for(m) >= 6) {
+    w.put(uint32_t(m.grid.g.n));
+    for (const auto& t : m.bands) w.vec(t.Q, p);
+  }
   for (size_t k = 0; k < m.lobes(); ++k) {
     const std::vector<BandTables>& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
     const DBasis& db = bases[k].d;
@@ -309,6 +322,10 @@ void read_payload_v4(Reader& r, FbrdfContents& c, uint32_t nb, uint32_t lobes) {
     if (!(v > 0)) fail(r.path, ": band ", b, " clamp = ", v, " (expected > 0 or +inf)");
     m.bands[b].fr_max = v;
   }
+  if (c.version >= 6) {  // the diffuse shape (its node count was checked against the file's size)
+    const uint32_t nq = r.get<uint32_t>("diffuse shape nodes");
+    for (uint32_t b = 0; b < nb; ++b) m.bands[b].Q = r.vec(nq, c.precision, str("band ", b, " Q"));
+  }
   m.extra_lobes.assign(lobes - 1, std::vector<BandTables>(nb));
   for (uint32_t k = 0; k < lobes; ++k) {
     std::vector<BandTables>& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
@@ -380,7 +397,7 @@ FbrdfContents read_fbrdf(const std::string& path) {
   if (version >= 4) m.grid.f_phi = get_axis(r, "F azimuth");
   if (version >= 5) {
     const uint32_t nw = r.get<uint32_t>("narrowing entries");
-    if (nw != uint32_t(m.grid.theta_d.n))
+    if (nw != uint32_t(m.grid.theta_d.n) && !(version >= 6 && nw == 0))
       fail(path, ": the narrowing table has ", nw, " entries, expected one per theta_d node (", m.grid.theta_d.n, ")");
     m.grid.narrowing.resize(nw);
     for (auto& x : m.grid.narrowing) x = r.finite("narrowing factor");
@@ -396,6 +413,17 @@ FbrdfContents read_fbrdf(const std::string& path) {
     rest = 4ull * nb + (version >= 2 ? 8ull : 4ull) * nb + lobe_bytes(nb, nd, ng, ntd, c.precision, rank, g_rank) + 8;
   } else {
     rest = 12ull * nb;
+    if (version >= 6) {
+      const uint64_t at = r.pos + rest;
+      if (data.size() < at + 4)
+        fail(path, ": file is ", size, " bytes but its header implies at least ", at + 4,
+             " (truncated or corrupt; the diffuse shape's node count would be at byte ", at, ")");
+      uint32_t nq;
+      std::memcpy(&nq, data.data() + at, 4);
+      if (nq != uint32_t(m.grid.g.n))
+        fail(path, ": the diffuse shape has ", nq, " nodes, expected one per G elevation node (", m.grid.g.n, ")");
+      rest += 4 + uint64_t(nb) * vec_bytes(nq, c.precision);
+    }
     for (uint32_t k = 0; k < lobes; ++k) {
       const uint64_t at = r.pos + rest;
       if (data.size() < at + 8)

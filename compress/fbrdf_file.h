@@ -1,16 +1,19 @@
 // The .fbrdf file: the fitted factored model, compact, versioned, checksummed.
-// Layout (little-endian), version 5 (one or several lobes, their narrowing toward grazing;
-// a model without narrowing is written as version 4, the same layout without the table):
+// Layout (little-endian), version 6 (one or several lobes, their narrowing toward grazing, a
+// diffuse shape). A model without the shape is written as version 5, without the shape's
+// section, and one without narrowing either as version 4, without the table:
 //   magic    8 bytes "FBRDF\0\0\0"
 //   u32 version (4) · u32 band count · u8 band kind (0 spectral, 1 RGB) · u8 two-sided ·
 //   u8 precision (0 f32, 1 f16) · u8 reserved (0) · u32 lobe count K (1..16)
 //   7 axes (θh, φh, θd, φd, G elevation, G azimuth, F azimuth), each: u32 nodes · u8 spacing ·
 //   u8 node placement · u8 periodic · u8 reserved · f32 lo · f32 hi
-//   version 5 only: u32 narrowing entries (= θd nodes) · f32 W[entries] (narrowing.h: D is
+//   version 5 on: u32 narrowing entries (= θd nodes; version 6: or 0) · f32 W[entries] (narrowing.h: D is
 //   looked up at tan θh' = tan θh / W(θd); each in [kMinNarrowing, kMaxNarrowing])
 //   u32 length + bytes: source description (UTF-8) · u32 length + bytes: fit summary (JSON)
 //   f32 wavelengths[bands] · f32 ρd[bands] · f32 clamp[bands] (the largest value the model
 //   returns, > 0, +inf for none)
+//   version 6 only: u32 diffuse shape nodes (= G's elevation nodes) · per band vec Q[nodes]
+//   (the diffuse term is ρd·Q(θi)·Q(θo), factored_model.h)
 //   K lobes, each: u32 D basis rank r · u32 G basis rank j · f32 ρs[bands] · per band: vec F[θd
 //     nodes × F azimuth nodes], vec G[G nodes × G azimuth nodes] (only when j = 0) · r = 0: per band vec D[θh·φh
 //     nodes]; r > 0: r × vec basis row[θh·φh nodes] · f32 coefficients[bands × r] · j > 0: j ×
@@ -39,7 +42,7 @@ namespace facet::compress {
 
 enum class Precision : uint8_t { F32 = 0, F16 = 1 };
 constexpr char kFbrdfMagic[8] = {'F', 'B', 'R', 'D', 'F', 0, 0, 0};
-constexpr uint32_t kFbrdfVersion = 5;  ///< 4: several lobes; 5: the lobes' narrowing (written only with one)
+constexpr uint32_t kFbrdfVersion = 6;  ///< 4: several lobes; 5: the lobes' narrowing; 6: the diffuse shape (each written only with one)
 
 struct FbrdfContents {
   FactoredModel model;      ///< with D decoded from the basis where there is one

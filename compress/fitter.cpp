@@ -53,6 +53,9 @@ struct State {
   std::vector<double> gg, gg_trial;  // G(θi)·G(θo)/(cos θi cos θo) per sample
   std::vector<double> D, F, G;
   double rd = 0, rs = 1;
+  // The diffuse shape (factored_model.h): ρd·Q(θi)·Q(θo) on G's elevation nodes; empty: Q ≡ 1.
+  std::vector<double> Q, qq;  // qq: Q(θi)·Q(θo) per sample (all 1 without a shape)
+  std::vector<uint8_t> has_q;
   std::vector<uint8_t> has_d, has_f, has_g;
   std::vector<double> g_cos;  // cos θ_k / cos θ_{k-1} of the G nodes (project_g)
   int np = 1;                 // G's azimuth nodes
@@ -72,12 +75,25 @@ struct State {
     for (size_t j = 0; j < s.size(); ++j) out[j] = g_value(s, g, j, false) * g_value(s, g, j, true) * s.inv_cc[j];
   }
 
-  double energy(const std::vector<double>& ggv) const {
+  // Q at sample j's incoming (out = false) or outgoing elevation, linear between G's nodes.
+  double q_value(const std::vector<double>& q, size_t j, bool out) const {
+    const int k0 = out ? s.go0[j] : s.gi0[j];
+    const double t = out ? s.gto[j] : s.gti[j];
+    return t == 0 ? q[size_t(k0)] : (1 - t) * q[size_t(k0)] + t * q[size_t(k0) + 1];
+  }
+  void compute_qq(const std::vector<double>& q, std::vector<double>& out) const {
+    out.assign(s.size(), 1.0);
+    if (q.empty()) return;
+    for (size_t j = 0; j < s.size(); ++j) out[j] = q_value(q, j, false) * q_value(q, j, true);
+  }
+
+  double energy(const std::vector<double>& ggv) const { return energy(ggv, qq); }
+  double energy(const std::vector<double>& ggv, const std::vector<double>& qqv) const {
     double E = 0;
     for (size_t c = 0; c < ncell(); ++c) {
       double rsd = rs * D[c];
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
-        double r = rd + rsd * F[s.f_node[j]] * ggv[j] - y[j];
+        double r = rd * qqv[j] + rsd * F[s.f_node[j]] * ggv[j] - y[j];
         E += w[j] * r * r;
       }
     }
@@ -89,7 +105,7 @@ struct State {
       double num = 0, den = 0;
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
         double a = rs * F[s.f_node[j]] * gg[j];
-        num += w[j] * a * (y[j] - rd);
+        num += w[j] * a * (y[j] - rd * qq[j]);
         den += w[j] * a * a;
       }
       if (den > 0) D[c] = std::max(0.0, num / den);
@@ -103,7 +119,7 @@ struct State {
       double rsd = rs * D[c];
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
         double a = rsd * gg[j];
-        num[s.f_node[j]] += w[j] * a * (y[j] - rd);
+        num[s.f_node[j]] += w[j] * a * (y[j] - rd * qq[j]);
         den[s.f_node[j]] += w[j] * a * a;
       }
     }
@@ -169,7 +185,7 @@ struct State {
         double gi = 0, go = 0;
         for (int p = 0; p < ni; ++p) gi += wi_[p] * G[ii[p]];
         for (int p = 0; p < no; ++p) go += wo_[p] * G[io[p]];
-        const double r = rd + rsd * F[s.f_node[j]] * gg[j] - y[j];
+        const double r = rd * qq[j] + rsd * F[s.f_node[j]] * gg[j] - y[j];
         E_cur += w[j] * r * r;
         int idx[8];
         double J[8];
@@ -276,7 +292,7 @@ struct State {
     for (size_t c = 0; c < ncell(); ++c) {
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
         double a = D[c] * F[s.f_node[j]] * gg[j];
-        num += w[j] * a * (y[j] - rd);
+        num += w[j] * a * (y[j] - rd * qq[j]);
         den += w[j] * a * a;
       }
     }
@@ -288,14 +304,76 @@ struct State {
     for (size_t c = 0; c < ncell(); ++c) {
       double rsd = rs * D[c];
       for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
-        num += w[j] * (y[j] - rsd * F[s.f_node[j]] * gg[j]);
-        den += w[j];
+        num += w[j] * qq[j] * (y[j] - rsd * F[s.f_node[j]] * gg[j]);
+        den += w[j] * qq[j] * qq[j];
       }
     }
     if (den > 0) rd = std::max(0.0, num / den);
   }
 
+  // The Q block (fitter.h): a projected Gauss-Newton step on the Q nodes data touch (Q appears
+  // twice, Q(θi)·Q(θo), like G), every node kept ≥ 0, then halved until E does not increase
+  // (otherwise Q is left as it is). Skipped while ρd = 0.
+  void update_q() {
+    if (Q.empty() || !(rd > 0)) return;
+    const int n = int(Q.size());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
+    double E_cur = 0;
+    for (size_t c = 0; c < ncell(); ++c) {
+      const double rsd = rs * D[c];
+      for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
+        if (w[j] == 0) continue;
+        const double r = rd * qq[j] + rsd * F[s.f_node[j]] * gg[j] - y[j];
+        E_cur += w[j] * r * r;
+        const double qi = q_value(Q, j, false), qo = q_value(Q, j, true);
+        const int idx[4] = {s.gi0[j], s.gi0[j] + 1, s.go0[j], s.go0[j] + 1};
+        const double J[4] = {rd * (1 - s.gti[j]) * qo, rd * s.gti[j] * qo, rd * (1 - s.gto[j]) * qi,
+                             rd * s.gto[j] * qi};
+        for (int p = 0; p < 4; ++p) {
+          if (J[p] == 0 || idx[p] >= n) continue;
+          const double wj = w[j] * J[p];
+          grad(idx[p]) += wj * r;
+          for (int q = 0; q < 4; ++q)
+            if (J[q] != 0 && idx[q] < n) H(idx[p], idx[q]) += wj * J[q];
+        }
+      }
+    }
+    std::vector<int> free;
+    for (int k = 0; k < n; ++k)
+      if (has_q[size_t(k)] && H(k, k) > 0 && !(Q[size_t(k)] <= 0 && grad(k) > 0)) free.push_back(k);
+    if (free.empty()) return;
+    const int nf = int(free.size());
+    Eigen::MatrixXd Hf(nf, nf);
+    Eigen::VectorXd gf(nf);
+    for (int p = 0; p < nf; ++p) {
+      gf(p) = grad(free[p]);
+      for (int q = 0; q < nf; ++q) Hf(p, q) = H(free[p], free[q]);
+      Hf(p, p) *= 1 + 1e-9;
+    }
+    const Eigen::VectorXd delta = Hf.ldlt().solve(-gf);
+    if (!delta.allFinite()) return;
+    std::vector<double> trial, qq_trial;
+    double step = 1.0;
+    for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
+      trial = Q;
+      for (int p = 0; p < nf; ++p) trial[size_t(free[p])] = std::max(0.0, Q[size_t(free[p])] + step * delta(p));
+      compute_qq(trial, qq_trial);
+      if (energy(gg, qq_trial) <= E_cur) {
+        Q.swap(trial);
+        qq.swap(qq_trial);
+        return;
+      }
+    }
+  }
+
   void normalise() {
+    if (!Q.empty() && Q[0] > 0 && std::isfinite(Q[0]) && Q[0] != 1) {  // Q(0) = 1, ρd takes the scale
+      const double q0 = Q[0];
+      for (auto& v : Q) v /= q0;
+      for (auto& v : qq) v /= q0 * q0;
+      rd *= q0 * q0;
+    }
     double sd = d_cos_integral(D, s.grid), sf = *std::max_element(F.begin(), F.end()), sg = G[0];
     if (!(sd > 0) || !(sf > 0) || !(sg > 0) || !std::isfinite(sd * sf * sg * sg)) return;
     for (auto& v : D) v /= sd;
@@ -308,6 +386,14 @@ struct State {
 
   void fill_holes() {
     const GridSpec& g = s.grid;
+    // Q: a node no data touch takes its nearest touched neighbour's value.
+    for (int k = 0; k < int(Q.size()); ++k) {
+      if (has_q[size_t(k)]) continue;
+      for (int dist = 1; dist < int(Q.size()); ++dist) {
+        if (k - dist >= 0 && has_q[size_t(k - dist)]) { Q[size_t(k)] = Q[size_t(k - dist)]; break; }
+        if (k + dist < int(Q.size()) && has_q[size_t(k + dist)]) { Q[size_t(k)] = Q[size_t(k + dist)]; break; }
+      }
+    }
     int nth = g.theta_h.n, nph = g.phi_h.n;
     for (int jh = 0; jh < nph; ++jh) {
       for (int ih = 0; ih < nth; ++ih) {
@@ -337,10 +423,16 @@ struct State {
 
 void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& out) {
   out.resize(s.size());
+  auto q = [&](size_t j, bool o) {
+    if (t.Q.empty()) return 1.0;
+    const int k0 = o ? s.go0[j] : s.gi0[j];
+    const double u = o ? s.gto[j] : s.gti[j];
+    return u == 0 ? double(t.Q[size_t(k0)]) : (1 - u) * t.Q[size_t(k0)] + u * t.Q[size_t(k0) + 1];
+  };
   for (size_t c = 0; c < s.grid.d_size(); ++c) {
     const double rsd = double(t.rho_s) * t.D[c];
     for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
-      out[j] = float(t.rho_d + rsd * t.F[s.f_node[j]] * g_value(s, t.G, j, false) * g_value(s, t.G, j, true) *
+      out[j] = float(t.rho_d * q(j, false) * q(j, true) + rsd * t.F[s.f_node[j]] * g_value(s, t.G, j, false) * g_value(s, t.G, j, true) *
                                    s.inv_cc[j]);
   }
 }
@@ -363,6 +455,7 @@ void set_targets(State& st, const float* values, const float* offset, const Fitt
   st.has_d.assign(g.d_size(), 0);
   st.has_f.assign(g.f_size(), 0);
   st.has_g.assign(g.g_size(), 0);
+  st.has_q.assign(size_t(g.g.n), 0);
   for (size_t c = 0; c < g.d_size(); ++c)
     for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j) {
       if (!(st.w[j] > 0)) continue;
@@ -374,6 +467,10 @@ void set_targets(State& st, const float* values, const float* offset, const Fitt
         const int n = g_nodes(s, j, o, idx, wt);
         for (int p = 0; p < n; ++p)
           if (wt[p] > 0) st.has_g[idx[p]] = 1;
+        const int k0 = o ? s.go0[j] : s.gi0[j];
+        const float t = o ? s.gto[j] : s.gti[j];
+        if (t < 1) st.has_q[size_t(k0)] = 1;
+        if (t > 0) st.has_q[size_t(k0) + 1] = 1;
       }
     }
 }
@@ -381,6 +478,7 @@ void set_targets(State& st, const float* values, const float* offset, const Fitt
 // The starting tables: a warm start from `init`, or cold (fitter.h) — F ≡ 1, G = cos, ρs = 1,
 // D = 0, and ρd the 10th percentile of the valid values for a lobe that fits ρd alone.
 void set_start(State& st, const float* values, const FitterOptions& opt, const BandTables* init, bool alone) {
+  const bool with_q = opt.diffuse_shape && opt.fit_rho_d;  // the diffuse shape belongs with ρd (lobe 0)
   double kept_rd = -1;  // ρd of a degenerate warm start, kept
   if (init && !opt.freeze_d) {
     // A warm start from a degenerate neighbour (a zero band: ρs, D, F or G all 0) could never
@@ -400,8 +498,11 @@ void set_start(State& st, const float* values, const FitterOptions& opt, const B
     st.rd = init->rho_d;
     st.rs = init->rho_s;
     if (!opt.freeze_g) st.project_g(st.G);
+    if (with_q) st.Q = init->Q.size() == size_t(g.g.n) ? std::vector<double>(init->Q.begin(), init->Q.end())
+                                                       : std::vector<double>(size_t(g.g.n), 1.0);
     return;
   }
+  if (with_q) st.Q.assign(size_t(g.g.n), 1.0);
   st.D.assign(g.d_size(), 0.0);
   st.F.assign(g.f_size(), 1.0);
   st.G.resize(g.g_size());
@@ -435,6 +536,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   set_targets(st, values, offset, opt, out);
   set_start(st, values, opt, init, offset == nullptr);
   st.compute_gg(st.G, st.gg);
+  st.compute_qq(st.Q, st.qq);
   double E = st.energy(st.gg);
   out.trace.push_back({elapsed(), E});
   auto record = [&](int id) {
@@ -462,6 +564,10 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     record(3);
     if (opt.fit_rho_d) st.update_rd();
     record(4);
+    if (!st.Q.empty()) {
+      st.update_q();
+      record(6);
+    }
     double E_new = st.energy(st.gg);
     if (!opt.freeze_d && !opt.freeze_g) {
       st.normalise();
@@ -485,6 +591,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
   out.tables.D.assign(st.D.begin(), st.D.end());
   out.tables.F.assign(st.F.begin(), st.F.end());
   out.tables.G.assign(st.G.begin(), st.G.end());
+  out.tables.Q.assign(st.Q.begin(), st.Q.end());
   return out;
 }
 

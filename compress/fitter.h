@@ -56,6 +56,11 @@
 //    and the Morpho image error 5.9 % against 8.5 %). Each lobe is normalised as
 //    above, so a lobe's tables are as alike from band to band as one lobe's are, and every
 //    lobe gets spectral bases of its own (compress.cpp).
+//  - The diffuse shape (ours, factored_model.h; FitterOptions::diffuse_shape): ρd·Q(θi)·Q(θo),
+//    Q on G's elevation nodes, fitted after ρd in every sweep of lobe 0 by a projected
+//    Gauss-Newton step on its nodes (Q ≥ 0; halved until E does not increase, as for G), started
+//    at Q ≡ 1 and normalised to Q(0) = 1 with the scale in ρd; ρd's update weighs each sample by
+//    its Q(θi)·Q(θo). A node no data touch takes its nearest touched neighbour's value.
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
 //    the sums run in a fixed order, so a band's fit is deterministic whatever the thread count.
 #pragma once
@@ -82,6 +87,7 @@ struct FitterOptions {
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
   bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)
   bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
+  bool diffuse_shape = false; ///< fit ρd·Q(θi)·Q(θo) (factored_model.h) instead of a constant ρd
   int lobes = 1;              ///< K, the lobes of the model (fit_band_lobes)
   int lobe_rounds = 2;        ///< back-fitting rounds over all lobes after the greedy pass
   int lobe_round_sweeps = 4;  ///< sweeps of each lobe's fit in a back-fitting round
@@ -105,7 +111,7 @@ struct BandFit {
   bool converged = false;
   std::vector<TracePoint> trace;      ///< E at start and after each sweep
   std::vector<double> block_trace;    ///< E after every block update (record_blocks)
-  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 5 normalise
+  std::vector<int> block_ids;         ///< which block: 0 D, 1 F, 2 G, 3 ρs, 4 ρd, 5 normalise, 6 Q
   int g_rejected = 0;                 ///< G steps that found no decrease
   size_t valid = 0;                   ///< samples with w > 0
 };

@@ -26,8 +26,8 @@ std::string preset_fingerprint(const Preset& p) {
              p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
-             f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, ") rounds ",
-             f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
+             f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, p.isotropic_diffuse_shape ? ", diffuse shape" : "", ") rounds ",
+             f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", f.diffuse_shape ? "|diffuse shape" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
 }
 
 std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "fine"}; }
@@ -48,6 +48,14 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   // --bands 3 --lambda-min 450 --lambda-max 650 [--narrowing 0]`); on data whose peak keeps its
   // width (the Morpho file) no table is kept and the fit is unchanged.
   p.narrowing = true;
+  // The diffuse term's shape ρd·Q(θi)·Q(θo) (factored_model.h), for isotropic data: a base seen
+  // through a coat dims toward grazing as (1 − F(θi))(1 − F(θo)). On the glossy stand-in (MERL
+  // file, `default`) the base at θi = θo = 80° away from the mirror reads 0.081 against the
+  // data's 0.083, where a constant ρd gave 0.177; the validation pairs' median relative error
+  // falls from 0.135 to 0.018, for 108 bytes. On the anisotropic Morpho file (dark base) it bought
+  // nothing measurable (image error 6.4 % against 6.3 %, 128 spp) for 8 % more bytes (a Q per
+  // band of 144), so anisotropic data keep a constant ρd.
+  p.isotropic_diffuse_shape = true;
   // The log-error weight (weights.h) instead of the paper's wI·wC: on the Morpho file's image
   // the one-lobe default fit reads 6.3 % with it against 7.5 % without (noise removed, same
   // size), and several lobes need it (fitter.h).

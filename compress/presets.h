@@ -27,6 +27,7 @@ struct Preset {
   double g_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
   int isotropic_lobes = 1;     ///< lobes for isotropic data (fitter.lobes: for the rest)
+  bool isotropic_diffuse_shape = false;  ///< ρd·Q(θi)·Q(θo) for isotropic data (fitter.diffuse_shape: for the rest)
   bool narrowing = false;      ///< measure and fit the lobes' narrowing toward grazing (narrowing.h)
   FitterOptions fitter;
   std::string summary;         ///< one line for reports
@@ -37,7 +38,7 @@ Preset make_preset(const std::string& name);
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 5;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing
+constexpr int kFitterVersion = 6;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

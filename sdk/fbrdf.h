@@ -1,8 +1,9 @@
 // fbrdf.h — a standalone reader and evaluator of facet's compressed BRDF files (.fbrdf), for
 // renderers that do not link facet. One header, C++17 standard library only.
 //
-// Reads every format version facet writes: 1, 2, 3 (one lobe), 4 (one to 16 lobes) and 5 (lobes
-// with a narrowing table: D looked up at tan θh' = tan θh / W(θd)), f32 or
+// Reads every format version facet writes: 1, 2, 3 (one lobe), 4 (one to 16 lobes), 5 (lobes
+// with a narrowing table: D looked up at tan θh' = tan θh / W(θd)) and 6 (a diffuse shape:
+// ρd·Q(θi)·Q(θo)), f32 or
 // f16 storage, with or without spectral bases for D and G (sdk/FORMAT.md is the byte layout).
 // It checks what facet's reader checks (compress/fbrdf_file.cpp): magic, version, every count
 // against its limits, the size the header implies against the file's size before allocating,
@@ -10,9 +11,9 @@
 // input it throws std::runtime_error naming the file and the field.
 //
 // The model (facet's compress/factored_model.h), per band b and lobe k:
-//   fr = min(clamp_b, ρd_b + Σ_k ρs_kb · D_kb(θh, φh) · F_kb(θd[, φd]) · G_kb(θi[, φi]) · G_kb(θo[, φo])
+//   fr = min(clamp_b, ρd_b·Q_b(θi)·Q_b(θo) + Σ_k ρs_kb · D_kb(θh, φh) · F_kb(θd[, φd]) · G_kb(θi[, φi]) · G_kb(θo[, φo])
 //                               / (cos θi · cos θo))
-// in the local frame (z = normal, wi and wo both pointing away from the surface), without the
+// (Q ≡ 1 before version 6; Q on G's elevation nodes) in the local frame (z = normal, wi and wo both pointing away from the surface), without the
 // cosine factor. The evaluation and the sampler are facet's own algorithm, operation for
 // operation in the same float/double arithmetic (facet::compress::FactoredBrdf: make_lookup,
 // Axis::lerp, eval_band, eval, build_sampler, sample, pdf), so that the same inputs give the
@@ -490,6 +491,7 @@ class Material {
   size_t nd_ = 0, nf_ = 0, ng_ = 0;  // entries of D, F, G per band
   std::vector<float> lambda_, rho_d_, clamp_;
   std::vector<float> narrowing_;  // W per θd node (version 5), empty: none
+  std::vector<float> q_;          // the diffuse shape, [band][G elevation node] (version 6), empty: none
   std::vector<Lobe> lobes_;
   Kind kind_ = Kind::Spectral;
   bool two_sided_ = false, half_ = false;
@@ -555,8 +557,10 @@ class Material {
     const float f = fp_.n == 1 ? lerp1(F, l.td) : lerp2(F, fp_.n, l.td, l.fpd);
     return k.rho_s[b] * lerp2(k.D.data() + size_t(b) * nd_, ph_.n, l.th, l.ph) * f * gg * l.inv_cc;
   }
-  float band(int b, const Lookup& l) const {  // ρd + Σ lobes, clamped
-    float v = rho_d_[b] + lobe_term(lobes_[0], b, l);
+  float band(int b, const Lookup& l) const {  // ρd·Q·Q + Σ lobes, clamped
+    const float* Q = q_.data() + size_t(b) * size_t(g_.n);
+    const float diffuse = q_.empty() ? rho_d_[b] : rho_d_[b] * detail::lerp1(Q, l.gi) * detail::lerp1(Q, l.go);
+    float v = diffuse + lobe_term(lobes_[0], b, l);
     for (size_t k = 1; k < lobes_.size(); ++k) v += lobe_term(lobes_[k], b, l);
     return std::min(v, clamp_[b]);
   }
@@ -584,6 +588,19 @@ class Material {
     return detail::lerp2(D.data(), ph_.n, th_.lerp(theta), ph_.lerp(phi));
   }
   // ∫ D cos θh dh over the hemisphere: exact along φh, midpoint rule along θh.
+  // Q(0)·2∫ Q(θ) cos θ sin θ dθ of band b (1 without a diffuse shape): the shape's factor in the
+  // diffuse term's normal-incidence albedo, by the midpoint rule on 256 steps.
+  double diffuse_shape_albedo(size_t b) const {
+    if (q_.empty()) return 1.0;
+    const float* Q = q_.data() + b * size_t(g_.n);
+    constexpr int n = 256;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double th = (i + 0.5) * (detail::kPiD / 2) / n;
+      sum += detail::lerp1(Q, g_.lerp(float(th))) * std::cos(th) * std::sin(th);
+    }
+    return detail::lerp1(Q, g_.lerp(0.f)) * 2 * sum * (detail::kPiD / 2) / n;
+  }
   double d_cos_integral(const float* D) const {
     const double full = 2.0 * detail::kPiD / (double(ph_.hi) - ph_.lo);
     double sum = 0;
@@ -655,7 +672,7 @@ inline void Material::build_sampler() {
   };
   for (size_t b = 0; b < nb; ++b) {
     add_lobe(lobes_[0], b);
-    a_d += detail::kPiD * rho_d_[b] / double(nb);
+    a_d += detail::kPiD * rho_d_[b] * diffuse_shape_albedo(b) / double(nb);
   }
   for (size_t k = 1; k < lobes_.size(); ++k)
     for (size_t b = 0; b < nb; ++b) add_lobe(lobes_[k], b);
@@ -852,7 +869,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   if (std::memcmp(r.data.data(), "FBRDF\0\0\0", 8) != 0) r.fail("bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   version_ = r.get<uint32_t>("version");
-  if (version_ < 1 || version_ > 5) r.fail("version ", version_, " (this reader knows versions 1 to 5)");
+  if (version_ < 1 || version_ > 6) r.fail("version ", version_, " (this reader knows versions 1 to 6)");
   const uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > 100000) r.fail("band count ", nb, " (expected 1..100000)");
   const uint8_t kind = r.get<uint8_t>("band kind"), two = r.get<uint8_t>("two-sided flag");
@@ -884,7 +901,8 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   if (version_ >= 4) fp_ = read_axis(r, "F azimuth");
   if (version_ >= 5) {
     const uint32_t nw = r.get<uint32_t>("narrowing entries");
-    if (nw != uint32_t(td_.n)) r.fail("the narrowing table has ", nw, " entries, expected one per theta_d node (", td_.n, ")");
+    if (nw != uint32_t(td_.n) && !(version_ >= 6 && nw == 0))
+      r.fail("the narrowing table has ", nw, " entries, expected one per theta_d node (", td_.n, ")");
     narrowing_.resize(nw);
     for (auto& x : narrowing_) {
       x = r.finite("narrowing factor");
@@ -919,6 +937,14 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
     rest = 4ull * nb + (version_ >= 2 ? 8ull : 4ull) * nb + lobe_bytes(rank, g_rank) + 8;
   } else {
     rest = 12ull * nb;
+    if (version_ >= 6) {  // the diffuse shape: its node count, then every band's Q
+      if (left < rest + 4) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 4,
+                                  " (truncated or corrupt; the diffuse shape's node count)");
+      uint32_t nq;
+      std::memcpy(&nq, r.data.data() + r.pos + rest, 4);
+      if (nq != uint32_t(g_.n)) r.fail("the diffuse shape has ", nq, " nodes, expected one per G elevation node (", g_.n, ")");
+      rest += 4 + uint64_t(nb) * detail::vec_bytes(nq, half_);
+    }
     for (uint32_t k = 0; k < nlobes && rest <= left; ++k) {
       if (left < rest + 8) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 8,
                                   " (truncated or corrupt; lobe ", k, "'s basis ranks)");
@@ -965,8 +991,13 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
     if (version_ >= 2) read_clamp();
     read_f_g(lobe, g_rank == 0, "");
     read_lobe_tables(r, lobe, rank, g_rank, "");
-  } else {  // ρd, clamp, then per lobe: ranks, ρs, per band F (and G), D, G's basis
+  } else {  // ρd, clamp, the diffuse shape (v6), then per lobe: ranks, ρs, per band F (and G), D, G's basis
     read_clamp();
+    if (version_ >= 6) {
+      const uint32_t nq = r.get<uint32_t>("diffuse shape nodes");
+      q_.resize(size_t(nb) * nq);
+      for (uint32_t b = 0; b < nb; ++b) r.vec(q_.data() + size_t(b) * nq, nq, half_, "band " + std::to_string(b) + " Q");
+    }
     for (uint32_t k = 0; k < nlobes; ++k) {
       Lobe& lobe = lobes_[k];
       const std::string what = k == 0 ? std::string() : "lobe " + std::to_string(k) + " ";
@@ -986,6 +1017,8 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       r.fail("wavelength ", b, " = ", lambda_[b], " nm (expected > 0 and increasing)");
     if (rho_d_[b] < 0) r.fail("band ", b, " rho_d = ", rho_d_[b], " (expected >= 0)");
   }
+  for (size_t e = 0; e < q_.size(); ++e)
+    if (q_[e] < 0) r.fail("band ", e / size_t(g_.n), " table Q[", e % size_t(g_.n), "] = ", q_[e], " (expected >= 0)");
   for (size_t k = 0; k < lobes_.size(); ++k) {
     const std::string what = k == 0 ? std::string() : "lobe " + std::to_string(k) + " ";
     for (uint32_t b = 0; b < nb; ++b)

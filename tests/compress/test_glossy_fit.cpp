@@ -3,7 +3,8 @@
 // plastics that one lobe cannot hold), at every preset, near the mirror direction and at
 // grazing. What is asserted is what the lobes and their narrowing (narrowing.h) buy over one
 // lobe, the issue's factor-2 target at the mirror from normal incidence to 85° (80° at `tiny`,
-// which at 85° is held to beating the one-lobe fit), and the bounds.
+// which at 85° is held to beating the one-lobe fit), the base seen through the coat toward
+// grazing (the diffuse shape), and the bounds.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -25,6 +26,22 @@ double mirror_ratio(const Brdf& model, const Brdf& ref, double deg) {
   ref.eval(wi, wo, l, a);
   model.eval(wi, wo, l, b);
   return double(b[0]) / double(a[0]);
+}
+
+// The largest |ln(fm / fr)| of the base away from the mirror (wo a quarter turn from wi in
+// azimuth), θi and θo over 0..85°, 550 nm: what the coat lets through, (1 − F(θi))(1 − F(θo)).
+double worst_base_ratio(const Brdf& model, const Brdf& ref) {
+  double worst = 0;
+  for (double ti : {0.0, 40.0, 60.0, 70.0, 80.0, 85.0})
+    for (double to : {0.0, 40.0, 60.0, 70.0, 80.0, 85.0}) {
+      const double a = ti * kPiD / 180, b = to * kPiD / 180;
+      Vec3 wi{float(std::sin(a)), 0.f, float(std::cos(a))}, wo{0.f, float(std::sin(b)), float(std::cos(b))};
+      float l[1] = {550.f}, x[1], y[1];
+      ref.eval(wi, wo, l, x);
+      model.eval(wi, wo, l, y);
+      worst = std::max(worst, std::abs(std::log(double(y[0]) / double(x[0]))));
+    }
+  return worst;
 }
 }  // namespace
 
@@ -74,8 +91,20 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
         CHECK(std::abs(std::log(mirror_ratio(*r.brdf, *glossy, deg))) <
               std::abs(std::log(mirror_ratio(*one.brdf, *glossy, deg))));
     }
+    // The base away from the mirror, to grazing, within 25 % (the diffuse shape on G's
+    // elevation nodes, linear between nodes 6-8° apart, where (1 − F)² falls by up to a third;
+    // measured at default: 13 % at θi = 85°, θo = 60°). A constant ρd reads 2.1× the data at
+    // θi = θo = 80° (checked below).
+    CHECK(r.model.has_diffuse_shape());
+    CHECK(worst_base_ratio(*r.brdf, *glossy) < std::log(1.25));
     // The cosine-weighted log error: at most a third of the one-lobe paper fit's (bench_fit's
     // pairs: 0.27 / 0.21 / 0.21 against 0.48 / 0.48 / 0.48 without the narrowing).
     CHECK(r.report.errors.overall.log_rmse < 0.34 * one.report.errors.overall.log_rmse);
   }
+  // Without the diffuse shape the base check above fails: a constant ρd cannot dim at grazing.
+  o.preset = "default";
+  o.diffuse_shape = 0;
+  FitResult flat = fit_brdf(*glossy, o);
+  CHECK(!flat.model.has_diffuse_shape());
+  CHECK(worst_base_ratio(*flat.brdf, *glossy) > std::log(1.5));
 }

@@ -278,7 +278,7 @@ TEST_CASE("fbrdf.h: a fit at the default preset evaluates and samples as facet's
   check_equal(fit_to_file(ggx(0.15f, 0.35f), "default", dir + "/default.fbrdf"));
 }
 
-TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing, version 5) evaluates and samples as facet's") {
+TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing, a diffuse shape: version 6) evaluates and samples as facet's") {
   const std::string dir = test::scratch_dir("sdk_glossy");
   BrdfPtr glossy = make_model("glossy", ModelParams::parse({}, "test"));
   FitOptions o;
@@ -288,9 +288,10 @@ TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing,
   o.wavelengths = {450.f, 550.f, 650.f};
   FitResult r = fit_brdf(*glossy, o);
   REQUIRE(!r.model.grid.narrowing.empty());
+  REQUIRE(r.model.has_diffuse_shape());
   const std::string f = dir + "/glossy.fbrdf";
   save_fit(r, f);
-  CHECK(fbrdf::Material(f).version() == 5u);
+  CHECK(fbrdf::Material(f).version() == 6u);
   check_equal(f);
 }
 
@@ -370,6 +371,7 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     Precision p;
     int d_rank, g_rank;
     bool narrowing = false;  // a narrowing table W(θd) (version 5)
+    bool shape = false;      // a diffuse shape Q(θ) (version 6)
   };
   const Case cases[] = {
       {"three_f32", 3, 5, false, 4, true, false, false, Precision::F32, 0, 0},
@@ -380,6 +382,8 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
       {"one_g_basis_f32", 1, 6, false, 8, false, false, false, Precision::F32, 0, 2},
       {"narrowing_two_f16_bases", 2, 4, false, 4, false, false, true, Precision::F16, 2, 1, true},
       {"narrowing_rgb_three_f32", 3, 3, true, 1, true, true, false, Precision::F32, 0, 0, true},
+      {"shape_narrowing_f16_bases", 2, 4, false, 4, false, false, true, Precision::F16, 2, 1, true, true},
+      {"shape_rgb_one_f32", 1, 3, true, 1, false, false, false, Precision::F32, 0, 0, false, true},
   };
   for (const Case& c : cases) {
     INFO(c.name);
@@ -387,9 +391,13 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     if (c.narrowing)  // narrower toward grazing, down to 0.1 (the last θd node)
       for (int j = 0; j < m.grid.theta_d.n; ++j)
         m.grid.narrowing.push_back(float(1.0 - 0.9 * std::pow(m.grid.theta_d.node(j) / (kPiD / 2), 2)));
+    if (c.shape)  // a base that dims toward grazing, differently per band
+      for (size_t b = 0; b < m.bands.size(); ++b)
+        for (int i = 0; i < m.grid.g.n; ++i)
+          m.bands[b].Q.push_back(float(1.0 - (0.5 + 0.1 * b) * std::pow(m.grid.g.node(i) / (kPiD / 2), 3)));
     const std::string f = dir + "/" + c.name + ".fbrdf";
     write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16), "{\"case\":\"synthetic\"}");
-    CHECK(fbrdf::Material(f).version() == (c.narrowing ? 5u : 4u));
+    CHECK(fbrdf::Material(f).version() == (c.shape ? 6u : c.narrowing ? 5u : 4u));
     CHECK(fbrdf::Material(f).narrowing().size() == (c.narrowing ? size_t(m.grid.theta_d.n) : 0));
     check_equal(f, 2000);
   }
