@@ -45,6 +45,7 @@ const CLI::Validator kPositive(
 
 // A render EXR as facet render / facet merge write it (variance layer, facet:spp), or nothing.
 std::optional<render::RenderFile> render_file_of(const std::string& path) {
+  render::finish_render_write(path);  // a render pair whose write was killed after its commit point
   render::ImageHeader h = render::read_image_header(path);
   auto has = [&](const char* c) { return std::find(h.channels.begin(), h.channels.end(), c) != h.channels.end(); };
   if (!has("variance.R") || !has("variance.G") || !has("variance.B") || !h.meta.count("facet:spp")) return std::nullopt;

@@ -2,7 +2,11 @@
 // (`facet render --first-sample N`, same seed) into one render, OUT.exr + OUT.png, as if it
 // had been rendered at once: the spp-weighted mean, the exact pooled per-sample variance and
 // the summed spp and NaN count (renderer/merge/render_merge.h). Every input is checked before
-// anything is written.
+// anything is written, and the two outputs change together: both are written to temporaries,
+// a journal (.OUT.pair-journal) naming them is the commit point, then they are renamed into
+// place, so that a merge killed at any point leaves the previous OUT.exr + OUT.png or the new
+// pair as facet's readers see them (they complete a journal a killed merge left;
+// renderer/image/render_files.h, output_files.h).
 #include <cstdio>
 
 #include "app/commands.h"

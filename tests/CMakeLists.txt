@@ -20,6 +20,12 @@ foreach(layer brdf compress renderer analysis app fuzz sdk)
       endif()
       target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
       add_dependencies(facet_tests_app facet)
+      # The kill-at-a-rename shim (support/kill_at_rename.cpp), preloaded into `facet` by the
+      # all-or-nothing tests.
+      add_library(facet_test_kill_at_rename MODULE support/kill_at_rename.cpp)
+      target_link_libraries(facet_test_kill_at_rename PRIVATE ${CMAKE_DL_LIBS})
+      target_compile_definitions(facet_tests_app PRIVATE FACET_KILL_SHIM="$<TARGET_FILE:facet_test_kill_at_rename>")
+      add_dependencies(facet_tests_app facet_test_kill_at_rename)
     elseif(layer STREQUAL "fuzz")
       # The fuzz targets themselves (fuzz/target_*.cpp), replayed on fuzz/corpus and fuzz/regression.
       file(GLOB _fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/target_*.cpp)

@@ -136,11 +136,8 @@ void StagedFolder::commit() {
   }
 }
 
-namespace {
-
-/// Whether process `pid` runs on this machine: it exists (or is another user's) and is not a
-/// zombie (a killed process whose parent has not reaped it yet is gone all the same).
-bool process_running(pid_t pid) {
+/// (A killed process whose parent has not reaped it yet is a zombie: gone all the same.)
+bool process_running(long pid) {
   if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
@@ -150,29 +147,43 @@ bool process_running(pid_t pid) {
   return state != 'Z' && state != 'X';
 }
 
-}  // namespace
+namespace {
 
-size_t remove_stale_stages(const std::string& final_dir) {
-  const fs::path f(StagedFolder::folder_path(final_dir));
-  // temp_sibling's names for this folder: ".STEM.tmpPID-N" then the extension.
+/// The temp siblings of `f` (folders or files) whose process is gone, removed: temp_sibling's
+/// names for it, ".STEM.tmpPID-N" then the extension, and the temporaries of those temporaries
+/// ("..STEM.tmpPID-N.tmpPID-M.EXT": an image writer's own, beside an output's temporary).
+size_t remove_stale_siblings(const fs::path& f, bool folders) {
   std::string head = ".";  // (appended: see temp_sibling)
   head += f.stem().string() + ".tmp";
+  const std::string nested = "." + head;
   const std::string ext = f.extension().string();
   std::error_code ec;
   size_t removed = 0;
   for (const auto& e : fs::directory_iterator(f.parent_path(), ec)) {
     const std::string n = e.path().filename().string();
-    if (n.size() <= head.size() + ext.size() || n.compare(0, head.size(), head) != 0 ||
-        n.compare(n.size() - ext.size(), ext.size(), ext) != 0 || !is_temp_sibling_name(n) ||
-        !e.is_directory(ec))
+    const size_t h = n.compare(0, head.size(), head) == 0 ? head.size() : n.compare(0, nested.size(), nested) == 0 ? nested.size() : 0;
+    if (h == 0 || n.size() <= h + ext.size() || n.compare(n.size() - ext.size(), ext.size(), ext) != 0 ||
+        !is_temp_sibling_name(n) || e.is_directory(ec) != folders)
       continue;
-    const long pid = std::strtol(n.c_str() + head.size(), nullptr, 10);
-    if (pid <= 0 || process_running(pid_t(pid))) continue;
+    const long pid = std::strtol(n.c_str() + h, nullptr, 10);
+    if (pid <= 0 || process_running(pid)) continue;
     std::error_code rm;
     fs::remove_all(e.path(), rm);
     removed += !rm;
   }
   return removed;
+}
+
+}  // namespace
+
+size_t remove_stale_stages(const std::string& final_dir) {
+  return remove_stale_siblings(fs::path(StagedFolder::folder_path(final_dir)), true);
+}
+
+size_t remove_stale_temp_files(const std::string& path) {
+  std::error_code ec;
+  fs::path f = fs::absolute(path, ec);
+  return remove_stale_siblings(f, false);
 }
 
 void write_file_atomic(const std::string& path, const void* data, size_t size) {

@@ -82,4 +82,13 @@ class StagedFolder {
 /// taken for stale when no process of its PID runs here.)
 size_t remove_stale_stages(const std::string& final_dir);
 
+/// Remove the temporary files temp_sibling made for `path` (".STEM.tmpPID-N.EXT" beside it)
+/// whose process is no longer running here: what writes killed before their rename left.
+/// Returns how many were removed.
+size_t remove_stale_temp_files(const std::string& path);
+
+/// Whether process `pid` runs on this machine: it exists (or is another user's) and is not a
+/// zombie.
+bool process_running(long pid);
+
 }  // namespace facet

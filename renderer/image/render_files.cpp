@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
 #include "renderer/image/output_files.h"
 
@@ -77,6 +78,11 @@ void check_render_outputs(const std::string& stem_in, const std::string& what) {
 void write_render_files(const std::string& stem_in, const Image& mean, const Image& variance,
                         const Image& luminance_variance, const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs) {
   const std::string stem = render_stem(stem_in);
+  // A pair a killed write left half moved is completed first; then the temporaries of writes
+  // killed before their commit point are removed (the journal's would be needed).
+  finish_render_write(stem);
+  remove_stale_temp_files(stem + ".exr");
+  remove_stale_temp_files(stem + ".png");
   OutputFiles out;
   for (const auto& in : inputs) out.add_input(in, "an input");
   std::string exr = out.add(stem + ".exr", "the render's EXR", true);
@@ -85,10 +91,20 @@ void write_render_files(const std::string& stem_in, const Image& mean, const Ima
   if (luminance_variance.width > 0) layers.push_back({kVarianceLayer, &luminance_variance, "Y"});
   write_exr_layers(exr, layers, meta);
   write_png_srgb(png, mean, exposure);
-  out.commit();
+  out.commit_journaled(render_journal(stem));
 }
 
+std::string render_journal(const std::string& path) {
+  const std::filesystem::path stem(render_stem(path));
+  std::string name = ".";
+  name += stem.filename().string() + ".pair-journal";
+  return (stem.parent_path() / name).string();
+}
+
+bool finish_render_write(const std::string& path) { return finish_journal(render_journal(path)); }
+
 RenderFile read_render_file(const std::string& path) {
+  finish_render_write(path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, ": no such file");
   RenderFile f;

@@ -5,6 +5,14 @@
 //             the channels' covariances, which the noise-corrected comparison needs) — and
 //             facet:* metadata (see below);
 //   STEM.png  8-bit sRGB of the mean at the film's exposure.
+// The two change together: a write killed at any point leaves the previous pair or the new one
+// as every reader here sees it. They are written to temporaries, then a journal
+// (.STEM.pair-journal, the commit point) names them, then they are renamed into place and the
+// journal removed; a journal left by a killed write is completed by the next write of the
+// pair and by every reader (read_render_file, read_render_part, facet compare) before it reads
+// (output_files.h says why two loose files need a journal). A viewer that opens STEM.png
+// itself in the moment between a kill after the commit point and the next facet command may
+// see the new PNG beside the old EXR, or the other way round; the journal says so.
 // The mean, the variance and the sample count of every pixel are what an exact merge of
 // renders of disjoint sample ranges needs (Chan, Golub & LeVeque 1979, see render_merge.h).
 #pragma once
@@ -54,11 +62,18 @@ void check_render_outputs(const std::string& stem, const std::string& what);
 
 /// Write STEM.exr (mean + variance layers, metadata) and STEM.png (sRGB at `exposure`
 /// stops); folders are created. `luminance_variance` (1 channel) may be empty: the file then
-/// has no variance.Y. Both are written to temporaries first and renamed into place
-/// only when both were written, so a failure leaves an existing STEM.exr and STEM.png as they
-/// were. `inputs` (e.g. the parts of a merge) may not be overwritten.
+/// has no variance.Y. Both are written to temporaries first and renamed into place through
+/// the pair's journal only when both were written (see the top), so a failure or a kill
+/// leaves an existing STEM.exr and STEM.png as they were or both new. `inputs` (e.g. the parts
+/// of a merge) may not be overwritten.
 void write_render_files(const std::string& stem, const Image& mean, const Image& variance,
                         const Image& luminance_variance, const ImageMetadata& meta, float exposure, const std::vector<std::string>& inputs = {});
+
+/// The journal of the pair STEM.exr + STEM.png (`path`: the stem or either file).
+std::string render_journal(const std::string& path);
+/// Complete a write of the pair that was killed after its commit point (finish_journal);
+/// returns whether there was one. Readers of a render file call it first.
+bool finish_render_write(const std::string& path);
 
 /// A render's EXR read back: both layers and the metadata.
 struct RenderFile {

@@ -61,6 +61,7 @@ std::string range_text(const SampleRange& r) { return str("[", r.begin, ", ", r.
 }  // namespace
 
 RenderPart read_render_part(const std::string& path) {
+  finish_render_write(path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, ": no such file");
   ImageHeader h = read_image_header(path);
