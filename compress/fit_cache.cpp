@@ -56,7 +56,7 @@ CachedFit fit_cached(const std::string& path, const CompressOptions& o, BrdfPtr 
         try {
           out.report = nlohmann::json::parse(js);
         } catch (const nlohmann::json::exception& e) {
-          fail(sidecar, ": not JSON (", e.what(), ")");
+          fail(sidecar, ": not JSON (", json_message(e.what()), ")");
         }
         out.summary = FitSummary::from_json(out.report, sidecar);
         out.reused = true;

@@ -67,3 +67,15 @@ target_compile_definitions(facet_tests_batch PRIVATE FACET_EXECUTABLE="$<TARGET_
 add_dependencies(facet_tests_batch facet)
 add_test(NAME "batch: SLURM cluster and GNU parallel" COMMAND facet_tests_batch "[slurm]")
 set_tests_properties("batch: SLURM cluster and GNU parallel" PROPERTIES LABELS "slurm;slow" TIMEOUT 900)
+
+# The malformed-input catalogue (issue 22): several hundred bad inputs for every input format
+# and command, each run through `facet` with a time limit and classified; fails on a crash, a
+# hang or a half-written output (tests/catalogue/malformed_inputs.py; run it alone with -v to
+# see every case).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "catalogue: malformed inputs to every command, no crash, hang or half-written output"
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/catalogue/malformed_inputs.py --facet $<TARGET_FILE:facet> --jobs 2)
+  set_tests_properties("catalogue: malformed inputs to every command, no crash, hang or half-written output"
+    PROPERTIES TIMEOUT 600 LABELS catalogue PROCESSORS 2)
+endif()

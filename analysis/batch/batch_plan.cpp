@@ -464,7 +464,7 @@ BatchPlan read_plan(const std::string& dir_in) {
   try {
     j = json::parse(in);
   } catch (const std::exception& e) {
-    fail(file, ": not JSON (", e.what(), ")");
+    fail(file, ": not JSON (", json_message(e.what()), ")");
   }
   BatchPlan p;
   try {
@@ -490,7 +490,7 @@ BatchPlan read_plan(const std::string& dir_in) {
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    fail(file, ": ", e.what());
+    fail(file, ": ", json_message(e.what()));
   }
   if (p.size() == 0) fail(file, ": the plan has no tasks");
   return p;

@@ -54,7 +54,7 @@ json read_json(const std::string& path) {
   try {
     return json::parse(in);
   } catch (const std::exception& e) {
-    fail(path, ": not JSON (", e.what(), ")");
+    fail(path, ": not JSON (", json_message(e.what()), ")");
   }
 }
 

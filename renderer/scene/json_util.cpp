@@ -140,7 +140,7 @@ json parse_json(const std::string& text, const std::string& file) {
     fail_at(w, str("line ", line, ": the number ", p.token_, " is too large (scene numbers must be finite and "
                    "within ±3.4e38, the range of a float)"));
   if (p.error_.empty()) fail_at(w, str("not valid JSON (line ", line, ", column ", col, ")"));
-  fail_at(w, str("not valid JSON: ", p.error_));
+  fail_at(w, str("not valid JSON: ", json_message(p.error_)));
 }
 
 float to_float(const json& j, const Where& w, float lo, float hi) {

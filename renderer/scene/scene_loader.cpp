@@ -81,19 +81,20 @@ Transform parse_transform(const json& j, const Where& w) {
 }
 
 // After its transform, every vertex of a shape must be finite and within ±kMaxCoordinate, and
-// every normal finite: a scale times a large mesh can leave float's range.
-void check_mesh(const TriangleMesh& m, const Where& w) {
+// every normal finite: a scale times a large mesh can leave float's range. `label` names the
+// shape ("obj mesh.obj", "sphere").
+void check_mesh(const TriangleMesh& m, const Where& w, const std::string& label) {
   for (size_t i = 0; i < m.positions.size(); ++i) {
     const Vec3& p = m.positions[i];
     for (int k = 0; k < 3; ++k)
       if (!(std::fabs(p[k]) <= kMaxCoordinate))
-        fail_at(w, str("vertex ", i, " is at (", p.x, ", ", p.y, ", ", p.z, ") after the transform, outside ±",
+        fail_at(w, str("vertex ", i, " of the ", label, " is at (", p.x, ", ", p.y, ", ", p.z, ") after the transform, outside ±",
                        kMaxCoordinate, " (the largest coordinate a scene may use)"));
   }
   for (size_t i = 0; i < m.normals.size(); ++i) {
     const Vec3& n = m.normals[i];
     if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
-      fail_at(w, str("normal ", i, " is not finite after the transform"));
+      fail_at(w, str("normal ", i, " of the ", label, " is not finite after the transform"));
   }
 }
 
@@ -342,7 +343,7 @@ Scene load_scene(const std::string& path_in, const SceneOptions& options) {
     std::string label;
     shape.mesh = parse_geometry(s, ws, base, &label);
     shape.name = str("shapes[", i, "] (", label, ")");
-    check_mesh(shape.mesh, ws);
+    check_mesh(shape.mesh, ws, label);
     if (get_bool(s, ws, "flip_normals", false)) shape.mesh.flip();
     shape.tangent = parse_tangent(s, ws);
     if (has(s, "material")) shape.material = material_index.at(s.at("material").get<std::string>());

@@ -56,6 +56,10 @@ TEST_CASE("scene errors name the file and the key") {
   SECTION("not JSON") {
     auto p = test::write_scene(dir, "bad.json", "{\"shapes\": [");
     CHECK_THROWS_WITH(load_scene(p), Contains(file) && Contains("not valid JSON"));
+    // The JSON library's exception name is no help to a user (the catalogue's 'scene-syntax'
+    // cases: it was in every such message).
+    CHECK_THROWS_WITH(load_scene(p), !Contains("json.exception") && Contains("line 1, column 13") &&
+                                         Contains("unexpected end of input"));
   }
   SECTION("missing scene file") {
     CHECK_THROWS_WITH(load_scene(dir + "/none.json"), Contains("none.json"));
