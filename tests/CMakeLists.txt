@@ -24,6 +24,10 @@ foreach(layer brdf compress renderer analysis app fuzz sdk)
       # all-or-nothing tests.
       add_library(facet_test_kill_at_rename MODULE support/kill_at_rename.cpp)
       target_link_libraries(facet_test_kill_at_rename PRIVATE ${CMAKE_DL_LIBS})
+      # Not instrumented in sanitizer builds: preloaded ahead of the sanitizer runtime, it must
+      # not need it (the tests pass ASAN_OPTIONS=verify_asan_link_order=0 for the order).
+      target_compile_options(facet_test_kill_at_rename PRIVATE -fno-sanitize=all)
+      target_link_options(facet_test_kill_at_rename PRIVATE -fno-sanitize=all)
       target_compile_definitions(facet_tests_app PRIVATE FACET_KILL_SHIM="$<TARGET_FILE:facet_test_kill_at_rename>")
       add_dependencies(facet_tests_app facet_test_kill_at_rename)
     elseif(layer STREQUAL "fuzz")

@@ -487,13 +487,20 @@ def main():
         if args.only:
             cases = [c for c in cases if args.only in c.group]
         t1 = time.monotonic()
-        with cf.ThreadPoolExecutor(args.jobs) as pool:
-            def timed(c):
+        # The cases of one folder run one after the other (what a case leaves there is judged
+        # against what was there before it), the folders in parallel.
+        folders = {}
+        for c in cases:
+            folders.setdefault(c.cwd, []).append(c)
+
+        def run_folder(group):
+            for c in group:
                 t = time.monotonic()
-                r = run_case(facet, c)
-                return r, time.monotonic() - t
-            for c, (r, secs) in zip(cases, pool.map(timed, cases)):
-                c.result, c.secs = r, secs
+                c.result = run_case(facet, c)
+                c.secs = time.monotonic() - t
+
+        with cf.ThreadPoolExecutor(args.jobs) as pool:
+            list(pool.map(run_folder, folders.values()))
         by = {k: [c for c in cases if c.result[0] == k] for k in CLASSES}
         for k in CLASSES:
             shown = by[k] if (k not in ("refused", "accepted") or args.verbose) else []
