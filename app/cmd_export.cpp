@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/output_files.h"
 #include "brdf/measured_writer.h"
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
@@ -26,6 +27,7 @@ void add_export_command(CLI::App& app) {
       ->check(CLI::IsMember({"database", "small"}));
   cmd->callback([] {
     const MeasuredOutput target(out);  // an unknown extension is refused before the input is read
+    render::check_output_path(out, "-o");  // a folder, or a folder that cannot be written: now, not after the work
     BrdfPtr material = compress::load_material_file(in);
     MeasuredWriteOptions o = export_options(*material, in, target, preset);
     o.progress = progress_enabled();

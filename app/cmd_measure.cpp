@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "app/commands.h"
+#include "renderer/image/output_files.h"
 #include "brdf/measured_writer.h"
 #include "brdf/model_registry.h"
 #include "brdf/util/progress.h"
@@ -40,6 +41,7 @@ void add_measure_command(CLI::App& app) {
   for (const auto& m : list_models()) names += "\n  " + m.name + ": " + m.summary;
   cmd->footer("Models:" + names);
   cmd->callback([] {
+    render::check_output_path(out, "-o");  // a folder, or a folder that cannot be written: now, not after the work
     MeasuredWriteOptions o;
     o.preset = preset;
     o.rgb = rgb;

@@ -31,13 +31,34 @@ MeasuredFormat detect_measured_format(const std::string& path) {
   return MeasuredFormat::Unknown;
 }
 
+namespace {
+
+// What a file that is neither format holds at its start, said with what was expected.
+[[noreturn]] void fail_unknown_format(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[12] = {};
+  in.read(head, sizeof head);
+  const std::streamsize got = in.gcount();
+  std::string found;
+  if (got < 12) {
+    found = str("it holds only ", got, " bytes");
+  } else {
+    int32_t dims[3];
+    std::memcpy(dims, head, 12);
+    found = str("its first 12 bytes are neither the RGL magic nor MERL dimensions in 1..4096 (read as MERL: ", dims[0],
+                " x ", dims[1], " x ", dims[2], ")");
+  }
+  fail(path, ": not a measured BRDF file: expected an RGL tensor file starting with 'tensor_file' or a MERL "
+             ".binary file of 90x90x180x3 doubles; ", found);
+}
+
+}  // namespace
+
 BrdfPtr load_measured(const std::string& path, const LoadOptions& options) {
   switch (detect_measured_format(path)) {
     case MeasuredFormat::Rgl: return load_rgl(path, options);
     case MeasuredFormat::Merl: return load_merl(path);
-    default:
-      fail(path, ": not a measured BRDF file (expected an RGL tensor file starting with "
-                 "'tensor_file' or a MERL .binary file of 90x90x180x3 doubles)");
+    default: fail_unknown_format(path);
   }
 }
 
@@ -60,7 +81,7 @@ std::string describe_measured(const std::string& path) {
   switch (detect_measured_format(path)) {
     case MeasuredFormat::Rgl: return describe_rgl(path);
     case MeasuredFormat::Merl: return describe_merl(path);
-    default: fail(path, ": not a measured BRDF file");
+    default: fail_unknown_format(path);
   }
 }
 
