@@ -20,6 +20,16 @@ foreach(layer brdf compress renderer analysis app fuzz sdk)
       endif()
       target_compile_definitions(facet_tests_app PRIVATE FACET_EXECUTABLE="$<TARGET_FILE:facet>")
       add_dependencies(facet_tests_app facet)
+      # The kill-at-a-rename shim (support/kill_at_rename.cpp), preloaded into `facet` by the
+      # all-or-nothing tests.
+      add_library(facet_test_kill_at_rename MODULE support/kill_at_rename.cpp)
+      target_link_libraries(facet_test_kill_at_rename PRIVATE ${CMAKE_DL_LIBS})
+      # Not instrumented in sanitizer builds: preloaded ahead of the sanitizer runtime, it must
+      # not need it (the tests pass ASAN_OPTIONS=verify_asan_link_order=0 for the order).
+      target_compile_options(facet_test_kill_at_rename PRIVATE -fno-sanitize=all)
+      target_link_options(facet_test_kill_at_rename PRIVATE -fno-sanitize=all)
+      target_compile_definitions(facet_tests_app PRIVATE FACET_KILL_SHIM="$<TARGET_FILE:facet_test_kill_at_rename>")
+      add_dependencies(facet_tests_app facet_test_kill_at_rename)
     elseif(layer STREQUAL "fuzz")
       # The fuzz targets themselves (fuzz/target_*.cpp), replayed on fuzz/corpus and fuzz/regression.
       file(GLOB _fuzz_targets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/target_*.cpp)
@@ -61,3 +71,15 @@ target_compile_definitions(facet_tests_batch PRIVATE FACET_EXECUTABLE="$<TARGET_
 add_dependencies(facet_tests_batch facet)
 add_test(NAME "batch: SLURM cluster and GNU parallel" COMMAND facet_tests_batch "[slurm]")
 set_tests_properties("batch: SLURM cluster and GNU parallel" PROPERTIES LABELS "slurm;slow" TIMEOUT 900)
+
+# The malformed-input catalogue (issue 22): several hundred bad inputs for every input format
+# and command, each run through `facet` with a time limit and classified; fails on a crash, a
+# hang or a half-written output (tests/catalogue/malformed_inputs.py; run it alone with -v to
+# see every case).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "catalogue: malformed inputs to every command, no crash, hang or half-written output"
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/catalogue/malformed_inputs.py --facet $<TARGET_FILE:facet> --jobs 2)
+  set_tests_properties("catalogue: malformed inputs to every command, no crash, hang or half-written output"
+    PROPERTIES TIMEOUT 600 LABELS catalogue PROCESSORS 2)
+endif()
