@@ -312,8 +312,9 @@ struct State {
   }
 
   // The Q block (fitter.h): a projected Gauss-Newton step on the Q nodes data touch (Q appears
-  // twice, Q(θi)·Q(θo), like G), every node kept ≥ 0, then halved until E does not increase
-  // (otherwise Q is left as it is). Skipped while ρd = 0.
+  // twice, Q(θi)·Q(θo), like G), projected onto Q ≥ 0 non-increasing in θ, then halved until E
+  // does not increase (otherwise Q is left as it is; the current Q is in the shape, so this
+  // cannot raise E). Skipped while ρd = 0.
   void update_q() {
     if (Q.empty() || !(rd > 0)) return;
     const int n = int(Q.size());
@@ -358,6 +359,10 @@ struct State {
     for (int attempt = 0; attempt < 13; ++attempt, step *= 0.5) {
       trial = Q;
       for (int p = 0; p < nf; ++p) trial[size_t(free[p])] = std::max(0.0, Q[size_t(free[p])] + step * delta(p));
+      // The shape: non-increasing in θ (a base can only dim toward grazing, as (1 − F) does);
+      // unconstrained, a base under a sharp conductor rose at the horizon into a broad grazing
+      // lobe (the fine fit of a GGX α = 0.02 conductor at 70× its data at 87°).
+      for (size_t k = 1; k < trial.size(); ++k) trial[k] = std::min(trial[k], trial[k - 1]);
       compute_qq(trial, qq_trial);
       if (energy(gg, qq_trial) <= E_cur) {
         Q.swap(trial);

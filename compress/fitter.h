@@ -58,7 +58,8 @@
 //    lobe gets spectral bases of its own (compress.cpp).
 //  - The diffuse shape (ours, factored_model.h; FitterOptions::diffuse_shape): ρd·Q(θi)·Q(θo),
 //    Q on G's elevation nodes, fitted after ρd in every sweep of lobe 0 by a projected
-//    Gauss-Newton step on its nodes (Q ≥ 0; halved until E does not increase, as for G), started
+//    Gauss-Newton step on its nodes (Q ≥ 0 and non-increasing in θ: a base only dims toward
+//    grazing; halved until E does not increase, as for G), started
 //    at Q ≡ 1 and normalised to Q(0) = 1 with the scale in ρd; ρd's update weighs each sample by
 //    its Q(θi)·Q(θo). A node no data touch takes its nearest touched neighbour's value.
 //  - Arithmetic: tables, per-sample G caches and sums in double (data and weights in float);
