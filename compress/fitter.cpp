@@ -1,4 +1,9 @@
 // Alternating weighted least squares fit of the factored model (see fitter.h).
+// Contents, in file order: the per-sample lookups (g_nodes, q_value, g_value) and shared steps
+// (free_system, fill_line_from_nearest); State, one band's tables and its block updates
+// (update_d, update_f, update_g with its ratio variables and line search, update_rs, update_rd,
+// update_q, normalise, fill_holes); set_targets and set_start; fit_band (the sweeps);
+// fit_band_lobes (greedy lobes, then back-fitting); fit_bands (bands in warm-start chains).
 #include "compress/fitter.h"
 
 #include <tbb/parallel_for.h>
@@ -35,6 +40,49 @@ inline int g_nodes(const SampleSet& s, size_t j, bool out, int idx[4], double wt
       wt[n++] = cw[p];
     }
   return n;
+}
+
+// The diffuse shape Q at sample j's incoming (out = false) or outgoing elevation: linear
+// between G's elevation nodes (factored_model.h); 1 without a shape.
+template <class Table>
+inline double q_value(const SampleSet& s, const Table& q, size_t j, bool out) {
+  if (q.empty()) return 1.0;
+  const int k0 = out ? s.go0[j] : s.gi0[j];
+  const double t = out ? s.gto[j] : s.gti[j];
+  return t == 0 ? double(q[size_t(k0)]) : (1 - t) * q[size_t(k0)] + t * q[size_t(k0) + 1];
+}
+
+// The reduced system of a projected Newton step: H and grad restricted to the `free`
+// variables, the diagonal damped by 1e-9 relative (the G and Q blocks).
+inline void free_system(const Eigen::MatrixXd& H, const Eigen::VectorXd& grad, const std::vector<int>& free,
+                        Eigen::MatrixXd& Hf, Eigen::VectorXd& gf) {
+  const int nf = int(free.size());
+  Hf.resize(nf, nf);
+  gf.resize(nf);
+  for (int p = 0; p < nf; ++p) {
+    gf(p) = grad(free[p]);
+    for (int q = 0; q < nf; ++q) Hf(p, q) = H(free[p], free[q]);
+    Hf(p, p) *= 1 + 1e-9;
+  }
+}
+
+// A table entry no data touch takes the value of the nearest touched entry along one line of
+// the table (n entries, `stride` apart from `first`); the nearer lower one on a tie.
+template <class T>
+void fill_line_from_nearest(std::vector<T>& v, const std::vector<uint8_t>& has, int n, size_t stride, size_t first) {
+  for (int i = 0; i < n; ++i) {
+    if (has[first + size_t(i) * stride]) continue;
+    for (int dist = 1; dist < n; ++dist) {
+      if (i - dist >= 0 && has[first + size_t(i - dist) * stride]) {
+        v[first + size_t(i) * stride] = v[first + size_t(i - dist) * stride];
+        break;
+      }
+      if (i + dist < n && has[first + size_t(i + dist) * stride]) {
+        v[first + size_t(i) * stride] = v[first + size_t(i + dist) * stride];
+        break;
+      }
+    }
+  }
 }
 
 template <class Table>
@@ -75,16 +123,10 @@ struct State {
     for (size_t j = 0; j < s.size(); ++j) out[j] = g_value(s, g, j, false) * g_value(s, g, j, true) * s.inv_cc[j];
   }
 
-  // Q at sample j's incoming (out = false) or outgoing elevation, linear between G's nodes.
-  double q_value(const std::vector<double>& q, size_t j, bool out) const {
-    const int k0 = out ? s.go0[j] : s.gi0[j];
-    const double t = out ? s.gto[j] : s.gti[j];
-    return t == 0 ? q[size_t(k0)] : (1 - t) * q[size_t(k0)] + t * q[size_t(k0) + 1];
-  }
   void compute_qq(const std::vector<double>& q, std::vector<double>& out) const {
     out.assign(s.size(), 1.0);
     if (q.empty()) return;
-    for (size_t j = 0; j < s.size(); ++j) out[j] = q_value(q, j, false) * q_value(q, j, true);
+    for (size_t j = 0; j < s.size(); ++j) out[j] = q_value(s, q, j, false) * q_value(s, q, j, true);
   }
 
   double energy(const std::vector<double>& ggv) const { return energy(ggv, qq); }
@@ -149,13 +191,9 @@ struct State {
     std::vector<int> free = g_free_variables(r, gx, Hx);
     if (free.empty()) return E_cur;
     const int nf = int(free.size());
-    Eigen::MatrixXd Hf(nf, nf);
-    Eigen::VectorXd gf(nf);
-    for (int p = 0; p < nf; ++p) {
-      gf(p) = gx(free[p]);
-      for (int q = 0; q < nf; ++q) Hf(p, q) = Hx(free[p], free[q]);
-      Hf(p, p) *= 1 + 1e-9;
-    }
+    Eigen::MatrixXd Hf;
+    Eigen::VectorXd gf;
+    free_system(Hx, gx, free, Hf, gf);
     Eigen::VectorXd newton = Hf.ldlt().solve(-gf);
     Eigen::VectorXd scaled(nf);  // fallback: the gradient scaled by the diagonal
     for (int p = 0; p < nf; ++p) scaled(p) = -gf(p) / Hf(p, p);
@@ -327,7 +365,7 @@ struct State {
         if (w[j] == 0) continue;
         const double r = rd * qq[j] + rsd * F[s.f_node[j]] * gg[j] - y[j];
         E_cur += w[j] * r * r;
-        const double qi = q_value(Q, j, false), qo = q_value(Q, j, true);
+        const double qi = q_value(s, Q, j, false), qo = q_value(s, Q, j, true);
         const int idx[4] = {s.gi0[j], s.gi0[j] + 1, s.go0[j], s.go0[j] + 1};
         const double J[4] = {rd * (1 - s.gti[j]) * qo, rd * s.gti[j] * qo, rd * (1 - s.gto[j]) * qi,
                              rd * s.gto[j] * qi};
@@ -345,13 +383,9 @@ struct State {
       if (has_q[size_t(k)] && H(k, k) > 0 && !(Q[size_t(k)] <= 0 && grad(k) > 0)) free.push_back(k);
     if (free.empty()) return;
     const int nf = int(free.size());
-    Eigen::MatrixXd Hf(nf, nf);
-    Eigen::VectorXd gf(nf);
-    for (int p = 0; p < nf; ++p) {
-      gf(p) = grad(free[p]);
-      for (int q = 0; q < nf; ++q) Hf(p, q) = H(free[p], free[q]);
-      Hf(p, p) *= 1 + 1e-9;
-    }
+    Eigen::MatrixXd Hf;
+    Eigen::VectorXd gf;
+    free_system(H, grad, free, Hf, gf);
     const Eigen::VectorXd delta = Hf.ldlt().solve(-gf);
     if (!delta.allFinite()) return;
     std::vector<double> trial, qq_trial;
@@ -391,36 +425,11 @@ struct State {
 
   void fill_holes() {
     const GridSpec& g = s.grid;
-    // Q: a node no data touch takes its nearest touched neighbour's value.
-    for (int k = 0; k < int(Q.size()); ++k) {
-      if (has_q[size_t(k)]) continue;
-      for (int dist = 1; dist < int(Q.size()); ++dist) {
-        if (k - dist >= 0 && has_q[size_t(k - dist)]) { Q[size_t(k)] = Q[size_t(k - dist)]; break; }
-        if (k + dist < int(Q.size()) && has_q[size_t(k + dist)]) { Q[size_t(k)] = Q[size_t(k + dist)]; break; }
-      }
-    }
-    int nth = g.theta_h.n, nph = g.phi_h.n;
-    for (int jh = 0; jh < nph; ++jh) {
-      for (int ih = 0; ih < nth; ++ih) {
-        if (has_d[size_t(ih) * nph + jh]) continue;
-        for (int dist = 1; dist < nth; ++dist) {
-          int a = ih - dist, b = ih + dist;
-          if (a >= 0 && has_d[size_t(a) * nph + jh]) { D[size_t(ih) * nph + jh] = D[size_t(a) * nph + jh]; break; }
-          if (b < nth && has_d[size_t(b) * nph + jh]) { D[size_t(ih) * nph + jh] = D[size_t(b) * nph + jh]; break; }
-        }
-      }
-    }
-    // F: the nearest θd node with data in the same φd column (one column without F(θd, φd)).
-    const int ntd = g.theta_d.n, nfp = g.f_phi.n;
-    for (int q = 0; q < nfp; ++q)
-      for (int m = 0; m < ntd; ++m) {
-        const size_t i = size_t(m) * nfp + q;
-        if (has_f[i]) continue;
-        for (int dist = 1; dist < ntd; ++dist) {
-          if (m - dist >= 0 && has_f[i - size_t(dist) * nfp]) { F[i] = F[i - size_t(dist) * nfp]; break; }
-          if (m + dist < ntd && has_f[i + size_t(dist) * nfp]) { F[i] = F[i + size_t(dist) * nfp]; break; }
-        }
-      }
+    // D: the nearest θh node with data in the same φh column; F: the nearest θd node with data
+    // in the same φd column (one column without F(θd, φd)); Q: the nearest elevation node.
+    for (int jh = 0; jh < g.phi_h.n; ++jh) fill_line_from_nearest(D, has_d, g.theta_h.n, size_t(g.phi_h.n), size_t(jh));
+    for (int q = 0; q < g.f_phi.n; ++q) fill_line_from_nearest(F, has_f, g.theta_d.n, size_t(g.f_phi.n), size_t(q));
+    if (!Q.empty()) fill_line_from_nearest(Q, has_q, int(Q.size()), 1, 0);
   }
 };
 
@@ -428,17 +437,11 @@ struct State {
 
 void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& out) {
   out.resize(s.size());
-  auto q = [&](size_t j, bool o) {
-    if (t.Q.empty()) return 1.0;
-    const int k0 = o ? s.go0[j] : s.gi0[j];
-    const double u = o ? s.gto[j] : s.gti[j];
-    return u == 0 ? double(t.Q[size_t(k0)]) : (1 - u) * t.Q[size_t(k0)] + u * t.Q[size_t(k0) + 1];
-  };
   for (size_t c = 0; c < s.grid.d_size(); ++c) {
     const double rsd = double(t.rho_s) * t.D[c];
     for (uint32_t j = s.d_begin[c]; j < s.d_begin[c + 1]; ++j)
-      out[j] = float(t.rho_d * q(j, false) * q(j, true) + rsd * t.F[s.f_node[j]] * g_value(s, t.G, j, false) * g_value(s, t.G, j, true) *
-                                   s.inv_cc[j]);
+      out[j] = float(t.rho_d * q_value(s, t.Q, j, false) * q_value(s, t.Q, j, true) +
+                     rsd * t.F[s.f_node[j]] * g_value(s, t.G, j, false) * g_value(s, t.G, j, true) * s.inv_cc[j]);
   }
 }
 

@@ -9,13 +9,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "sdk/fbrdf.h"
 #include "compress/fbrdf_file.h"
 #include "compress/presets.h"
 #include "compress/symmetry.h"
+#include "support/fbrdf_bytes.h"
 #include "support/test_paths.h"
 
 using namespace facet;
@@ -73,16 +72,9 @@ TEST_CASE("diffuse shape: written as version 6 and read back, version 4 without 
   CHECK(sdk.eval({wi.x, wi.y, wi.z}, {wo.x, wo.y, wo.z}, 450.f) == mine[0]);
   // The shape sits after the axes (24 + 7·16), the narrowing count (version 6: 0), the two
   // texts ("" and "{}") and wavelengths, ρd and clamps (12 bytes per band).
-  std::ifstream in(f6, std::ios::binary);
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::vector<char> bytes = test::file_bytes(f6);
   auto rewrite = [&](size_t at, const void* v, const std::string& name) {
-    std::vector<char> d = bytes;
-    std::memcpy(d.data() + at, v, 4);
-    const uint64_t hash = fnv1a64(d.data(), d.size() - 8);
-    std::memcpy(d.data() + d.size() - 8, &hash, 8);
-    const std::string p = dir + "/" + name;
-    std::ofstream(p, std::ios::binary).write(d.data(), std::streamsize(d.size()));
-    return p;
+    return test::write_patched_fbrdf(bytes, at, v, dir + "/" + name);
   };
   const size_t shape = 24 + 7 * 16 + 4 + 4 + (4 + 2) + 12 * 2;
   uint32_t count;

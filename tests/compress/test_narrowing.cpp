@@ -9,8 +9,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
@@ -20,6 +18,7 @@
 #include "compress/resample.h"
 #include "compress/symmetry.h"
 #include "support/chi2.h"
+#include "support/fbrdf_bytes.h"
 #include "support/test_paths.h"
 #include "test_models.h"
 
@@ -144,16 +143,9 @@ TEST_CASE("narrowing: written as version 5 and read back, version 4 without it, 
   CHECK(std::filesystem::file_size(f5) == std::filesystem::file_size(f4) + 4 + 4 * m.grid.narrowing.size());
   CHECK(fbrdf_size(m, Precision::F16, nullptr, "{}") == std::filesystem::file_size(f5));
   // The table sits after the 7 axes (24 + 7·16 bytes): its count, then the factors.
-  std::ifstream in(f5, std::ios::binary);
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::vector<char> bytes = test::file_bytes(f5);
   auto rewrite = [&](size_t at, const void* v, const std::string& name) {
-    std::vector<char> d = bytes;
-    std::memcpy(d.data() + at, v, 4);
-    const uint64_t h = fnv1a64(d.data(), d.size() - 8);
-    std::memcpy(d.data() + d.size() - 8, &h, 8);
-    const std::string p = dir + "/" + name;
-    std::ofstream(p, std::ios::binary).write(d.data(), std::streamsize(d.size()));
-    return p;
+    return test::write_patched_fbrdf(bytes, at, v, dir + "/" + name);
   };
   const size_t table = 24 + 7 * 16;
   const uint32_t wrong_count = 3;
