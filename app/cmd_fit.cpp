@@ -5,7 +5,9 @@
 // first whose BRDF-space error on the validation pairs (nrmse_cos over all pairs) is at most X;
 // if none is, it fails naming each preset's error and writes nothing.
 // IN is any material file facet reads; `--model NAME --param k=v ...` fits an analytic model
-// instead (at --wavelengths, default 550 nm).
+// instead (at --wavelengths, default 550 nm). `--residual TH,PH,TD,PD[,RANK]` adds a residual
+// table of that grid (θh', φh, θd, φd nodes) and spectral rank (default 4) to the preset's
+// model (compress/residual.h; `fine` has one of 24,12,16,6,4).
 #include <filesystem>
 #include <iostream>
 
@@ -28,6 +30,7 @@ void add_fit_command(CLI::App& app) {
     float lambda_min = 0.f, lambda_max = 1e30f;
     int threads = 0, validation = 16384;
     double target = 0;
+    std::vector<int> residual;
   };
   static Args a;
   cmd->add_option("input", a.input, "material file (.bsdf, .binary, .fbrdf)");
@@ -47,6 +50,12 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--wavelengths", a.wavelengths, "wavelengths (nm) to fit an analytic model at")->delimiter(',');
   cmd->add_option("--validation-pairs", a.validation, "direction pairs for the BRDF-space errors")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--residual", a.residual,
+                  "add a residual table TH,PH,TD,PD[,RANK]: nodes in theta_h', phi_h, theta_d, phi_d and its spectral "
+                  "rank (default 4); written as .fbrdf version 7")
+      ->delimiter(',')
+      ->expected(4, 5)
+      ->check(CLI::Range(1, 4096));
   cmd->callback([] {
     if (a.input.empty() == a.model.empty()) fail("facet fit: give either an input file or --model NAME");
     compress::FitOptions o;
@@ -56,6 +65,20 @@ void add_fit_command(CLI::App& app) {
     o.threads = capped_threads(a.threads);
     o.progress = progress_enabled();
     o.validation_pairs = a.validation;
+    if (!a.residual.empty()) {
+      if (a.residual.size() < 4) fail("facet fit: --residual needs TH,PH,TD,PD[,RANK], got ", a.residual.size(), " numbers");
+      o.residual.theta_h = a.residual[0];
+      o.residual.phi_h = a.residual[1];
+      o.residual.theta_d = a.residual[2];
+      o.residual.phi_d = a.residual[3];
+      if (a.residual.size() > 4) {
+        if (a.residual[4] > compress::kMaxResidualRank)
+          fail("facet fit: --residual rank ", a.residual[4], " (at most ", compress::kMaxResidualRank, ")");
+        o.residual.max_rank = a.residual[4];
+      }
+      const uint64_t nodes = uint64_t(a.residual[0]) * a.residual[1] * a.residual[2] * a.residual[3];
+      if (nodes > (uint64_t(1) << 26)) fail("facet fit: --residual grid of ", nodes, " nodes (at most 2^26)");
+    }
     BrdfPtr brdf;
     if (!a.model.empty()) {
       brdf = make_model(a.model, ModelParams::parse(a.params, "--param"));

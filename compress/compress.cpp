@@ -18,6 +18,7 @@
 #include "compress/fit_cache.h"
 #include "compress/metrics.h"
 #include "compress/resample.h"
+#include "compress/residual.h"
 #include "compress/narrowing.h"
 #include "compress/symmetry.h"
 
@@ -63,6 +64,7 @@ Preset preset_for(const FitOptions& opt) {
   if (opt.narrowing >= 0) preset.narrowing = opt.narrowing == 1;
   if (opt.diffuse_shape >= 0) preset.fitter.diffuse_shape = opt.diffuse_shape == 1;
   preset.fitter.progress = opt.progress;
+  if (opt.residual.enabled()) preset.residual = opt.residual;
   return preset;
 }
 
@@ -229,6 +231,20 @@ FactoredModel assemble_model(const Brdf& brdf, const Resampled& data, const Pres
   return m;
 }
 
+// The residual table (residual.h), fitted last to the model as stored.
+void fit_model_residual(const Resampled& data, const Preset& preset, FitResult& res) {
+  ResidualFit rf = fit_residual(*res.brdf, data, preset.residual, preset.precision == Precision::F16);
+  res.model.residual = std::move(rf.table);
+  res.brdf = std::make_shared<FactoredBrdf>(res.model);
+  FitReport& rep = res.report;
+  const ResidualTable& r = res.model.residual;
+  rep.residual = str(r.theta_h.n, "x", r.phi_h.n, "x", r.theta_d.n, "x", r.phi_d.n, " (theta_h' sqrt, phi_h, theta_d, phi_d), rank ", r.rank);
+  rep.residual_seconds = rf.seconds;
+  rep.residual_e_before = rf.e_before;
+  rep.residual_e_after = rf.e_after;
+  rep.residual_basis_residual = rf.max_basis_residual;
+}
+
 // The report's description of the fit: input, preset, grid, bases, and per band its fit.
 void report_fit(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
                 const FitResult& res, int threads, FitReport& rep) {
@@ -359,6 +375,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     res.model = assemble_model(brdf, data, preset, opt, tables);
     res.brdf = std::make_shared<FactoredBrdf>(res.model);
     report_fit(brdf, data, preset, opt, res, threads, rep);
+    if (preset.residual.enabled()) fit_model_residual(data, preset, res);
     report_input_size(opt, data, res.fits.size(), rep);
     std::vector<float> data_max = data_maxima(data);
     auto tm = Clock::now();
@@ -460,6 +477,21 @@ std::string describe_fbrdf(const std::string& path) {
       w += str(w.empty() ? "" : ", ", deg, " deg ", m.grid.narrowing_at(l));
     }
     s += str("narrowing   D at tan(theta_h) / W(theta_d), W: ", w, "\n");
+  }
+  if (!m.residual.empty()) {
+    // The table's extent and how far its factor reaches: the range of exp(r) over its nodes
+    // and bands.
+    const ResidualTable& r = m.residual;
+    double lo = 0, hi = 0;
+    for (size_t b = 0; b < m.bands.size(); ++b)
+      for (size_t e = 0; e < r.size(); ++e) {
+        double v = 0;
+        for (int j = 0; j < r.rank; ++j) v += double(r.coeffs[b * size_t(r.rank) + size_t(j)]) * r.basis[size_t(j) * r.size() + e];
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    s += str("residual    x exp(r(theta_h', phi_h, theta_d, phi_d)) on ", r.theta_h.n, " x ", r.phi_h.n, " x ", r.theta_d.n,
+             " x ", r.phi_d.n, " nodes, spectral rank ", r.rank, "; the factor over nodes and bands ",
+             std::exp(std::max(lo, -double(kMaxLogResidual))), " to ", std::exp(std::min(hi, double(kMaxLogResidual))), "\n");
   }
   s += str("source      ", m.source, "\n");
   if (!c.summary.empty()) {

@@ -13,6 +13,7 @@
 #include "compress/factored_model.h"
 #include "compress/fbrdf_file.h"
 #include "compress/presets.h"
+#include "compress/residual.h"
 #include "compress/report.h"
 #include "compress/spectral_basis.h"
 
@@ -62,6 +63,8 @@ struct FitOptions {
   int lobes = 0;                   ///< 0: the preset's
   int narrowing = -1;              ///< -1: the preset's; 0 off, 1 on (narrowing.h)
   int diffuse_shape = -1;          ///< -1: the preset's; 0 a constant ρd, 1 ρd·Q(θi)·Q(θo) (factored_model.h)
+  /// A residual table fitted last (residual.h; theta_h 0: the preset's, which is none).
+  ResidualSpec residual;
   /// Measure the input's symmetries (symmetry.h): no azimuth in D and G for isotropic data,
   /// the whole circle where there is no half-turn symmetry; false: the preset's grid as it is.
   /// With `grid` given, that grid is fitted as it is (the symmetry measured and reported only).

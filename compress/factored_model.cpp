@@ -35,6 +35,34 @@ void FactoredModel::validate(const std::string& what) const {
     // The diffuse shape: every band has one (on G's elevation nodes) or none does.
     check(t.Q, has_diffuse_shape() ? size_t(grid.g.n) : 0, b, "Q");
   }
+  if (!residual.empty()) {
+    const ResidualTable& r = residual;
+    // Inside [0, π] (φh: [0, 2π]); φh and φd periodic (uniform, cell-centred), θh and θd not.
+    auto axis = [&](const Axis& a, const char* name, bool circle, bool periodic) {
+      const float top = circle ? 2 * kPi : kPi;
+      if (a.n < 1 || a.n > 4096) fail(what, ": residual axis ", name, " has ", a.n, " nodes (expected 1..4096)");
+      if (!(a.lo >= 0.f) || !(a.hi <= top + 1e-5f) || !(a.hi > a.lo))
+        fail(what, ": residual axis ", name, " range [", a.lo, ", ", a.hi, "] (expected 0 <= lo < hi <= ",
+             circle ? "2 pi)" : "pi)");
+      if (a.periodic != periodic) fail(what, ": residual axis ", name, periodic ? " must be periodic" : " must not be periodic");
+      if (a.periodic && (a.spacing != Spacing::Uniform || a.nodes != Nodes::CellCentres))
+        fail(what, ": residual axis ", name, " is periodic but not uniform cell-centred");
+    };
+    axis(r.theta_h, "theta_h", false, false);
+    axis(r.phi_h, "phi_h", true, true);
+    axis(r.theta_d, "theta_d", false, false);
+    axis(r.phi_d, "phi_d", false, true);
+    if (r.size() > (size_t(1) << 26)) fail(what, ": residual grid of ", r.size(), " nodes (at most 2^26)");
+    if (r.rank < 0 || r.rank > kMaxResidualRank) fail(what, ": residual rank ", r.rank, " (expected 0..", kMaxResidualRank, ")");
+    if (r.basis.size() != size_t(r.rank) * r.size())
+      fail(what, ": residual basis has ", r.basis.size(), " entries, expected ", size_t(r.rank) * r.size());
+    if (r.coeffs.size() != size_t(r.rank) * bands.size())
+      fail(what, ": residual coefficients: ", r.coeffs.size(), ", expected ", size_t(r.rank) * bands.size());
+    for (float v : r.basis)
+      if (!std::isfinite(v)) fail(what, ": residual basis entry not finite");
+    for (float v : r.coeffs)
+      if (!std::isfinite(v)) fail(what, ": residual coefficient not finite");
+  }
   if (extra_lobes.size() + 1 > kMaxLobes) fail(what, ": ", extra_lobes.size() + 1, " lobes (at most ", kMaxLobes, ")");
   for (size_t k = 0; k < extra_lobes.size(); ++k) {
     const auto& lobe = extra_lobes[k];
@@ -85,7 +113,7 @@ inline float theta_poly(const Vec3& w) {
 }
 }  // namespace
 
-bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup& l) {
+bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup& l, bool need_phi_d) {
   if (!(wi_in.z > 0) || !(wo_in.z > 0)) return false;
   Vec3 wi = raise_to_fit_domain(wi_in), wo = raise_to_fit_domain(wo_in);
   // θh, φh and θd of dirs_to_half_diff without its two rotations: θd is the angle between wi
@@ -97,21 +125,25 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
   Vec3 dh = wi - h;
   float theta_d = 2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh)));
   l.td = g.theta_d.lerp(theta_d);
+  l.theta_d = theta_d;
   if (g.narrowing.empty()) {
-    l.th = g.theta_h.lerp(theta_poly(h));
+    l.theta_hp = theta_poly(h);
   } else {
     // D's coordinate θh' (grid.h): tan θh' = tan θh / W(θd).
     const float w = g.narrowing_at(l.td);
-    l.th = g.theta_h.lerp(atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w));
+    l.theta_hp = atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w);
   }
-  l.ph = g.phi_h.lerp(atan2_poly(h.y, h.x));
-  if (g.f_phi.n > 1) {
+  l.th = g.theta_h.lerp(l.theta_hp);
+  l.phi_h = atan2_poly(h.y, h.x);
+  l.ph = g.phi_h.lerp(l.phi_h);
+  if (g.f_phi.n > 1 || need_phi_d) {
     // φd: wi in the half vector's frame, R_y(−θh)·R_z(−φh)·wi (brdf/angles.h), from h's own
     // components (cos φh = hx / sin θh, ...); at θh = 0 the frame is the surface's.
     const float st = std::sqrt(h.x * h.x + h.y * h.y);
     const float cp = st > 1e-7f ? h.x / st : 1.f, sp = st > 1e-7f ? h.y / st : 0.f;
     const float x1 = cp * wi.x + sp * wi.y, y1 = cp * wi.y - sp * wi.x;
-    l.fpd = g.f_phi.lerp(atan2_poly(y1, h.z * x1 - st * wi.z));
+    l.phi_d = atan2_poly(y1, h.z * x1 - st * wi.z);
+    if (g.f_phi.n > 1) l.fpd = g.f_phi.lerp(l.phi_d);
   }
   l.gi = g.g.lerp(theta_poly(wi));
   l.go = g.g.lerp(theta_poly(wo));
@@ -121,6 +153,43 @@ bool make_lookup(const GridSpec& g, const Vec3& wi_in, const Vec3& wo_in, Lookup
   }
   l.inv_cc = 1.f / (std::max(wi.z, 1e-6f) * std::max(wo.z, 1e-6f));
   return true;
+}
+
+void residual_corners(const ResidualTable& r, const Lookup& l, uint32_t idx[16], float w[16]) {
+  const Lerp a = r.theta_h.lerp(l.theta_hp), b = r.phi_h.lerp(l.phi_h), c = r.theta_d.lerp(l.theta_d),
+             d = r.phi_d.lerp(l.phi_d);
+  const uint32_t nb = uint32_t(r.phi_h.n), nc = uint32_t(r.theta_d.n), nd = uint32_t(r.phi_d.n);
+  int k = 0;
+  for (int ia = 0; ia < 2; ++ia)
+    for (int ib = 0; ib < 2; ++ib)
+      for (int ic = 0; ic < 2; ++ic)
+        for (int id = 0; id < 2; ++id, ++k) {
+          idx[k] = ((uint32_t(ia ? a.i1 : a.i0) * nb + uint32_t(ib ? b.i1 : b.i0)) * nc + uint32_t(ic ? c.i1 : c.i0)) * nd +
+                   uint32_t(id ? d.i1 : d.i0);
+          w[k] = (ia ? a.t : 1 - a.t) * (ib ? b.t : 1 - b.t) * (ic ? c.t : 1 - c.t) * (id ? d.t : 1 - d.t);
+        }
+}
+
+void residual_rows(const ResidualTable& r, const Lookup& l, float* rows) {
+  uint32_t idx[16];
+  float w[16];
+  residual_corners(r, l, idx, w);
+  const size_t ne = r.size();
+  for (int j = 0; j < r.rank; ++j) {
+    const float* row = r.basis.data() + size_t(j) * ne;
+    float s = 0;
+    for (int q = 0; q < 16; ++q) s += w[q] * row[idx[q]];
+    rows[j] = s;
+  }
+}
+
+ResidualTable residual_axes(const GridSpec& g, int nth, int nph, int ntd, int npd) {
+  ResidualTable r;
+  r.theta_h = {nth, 0.f, kPi / 2, Spacing::Sqrt, Nodes::CellCentres, false};
+  r.phi_h = {g.phi_h.n > 1 ? nph : 1, g.phi_h.lo, g.phi_h.hi, Spacing::Uniform, Nodes::CellCentres, true};
+  r.theta_d = {ntd, 0.f, kPi / 2, Spacing::Uniform, Nodes::CellCentres, false};
+  r.phi_d = {npd, 0.f, kPi, Spacing::Uniform, Nodes::CellCentres, true};
+  return r;
 }
 
 namespace {
@@ -206,6 +275,10 @@ std::string FactoredBrdf::describe() const {
              model_.wavelengths.front(), "-", model_.wavelengths.back(), " nm, grid ",
              model_.grid.theta_h.n, "x", model_.grid.phi_h.n, "x", model_.grid.theta_d.n, "x",
              model_.grid.phi_d.n, model_.lobes() > 1 ? str(", ", model_.lobes(), " lobes") : std::string(),
+             model_.residual.empty() ? std::string()
+                                     : str(", residual ", model_.residual.theta_h.n, "x", model_.residual.phi_h.n, "x",
+                                           model_.residual.theta_d.n, "x", model_.residual.phi_d.n, " rank ",
+                                           model_.residual.rank),
              (model_.source.empty() ? "" : ": "), model_.source);
 }
 
@@ -252,33 +325,42 @@ bool FactoredBrdf::to_upper(Vec3& wi, Vec3& wo) const {
   return wi.z > 0 && wo.z > 0;
 }
 
-void FactoredBrdf::eval_bands(const Vec3& wi_in, const Vec3& wo_in, std::span<float> out) const {
+bool FactoredBrdf::lookup(const Vec3& wi_in, const Vec3& wo_in, Lookup& l, float* rrows) const {
   Vec3 wi = wi_in, wo = wo_in;
+  const bool residual = !model_.residual.empty();
+  if (!to_upper(wi, wo) || !make_lookup(model_.grid, wi, wo, l, residual)) return false;
+  if (residual) residual_rows(model_.residual, l, rrows);
+  return true;
+}
+
+void FactoredBrdf::eval_bands(const Vec3& wi, const Vec3& wo, std::span<float> out) const {
   Lookup l;
-  if (!to_upper(wi, wo) || !make_lookup(model_.grid, wi, wo, l)) {
+  float rrows[kMaxResidualRank];
+  if (!lookup(wi, wo, l, rrows)) {
     std::fill(out.begin(), out.end(), 0.f);
     return;
   }
   size_t n = std::min(out.size(), model_.bands.size());
-  for (size_t b = 0; b < n; ++b) out[b] = eval_band(b, l);
+  for (size_t b = 0; b < n; ++b) out[b] = eval_band(b, l, rrows);
 }
 
-float FactoredBrdf::eval_band(size_t b, const Lookup& l) const {
+float FactoredBrdf::eval_band(size_t b, const Lookup& l, const float* rrows) const {
   const BandTables& t = model_.bands[b];
   float v = eval_diffuse(t, l) + eval_lobe(t, model_.grid, l);
   for (const auto& lobe : model_.extra_lobes) v += eval_lobe(lobe[b], model_.grid, l);
+  if (!model_.residual.empty()) v *= std::exp(residual_log(model_.residual, b, rrows));
   return std::min(v, t.fr_max);
 }
 
-void FactoredBrdf::eval(const Vec3& wi_in, const Vec3& wo_in, std::span<const float> lambda,
+void FactoredBrdf::eval(const Vec3& wi, const Vec3& wo, std::span<const float> lambda,
                         std::span<float> out) const {
-  Vec3 wi = wi_in, wo = wo_in;
   Lookup l;
-  if (!to_upper(wi, wo) || !make_lookup(model_.grid, wi, wo, l)) {
+  float rrows[kMaxResidualRank];
+  if (!lookup(wi, wo, l, rrows)) {
     std::fill(out.begin(), out.end(), 0.f);
     return;
   }
-  auto band = [&](int b) { return eval_band(size_t(b), l); };
+  auto band = [&](int b) { return eval_band(size_t(b), l, rrows); };
   if (model_.kind == BandKind::Rgb && model_.bands.size() == 3) {
     float c[3] = {band(0), band(1), band(2)};
     for (size_t k = 0; k < lambda.size(); ++k) {

@@ -38,6 +38,14 @@
 // weight w_diffuse = A_d / (A_d + A_s) clamped to [0.05, 0.95] (A_d = π·mean ρd, A_s =
 // Σ_k 4·mean ρs_k·∫D_k cos·F_k(0)·G_k(0)², the normal-incidence albedos of the terms), so the
 // whole hemisphere keeps a non-zero pdf. The pdf does not depend on wavelength.
+// A model may carry a residual (ResidualTable, issue 20): a multiplicative correction
+// exp(r_b(θh', φh, θd, φd)) of the whole model, r on a coarse 4-D grid of its own (θh' is D's
+// coordinate, after the narrowing), quadrilinear, stored as a spectral basis (r_b = Σ_j c_bj·B_j:
+// a few tables for every band). The lobes are a low-rank form; what no product of 1-D and 2-D
+// factors holds (the Morpho wing's ridge highlight, the residual error that rises with θh and
+// toward θd 85°) the table corrects where the data put it. It is fitted last, to the log ratio
+// of the data to the model as it is stored (compress/residual.h). The sampler ignores it (the
+// pdf is the lobes'; sampling stays unbiased, a residual far from 1 only adds variance).
 // Each band may carry a clamp (BandTables::fr_max, the fit sets it to kFitBoundFactor times the
 // band's largest data value): the model never returns more.
 #pragma once
@@ -70,6 +78,23 @@ struct BandTables {
 /// The most lobes a model (and an .fbrdf file) may have.
 constexpr size_t kMaxLobes = 16;
 
+/// The largest |r| a residual may apply, exp(±kMaxLogResidual) (the fit bounds its tables to
+/// it; the evaluator clamps the sum to it).
+constexpr float kMaxLogResidual = 8.f;
+/// The most rows a residual's spectral basis may have.
+constexpr int kMaxResidualRank = 64;
+
+/// The residual of a model (see the header comment): r_b(x) = Σ_j coeffs[b·rank + j]·B_j(x),
+/// B_j the rows of `basis` on the 4-D grid of the axes, flat index ((ih·nφh + jh)·nθd + id)·nφd + kd.
+struct ResidualTable {
+  Axis theta_h, phi_h, theta_d, phi_d;  ///< θh' (square-root spaced), φh (the grid's period), θd, φd (period π)
+  int rank = 0;                         ///< 0: no residual
+  std::vector<float> basis;             ///< rank × size()
+  std::vector<float> coeffs;            ///< bands × rank
+  bool empty() const { return rank == 0; }
+  size_t size() const { return size_t(theta_h.n) * size_t(phi_h.n) * size_t(theta_d.n) * size_t(phi_d.n); }
+};
+
 struct FactoredModel {
   GridSpec grid;
   std::vector<float> wavelengths;
@@ -78,6 +103,7 @@ struct FactoredModel {
   std::vector<BandTables> bands;  ///< per band: ρd, the clamp and lobe 0
   /// Lobes 1 .. K−1, [lobe − 1][band]: ρs, D, F, G of each (ρd = 0; the clamp is lobe 0's).
   std::vector<std::vector<BandTables>> extra_lobes;
+  ResidualTable residual;  ///< the residual correction (empty: none)
   std::string source;  ///< description of what was fitted
   size_t lobes() const { return 1 + extra_lobes.size(); }
   /// ρd·Q(θi)·Q(θo) rather than a constant ρd (every band's Q on G's elevation nodes).
@@ -97,9 +123,25 @@ struct Lookup {
   Lerp gpi, gpo;  ///< G's azimuth positions of wi and wo (all 0 with one azimuth node)
   Lerp fpd;       ///< F's φd position (0 with F of θd alone)
   float inv_cc = 0;
+  float theta_hp = 0, phi_h = 0, theta_d = 0, phi_d = 0;  ///< the angles (θh': D's coordinate; φd only when asked)
 };
-/// False if either direction is below the horizon (the model is 0 there).
-bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l);
+/// False if either direction is below the horizon (the model is 0 there). need_phi_d: compute
+/// Lookup::phi_d even where F has no φd axis (a residual needs it).
+bool make_lookup(const GridSpec& g, const Vec3& wi, const Vec3& wo, Lookup& l, bool need_phi_d = false);
+/// The residual grid's 16 corners around a lookup's angles: flat indices and quadrilinear weights.
+void residual_corners(const ResidualTable& r, const Lookup& l, uint32_t idx[16], float w[16]);
+/// The residual's basis rows at a lookup's angles (quadrilinear), rows[0 .. rank).
+void residual_rows(const ResidualTable& r, const Lookup& l, float* rows);
+/// One band's log factor Σ_j c_bj·rows[j], clamped to ±kMaxLogResidual.
+inline float residual_log(const ResidualTable& r, size_t band, const float* rows) {
+  const float* c = r.coeffs.data() + band * size_t(r.rank);
+  float s = 0;
+  for (int j = 0; j < r.rank; ++j) s += c[j] * rows[j];
+  return s < -kMaxLogResidual ? -kMaxLogResidual : s > kMaxLogResidual ? kMaxLogResidual : s;
+}
+/// The residual's axes for a fit grid (θh' square-root spaced as D's, φh with the grid's period
+/// and one node where the grid has one, θd, φd periodic over [0, π)).
+ResidualTable residual_axes(const GridSpec& g, int n_theta_h, int n_phi_h, int n_theta_d, int n_phi_d);
 /// One band of one lobe (lobe 0 with ρd and the clamp; for the whole model: FactoredBrdf).
 float eval_tables(const BandTables& t, const GridSpec& g, const Lookup& l);
 /// D at (θh, φh) (bilinear; used by the sampler and the normalisation).
@@ -151,7 +193,9 @@ class FactoredBrdf final : public Brdf {
   float sampling_narrowing(const Vec3& wi) const;
   int phi_cell(const Vec3& h) const;  ///< the sampler's column holding h's azimuth
   bool to_upper(Vec3& wi, Vec3& wo) const;
-  float eval_band(size_t b, const Lookup& l) const;  ///< ρd + Σ lobes, clamped
+  float eval_band(size_t b, const Lookup& l, const float* rrows) const;  ///< (ρd + Σ lobes)·residual, clamped
+  /// The lookup of a pair (false: the model is 0 there), and the residual's rows at it.
+  bool lookup(const Vec3& wi, const Vec3& wo, Lookup& l, float* rrows) const;
 
   FactoredModel model_;
   // Half-vector sampler: cells nt × np over θ ∈ [0, π/2] (edges theta_edges_) × φ ∈ [0, 2π).

@@ -128,17 +128,24 @@ Axis get_axis(Reader& r, const char* name) {
 
 namespace {
 
-// The version a model needs: 6 with a diffuse shape, 5 with a narrowing table, else 4 (read by
-// every reader since lobes).
+// The version a model needs: 7 with a residual, 6 with a diffuse shape, 5 with a narrowing
+// table, else 4 (read by every reader since lobes).
 uint32_t version_for(const FactoredModel& m) {
-  return m.has_diffuse_shape() ? 6 : m.grid.narrowing.empty() ? 4 : 5;
+  return !m.residual.empty() ? 7 : m.has_diffuse_shape() ? 6 : m.grid.narrowing.empty() ? 4 : 5;
+}
+constexpr uint64_t kAxisBytes = 16;
+// Bytes of the residual section (version 7: rank, 4 axes, basis rows, coefficients).
+uint64_t residual_bytes(const FactoredModel& m, Precision p) {
+  if (m.residual.empty()) return 0;
+  const uint64_t r = uint64_t(m.residual.rank);
+  return 4 + 4 * kAxisBytes + r * vec_bytes(m.residual.size(), p) + 4 * r * m.bands.size();
 }
 // Bytes of the narrowing table (version 5 on: its entry count and entries).
 uint64_t narrowing_bytes(const FactoredModel& m) { return version_for(m) >= 5 ? 4 + 4 * m.grid.narrowing.size() : 0; }
 // Bytes of the diffuse shape (version 6: its node count and every band's Q).
 uint64_t diffuse_shape_bytes(const FactoredModel& m, Precision p) {
   if (version_for(m) < 6) return 0;
-  return 4 + m.bands.size() * vec_bytes(uint64_t(m.grid.g.n), p);
+  return 4 + m.bands.size() * vec_bytes(uint64_t(m.grid.g.n), p) * (m.has_diffuse_shape() ? 1 : 0);
 }
 
 // Bytes of one lobe's section in a version 4 file (after its two rank fields); nf: F entries.
@@ -180,7 +187,7 @@ uint64_t fbrdf_size(const FactoredModel& m, Precision p, const std::vector<LobeB
   std::vector<LobeBases> bases = bases_for(m, given, "fbrdf_size");
   const uint64_t nb = m.bands.size();
   uint64_t n = kHeaderV4 + narrowing_bytes(m) + 4 + m.source.size() + 4 + summary.size() + 12 * nb +  // wavelengths, ρd, clamp
-               diffuse_shape_bytes(m, p);
+               diffuse_shape_bytes(m, p) + residual_bytes(m, p);
   for (const auto& lb : bases)
     n += 8 + lobe_bytes(nb, m.grid.d_size(), m.grid.g_size(), m.grid.f_size(), p, uint64_t(lb.d.rank),
                         uint64_t(lb.g.rank));
@@ -225,9 +232,10 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
   for (float l : m.wavelengths) w.put(l);
   for (const auto& t : m.bands) w.put(t.rho_d);
   for (const auto& t : m.bands) w.put(t.fr_max);
-  if (version_for(m) >= 6) {
-    w.put(uint32_t(m.grid.g.n));
-    for (const auto& t : m.bands) w.vec(t.Q, p);
+  if (version_for(m) >= 6) {  // version 7: 0 nodes where the model has no diffuse shape
+    w.put(uint32_t(m.has_diffuse_shape() ? m.grid.g.n : 0));
+    if (m.has_diffuse_shape())
+      for (const auto& t : m.bands) w.vec(t.Q, p);
   }
   for (size_t k = 0; k < m.lobes(); ++k) {
     const std::vector<BandTables>& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
@@ -244,6 +252,17 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
     else
       for (const auto& t : lobe) w.vec(t.D, p);
     if (gb.rank > 0) put_basis(w, gb, p);
+  }
+  if (!m.residual.empty()) {
+    const ResidualTable& r = m.residual;
+    w.put(uint32_t(r.rank));
+    for (const Axis* a : {&r.theta_h, &r.phi_h, &r.theta_d, &r.phi_d}) put_axis(w, *a);
+    DBasis b;
+    b.rank = r.rank;
+    b.entries = int(r.size());
+    b.basis = r.basis;
+    b.coeffs = r.coeffs;
+    put_basis(w, b, p);
   }
   w.put(fnv1a64(w.buf.data(), w.buf.size()));
   write_file_atomic(path, w.buf.data(), w.buf.size());
@@ -324,7 +343,8 @@ void read_payload_v4(Reader& r, FbrdfContents& c, uint32_t nb, uint32_t lobes) {
   }
   if (c.version >= 6) {  // the diffuse shape (its node count was checked against the file's size)
     const uint32_t nq = r.get<uint32_t>("diffuse shape nodes");
-    for (uint32_t b = 0; b < nb; ++b) m.bands[b].Q = r.vec(nq, c.precision, str("band ", b, " Q"));
+    if (nq)
+      for (uint32_t b = 0; b < nb; ++b) m.bands[b].Q = r.vec(nq, c.precision, str("band ", b, " Q"));
   }
   m.extra_lobes.assign(lobes - 1, std::vector<BandTables>(nb));
   for (uint32_t k = 0; k < lobes; ++k) {
@@ -420,9 +440,10 @@ FbrdfContents read_fbrdf(const std::string& path) {
              " (truncated or corrupt; the diffuse shape's node count would be at byte ", at, ")");
       uint32_t nq;
       std::memcpy(&nq, data.data() + at, 4);
-      if (nq != uint32_t(m.grid.g.n))
-        fail(path, ": the diffuse shape has ", nq, " nodes, expected one per G elevation node (", m.grid.g.n, ")");
-      rest += 4 + uint64_t(nb) * vec_bytes(nq, c.precision);
+      if (nq != uint32_t(m.grid.g.n) && !(version >= 7 && nq == 0))
+        fail(path, ": the diffuse shape has ", nq, " nodes, expected one per G elevation node (", m.grid.g.n,
+             version >= 7 ? ", or 0 for none)" : ")");
+      rest += 4 + (nq ? uint64_t(nb) * vec_bytes(nq, c.precision) : 0);
     }
     for (uint32_t k = 0; k < lobes; ++k) {
       const uint64_t at = r.pos + rest;
@@ -436,6 +457,27 @@ FbrdfContents read_fbrdf(const std::string& path) {
       if (gk > nb) fail(path, ": lobe ", k, " G basis rank ", gk, " exceeds the band count ", nb);
       rest += 8 + lobe_bytes(nb, nd, ng, ntd, c.precision, rk, gk);
       if (rest > data.size()) break;  // the size check below names it
+    }
+    if (version >= 7 && rest <= data.size()) {
+      // The residual: its rank and axes, read here (a copy of the reader at that offset) to
+      // size its tables before anything is allocated.
+      const uint64_t at = r.pos + rest;
+      if (data.size() < at + 4 + 4 * kAxisBytes)
+        fail(path, ": file is ", size, " bytes but its header implies at least ", at + 4 + 4 * kAxisBytes,
+             " (truncated or corrupt; the residual's rank and axes would be at byte ", at, ")");
+      Reader rr{path, data, size_t(at)};
+      const uint32_t rank = rr.get<uint32_t>("residual rank");
+      if (rank < 1 || int(rank) > kMaxResidualRank)
+        fail(path, ": residual rank ", rank, " (expected 1..", kMaxResidualRank, ")");
+      ResidualTable& res = m.residual;
+      res.theta_h = get_axis(rr, "residual theta_h");
+      res.phi_h = get_axis(rr, "residual phi_h");
+      res.theta_d = get_axis(rr, "residual theta_d");
+      res.phi_d = get_axis(rr, "residual phi_d");
+      res.rank = int(rank);
+      if (res.size() > (uint64_t(1) << 26))
+        fail(path, ": residual grid of ", res.size(), " nodes (at most ", uint64_t(1) << 26, ")");
+      rest += 4 + 4 * kAxisBytes + uint64_t(rank) * vec_bytes(res.size(), c.precision) + 4ull * rank * nb;
     }
     rest += 8;
   }
@@ -451,6 +493,13 @@ FbrdfContents read_fbrdf(const std::string& path) {
     c.lobe_ranks.push_back({int(rank), int(g_rank)});
   } else {
     read_payload_v4(r, c, nb, lobes);
+    if (version >= 7) {
+      ResidualTable& res = m.residual;
+      r.pos += 4 + 4 * kAxisBytes;  // rank and axes, read above
+      DBasis b = read_basis(r, c.precision, nb, uint32_t(res.rank), res.size(), "residual ");
+      res.basis = std::move(b.basis);
+      res.coeffs = std::move(b.coeffs);
+    }
   }
   c.rank = c.lobe_ranks[0].first;
   c.g_rank = c.lobe_ranks[0].second;

@@ -1,7 +1,8 @@
 // The .fbrdf file: the fitted factored model, compact, versioned, checksummed.
-// Layout (little-endian), version 6 (one or several lobes, their narrowing toward grazing, a
-// diffuse shape). A model without the shape is written as version 5, without the shape's
-// section, and one without narrowing either as version 4, without the table:
+// Layout (little-endian), version 7 (one or several lobes, their narrowing toward grazing, a
+// diffuse shape, a residual). A model without a residual is written as version 6, one without
+// the shape either as version 5, without the shape's section, and one without narrowing either
+// as version 4, without the table:
 //   magic    8 bytes "FBRDF\0\0\0"
 //   u32 version (4) · u32 band count · u8 band kind (0 spectral, 1 RGB) · u8 two-sided ·
 //   u8 precision (0 f32, 1 f16) · u8 reserved (0) · u32 lobe count K (1..16)
@@ -19,6 +20,9 @@
 //     nodes]; r > 0: r × vec basis row[θh·φh nodes] · f32 coefficients[bands × r] · j > 0: j ×
 //     vec G basis row · f32 coefficients[bands × j]
 //     (vec: f32 values; or, at f16, one f32 scale + u16 halves of value/scale; see half.h)
+//   version 7 only: the residual (factored_model.h, ResidualTable): u32 rank r (1..64) · 4 axes
+//     (θh', φh, θd, φd; as above) · r × vec basis row[product of the 4 axes' nodes] · f32
+//     coefficients[bands × r]; in version 7 the diffuse shape's node count may be 0 (none)
 //   u64 checksum: FNV-1a 64 of every byte before it.
 // Older versions, still read: version 3 (one lobe): the header's u32 after the reserved byte is
 // D's basis rank, then G's basis rank, the same 6 axes, then wavelengths, ρd, ρs, clamp, per
@@ -42,7 +46,7 @@ namespace facet::compress {
 
 enum class Precision : uint8_t { F32 = 0, F16 = 1 };
 constexpr char kFbrdfMagic[8] = {'F', 'B', 'R', 'D', 'F', 0, 0, 0};
-constexpr uint32_t kFbrdfVersion = 6;  ///< 4: several lobes; 5: the lobes' narrowing; 6: the diffuse shape (each written only with one)
+constexpr uint32_t kFbrdfVersion = 7;  ///< 4: several lobes; 5: the lobes' narrowing; 6: the diffuse shape; 7: the residual (each written only with one)
 
 struct FbrdfContents {
   FactoredModel model;      ///< with D decoded from the basis where there is one

@@ -27,7 +27,8 @@ std::string preset_fingerprint(const Preset& p) {
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
              f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, p.isotropic_diffuse_shape ? ", diffuse shape" : "", ") rounds ",
-             f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", f.diffuse_shape ? "|diffuse shape" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance);
+             f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", f.diffuse_shape ? "|diffuse shape" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance,
+             p.residual.enabled() ? "|" + p.residual.describe() : std::string());
 }
 
 std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "fine"}; }
@@ -117,10 +118,26 @@ Preset make_preset(const std::string& name) {
     // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4.
     frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2);
   } else if (name == "fine") {
-    // Fidelity first: default's grid with three lobes (four for isotropic data). A finer grid
-    // alone bought nothing (θh 64, φh 32, θd 48, φd 16, G 16 × 16: 185 kB, 7.8 % on the Morpho
-    // image against default's 7.6 %): the one-lobe form was the limit, not the grid.
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 3, 4);
+    // Fidelity first: default's lobe with a residual table (residual.h) of 24 (θh', square
+    // root) × 12 (φh) × 16 (θd) × 6 (φd) nodes at spectral rank 4; four lobes and the residual
+    // (no φh) for isotropic data. On the 111 MB Morpho file's image (128 spp against 512, noise
+    // removed) it reads 5.5 % [5.1, 5.9] at 290 kB (384x), against default's 6.3 % [5.9, 6.7];
+    // measured and not kept: three lobes (the previous fine, 193 kB) 5.8 % (64 spp), three
+    // lobes and the residual 5.5 %, rank 8 (524 kB) 5.4 %, 16 × 8 × 12 × 4 (118 kB) 5.8 %, a
+    // residual on the whole fit grid (48 × 24 × 32 × 12, rank 16, 14 MB, no smoothing) 5.6 %:
+    // that one matches the data on its nodes to 1e-4 of the misfit, yet the validation pairs'
+    // median relative error stays 0.11 (0.17 without), as with the fit grid's θh and θd, its φh
+    // or its φd doubled — what is left lies between the grid's nodes (the file's own
+    // interpolant between its incidences), which no table over (θh, φh, θd, φd) holds. A finer
+    // grid alone bought nothing either (θh 64, φh 32, θd 48, φd 16, G 16 × 16: 185 kB, 7.8 %
+    // against default's 7.6 % at the time).
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 4);
+    p.residual.theta_h = 24;
+    p.residual.phi_h = 12;
+    p.residual.theta_d = 16;
+    p.residual.phi_d = 6;
+    p.residual.max_rank = 4;
+    p.summary += ", a residual table 24(sqrt)x12x16x6 of spectral rank <= 4";
   } else {
     fail("unknown preset '", name, "' (known: paper, tiny, default, fine)");
   }

@@ -3,8 +3,9 @@
 // every band, 32-bit floats, each band fitted independently from a cold start, one lobe; the G
 // table (its resolution is not in the paper) has 45 nodes like θd. `tiny`, `default` and
 // `fine` are the size–error frontier (see presets.cpp for what each choice buys, measured):
-// `tiny` and `default` one lobe on a coarser and the default grid, `fine` three lobes on the
-// default grid; on isotropic data, whose lobes have no azimuth (symmetry.h), 2, 3 and 4 lobes.
+// `tiny` and `default` one lobe on a coarser and the default grid, `fine` default's lobe with a
+// residual table (residual.h); on isotropic data, whose lobes have no azimuth (symmetry.h), 2,
+// 3 and 4 lobes (fine's with the residual).
 #pragma once
 
 #include <string>
@@ -13,6 +14,7 @@
 #include "compress/fbrdf_file.h"
 #include "compress/fitter.h"
 #include "compress/grid.h"
+#include "compress/residual.h"
 
 namespace facet::compress {
 
@@ -29,6 +31,7 @@ struct Preset {
   int isotropic_lobes = 1;     ///< lobes for isotropic data (fitter.lobes: for the rest)
   bool isotropic_diffuse_shape = false;  ///< ρd·Q(θi)·Q(θo) for isotropic data (fitter.diffuse_shape: for the rest)
   bool narrowing = false;      ///< measure and fit the lobes' narrowing toward grazing (narrowing.h)
+  ResidualSpec residual;       ///< a residual table fitted last (residual.h; `fine` has one)
   FitterOptions fitter;
   std::string summary;         ///< one line for reports
 };
@@ -38,7 +41,7 @@ Preset make_preset(const std::string& name);
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 6;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape
+constexpr int kFitterVersion = 7;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

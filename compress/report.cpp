@@ -52,6 +52,13 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["g_basis_rank"] = g_rank;
   j["g_basis_max_band_residual"] = g_rank_residual;
   j["lobes"] = lobes;
+  if (!residual.empty()) {
+    j["residual"] = {{"table", residual},
+                     {"seconds", residual_seconds},
+                     {"log_misfit_before", residual_e_before},
+                     {"log_misfit_after", residual_e_after},
+                     {"basis_max_band_residual", residual_basis_residual}};
+  }
   if (half_turn_asymmetry >= 0) {
     j["rotation_asymmetry"] = rotation_asymmetry;
     j["half_turn_asymmetry"] = half_turn_asymmetry;
@@ -260,6 +267,9 @@ std::string FitReport::text() const {
     for (const auto& [d, g] : lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
     line("lobes       %d (D/G basis ranks per lobe: %s)", lobes, r.c_str());
   }
+  if (!residual.empty())
+    line("residual    %s: weighted log misfit on the grid %.4g -> %.4g (basis: worst band residual %.2g), %.1f s",
+         residual.c_str(), residual_e_before, residual_e_after, residual_basis_residual, residual_seconds);
   line("size        %llu bytes -> ratio %.1fx against %llu input bytes: %s", (unsigned long long)output_bytes,
        ratio, (unsigned long long)input_bytes, input_kind_text().c_str());
   if (input_file_bytes != input_bytes)

@@ -59,6 +59,10 @@ struct FitReport {
   int g_rank = 0;                ///< G's basis rank (0: none)
   double g_rank_residual = 0;    ///< largest relative G residual of a band under its basis
   int lobes = 1;                 ///< K (factored_model.h)
+  std::string residual;          ///< the residual table (residual.h): its grid and rank; empty: none
+  double residual_seconds = 0;
+  double residual_e_before = 0, residual_e_after = 0;  ///< its weighted log misfit on the grid, before and after
+  double residual_basis_residual = 0;  ///< its spectral basis's largest relative residual of a band
   double rotation_asymmetry = -1;   ///< measured (symmetry.h); -1: not measured
   double half_turn_asymmetry = -1;  ///< measured (symmetry.h); -1: not measured
   double d_azimuth_period = 0;      ///< D's φh period fitted (π: half-turn symmetric, 2π: not)

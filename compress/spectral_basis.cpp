@@ -15,7 +15,8 @@ DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double to
   return fit_table_basis(rows, max_rank, tol, half);
 }
 
-DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half) {
+DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
+                       bool signed_values) {
   DBasis out;
   if (tables.empty()) return out;
   struct Row {
@@ -87,7 +88,7 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
     for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
     Eigen::VectorXd c = gb.solve(B * d);
     for (int i = 0; i < k; ++i) out.coeffs[b * k + i] = float(c(i));
-    std::vector<float> r = reconstruct_d(out, b);
+    std::vector<float> r = reconstruct_d(out, b, signed_values);
     double err = 0;
     for (size_t e = 0; e < ne; ++e) err += (double(r[e]) - d(long(e))) * (double(r[e]) - d(long(e)));
     if (norm[b] > 0) out.max_residual = std::max(out.max_residual, std::sqrt(err) / norm[b]);
@@ -95,14 +96,15 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
   return out;
 }
 
-std::vector<float> reconstruct_d(const DBasis& basis, size_t band) {
+std::vector<float> reconstruct_d(const DBasis& basis, size_t band, bool signed_values) {
   std::vector<float> d(size_t(basis.entries), 0.f);
   for (int i = 0; i < basis.rank; ++i) {
     float c = basis.coeffs[band * basis.rank + i];
     const float* row = basis.basis.data() + size_t(i) * basis.entries;
     for (int e = 0; e < basis.entries; ++e) d[e] += c * row[e];
   }
-  for (auto& v : d) v = std::max(v, 0.f);
+  if (!signed_values)
+    for (auto& v : d) v = std::max(v, 0.f);
   return d;
 }
 

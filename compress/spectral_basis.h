@@ -31,8 +31,10 @@ struct DBasis {
 /// computed (least squares on the stored rows).
 DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half);
 /// The same for any per-band table of one size (compress.cpp also fits one to G).
-DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half);
-/// Band b's table from the basis (clamped at 0).
-std::vector<float> reconstruct_d(const DBasis& basis, size_t band);
+/// signed: tables of either sign (a residual's log ratio), reconstructed without the clamp.
+DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
+                       bool signed_values = false);
+/// Band b's table from the basis (clamped at 0 unless signed_values).
+std::vector<float> reconstruct_d(const DBasis& basis, size_t band, bool signed_values = false);
 
 }  // namespace facet::compress

@@ -2,8 +2,8 @@
 // renderers that do not link facet. One header, C++17 standard library only.
 //
 // Reads every format version facet writes: 1, 2, 3 (one lobe), 4 (one to 16 lobes), 5 (lobes
-// with a narrowing table: D looked up at tan θh' = tan θh / W(θd)) and 6 (a diffuse shape:
-// ρd·Q(θi)·Q(θo)), f32 or
+// with a narrowing table: D looked up at tan θh' = tan θh / W(θd)), 6 (a diffuse shape:
+// ρd·Q(θi)·Q(θo)) and 7 (a residual: the whole model times exp(r_b(θh', φh, θd, φd))), f32 or
 // f16 storage, with or without spectral bases for D and G (sdk/FORMAT.md is the byte layout).
 // It checks what facet's reader checks (compress/fbrdf_file.cpp): magic, version, every count
 // against its limits, the size the header implies against the file's size before allocating,
@@ -13,7 +13,9 @@
 // The model (facet's compress/factored_model.h), per band b and lobe k:
 //   fr = min(clamp_b, ρd_b·Q_b(θi)·Q_b(θo) + Σ_k ρs_kb · D_kb(θh, φh) · F_kb(θd[, φd]) · G_kb(θi[, φi]) · G_kb(θo[, φo])
 //                               / (cos θi · cos θo))
-// (Q ≡ 1 before version 6; Q on G's elevation nodes) in the local frame (z = normal, wi and wo both pointing away from the surface), without the
+// (Q ≡ 1 before version 6; Q on G's elevation nodes; from version 7 the sum before the clamp
+// times exp(r_b), r_b = Σ_j c_bj·B_j(θh', φh, θd, φd) quadrilinear on the residual's own grid,
+// clamped to ±8) in the local frame (z = normal, wi and wo both pointing away from the surface), without the
 // cosine factor. The evaluation and the sampler are facet's own algorithm, operation for
 // operation in the same float/double arithmetic (facet::compress::FactoredBrdf: make_lookup,
 // Axis::lerp, eval_band, eval, build_sampler, sample, pdf), so that the same inputs give the
@@ -484,6 +486,7 @@ class Material {
   struct Lookup {
     Lerp th, ph, td, fpd, gi, go, gpi, gpo;
     float inv_cc = 0;
+    float rr[64];  // the residual's basis rows at the pair (version 7)
   };
 
   // Grid: θh, φh, θd, φd, G elevation, G azimuth, F azimuth.
@@ -493,6 +496,11 @@ class Material {
   std::vector<float> narrowing_;  // W per θd node (version 5), empty: none
   std::vector<float> q_;          // the diffuse shape, [band][G elevation node] (version 6), empty: none
   std::vector<Lobe> lobes_;
+  // The residual (version 7): its axes θh', φh, θd, φd, rank, basis rows [rank][entries] and
+  // coefficients [band][rank]; rank 0: none.
+  Axis rth_, rph_, rtd_, rpd_;
+  int rrank_ = 0;
+  std::vector<float> rbasis_, rcoeffs_;
   Kind kind_ = Kind::Spectral;
   bool two_sided_ = false, half_ = false;
   uint32_t version_ = 0;
@@ -525,20 +533,27 @@ class Material {
     Vec3 h = normalize(add(wi, wo));
     if (h.x == 0 && h.y == 0 && h.z == 0) h = {0, 0, 1};
     const Vec3 dh = sub(wi, h);
-    l.td = td_.lerp(2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh))));
+    const float theta_d = 2.f * asin01_poly(0.5f * std::sqrt(dot(dh, dh)));
+    l.td = td_.lerp(theta_d);
+    float theta_hp;
     if (narrowing_.empty()) {
-      l.th = th_.lerp(theta_of(h));
+      theta_hp = theta_of(h);
     } else {  // D's coordinate: tan θh' = tan θh / W(θd)
       const float w = (1 - l.td.t) * narrowing_[l.td.i0] + l.td.t * narrowing_[l.td.i1];
-      l.th = th_.lerp(atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w));
+      theta_hp = atan2_poly(std::sqrt(h.x * h.x + h.y * h.y), h.z * w);
     }
-    l.ph = ph_.lerp(atan2_poly(h.y, h.x));
-    if (fp_.n > 1) {  // φd: wi's azimuth in the half vector's frame
+    l.th = th_.lerp(theta_hp);
+    const float phi_h = atan2_poly(h.y, h.x);
+    l.ph = ph_.lerp(phi_h);
+    float phi_d = 0;
+    if (fp_.n > 1 || rrank_ > 0) {  // φd: wi's azimuth in the half vector's frame
       const float st = std::sqrt(h.x * h.x + h.y * h.y);
       const float cp = st > 1e-7f ? h.x / st : 1.f, sp = st > 1e-7f ? h.y / st : 0.f;
       const float x1 = cp * wi.x + sp * wi.y, y1 = cp * wi.y - sp * wi.x;
-      l.fpd = fp_.lerp(atan2_poly(y1, h.z * x1 - st * wi.z));
+      phi_d = atan2_poly(y1, h.z * x1 - st * wi.z);
+      if (fp_.n > 1) l.fpd = fp_.lerp(phi_d);
     }
+    if (rrank_ > 0) residual_rows(theta_hp, phi_h, theta_d, phi_d, l.rr);
     l.gi = g_.lerp(theta_of(wi));
     l.go = g_.lerp(theta_of(wo));
     if (gp_.n > 1) {
@@ -557,11 +572,42 @@ class Material {
     const float f = fp_.n == 1 ? lerp1(F, l.td) : lerp2(F, fp_.n, l.td, l.fpd);
     return k.rho_s[b] * lerp2(k.D.data() + size_t(b) * nd_, ph_.n, l.th, l.ph) * f * gg * l.inv_cc;
   }
-  float band(int b, const Lookup& l) const {  // ρd·Q·Q + Σ lobes, clamped
+  // The residual's basis rows at the angles: each row's quadrilinear interpolant over the 16
+  // corners (flat index ((iθh·nφh + iφh)·nθd + iθd)·nφd + iφd).
+  void residual_rows(float theta_hp, float phi_h, float theta_d, float phi_d, float* rows) const {
+    const Lerp a = rth_.lerp(theta_hp), b = rph_.lerp(phi_h), c = rtd_.lerp(theta_d), d = rpd_.lerp(phi_d);
+    const uint32_t nb = uint32_t(rph_.n), nc = uint32_t(rtd_.n), nd = uint32_t(rpd_.n);
+    uint32_t idx[16];
+    float w[16];
+    int k = 0;
+    for (int ia = 0; ia < 2; ++ia)
+      for (int ib = 0; ib < 2; ++ib)
+        for (int ic = 0; ic < 2; ++ic)
+          for (int id = 0; id < 2; ++id, ++k) {
+            idx[k] = ((uint32_t(ia ? a.i1 : a.i0) * nb + uint32_t(ib ? b.i1 : b.i0)) * nc + uint32_t(ic ? c.i1 : c.i0)) * nd +
+                     uint32_t(id ? d.i1 : d.i0);
+            w[k] = (ia ? a.t : 1 - a.t) * (ib ? b.t : 1 - b.t) * (ic ? c.t : 1 - c.t) * (id ? d.t : 1 - d.t);
+          }
+    const size_t ne = size_t(rth_.n) * size_t(rph_.n) * size_t(rtd_.n) * size_t(rpd_.n);
+    for (int j = 0; j < rrank_; ++j) {
+      const float* row = rbasis_.data() + size_t(j) * ne;
+      float s = 0;
+      for (int q = 0; q < 16; ++q) s += w[q] * row[idx[q]];
+      rows[j] = s;
+    }
+  }
+  float band(int b, const Lookup& l) const {  // (ρd·Q·Q + Σ lobes)·exp(r), clamped
     const float* Q = q_.data() + size_t(b) * size_t(g_.n);
     const float diffuse = q_.empty() ? rho_d_[b] : rho_d_[b] * detail::lerp1(Q, l.gi) * detail::lerp1(Q, l.go);
     float v = diffuse + lobe_term(lobes_[0], b, l);
     for (size_t k = 1; k < lobes_.size(); ++k) v += lobe_term(lobes_[k], b, l);
+    if (rrank_ > 0) {
+      const float* c = rcoeffs_.data() + size_t(b) * size_t(rrank_);
+      float s = 0;
+      for (int j = 0; j < rrank_; ++j) s += c[j] * l.rr[j];
+      s = s < -8.f ? -8.f : s > 8.f ? 8.f : s;
+      v *= std::exp(s);
+    }
     return std::min(v, clamp_[b]);
   }
   void band_lerp(float lambda, int& i0, int& i1, float& t) const {
@@ -643,6 +689,7 @@ class Material {
   void read(const std::string& path, const char* bytes, size_t size);
   Axis read_axis(detail::Bytes& r, const char* name);
   void check_grid(const detail::Bytes& r) const;
+  void check_residual_axes(const detail::Bytes& r) const;
   void read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, const std::string& what);
   void basis(detail::Bytes& r, std::vector<float>& out, size_t entries, uint32_t rank, const std::string& what);
   void g_shape(float* G) const;
@@ -761,6 +808,23 @@ inline Material::Axis Material::read_axis(detail::Bytes& r, const char* name) {
   return a;
 }
 
+// The residual's axes (facet's FactoredModel::validate): inside [0, π] (φh: [0, 2π]), φh and φd
+// periodic (uniform, cell-centred), θh and θd not.
+inline void Material::check_residual_axes(const detail::Bytes& r) const {
+  using detail::kPi;
+  auto check = [&](const Axis& a, const char* name, bool circle, bool periodic) {
+    const float top = circle ? 2 * kPi : kPi;
+    if (!(a.lo >= 0.f) || !(a.hi <= top + 1e-5f) || !(a.hi > a.lo))
+      r.fail("residual axis ", name, " range [", a.lo, ", ", a.hi, "] (expected 0 <= lo < hi <= ", circle ? "2 pi)" : "pi)");
+    if (a.periodic != periodic) r.fail("residual axis ", name, periodic ? " must be periodic" : " must not be periodic");
+    if (a.periodic && (a.sqrt || a.endpoints)) r.fail("residual axis ", name, " is periodic but not uniform cell-centred");
+  };
+  check(rth_, "theta_h", false, false);
+  check(rph_, "phi_h", true, true);
+  check(rtd_, "theta_d", false, false);
+  check(rpd_, "phi_d", false, true);
+}
+
 // The grid's rules (facet's validate_grid).
 inline void Material::check_grid(const detail::Bytes& r) const {
   using detail::kPi;
@@ -869,7 +933,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   if (std::memcmp(r.data.data(), "FBRDF\0\0\0", 8) != 0) r.fail("bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   version_ = r.get<uint32_t>("version");
-  if (version_ < 1 || version_ > 6) r.fail("version ", version_, " (this reader knows versions 1 to 6)");
+  if (version_ < 1 || version_ > 7) r.fail("version ", version_, " (this reader knows versions 1 to 7)");
   const uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > 100000) r.fail("band count ", nb, " (expected 1..100000)");
   const uint8_t kind = r.get<uint8_t>("band kind"), two = r.get<uint8_t>("two-sided flag");
@@ -942,8 +1006,9 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
                                   " (truncated or corrupt; the diffuse shape's node count)");
       uint32_t nq;
       std::memcpy(&nq, r.data.data() + r.pos + rest, 4);
-      if (nq != uint32_t(g_.n)) r.fail("the diffuse shape has ", nq, " nodes, expected one per G elevation node (", g_.n, ")");
-      rest += 4 + uint64_t(nb) * detail::vec_bytes(nq, half_);
+      if (nq != uint32_t(g_.n) && !(version_ >= 7 && nq == 0))
+        r.fail("the diffuse shape has ", nq, " nodes, expected one per G elevation node (", g_.n, version_ >= 7 ? ", or 0 for none)" : ")");
+      rest += 4 + (nq ? uint64_t(nb) * detail::vec_bytes(nq, half_) : 0);
     }
     for (uint32_t k = 0; k < nlobes && rest <= left; ++k) {
       if (left < rest + 8) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 8,
@@ -954,6 +1019,24 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       if (rk > nb) r.fail("lobe ", k, " D basis rank ", rk, " exceeds the band count ", nb);
       if (gk > nb) r.fail("lobe ", k, " G basis rank ", gk, " exceeds the band count ", nb);
       rest += 8 + lobe_bytes(rk, gk);
+    }
+    if (version_ >= 7 && rest <= left) {  // the residual: rank and axes read here, to size its tables
+      if (left < rest + 4 + 64) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 68,
+                                       " (truncated or corrupt; the residual's rank and axes)");
+      detail::Bytes rr{r.path, {}, 0};
+      const size_t at = r.pos + size_t(rest);
+      rr.data.assign(r.data.begin() + long(at), r.data.begin() + long(at + 68));
+      const uint32_t rank = rr.get<uint32_t>("residual rank");
+      if (rank < 1 || rank > 64) r.fail("residual rank ", rank, " (expected 1..64)");
+      rth_ = read_axis(rr, "residual theta_h");
+      rph_ = read_axis(rr, "residual phi_h");
+      rtd_ = read_axis(rr, "residual theta_d");
+      rpd_ = read_axis(rr, "residual phi_d");
+      check_residual_axes(r);
+      const uint64_t ne = uint64_t(rth_.n) * uint64_t(rph_.n) * uint64_t(rtd_.n) * uint64_t(rpd_.n);
+      if (ne > (uint64_t(1) << 26)) r.fail("residual grid of ", ne, " nodes (at most ", uint64_t(1) << 26, ")");
+      rrank_ = int(rank);
+      rest += 68 + rank * detail::vec_bytes(ne, half_) + 4ull * rank * nb;
     }
     rest += 8;
   }
@@ -993,10 +1076,11 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
     read_lobe_tables(r, lobe, rank, g_rank, "");
   } else {  // ρd, clamp, the diffuse shape (v6), then per lobe: ranks, ρs, per band F (and G), D, G's basis
     read_clamp();
-    if (version_ >= 6) {
+    if (version_ >= 6) {  // (version 7: 0 nodes, no shape)
       const uint32_t nq = r.get<uint32_t>("diffuse shape nodes");
       q_.resize(size_t(nb) * nq);
-      for (uint32_t b = 0; b < nb; ++b) r.vec(q_.data() + size_t(b) * nq, nq, half_, "band " + std::to_string(b) + " Q");
+      if (nq)
+        for (uint32_t b = 0; b < nb; ++b) r.vec(q_.data() + size_t(b) * nq, nq, half_, "band " + std::to_string(b) + " Q");
     }
     for (uint32_t k = 0; k < nlobes; ++k) {
       Lobe& lobe = lobes_[k];
@@ -1006,6 +1090,14 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       for (auto& v : lobe.rho_s) v = r.finite(what + "rho_s");
       read_f_g(lobe, gk == 0, what);
       read_lobe_tables(r, lobe, rk, gk, what);
+    }
+    if (rrank_ > 0) {  // the residual: rank and axes (checked above), rows, coefficients
+      r.pos += 68;
+      const size_t ne = size_t(rth_.n) * size_t(rph_.n) * size_t(rtd_.n) * size_t(rpd_.n);
+      rbasis_.resize(ne * size_t(rrank_));
+      for (int i = 0; i < rrank_; ++i) r.vec(rbasis_.data() + size_t(i) * ne, ne, half_, "residual basis row " + std::to_string(i));
+      rcoeffs_.resize(size_t(nb) * size_t(rrank_));
+      for (auto& c : rcoeffs_) c = r.finite("residual basis coefficients");
     }
   }
   // The model's rules: bands (RGB: exactly R, G, B at their nominal labels; spectral: positive,

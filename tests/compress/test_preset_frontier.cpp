@@ -36,14 +36,15 @@ TEST_CASE("every preset on a small Morpho file: BRDF-space errors within the mea
   o.progress = false;
   o.validation_pairs = 8000;
   o.input_file = file;
-  // Thresholds: the measured nrmse_cos (tiny 0.148, default 0.144, fine 0.129 on this file,
-  // with the log-error weights and fine's three lobes; 0.190, 0.180, 0.180 with the paper's
+  // Thresholds: the measured nrmse_cos (tiny 0.148, default 0.144, fine 0.132 on this file,
+  // with the log-error weights and fine's residual table; 0.129 with three lobes instead, 0.160
+  // with the residual unsmoothed; 0.190, 0.180, 0.180 with the paper's
   // weights and one lobe) plus 10 %. The fit is deterministic (fixed warm-start chains,
   // whatever the thread count), so on one build the figures repeat exactly; the margin is for
   // other compilers and libm, whose rounding differences move these figures by far less than
   // 1 %. The regression it guards against — G without its azimuth — costs +25 % (0.180,
   // checked below).
-  const std::vector<double> threshold{0.163, 0.158, 0.142};
+  const std::vector<double> threshold{0.163, 0.158, 0.145};
   std::vector<double> err, bytes;
   for (const std::string& p : preset_ladder()) {
     o.preset = p;
@@ -54,10 +55,10 @@ TEST_CASE("every preset on a small Morpho file: BRDF-space errors within the mea
            << r.report.errors.grazing.nrmse << ", bound " << r.report.bound.max_ratio << " at theta_i "
            << std::acos(r.report.bound.wi.z) * 180 / kPi << ", theta_o " << std::acos(r.report.bound.wo.z) * 180 / kPi
            << ", local bound " << r.report.local_bound.max_ratio);
-    // The bound, as fitted (before the file's clamp): one lobe within it; fine's three lobes
-    // read 5.1 at θ ≈ 89.1° / 89.7° on this coarse file (beyond the fit's domain, raised to its
-    // edge; the file clamps at 2): an open overshoot of the further lobes at extreme grazing
-    // (issue 20's note), held here to at most 10 so that it cannot grow unseen.
+    // The bound, as fitted (before the file's clamp): one lobe within it (fine's residual too:
+    // 0.18); three lobes read 5.1 at θ ≈ 89.1° / 89.7° on this coarse file (beyond the fit's
+    // domain, raised to its edge; the file clamps at 2): an open overshoot of the further lobes
+    // at extreme grazing (issue 20's note), held here to at most 10 so that it cannot grow unseen.
     if (make_preset(p).fitter.lobes == 1) CHECK(r.report.bound.ok());
     else CHECK(r.report.bound.max_ratio < 10);
     CHECK(err.back() <= threshold[err.size() - 1]);

@@ -295,14 +295,18 @@ TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing,
   check_equal(f);
 }
 
-TEST_CASE("fbrdf.h: fits at the fine preset (3 lobes, 4 on isotropic data) evaluate and sample as facet's") {
+TEST_CASE("fbrdf.h: fits at the fine preset (a residual table, version 7, and 4 lobes on isotropic data) evaluate and sample as facet's") {
   const std::string dir = test::scratch_dir("sdk_fine");
   FitResult r;
   const std::string f = fit_to_file(ggx(0.15f, 0.35f), "fine", dir + "/fine.fbrdf", &r);
-  CHECK(r.model.lobes() == 3);
+  CHECK(r.model.lobes() == 1);
+  REQUIRE(!r.model.residual.empty());
+  CHECK(fbrdf::Material(f).version() == 7u);
   check_equal(f);
   const std::string iso = fit_to_file(ggx(0.25f, 0.25f), "fine", dir + "/fine_iso.fbrdf", &r);
   CHECK(r.model.lobes() == 4);
+  REQUIRE(!r.model.residual.empty());
+  CHECK(r.model.residual.phi_h.n == 1);  // isotropic: no azimuth in the residual either
   check_equal(iso);
 }
 
@@ -372,6 +376,7 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     int d_rank, g_rank;
     bool narrowing = false;  // a narrowing table W(θd) (version 5)
     bool shape = false;      // a diffuse shape Q(θ) (version 6)
+    int residual = 0;        // a residual of this rank (version 7)
   };
   const Case cases[] = {
       {"three_f32", 3, 5, false, 4, true, false, false, Precision::F32, 0, 0},
@@ -384,6 +389,9 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
       {"narrowing_rgb_three_f32", 3, 3, true, 1, true, true, false, Precision::F32, 0, 0, true},
       {"shape_narrowing_f16_bases", 2, 4, false, 4, false, false, true, Precision::F16, 2, 1, true, true},
       {"shape_rgb_one_f32", 1, 3, true, 1, false, false, false, Precision::F32, 0, 0, false, true},
+      {"residual_two_f16_bases", 2, 4, false, 4, true, false, true, Precision::F16, 2, 1, false, false, 3},
+      {"residual_shape_narrowing_circle_f32", 1, 5, false, 6, false, true, false, Precision::F32, 0, 0, true, true, 2},
+      {"residual_rgb_f16", 1, 3, true, 1, false, false, false, Precision::F16, 0, 0, false, false, 1},
   };
   for (const Case& c : cases) {
     INFO(c.name);
@@ -395,9 +403,23 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
       for (size_t b = 0; b < m.bands.size(); ++b)
         for (int i = 0; i < m.grid.g.n; ++i)
           m.bands[b].Q.push_back(float(1.0 - (0.5 + 0.1 * b) * std::pow(m.grid.g.node(i) / (kPiD / 2), 3)));
+    if (c.residual) {  // smooth rows, up to a factor e^±1.2, another mix per band
+      ResidualTable& r = m.residual;
+      r = residual_axes(m.grid, 5, 3, 4, 3);
+      r.rank = c.residual;
+      for (int row = 0; row < c.residual; ++row)
+        for (int i = 0; i < r.theta_h.n; ++i)
+          for (int j = 0; j < r.phi_h.n; ++j)
+            for (int k = 0; k < r.theta_d.n; ++k)
+              for (int l = 0; l < r.phi_d.n; ++l)
+                r.basis.push_back(float(0.4 * std::cos(r.theta_h.node(i) * (1 + row) + r.phi_h.node(j)) +
+                                        0.3 * std::sin(r.theta_d.node(k) * 2 + row) * std::cos(r.phi_d.node(l))));
+      for (size_t b = 0; b < m.bands.size(); ++b)
+        for (int row = 0; row < c.residual; ++row) r.coeffs.push_back(float(1.0 - 0.3 * row + 0.1 * double(b)));
+    }
     const std::string f = dir + "/" + c.name + ".fbrdf";
     write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16), "{\"case\":\"synthetic\"}");
-    CHECK(fbrdf::Material(f).version() == (c.shape ? 6u : c.narrowing ? 5u : 4u));
+    CHECK(fbrdf::Material(f).version() == (c.residual ? 7u : c.shape ? 6u : c.narrowing ? 5u : 4u));
     CHECK(fbrdf::Material(f).narrowing().size() == (c.narrowing ? size_t(m.grid.theta_d.n) : 0));
     check_equal(f, 2000);
   }
@@ -516,9 +538,9 @@ TEST_CASE("fbrdf.h: bad input is refused with an error naming the file and the f
     spit(bad, x);
     CHECK(error_of(bad).find("band count 4294967295") != std::string::npos);
     x = slurp(good);
-    x[8] = 7;
+    x[8] = 8;
     spit(bad, x);
-    CHECK(error_of(bad).find("version 7") != std::string::npos);
+    CHECK(error_of(bad).find("version 8") != std::string::npos);
     x = slurp(good);
     x[0] = 'X';
     spit(bad, x);
