@@ -110,6 +110,8 @@ def build_cases(facet, work, rng):
     facet_run(facet, ["measure", "--model", "ggx_conductor", "--preset", "small", "--rgb", "-o", "good.bsdf"], good)
     facet_run(facet, ["measure", "--model", "lambertian", "--preset", "small", "--isotropic", "-o", "spectral.bsdf"], good)
     facet_run(facet, ["fit", "good.bsdf", "-o", "good.fbrdf", "--preset", "tiny"], good)
+    # A version 7 file (a residual table after the lobes), small.
+    facet_run(facet, ["fit", "good.bsdf", "-o", "residual.fbrdf", "--preset", "tiny", "--residual", "6,4,5,4,2"], good)
     write(os.path.join(good, "mesh.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n")
     scene = ('{"camera": {"position": [0, 0.3, 3], "look_at": [0, 0, 0], "fov": 40},\n'
              ' "film": {"width": 8, "height": 8}, "integrator": {"spp": 1, "seed": 3},\n'
@@ -121,6 +123,7 @@ def build_cases(facet, work, rng):
     facet_run(facet, ["render", "scene.json", "--spp", "1", "--first-sample", "1", "-o", "r1"], good)
     bsdf, spectral, fbrdf = read(os.path.join(good, "good.bsdf")), read(os.path.join(good, "spectral.bsdf")), read(os.path.join(good, "good.fbrdf"))
     exr = read(os.path.join(good, "r0.exr"))
+    residual = read(os.path.join(good, "residual.fbrdf"))
 
     def case_dir(group):
         d = tempfile.mkdtemp(prefix=group + "-", dir=work)
@@ -241,6 +244,33 @@ def build_cases(facet, work, rng):
     material("fbrdf-version", "bad magic", "v.fbrdf", b"FBRDX\0\0\0" + fbrdf[8:])
     material("fbrdf-version", "an RGL file named .fbrdf", "v.fbrdf", bsdf, expect="any")
     material("fbrdf-version", "truncated, as a scene material", "t.fbrdf", fbrdf[:100], commands=("render",))
+    # Version 7: the residual section (rank, 4 axes, rows, coefficients), found by its first
+    # axis (6 nodes, square root, [0, pi/2]); truncated inside it, and its fields made wrong with
+    # the checksum made right again, so that the reader's own checks refuse them.
+    head = struct.pack("<IIBBBBff", 2, 6, 1, 0, 0, 0, 0.0, math.pi / 2)
+    sec = residual.find(head)
+    assert sec > 0, "the residual section of residual.fbrdf was not found"
+    material("fbrdf-residual", "version 7 as written", "r.fbrdf", residual, expect="accept")
+    for at in sorted({sec, sec + 4, sec + 20, sec + 68, sec + 100, (sec + len(residual)) // 2, len(residual) - 20}):
+        material("fbrdf-residual", f"truncated at byte {at} of {len(residual)} (residual at {sec})", "t.fbrdf",
+                 residual[:at], commands=("info",))
+
+    def with_checksum(data):
+        h = 0xcbf29ce484222325
+        for c in data[:-8]:
+            h = ((h ^ c) * 0x100000001b3) & 0xffffffffffffffff
+        return data[:-8] + struct.pack("<Q", h)
+
+    for label, at, value in [("rank 0", sec, struct.pack("<I", 0)), ("rank 65", sec, struct.pack("<I", 65)),
+                             ("rank 2^32-1", sec, struct.pack("<I", 2**32 - 1)),
+                             ("theta_h' axis of 4096 nodes", sec + 4, struct.pack("<I", 4096)),
+                             ("theta_h' axis of 0 nodes", sec + 4, struct.pack("<I", 0)),
+                             ("theta_h' axis periodic", sec + 10, bytes([1])),
+                             ("phi_d axis not periodic", sec + 4 + 48 + 6, bytes([0])),
+                             ("theta_h' range NaN", sec + 12, struct.pack("<f", float("nan"))),
+                             ("a basis row's f16 scale NaN", sec + 68, struct.pack("<f", float("nan"))),
+                             ("a coefficient infinite", len(residual) - 12, struct.pack("<f", float("inf")))]:
+        material("fbrdf-residual", label, "p.fbrdf", with_checksum(patched(residual, at, value)))
 
     # ---- scene JSON: facet render (and run)
     def scene_case(group, label, text, names, expect="refuse", extra=None, command="render"):
