@@ -144,8 +144,8 @@ uint64_t residual_bytes(const FactoredModel& m, Precision p) {
 uint64_t narrowing_bytes(const FactoredModel& m) { return version_for(m) >= 5 ? 4 + 4 * m.grid.narrowing.size() : 0; }
 // Bytes of the diffuse shape (version 6: its node count and every band's Q).
 uint64_t diffuse_shape_bytes(const FactoredModel& m, Precision p) {
-  if (version_for(m) < 6) return 0;
-  return 4 + m.bands.size() * vec_bytes(uint64_t(m.grid.g.n), p) * (m.has_diffuse_shape() ? 1 : 0);
+  if (version_for(m) < 6) return 0;  // version 7 without a shape: the count (0) alone
+  return 4 + (m.has_diffuse_shape() ? m.bands.size() * vec_bytes(uint64_t(m.grid.g.n), p) : 0);
 }
 
 // Bytes of one lobe's section in a version 4 file (after its two rank fields); nf: F entries.
@@ -173,12 +173,13 @@ std::vector<LobeBases> bases_for(const FactoredModel& m, const std::vector<LobeB
   return out;
 }
 
-void put_basis(Writer& w, const DBasis& b, Precision p) {
-  const size_t ne = size_t(b.entries);
-  for (int i = 0; i < b.rank; ++i)
-    w.vec(std::vector<float>(b.basis.begin() + long(i * ne), b.basis.begin() + long((i + 1) * ne)), p);
-  for (float c : b.coeffs) w.put(c);
+// Basis rows of `entries` values each (rows.size() / entries of them), then the coefficients.
+void put_rows(Writer& w, const std::vector<float>& rows, size_t entries, const std::vector<float>& coeffs, Precision p) {
+  for (size_t at = 0; at + entries <= rows.size() && entries > 0; at += entries)
+    w.vec(std::vector<float>(rows.begin() + long(at), rows.begin() + long(at + entries)), p);
+  for (float c : coeffs) w.put(c);
 }
+void put_basis(Writer& w, const DBasis& b, Precision p) { put_rows(w, b.basis, size_t(b.entries), b.coeffs, p); }
 
 }  // namespace
 
@@ -257,12 +258,7 @@ void write_fbrdf(const std::string& path, const FactoredModel& m, Precision p, c
     const ResidualTable& r = m.residual;
     w.put(uint32_t(r.rank));
     for (const Axis* a : {&r.theta_h, &r.phi_h, &r.theta_d, &r.phi_d}) put_axis(w, *a);
-    DBasis b;
-    b.rank = r.rank;
-    b.entries = int(r.size());
-    b.basis = r.basis;
-    b.coeffs = r.coeffs;
-    put_basis(w, b, p);
+    put_rows(w, r.basis, r.size(), r.coeffs, p);
   }
   w.put(fnv1a64(w.buf.data(), w.buf.size()));
   write_file_atomic(path, w.buf.data(), w.buf.size());

@@ -43,9 +43,11 @@
 //     "evaluation"                        eval_bands, eval (several wavelengths or one)
 //     "importance sampling"               sample, pdf, narrowing
 //     private: upper, lookup, lobe_term,  the evaluation's steps (facet's FactoredBrdf)
+//       residual_rows, band,                (version 7: the residual's rows, its factor in band)
 //       band_lerp, eval_d, d_cos_integral,
 //       phi_cell, sampling_narrowing, pdf_h
 //   Material::build_sampler             the sampler's tables
+//   Material::check_residual_axes       the residual's axes' rules (version 7)
 //   Material::read_axis, check_grid     the grid as read, and its rules
 //   Material::basis, g_shape,           spectral bases, G's shape, a lobe's tables
 //     read_lobe_tables
@@ -483,10 +485,12 @@ class Material {
   struct Lobe {
     std::vector<float> rho_s, D, F, G;  // per band: ρs; D [θh][φh], F [θd][φd], G [θ][φ] tables
   };
+  static constexpr int kMaxResidualRank = 64;        // facet's compress::kMaxResidualRank
+  static constexpr float kMaxLogResidual = 8.f;      // and compress::kMaxLogResidual
   struct Lookup {
     Lerp th, ph, td, fpd, gi, go, gpi, gpo;
     float inv_cc = 0;
-    float rr[64];  // the residual's basis rows at the pair (version 7)
+    float rr[kMaxResidualRank];  // the residual's basis rows at the pair (version 7)
   };
 
   // Grid: θh, φh, θd, φd, G elevation, G azimuth, F azimuth.
@@ -605,7 +609,7 @@ class Material {
       const float* c = rcoeffs_.data() + size_t(b) * size_t(rrank_);
       float s = 0;
       for (int j = 0; j < rrank_; ++j) s += c[j] * l.rr[j];
-      s = s < -8.f ? -8.f : s > 8.f ? 8.f : s;
+      s = s < -kMaxLogResidual ? -kMaxLogResidual : s > kMaxLogResidual ? kMaxLogResidual : s;
       v *= std::exp(s);
     }
     return std::min(v, clamp_[b]);
@@ -1027,7 +1031,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       const size_t at = r.pos + size_t(rest);
       rr.data.assign(r.data.begin() + long(at), r.data.begin() + long(at + 68));
       const uint32_t rank = rr.get<uint32_t>("residual rank");
-      if (rank < 1 || rank > 64) r.fail("residual rank ", rank, " (expected 1..64)");
+      if (rank < 1 || rank > uint32_t(kMaxResidualRank)) r.fail("residual rank ", rank, " (expected 1..", kMaxResidualRank, ")");
       rth_ = read_axis(rr, "residual theta_h");
       rph_ = read_axis(rr, "residual phi_h");
       rtd_ = read_axis(rr, "residual theta_d");
