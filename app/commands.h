@@ -11,6 +11,7 @@ void add_info_command(CLI::App& app);     // describe any material file
 void add_eval_command(CLI::App& app);     // fr for direction pairs from a file or stdin
 void add_fit_command(CLI::App& app);      // compress a BRDF → .fbrdf
 void add_export_command(CLI::App& app);   // any material → RGL .bsdf / MERL .binary
+void add_pack_command(CLI::App& app);     // RGL .bsdf ↔ spectral pack
 void add_render_command(CLI::App& app);   // render a scene
 void add_merge_command(CLI::App& app);    // merge renders of disjoint sample ranges
 void add_compare_command(CLI::App& app);  // relative-error heatmap of two images

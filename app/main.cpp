@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   facet::app::add_eval_command(app);
   facet::app::add_fit_command(app);
   facet::app::add_export_command(app);
+  facet::app::add_pack_command(app);
   facet::app::add_render_command(app);
   facet::app::add_merge_command(app);
   facet::app::add_compare_command(app);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/spectral_pack.h"
 #include "brdf/rgl/tensor_file.h"
 #include "brdf/util/error.h"
 #include "compress/fbrdf_file.h"
@@ -71,6 +72,10 @@ int main(int argc, char** argv) {
     spec.ndf_w = 4, spec.ndf_h = 3, spec.vndf_w = 4, spec.vndf_h = 3, spec.n = 3, spec.n_theta = 2, spec.n_phi = 3;
     spec.wavelengths = {450.f, 550.f, 650.f};
     write_rgl_file((out / "rgl/spectral_aniso.bsdf").string(), test::random_rgl_tables(spec, 1));
+    // A spectral pack of the same tables (their random vndf is stored: not the recomputed one).
+    SpectralPackOptions pack;
+    pack.rank = 2;
+    write_spectral_pack(test::random_rgl_tables(spec, 1), (out / "rgl/spectral_pack.bsdf").string(), pack);
     spec.rgb = true;
     spec.n_phi = 1;
     write_rgl_file((out / "rgl/rgb_iso.bsdf").string(), test::random_rgl_tables(spec, 2));

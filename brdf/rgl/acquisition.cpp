@@ -210,6 +210,30 @@ AcquisitionSettings acquisition_preset(const std::string& name, bool rgb, bool i
   return s;
 }
 
+std::vector<float> vndf_tables(const RglTables& t, uint32_t nv) {
+  Warp2D<0> ndf_table(t.ndf_w, t.ndf_h, t.ndf, {}, Warp2D<0>::Kind::Table);
+  Warp2D<0> sigma_table(t.sigma_w, t.sigma_h, t.sigma, {}, Warp2D<0>::Kind::Table);
+  const size_t nt = t.n_theta(), slices = t.n_phi() * nt;
+  const bool isotropic = t.isotropic();
+  std::vector<float> vndf(slices * nv * nv);
+  tbb::parallel_for(size_t(0), slices, [&](size_t slice) {
+    const float phi = t.phi_i[slice / nt], theta = t.theta_i[slice % nt];
+    const Vec2 u_wi{rgl_theta_to_u(theta), rgl_phi_to_u(phi)};
+    const Vec3 wi = clamp_dir(spherical_direction(theta, phi));
+    const float phi_rel = isotropic ? phi : 0.f;
+    const float sig = sigma_table.eval(u_wi, nullptr);
+    float* out = vndf.data() + slice * nv * nv;
+    for (uint32_t y = 0; y < nv; ++y)
+      for (uint32_t x = 0; x < nv; ++x) {
+        Vec2 u = node(x, y, nv, nv);
+        Vec3 h = square_to_dir(u, phi_rel);
+        float v = square_jacobian(u) * std::max(0.f, dot(wi, h)) * ndf_table.eval(u, nullptr);
+        out[size_t(y) * nv + x] = sig > 0.f ? v / sig : 0.f;
+      }
+  });
+  return vndf;
+}
+
 RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   if (s.n_theta_i < 1 || s.n_phi_i < 1 || s.ndf_theta < 2 || s.vndf_res < 2 || s.data_res < 2)
     fail("virtual acquisition: grid sizes must be >= 1 incidence and >= 2 table nodes");
@@ -296,26 +320,12 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   };
 
   // 4. VNDF per incidence.
+  t.ndf = ndf;
+  t.sigma = sigma;
   const uint32_t nv = uint32_t(s.vndf_res);
   t.vndf_w = t.vndf_h = nv;
-  t.vndf.resize(slices * nv * nv);
-  Progress progress("Measuring", 2 * slices, "incidences", s.progress);
-  tbb::parallel_for(size_t(0), slices, [&](size_t slice) {
-    Vec3 wi;
-    Vec2 u_wi;
-    incidence(slice, wi, u_wi);
-    float phi_rel = s.isotropic ? t.phi_i[slice / nt] : 0.f;
-    float sig = sigma_table.eval(u_wi, nullptr);
-    float* out = t.vndf.data() + slice * nv * nv;
-    for (uint32_t y = 0; y < nv; ++y)
-      for (uint32_t x = 0; x < nv; ++x) {
-        Vec2 u = node(x, y, nv, nv);
-        Vec3 h = square_to_dir(u, phi_rel);
-        float v = square_jacobian(u) * std::max(0.f, dot(wi, h)) * ndf_table.eval(u, nullptr);
-        out[size_t(y) * nv + x] = sig > 0.f ? v / sig : 0.f;
-      }
-    progress.add();
-  });
+  t.vndf = vndf_tables(t, nv);
+  Progress progress("Measuring", slices, "incidences", s.progress);
   Warp2D<2> vndf(nv, nv, t.vndf, {t.phi_i, t.theta_i}, Warp2D<2>::Kind::Distribution);
 
   // 5. Spectra (or RGB) at the warped data nodes, and their luminance.
@@ -389,8 +399,6 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
     for (size_t i = 0; i < measured.size(); ++i)
       if (measured[i]) t.valid[i / 8] |= uint8_t(1u << (i % 8));
   }
-  t.ndf = std::move(ndf);
-  t.sigma = std::move(sigma);
   for (size_t i = 0; i < t.values.size(); ++i)
     if (!std::isfinite(t.values[i]))
       fail("virtual acquisition: the model returned a non-finite value (", t.values[i], ")");

@@ -51,6 +51,10 @@ AcquisitionSettings acquisition_preset(const std::string& name, bool rgb, bool i
 /// Measure the model into RGL tables (checked; write them with write_rgl_file).
 RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& settings);
 
+/// Step 4 alone: the nv × nv VNDF table of every incidence of t, from its ndf and σ tables and
+/// incidence grid (what acquire_rgl stores; a spectral pack recomputes it so, spectral_pack.h).
+std::vector<float> vndf_tables(const RglTables& t, uint32_t nv);
+
 /// CIE 1931 2° ȳ(λ), from the analytic multi-lobe fit of Wyman, Sloan & Shirley 2013 ("Simple
 /// Analytic Approximations to the CIE XYZ Color Matching Functions", JCGT 2(2)); accurate to
 /// about 1% of the peak, enough for a sampling weight.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "brdf/angles.h"
+#include "brdf/rgl/spectral_pack.h"
 #include "brdf/spectrum.h"
 #include "brdf/util/error.h"
 
@@ -221,12 +222,14 @@ float RglBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
 
 BrdfPtr load_rgl(const std::string& path, const LoadOptions& options) {
   TensorFile file(path);
-  return std::make_shared<RglBrdf>(read_rgl_tables(file, options), path);
+  return std::make_shared<RglBrdf>(
+      is_spectral_pack(file) ? read_spectral_pack(file, options) : read_rgl_tables(file, options), path);
 }
 
 std::string describe_rgl(const std::string& path) {
   TensorFile file(path);
-  RglTables t = read_rgl_tables(file, {});
+  const bool pack = is_spectral_pack(file);
+  RglTables t = pack ? read_spectral_pack(file, {}) : read_rgl_tables(file, {});
   constexpr double kDeg = 180.0 / kPiD;
   std::ostringstream os;
   auto list = [&](const std::vector<float>& v, double scale) {
@@ -238,6 +241,7 @@ std::string describe_rgl(const std::string& path) {
   };
   const size_t np = t.n_phi(), nt = t.n_theta();
   os << "RGL measured BSDF (Dupuy & Jakob 2018 tensor file): " << path << "\n";
+  if (pack) os << "  stored as:   " << describe_spectral_pack(file) << " (decoded below)\n";
   os << "  kind:        " << (t.rgb ? "RGB" : "spectral") << ", "
      << (t.isotropic() ? "isotropic" : "anisotropic");
   if (!t.isotropic())

@@ -8,12 +8,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "brdf/rgl/field_checks.h"
 #include "brdf/util/error.h"
 #include "brdf/vec.h"
 
 namespace facet {
 
-namespace {
+namespace rgl_fields {
 
 const TensorField& expect(const TensorFile& file, const std::string& name, Dtype dtype,
                           size_t ndim, const char* layout) {
@@ -37,7 +38,7 @@ void expect_table_dims(const std::string& where, const char* name, uint64_t h, u
          w);
 }
 
-/// n floats (zeroed). Large buffers are first marked for transparent huge pages, so filling
+// n floats (zeroed). Large buffers are first marked for transparent huge pages, so filling
 /// a 100 MB table costs ~50 page faults rather than ~25 000 (the bulk of a load otherwise).
 std::vector<float> big_vector(size_t n) {
   std::vector<float> v;
@@ -56,7 +57,6 @@ std::vector<float> read_all(const TensorFile& file, const TensorField& f) {
   return v;
 }
 
-/// Finite values, optionally non-negative; the error names the first offending element.
 void check_values(const std::string& where, const char* name, const std::vector<float>& v,
                   bool non_negative) {
   for (size_t i = 0; i < v.size(); ++i) {
@@ -82,7 +82,9 @@ void check_grid(const std::string& where, const char* name, const std::vector<fl
   }
 }
 
-}  // namespace
+}  // namespace rgl_fields
+
+using namespace rgl_fields;
 
 int RglTables::reduction() const {
   if (isotropic()) return 1;

@@ -1,0 +1,55 @@
+// `facet pack IN.bsdf -o OUT [--rank K] [--norm cie|flat]`: a spectral RGL file re-encoded as
+// a spectral pack (brdf/rgl/spectral_pack.h): the file's own tables with its spectra as a
+// rank-K basis across bands, read by every facet command and scene as the file itself is.
+// `facet pack --unpack IN -o OUT.bsdf`: a pack decoded into a plain RGL .bsdf for pbrt-v4's
+// and Mitsuba 3's `measured` readers.
+#include <cstdio>
+
+#include "app/commands.h"
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/spectral_pack.h"
+#include "brdf/rgl/tensor_file.h"
+#include "brdf/util/error.h"
+#include "renderer/image/output_files.h"
+
+namespace facet::app {
+
+void add_pack_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("pack", "re-encode a spectral RGL .bsdf as a spectral pack (its own tables, "
+                                         "the spectra as a rank-K basis), or --unpack one into a plain .bsdf");
+  static std::string in, out, norm = "cie";
+  static int rank = 6;
+  static bool unpack = false;
+  cmd->add_option("input", in, "a spectral RGL .bsdf (or, with --unpack, a spectral pack)")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", out, "output file")->required();
+  cmd->add_option("--rank", rank, "basis vectors across bands (1 .. 64, at most the file's bands)")
+      ->check(CLI::Range(1, kMaxPackRank));
+  cmd->add_option("--norm", norm, "cie: fit the basis in the norm the eye sees under D65; flat: every band alike")
+      ->check(CLI::IsMember({"cie", "flat"}));
+  cmd->add_flag("--unpack", unpack, "decode a spectral pack into a plain RGL .bsdf");
+  cmd->callback([] {
+    render::check_output_path(out, "-o");
+    TensorFile file(in);
+    if (unpack) {
+      if (!is_spectral_pack(file)) fail(in, ": not a spectral pack (no 'pack_version' field); nothing to unpack");
+      write_rgl_file(out, read_spectral_pack(file));
+      std::printf("wrote %s: the pack decoded, %.2f MB\n", out.c_str(), TensorFile(out).file_size() / 1e6);
+      return;
+    }
+    if (is_spectral_pack(file)) fail(in, ": already a spectral pack (unpack it first to pack it again)");
+    const RglTables t = read_rgl_tables(file);
+    if (t.rgb) fail(in, ": an RGB file (three channels): there is nothing across bands to pack");
+    SpectralPackOptions o;
+    o.rank = rank;
+    o.cie_norm = norm == "cie";
+    const SpectralPackStats st = write_spectral_pack(t, out, o);
+    std::printf("wrote %s: rank %d of %zu bands (%s norm), %.1f kB, %.1fx smaller than %s; spectra rows off "
+                "by %.4f RMS (p99 %.4f, relative, every band alike); vndf %s\n",
+                out.c_str(), st.rank, st.bands, norm.c_str(), st.bytes / 1e3, double(file.file_size()) / st.bytes,
+                in.c_str(), st.row_rel_rms, st.row_rel_p99,
+                st.vndf_stored ? "stored (the file's is not the one its ndf and sigma give)" : "recomputed from ndf and sigma");
+  });
+}
+
+}  // namespace facet::app

@@ -1,0 +1,73 @@
+// `facet pack` and `facet pack --unpack` (brdf/rgl/spectral_pack.h) from the command line: a
+// pack that renders, evaluates and unpacks into a plain .bsdf equal to what it decodes to, and
+// inputs that cannot be packed refused with the file named, a non-zero exit and nothing written.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/spectral_pack.h"
+#include "brdf/rgl/tensor_file.h"
+#include "facet_cli.h"
+#include "support/test_paths.h"
+
+using namespace facet;
+
+TEST_CASE("facet pack: pack, render, evaluate and unpack a spectral .bsdf", "[app]") {
+  const std::string dir = test::scratch_dir("cli_pack");
+  auto m = test::run_facet({"measure", "--model", "morpho", "--preset", "small", "-o", "m.bsdf"}, dir);
+  REQUIRE(m.status == 0);
+  auto p = test::run_facet({"pack", "m.bsdf", "-o", "m.pack.bsdf", "--rank", "4"}, dir);
+  INFO(p.err);
+  REQUIRE(p.status == 0);
+  CHECK(p.out.find("rank 4 of 8 bands") != std::string::npos);
+  auto info = test::run_facet({"info", "m.pack.bsdf"}, dir);
+  CHECK(info.status == 0);
+  CHECK(info.out.find("spectral pack") != std::string::npos);
+  // A scene takes it as a measured material.
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 8, "height": 8, "lambda_min": 400, "lambda_max": 700},
+  "integrator": {"spp": 2, "max_depth": 3, "seed": 3},
+  "materials": {"a": {"type": "measured", "file": "m.pack.bsdf"}},
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "a"}],
+  "environment": {"type": "studio"}
+})";
+  auto r = test::run_facet({"render", "scene.json", "-o", "img"}, dir);
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK((r.out + r.err).find("0 NaN/Inf") != std::string::npos);
+  // Unpacked: a plain RGL file (no pack fields) whose tables are the pack's, decoded.
+  auto u = test::run_facet({"pack", "--unpack", "m.pack.bsdf", "-o", "u.bsdf"}, dir);
+  INFO(u.err);
+  REQUIRE(u.status == 0);
+  TensorFile pf(dir + "/m.pack.bsdf"), uf(dir + "/u.bsdf");
+  CHECK(!is_spectral_pack(uf));
+  const RglTables a = read_spectral_pack(pf), b = read_rgl_tables(uf);
+  CHECK(a.values == b.values);
+  CHECK(a.vndf == b.vndf);
+  CHECK(a.luminance == b.luminance);
+}
+
+TEST_CASE("facet pack: RGB files, packs and plain files given to --unpack are refused, nothing written", "[app]") {
+  const std::string dir = test::scratch_dir("cli_pack_bad");
+  REQUIRE(test::run_facet({"measure", "--model", "ggx_conductor", "--preset", "small", "--rgb", "-o", "rgb.bsdf"}, dir)
+              .status == 0);
+  REQUIRE(test::run_facet({"measure", "--model", "morpho", "--preset", "small", "-o", "m.bsdf"}, dir).status == 0);
+  REQUIRE(test::run_facet({"pack", "m.bsdf", "-o", "m.pack.bsdf", "--rank", "2"}, dir).status == 0);
+  const auto before = test::folder_entries(dir);
+  struct Case {
+    std::vector<std::string> args;
+    const char* names;
+  };
+  for (const Case& c : {Case{{"pack", "rgb.bsdf", "-o", "x.bsdf"}, "rgb.bsdf"},
+                        Case{{"pack", "m.bsdf", "-o", "x.bsdf", "--rank", "9"}, "x.bsdf"},
+                        Case{{"pack", "m.pack.bsdf", "-o", "x.bsdf"}, "m.pack.bsdf"},
+                        Case{{"pack", "--unpack", "m.bsdf", "-o", "x.bsdf"}, "m.bsdf"}}) {
+    auto r = test::run_facet(c.args, dir);
+    INFO(c.args[1] << ": " << r.err);
+    CHECK(r.status != 0);
+    CHECK(r.err.find(c.names) != std::string::npos);
+    CHECK(test::folder_entries(dir) == before);
+  }
+}
