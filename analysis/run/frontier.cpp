@@ -2,16 +2,24 @@
 #include "analysis/run/frontier.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <sstream>
 
 #include "analysis/compare/compare_report.h"
 #include "analysis/compare/error_stats.h"
 #include "analysis/compare/plot.h"
+#include "brdf/measured_file.h"
+#include "brdf/rgl/rgl_brdf.h"
+#include "brdf/rgl/spectral_pack.h"
 #include "brdf/util/error.h"
+#include "compress/compress.h"
 #include "compress/fit_cache.h"
+#include "compress/metrics.h"
 #include "compress/presets.h"
+#include "compress/report.h"
 
 namespace facet::analysis {
 
@@ -63,10 +71,24 @@ WindowStats window_stats(const BiasResult& b, const std::vector<uint8_t>& subset
   return w;
 }
 
+int pack_rank(const std::string& name) {
+  if (name.rfind("pack", 0) != 0) return 0;
+  if (name == "pack") return kFrontierPackRank;
+  const std::string digits = name.substr(4);
+  const bool number = !digits.empty() && digits.size() <= 2 &&
+                      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const int k = number ? std::stoi(digits) : 0;
+  if (k < 1 || k > kMaxPackRank)
+    fail("--frontier: '", name, "' is no pack: give pack (rank ", kFrontierPackRank, ") or packK, K from 1 to ",
+         kMaxPackRank);
+  return k;
+}
+
 std::vector<std::string> frontier_presets(const std::string& spec) {
   if (spec == "all") {
     std::vector<std::string> p = compress::preset_ladder();
     p.push_back("paper");
+    p.push_back("pack");
     return p;
   }
   std::vector<std::string> out;
@@ -74,10 +96,10 @@ std::vector<std::string> frontier_presets(const std::string& spec) {
   std::string name;
   const std::vector<std::string> known = compress::preset_names();
   while (std::getline(ss, name, ',')) {
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
+    if (pack_rank(name) == 0 && std::find(known.begin(), known.end(), name) == known.end()) {
       std::string k;
       for (const auto& n : known) k += (k.empty() ? "" : ", ") + n;
-      fail("--frontier: unknown preset '", name, "' (presets: ", k, ", or all)");
+      fail("--frontier: unknown preset '", name, "' (presets: ", k, "; a spectral pack: pack or packK; or all)");
     }
     if (std::find(out.begin(), out.end(), name) != out.end()) fail("--frontier: preset '", name, "' named twice");
     out.push_back(name);
@@ -85,6 +107,75 @@ std::vector<std::string> frontier_presets(const std::string& spec) {
   if (out.empty()) fail("--frontier: no preset named (give all, or a comma-separated list)");
   return out;
 }
+
+namespace {
+
+}  // namespace
+
+std::string pack_refusal(const std::string& path) {
+  if (detect_measured_format(path) != MeasuredFormat::Rgl) return "not an RGL .bsdf";
+  TensorFile f(path);
+  if (is_spectral_pack(f)) return "already a spectral pack";
+  if (!f.find("spectra")) return "an RGB file";
+  return "";
+}
+
+namespace {
+
+/// The pack entry's point: each measured file packed at `rank` over the bands the run loads,
+/// its errors on the validation pairs a fit of it is scored on (compress/metrics.h), the
+/// decoded pack in so.fitted for the compressed render.
+void pack_materials(const FrontierSetup& setup, int rank, SceneOptions& so, FrontierPoint& p) {
+  if (setup.pack_dir.empty()) fail("frontier: no folder to write the spectral packs to");
+  LoadOptions lo;
+  lo.lambda_min = so.compress.lambda_min;
+  lo.lambda_max = so.compress.lambda_max;
+  p.summary = str("spectral pack: the file's own tables, its spectra as a rank-", rank,
+                  " basis across bands (cie norm, f16 coefficients; brdf/rgl/spectral_pack.h)");
+  p.reused = false;
+  for (size_t i = 0; i < setup.measured.size(); ++i) {
+    const auto& [path, loaded] = setup.measured[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    const RglTables t = read_rgl_tables(TensorFile(path), lo);
+    SpectralPackOptions o;
+    o.rank = std::min<int>(rank, int(t.n_bands()));
+    const std::string out = str(setup.pack_dir, "/pack", rank, ".", i, ".",
+                                std::filesystem::path(path).stem().string(), ".bsdf");
+    const SpectralPackStats st = write_spectral_pack(t, out, o);
+    BrdfPtr pack = load_rgl(out, lo);
+    p.fit_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    p.output_bytes += st.bytes;
+    p.input_bytes += measured_bytes(path, t.n_bands());
+    const compress::ValidationSet vs =
+        compress::make_validation_set(*loaded, compress::FitOptions{}.validation_pairs, compress::validation_seed(*loaded));
+    const compress::BrdfErrors e = compress::brdf_errors(*loaded, *pack, t.wavelengths, vs);
+    p.brdf_nrmse = std::max(p.brdf_nrmse, e.overall.nrmse);
+    p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, e.grazing.nrmse);
+    so.fitted[path] = pack;
+  }
+  p.peak_rss_mb = compress::peak_rss_mb();
+}
+
+/// A preset's point: each measured file fitted (through the fit cache), the fits in so.fitted.
+void fit_materials(const FrontierSetup& setup, const std::string& preset, SceneOptions& so, FrontierPoint& p) {
+  p.summary = compress::make_preset(preset).summary;
+  so.compress.preset = preset;
+  p.reused = true;
+  for (const auto& [path, loaded] : setup.measured) {
+    compress::CachedFit fit = compress::fit_cached(path, so.compress, loaded);
+    const compress::FitSummary& r = fit.summary;
+    p.output_bytes += r.output_bytes;
+    p.input_bytes += r.input_bytes;
+    p.fit_seconds += r.total_seconds;
+    p.peak_rss_mb = std::max(p.peak_rss_mb, r.peak_rss_mb);
+    p.brdf_nrmse = std::max(p.brdf_nrmse, r.overall.nrmse);
+    p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, r.grazing.nrmse);
+    p.reused = p.reused && fit.reused;
+    so.fitted[path] = fit.brdf;
+  }
+}
+
+}  // namespace
 
 std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
   if (!setup.truth) fail("frontier: no high-spp reference render");
@@ -94,23 +185,21 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
     if (setup.progress) std::fprintf(stderr, "frontier: preset %s (%zu of %zu)\n", preset.c_str(), k + 1, setup.presets.size());
     FrontierPoint p;
     p.preset = preset;
-    p.summary = compress::make_preset(preset).summary;
     SceneOptions so = setup.scene_options;
-    so.compress.preset = preset;
     so.mode = MaterialMode::Compressed;
     so.fitted.clear();
-    p.reused = true;
-    for (const auto& [path, loaded] : setup.measured) {
-      compress::CachedFit fit = compress::fit_cached(path, so.compress, loaded);
-      const compress::FitSummary& r = fit.summary;
-      p.output_bytes += r.output_bytes;
-      p.input_bytes += r.input_bytes;
-      p.fit_seconds += r.total_seconds;
-      p.peak_rss_mb = std::max(p.peak_rss_mb, r.peak_rss_mb);
-      p.brdf_nrmse = std::max(p.brdf_nrmse, r.overall.nrmse);
-      p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, r.grazing.nrmse);
-      p.reused = p.reused && fit.reused;
-      so.fitted[path] = fit.brdf;
+    if (const int rank = pack_rank(preset)) {
+      std::string why;
+      for (const auto& m : setup.measured)
+        if (why.empty() && !(why = pack_refusal(m.first)).empty()) why = m.first + ": " + why;
+      if (!why.empty()) {
+        if (!setup.skip_unpackable) fail("--frontier ", preset, ": a spectral pack needs spectral RGL files; ", why);
+        if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
+        continue;
+      }
+      pack_materials(setup, rank, so, p);
+    } else {
+      fit_materials(setup, preset, so, p);
     }
     p.ratio = p.output_bytes > 0 ? double(p.input_bytes) / double(p.output_bytes) : 0.0;
     Scene scene = load_scene(setup.scene, so);
@@ -192,9 +281,23 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   PlotSeries image_hi{"image: upper end of its 95 % interval", {}, {}};
   PlotSeries paper_brdf{"paper's configuration, BRDF space", {}, {}, false};
   PlotSeries paper_image{"paper's configuration, image (noise removed)", {}, {}, false};
+  PlotSeries pack_image{"spectral packs (the file's own tables), image (noise removed)", {}, {}, false};
+  PlotSeries pack_hi{"spectral packs: upper end of the 95 % interval", {}, {}, false};
   for (const FrontierPoint* p : by_size) {
+    const double x = double(std::max<uint64_t>(p->output_bytes, 1));
+    if (pack_rank(p->preset)) {  // another representation: points of their own, no BRDF curve
+      if (p->image.all.bias_rms() > 0) {
+        pack_image.x.push_back(x);
+        pack_image.y.push_back(p->image.all.bias_rms());
+      }
+      if (p->image.all.bias_rms_hi() > 0) {
+        pack_hi.x.push_back(x);
+        pack_hi.y.push_back(p->image.all.bias_rms_hi());
+        f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
+      }
+      continue;
+    }
     const bool paper = p->preset == "paper";
-    double x = double(std::max<uint64_t>(p->output_bytes, 1));
     if (p->brdf_nrmse > 0) {
       (paper ? paper_brdf : brdf).x.push_back(x);
       (paper ? paper_brdf : brdf).y.push_back(p->brdf_nrmse);
@@ -212,7 +315,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
     const double ly = p->image.all.bias_rms_hi() > 0 ? p->image.all.bias_rms_hi() : p->brdf_nrmse;
     if (ly > 0) f.labels.push_back({p->preset, x, ly});
   }
-  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image})
+  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &pack_image, &pack_hi})
     if (!s->x.empty()) f.series.push_back(*s);
   f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
   if (by_size.front()->input_bytes > 0)

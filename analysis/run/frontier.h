@@ -29,7 +29,11 @@ struct FrontierSetup {
   const NoisyLuminance* truth = nullptr;  ///< the high-spp measured render
   std::vector<uint8_t> object, grazing;   ///< pixel classes (a render of their own seed)
   double floor = 0;                    ///< the run's luminance floor
-  std::vector<std::string> presets;    ///< in the order to run them
+  std::vector<std::string> presets;    ///< in the order to run them (and packs: pack_rank)
+  std::string pack_dir;                ///< where the packs are written (the run's cache folder)
+  /// A pack entry of a scene with a material that cannot be packed (MERL, RGB) is left out
+  /// with a note (--frontier all) rather than refused (a pack named on its own).
+  bool skip_unpackable = false;
   bool progress = true;
 };
 
@@ -66,8 +70,16 @@ std::string frontier_markdown(const std::vector<FrontierPoint>& points);
 /// returns the names of those written (a plot with no positive value to show is left out).
 std::vector<std::string> write_frontier_plots(const std::string& dir, const std::vector<FrontierPoint>& points);
 
-/// The presets `--frontier` names: "all" is the ladder (compress::preset_ladder()) and `paper`;
-/// else a comma-separated list of preset names, each checked.
+/// The presets `--frontier` names: "all" is the ladder (compress::preset_ladder()), `paper` and
+/// `pack`; else a comma-separated list of preset names and packs, each checked.
 std::vector<std::string> frontier_presets(const std::string& spec);
+
+/// A frontier entry that is a spectral pack of each measured file (brdf/rgl/spectral_pack.h)
+/// rather than a fit: "pack" (rank kFrontierPackRank) or "packK" (rank K, 1 .. 64) gives its
+/// rank; a preset name gives 0. Other names starting with "pack" throw, naming them.
+int pack_rank(const std::string& name);
+inline constexpr int kFrontierPackRank = 6;
+/// Why a measured file cannot be packed ("" if it can): packs are of spectral RGL files.
+std::string pack_refusal(const std::string& path);
 
 }  // namespace facet::analysis

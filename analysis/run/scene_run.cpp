@@ -69,6 +69,14 @@ json run_scene(const RunOptions& opt) {
   const std::string out = staged.path();  // where they are written
   // A wrong preset name fails before any work.
   const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);
+  // A pack named on its own needs spectral RGL files: told before any work too (with `all`, a
+  // material that cannot be packed leaves the pack out).
+  if (opt.frontier != "all")
+    for (const std::string& f : frontier)
+      if (pack_rank(f))
+        for (const std::string& m : list_measured_materials(opt.scene))
+          if (const std::string why = pack_refusal(m); !why.empty())
+            fail("--frontier ", f, ": a spectral pack needs spectral RGL files; ", m, ": ", why);
   const std::string cache = opt.cache_dir.empty() ? (fs::path(shown) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;
@@ -318,6 +326,8 @@ json run_scene(const RunOptions& opt) {
     fs_setup.grazing = masks.grazing;
     fs_setup.floor = cmp.floor;
     fs_setup.presets = frontier;
+    fs_setup.pack_dir = so.compress.cache_dir.empty() ? out : so.compress.cache_dir;
+    fs_setup.skip_unpackable = opt.frontier == "all";
     fs_setup.progress = opt.progress;
     std::vector<FrontierPoint> points = run_frontier(fs_setup);
     report["frontier"] = frontier_json(points);

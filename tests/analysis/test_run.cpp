@@ -176,6 +176,50 @@ TEST_CASE("facet run --frontier: one point per preset, measured like the main co
                        Catch::Contains("| default |"));
 }
 
+TEST_CASE("facet run --frontier with spectral packs: the file's own tables, scored on the fits' pairs") {
+  std::string dir = test::scratch_dir("run_frontier_pack");
+  analysis::RunOptions opt = measured_gold_run(dir, "0.3");
+  opt.sweep_max_spp = 1;
+  opt.frontier = "default,pack2,pack8";
+  nlohmann::json r = analysis::run_scene(opt);
+  const auto& f = r["frontier"];
+  REQUIRE(f.size() == 3);
+  CHECK(f[1]["preset"] == "pack2");
+  CHECK_THAT(f[2]["summary"].get<std::string>(), Catch::Contains("spectral pack"));
+  // Packs are written to the run's cache folder; their size is the file's.
+  const std::string pack8 = opt.out_dir + "/cache/pack8.0.gold.bsdf";
+  REQUIRE(fs::exists(pack8));
+  CHECK(f[2]["output_bytes"].get<uint64_t>() == fs::file_size(pack8));
+  CHECK(f[2]["ratio_like_for_like"].get<double>() ==
+        Approx(f[2]["input_bytes_like_for_like"].get<double>() / f[2]["output_bytes"].get<double>()).epsilon(1e-12));
+  // At full rank (8 of 8 bands) only f16 rounding is left: a node's row is off by at most
+  // 2^-12·√8 = 1.4e-3 of its incidence's largest, and an eval is a convex combination of nodes
+  // (test_spectral_pack.cpp), so nrmse_cos is under that times the largest value's ratio to
+  // the RMS over the pairs: 0.014 allows a ratio of 10 (measured: 1.3e-4). Rank 2 drops
+  // spectral detail of gold's Fresnel, and reads more (3.1e-3); default's fit, 0.025.
+  const double full = f[2]["brdf_nrmse_cos"].get<double>(), two = f[1]["brdf_nrmse_cos"].get<double>();
+  CHECK(full < 0.014);
+  CHECK(two > full);
+  CHECK(f[0]["brdf_nrmse_cos"].get<double>() > full);
+  std::ifstream md(opt.out_dir + "/report.md");
+  std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("| pack8 |"));
+
+  // An RGB file cannot be packed: a pack named on its own is refused before any work.
+  AcquisitionSettings s = acquisition_preset("small", true, true);
+  s.progress = false;
+  BrdfPtr gold = make_model("ggx_conductor", ModelParams::parse({"alpha=0.3", "metal=gold"}, "test"));
+  write_rgl_file(dir + "/rgb.bsdf", acquire_rgl(*gold, s));
+  write_scene(dir + "/rgb.json", R"({"type": "measured", "file": "rgb.bsdf"})");
+  opt.scene = dir + "/rgb.json";
+  opt.out_dir = dir + "/out_rgb";
+  opt.frontier = "tiny,pack";
+  CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains("rgb.bsdf") && Catch::Contains("an RGB file"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
+  opt.frontier = "pack99";
+  CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains("'pack99' is no pack"));
+}
+
 TEST_CASE("facet run's report reads each fit through the typed summary: a report lacking keys is named, not read past") {
   nlohmann::json r = {{"scene", "s.json"},
                       {"fits", nlohmann::json::array({{{"measured_file", "gold.bsdf"}, {"report", {{"input", "gold.bsdf"}}}}})}};

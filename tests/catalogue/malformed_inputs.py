@@ -112,6 +112,8 @@ def build_cases(facet, work, rng):
     facet_run(facet, ["fit", "good.bsdf", "-o", "good.fbrdf", "--preset", "tiny"], good)
     # A version 7 file (a residual table after the lobes), small.
     facet_run(facet, ["fit", "good.bsdf", "-o", "residual.fbrdf", "--preset", "tiny", "--residual", "6,4,5,4,2"], good)
+    # A spectral pack (brdf/rgl/spectral_pack.h) of the spectral file.
+    facet_run(facet, ["pack", "spectral.bsdf", "-o", "pack.bsdf", "--rank", "2"], good)
     write(os.path.join(good, "mesh.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n")
     scene = ('{"camera": {"position": [0, 0.3, 3], "look_at": [0, 0, 0], "fov": 40},\n'
              ' "film": {"width": 8, "height": 8}, "integrator": {"spp": 1, "seed": 3},\n'
@@ -124,6 +126,7 @@ def build_cases(facet, work, rng):
     bsdf, spectral, fbrdf = read(os.path.join(good, "good.bsdf")), read(os.path.join(good, "spectral.bsdf")), read(os.path.join(good, "good.fbrdf"))
     exr = read(os.path.join(good, "r0.exr"))
     residual = read(os.path.join(good, "residual.fbrdf"))
+    pack = read(os.path.join(good, "pack.bsdf"))
 
     def case_dir(group):
         d = tempfile.mkdtemp(prefix=group + "-", dir=work)
@@ -144,6 +147,11 @@ def build_cases(facet, work, rng):
                 cases.append(Case(group, label, ["eval", name], d, expect, names, stdin=pair))
             elif c == "fit":
                 cases.append(Case(group, label, ["fit", name, "-o", "out.fbrdf", "--preset", "tiny"], d, expect, names, outs=["out.fbrdf"]))
+            elif c == "pack":
+                cases.append(Case(group, label, ["pack", name, "-o", "out.bsdf"], d, expect, names, outs=["out.bsdf"]))
+            elif c == "unpack":
+                cases.append(Case(group, label, ["pack", "--unpack", name, "-o", "out.bsdf"], d, expect, names,
+                                  outs=["out.bsdf"]))
             elif c == "export":
                 cases.append(Case(group, label, ["export", name, "-o", "out.binary"], d, expect, names, outs=["out.binary"]))
             elif c == "render":
@@ -271,6 +279,32 @@ def build_cases(facet, work, rng):
                              ("a basis row's f16 scale NaN", sec + 68, struct.pack("<f", float("nan"))),
                              ("a coefficient infinite", len(residual) - 12, struct.pack("<f", float("inf")))]:
         material("fbrdf-residual", label, "p.fbrdf", with_checksum(patched(residual, at, value)))
+
+    # A spectral pack: as written, truncated, and fields made wrong one at a time.
+    material("rgl-pack", "spectral pack as written", "p.bsdf", pack, expect="accept", commands=("info", "eval", "unpack"))
+    pfields, pheader_end = tensor_fields(pack)
+    for i, at in enumerate(sorted({10, pheader_end - 3, pheader_end + 5, len(pack) // 2, len(pack) - 1})):
+        material("rgl-pack", f"truncated at byte {at} of {len(pack)}", "t.bsdf", pack[:at],
+                 commands=("info", "unpack", "pack") if i % 2 == 0 else ("eval",))
+    byname = {f["name"]: f for f in pfields}
+    for nm, label, value in [("pack_basis", "NaN", struct.pack("<f", float("nan"))),
+                             ("pack_scale", "-1", struct.pack("<f", -1.0)),
+                             ("pack_scale", "+Inf", struct.pack("<f", float("inf"))),
+                             ("pack_coeffs", "an f16 infinity", struct.pack("<H", 0x7c00)),
+                             ("pack_coeffs", "an f16 NaN", struct.pack("<H", 0x7e00)),
+                             ("ndf", "NaN", struct.pack("<f", float("nan"))),
+                             ("sigma", "-1", struct.pack("<f", -1.0)),
+                             ("pack_version", "version 2", struct.pack("<I", 2)),
+                             ("vndf_size", "a side of 5000", struct.pack("<I", 5000)),
+                             ("vndf_size", "a side of 1", struct.pack("<I", 1)),
+                             ("wavelengths", "out of order", struct.pack("<f", 1e5))]:
+        material("rgl-pack", f"field '{nm}': {label} first", "v.bsdf", patched(pack, byname[nm]["offset"], value),
+                 commands=("info", "eval", "unpack"))
+    for nm in ("pack_coeffs", "pack_basis", "vndf_size"):
+        material("rgl-pack", f"field '{nm}' dimension 0 = 2^40", "h.bsdf",
+                 patched(pack, byname[nm]["shape_at"], struct.pack("<Q", 2**40)), commands=("info", "eval"))
+    material("rgl-pack", "an RGB file given to facet pack", "rgb.bsdf", bsdf, commands=("pack",))
+    material("rgl-pack", "a plain .bsdf given to facet pack --unpack", "s.bsdf", spectral, commands=("unpack",))
 
     # ---- scene JSON: facet render (and run)
     def scene_case(group, label, text, names, expect="refuse", extra=None, command="render"):
