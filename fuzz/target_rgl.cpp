@@ -1,6 +1,6 @@
 // Fuzz target: RGL tensor files (brdf/rgl/tensor_file.h) and the RGL BRDF built from one
-// (brdf/rgl/rgl_brdf.h): parse, copy every field out, load, then evaluate and sample a few
-// directions of what loaded.
+// (brdf/rgl/rgl_brdf.h), plain or a spectral pack (brdf/rgl/spectral_pack.h): parse, copy every
+// field out, load, then evaluate and sample a few directions of what loaded.
 #include <algorithm>
 #include <vector>
 

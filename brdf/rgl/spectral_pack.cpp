@@ -25,6 +25,9 @@ namespace {
 // the file's size; a pack's spectra and vndf are larger than what stores them): 2²⁸ floats.
 constexpr uint64_t kMaxDecodedFloats = uint64_t(1) << 28;
 constexpr uint32_t kMaxVndfSide = 4096;
+// The recomputed vndf costs an ndf lookup a node, so it is bounded harder: 2²³ nodes over every
+// incidence (the RGL database's files: 128 incidences × 128² = 2.1e6).
+constexpr uint64_t kMaxVndfNodes = uint64_t(1) << 23;
 // A file's vndf that differs from the recomputed one by more than this (relative to its
 // incidence's largest value) is stored: float rounding of the same formula stays far below.
 constexpr double kVndfTolerance = 1e-4;
@@ -274,8 +277,11 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   if (vs[0] < 2 || vs[1] < 2 || vs[0] > kMaxVndfSide || vs[1] > kMaxVndfSide)
     fail(path, ": field 'vndf_size': ", vs[0], " x ", vs[1], " is outside 2 .. ", kMaxVndfSide, " a side");
   const uint64_t slices = np * nt, nn = n * n;
-  if (slices * vs[0] * vs[1] > kMaxDecodedFloats || slices * nb_file * nn > kMaxDecodedFloats)
-    fail(path, ": field 'pack_coeffs': the tables decode to more than ", kMaxDecodedFloats,
+  if (slices * vs[0] * vs[1] > kMaxVndfNodes)
+    fail(path, ": field 'vndf_size': ", slices, " incidences of ", vs[0], " x ", vs[1], " vndf nodes are more than ",
+         kMaxVndfNodes, " (facet's limit; the RGL database's files have 2.1e6)");
+  if (slices * nb_file * nn > kMaxDecodedFloats)
+    fail(path, ": field 'pack_coeffs': the spectra decode to more than ", kMaxDecodedFloats,
          " values (facet's limit; the RGL database's files decode to about 2.6e7)");
   const TensorField* vndf = file.find("vndf");
   if (vndf) {

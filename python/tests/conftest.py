@@ -51,6 +51,7 @@ def materials(tmp_path_factory):
     files = {
         "rgl_spectral": str(d / "ggx.bsdf"),
         "rgl_rgb": str(d / "ggx_rgb.bsdf"),
+        "rgl_pack": str(d / "ggx.pack.bsdf"),
         "merl": str(d / "plastic.binary"),
         "fbrdf_spectral": str(d / "ggx.fbrdf"),
         "fbrdf_rgb": str(d / "plastic.fbrdf"),
@@ -60,6 +61,7 @@ def materials(tmp_path_factory):
     facet.measure("ggx_conductor", gold, "small", files["rgl_rgb"], rgb=True)
     facet.measure("plastic", {"alpha": 0.1, "albedo": 0.4}, "small", files["merl"])
     run_cli("fit", files["rgl_spectral"], "-o", files["fbrdf_spectral"], "--preset", "tiny")
+    run_cli("pack", files["rgl_spectral"], "-o", files["rgl_pack"], "--rank", "4")
     run_cli("fit", files["merl"], "-o", files["fbrdf_rgb"], "--preset", "tiny", "--validation-pairs", "2048")
     files["dir"] = str(d)
     return files

@@ -1,5 +1,5 @@
-"""facet.load / Material.eval, pdf, sample: every input format (RGL spectral and RGB, MERL,
-.fbrdf spectral and RGB) gives exactly the floats `facet eval` prints for the same pairs, off the
+"""facet.load / Material.eval, pdf, sample: every input format (RGL spectral and RGB, a spectral
+pack, MERL, .fbrdf spectral and RGB) gives exactly the floats `facet eval` prints for the same pairs, off the
 grid and at grazing; the sampler's pdf is pdf() and its weight fr*cos/pdf; bad shapes, dtypes,
 directions, wavelengths and files are refused the way the command line refuses them."""
 
@@ -12,7 +12,7 @@ import pytest
 import facet
 from conftest import cli_eval, random_pairs, run_cli
 
-KINDS = ["rgl_spectral", "rgl_rgb", "merl", "fbrdf_spectral", "fbrdf_rgb"]
+KINDS = ["rgl_spectral", "rgl_rgb", "rgl_pack", "merl", "fbrdf_spectral", "fbrdf_rgb"]
 
 
 @pytest.mark.parametrize("kind", KINDS)
