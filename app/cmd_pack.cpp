@@ -4,12 +4,10 @@
 // `facet pack --unpack IN -o OUT.bsdf`: a pack decoded into a plain RGL .bsdf for pbrt-v4's
 // and Mitsuba 3's `measured` readers.
 #include <cstdio>
+#include <filesystem>
 
 #include "app/commands.h"
-#include "brdf/rgl/rgl_tables.h"
 #include "brdf/rgl/spectral_pack.h"
-#include "brdf/rgl/tensor_file.h"
-#include "brdf/util/error.h"
 #include "renderer/image/output_files.h"
 
 namespace facet::app {
@@ -30,24 +28,19 @@ void add_pack_command(CLI::App& app) {
   cmd->add_flag("--unpack", unpack, "decode a spectral pack into a plain RGL .bsdf");
   cmd->callback([] {
     render::check_output_path(out, "-o");
-    TensorFile file(in);
     if (unpack) {
-      if (!is_spectral_pack(file)) fail(in, ": not a spectral pack (no 'pack_version' field); nothing to unpack");
-      write_rgl_file(out, read_spectral_pack(file));
-      std::printf("wrote %s: the pack decoded, %.2f MB\n", out.c_str(), TensorFile(out).file_size() / 1e6);
+      const uint64_t bytes = unpack_rgl_file(in, out);
+      std::printf("wrote %s: the pack decoded, %.2f MB\n", out.c_str(), bytes / 1e6);
       return;
     }
-    if (is_spectral_pack(file)) fail(in, ": already a spectral pack (unpack it first to pack it again)");
-    const RglTables t = read_rgl_tables(file);
-    if (t.rgb) fail(in, ": an RGB file (three channels): there is nothing across bands to pack");
     SpectralPackOptions o;
     o.rank = rank;
     o.cie_norm = norm == "cie";
-    const SpectralPackStats st = write_spectral_pack(t, out, o);
+    const SpectralPackStats st = pack_rgl_file(in, out, o);
     std::printf("wrote %s: rank %d of %zu bands (%s norm), %.1f kB, %.1fx smaller than %s; spectra rows off "
                 "by %.4f RMS (p99 %.4f, relative, every band alike); vndf %s\n",
-                out.c_str(), st.rank, st.bands, norm.c_str(), st.bytes / 1e3, double(file.file_size()) / st.bytes,
-                in.c_str(), st.row_rel_rms, st.row_rel_p99,
+                out.c_str(), st.rank, st.bands, norm.c_str(), st.bytes / 1e3,
+                double(std::filesystem::file_size(in)) / double(st.bytes), in.c_str(), st.row_rel_rms, st.row_rel_p99,
                 st.vndf_stored ? "stored (the file's is not the one its ndf and sigma give)" : "recomputed from ndf and sigma");
   });
 }

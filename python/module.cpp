@@ -22,8 +22,10 @@
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
 #include "brdf/rgl/rgl_brdf.h"
+#include "brdf/rgl/spectral_pack.h"
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
+#include "brdf/util/quoted.h"
 #include "compress/compress.h"
 #include "compress/fbrdf_file.h"
 
@@ -247,6 +249,27 @@ py::dict export_file(const std::string& path, const std::string& out, const std:
   return written(r, out);
 }
 
+py::dict pack_file(const std::string& path, const std::string& out, int rank, const std::string& norm) {
+  if (norm != "cie" && norm != "flat") fail("facet.pack: norm must be 'cie' or 'flat', not ", quoted(norm));
+  SpectralPackOptions o;
+  o.rank = rank;
+  o.cie_norm = norm == "cie";
+  SpectralPackStats st;
+  {
+    py::gil_scoped_release release;
+    st = pack_rgl_file(path, out, o);
+  }
+  py::dict d;
+  d["path"] = out;
+  d["bytes"] = st.bytes;
+  d["rank"] = st.rank;
+  d["bands"] = st.bands;
+  d["row_rel_rms"] = st.row_rel_rms;
+  d["row_rel_p99"] = st.row_rel_p99;
+  d["vndf_stored"] = st.vndf_stored;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_facet, m) {
@@ -283,6 +306,11 @@ PYBIND11_MODULE(_facet, m) {
   m.def("measure", &measure, py::arg("model"), py::arg("params"), py::arg("preset"), py::arg("out"),
         py::arg("rgb"), py::arg("isotropic"), py::arg("reduction"), py::arg("merl_max_theta"), py::arg("progress"));
   m.def("export", &export_file, py::arg("path"), py::arg("out"), py::arg("preset"), py::arg("progress"));
+  m.def("pack", &pack_file, py::arg("path"), py::arg("out"), py::arg("rank"), py::arg("norm"));
+  m.def("unpack", [](const std::string& path, const std::string& out) {
+    py::gil_scoped_release release;
+    return unpack_rgl_file(path, out);
+  }, py::arg("path"), py::arg("out"));
   m.def("preset_names", [] { return compress::preset_names(); });
   m.def("model_names", [] {
     std::vector<std::string> names;

@@ -270,7 +270,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   for (const auto& p : points) by_size.push_back(&p);
   std::sort(by_size.begin(), by_size.end(), [](auto* a, auto* b) { return a->output_bytes < b->output_bytes; });
   LinePlot f;
-  f.title = "size against compression error, one point per preset";
+  f.title = "size against compression error, one point per preset (and per spectral pack)";
   f.x_label = "compressed size [bytes]";
   f.y_label = "relative error";
   f.log_x = f.log_y = true;
@@ -281,11 +281,16 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   PlotSeries image_hi{"image: upper end of its 95 % interval", {}, {}};
   PlotSeries paper_brdf{"paper's configuration, BRDF space", {}, {}, false};
   PlotSeries paper_image{"paper's configuration, image (noise removed)", {}, {}, false};
-  PlotSeries pack_image{"spectral packs (the file's own tables), image (noise removed)", {}, {}, false};
+  PlotSeries pack_brdf{"spectral packs (the file's own tables), BRDF space", {}, {}, false};
+  PlotSeries pack_image{"spectral packs, image (noise removed)", {}, {}, false};
   PlotSeries pack_hi{"spectral packs: upper end of the 95 % interval", {}, {}, false};
   for (const FrontierPoint* p : by_size) {
     const double x = double(std::max<uint64_t>(p->output_bytes, 1));
-    if (pack_rank(p->preset)) {  // another representation: points of their own, no BRDF curve
+    if (pack_rank(p->preset)) {  // another representation: points of its own
+      if (p->brdf_nrmse > 0) {
+        pack_brdf.x.push_back(x);
+        pack_brdf.y.push_back(p->brdf_nrmse);
+      }
       if (p->image.all.bias_rms() > 0) {
         pack_image.x.push_back(x);
         pack_image.y.push_back(p->image.all.bias_rms());
@@ -294,6 +299,8 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
         pack_hi.x.push_back(x);
         pack_hi.y.push_back(p->image.all.bias_rms_hi());
         f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
+      } else if (p->brdf_nrmse > 0) {  // no image error the noise cannot explain: said in words
+        f.labels.push_back({p->preset + " (image: 0, within the noise)", x, p->brdf_nrmse});
       }
       continue;
     }
@@ -315,7 +322,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
     const double ly = p->image.all.bias_rms_hi() > 0 ? p->image.all.bias_rms_hi() : p->brdf_nrmse;
     if (ly > 0) f.labels.push_back({p->preset, x, ly});
   }
-  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &pack_image, &pack_hi})
+  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &pack_brdf, &pack_image, &pack_hi})
     if (!s->x.empty()) f.series.push_back(*s);
   f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
   if (by_size.front()->input_bytes > 0)

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "brdf/rgl/rgl_tables.h"
 #include "brdf/rgl/tensor_file.h"
 
 namespace facet::rgl_fields {
@@ -27,5 +28,14 @@ void check_values(const std::string& where, const char* name, const std::vector<
 /// A grid: non-empty, finite, in [lo, hi], strictly increasing.
 void check_grid(const std::string& where, const char* name, const std::vector<float>& v, float lo, float hi,
                 const char* unit);
+
+/// The fields RGL files and spectral packs share: description, incidence grid, ndf, σ and the
+/// jacobian flag, checked for dtype and shape.
+struct SharedFields {
+  const TensorField *description, *theta_i, *phi_i, *ndf, *sigma, *jacobian;
+};
+SharedFields expect_shared_fields(const TensorFile& file);
+/// Copy them into t (description, θi, φi, ndf and σ with their sizes, the jacobian flag).
+void read_shared_fields(const TensorFile& file, const SharedFields& f, RglTables& t);
 
 }  // namespace facet::rgl_fields

@@ -82,6 +82,34 @@ void check_grid(const std::string& where, const char* name, const std::vector<fl
   }
 }
 
+SharedFields expect_shared_fields(const TensorFile& file) {
+  SharedFields f;
+  f.description = &expect(file, "description", Dtype::U8, 1, "[length] (text)");
+  f.theta_i = &expect(file, "theta_i", Dtype::F32, 1, "[Ntheta]");
+  f.phi_i = &expect(file, "phi_i", Dtype::F32, 1, "[Nphi]");
+  f.ndf = &expect(file, "ndf", Dtype::F32, 2, "[H, W]");
+  f.sigma = &expect(file, "sigma", Dtype::F32, 2, "[H, W]");
+  f.jacobian = &expect(file, "jacobian", Dtype::U8, 1, "[1]");
+  expect_dim(file, *f.jacobian, 0, 1, "one flag byte");
+  expect_table_dims(file.path(), "ndf", f.ndf->shape[0], f.ndf->shape[1]);
+  expect_table_dims(file.path(), "sigma", f.sigma->shape[0], f.sigma->shape[1]);
+  return f;
+}
+
+void read_shared_fields(const TensorFile& file, const SharedFields& f, RglTables& t) {
+  const auto dbytes = file.bytes(*f.description);
+  t.description.assign(reinterpret_cast<const char*>(dbytes.data()), dbytes.size());
+  t.theta_i = read_all(file, *f.theta_i);
+  t.phi_i = read_all(file, *f.phi_i);
+  t.ndf_h = uint32_t(f.ndf->shape[0]);
+  t.ndf_w = uint32_t(f.ndf->shape[1]);
+  t.ndf = read_all(file, *f.ndf);
+  t.sigma_h = uint32_t(f.sigma->shape[0]);
+  t.sigma_w = uint32_t(f.sigma->shape[1]);
+  t.sigma = read_all(file, *f.sigma);
+  file.copy_to(*f.jacobian, 0, 1, &t.jacobian);
+}
+
 }  // namespace rgl_fields
 
 using namespace rgl_fields;
@@ -147,17 +175,11 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options) {
     fail(path, ": wavelength range [", options.lambda_min, ", ", options.lambda_max,
          "] is empty");
   RglTables t;
-  const auto& desc = expect(file, "description", Dtype::U8, 1, "[length] (text)");
-  const auto& theta = expect(file, "theta_i", Dtype::F32, 1, "[Ntheta]");
-  const auto& phi = expect(file, "phi_i", Dtype::F32, 1, "[Nphi]");
-  const auto& ndf = expect(file, "ndf", Dtype::F32, 2, "[H, W]");
-  const auto& sigma = expect(file, "sigma", Dtype::F32, 2, "[H, W]");
+  const SharedFields shared = expect_shared_fields(file);
   const auto& vndf = expect(file, "vndf", Dtype::F32, 4, "[Nphi, Ntheta, H, W]");
   const auto& lum = expect(file, "luminance", Dtype::F32, 4, "[Nphi, Ntheta, N, N]");
-  const auto& jac = expect(file, "jacobian", Dtype::U8, 1, "[1]");
-  expect_dim(file, jac, 0, 1, "one flag byte");
 
-  const uint64_t np = phi.shape[0], nt = theta.shape[0];
+  const uint64_t np = shared.phi_i->shape[0], nt = shared.theta_i->shape[0];
   expect_dim(file, vndf, 0, np, "the number of phi_i values");
   expect_dim(file, vndf, 1, nt, "the number of theta_i values");
   expect_dim(file, lum, 0, np, "the number of phi_i values");
@@ -165,8 +187,6 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options) {
   expect_dim(file, lum, 3, lum.shape[2], "luminance tables are square");
   const uint64_t n = lum.shape[2];
   expect_table_dims(path, "luminance", n, n);
-  expect_table_dims(path, "ndf", ndf.shape[0], ndf.shape[1]);
-  expect_table_dims(path, "sigma", sigma.shape[0], sigma.shape[1]);
   expect_table_dims(path, "vndf", vndf.shape[2], vndf.shape[3]);
 
   const TensorField* values = file.find("spectra");
@@ -189,22 +209,12 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options) {
   expect_dim(file, *values, 4, n, "the luminance table size");
 
   // Shapes agree with each other and with the file size: now copy the data out.
-  const auto dbytes = file.bytes(desc);
-  t.description.assign(reinterpret_cast<const char*>(dbytes.data()), dbytes.size());
-  t.theta_i = read_all(file, theta);
-  t.phi_i = read_all(file, phi);
-  t.ndf_h = uint32_t(ndf.shape[0]);
-  t.ndf_w = uint32_t(ndf.shape[1]);
-  t.ndf = read_all(file, ndf);
-  t.sigma_h = uint32_t(sigma.shape[0]);
-  t.sigma_w = uint32_t(sigma.shape[1]);
-  t.sigma = read_all(file, sigma);
+  read_shared_fields(file, shared, t);
   t.vndf_h = uint32_t(vndf.shape[2]);
   t.vndf_w = uint32_t(vndf.shape[3]);
   t.vndf = read_all(file, vndf);
   t.n = uint32_t(n);
   t.luminance = read_all(file, lum);
-  file.copy_to(jac, 0, 1, &t.jacobian);
   if (t.rgb) {
     t.file_band_count = 3;
     t.values = read_all(file, *values);

@@ -242,21 +242,15 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   file.copy_to(ver, 0, 1, &version);
   if (version != kSpectralPackVersion)
     fail(path, ": spectral pack version ", version, " is not one this facet reads (", kSpectralPackVersion, ")");
-  const auto& desc = expect(file, "description", Dtype::U8, 1, "[length] (text)");
-  const auto& theta = expect(file, "theta_i", Dtype::F32, 1, "[Ntheta]");
-  const auto& phi = expect(file, "phi_i", Dtype::F32, 1, "[Nphi]");
-  const auto& ndf = expect(file, "ndf", Dtype::F32, 2, "[H, W]");
-  const auto& sigma = expect(file, "sigma", Dtype::F32, 2, "[H, W]");
+  const SharedFields shared = expect_shared_fields(file);
   const auto& vsize = expect(file, "vndf_size", Dtype::U32, 1, "[2] (H, W)");
   expect_dim(file, vsize, 0, 2, "the vndf table's height and width");
   const auto& wl = expect(file, "wavelengths", Dtype::F32, 1, "[Nlambda]");
   const auto& basis_f = expect(file, "pack_basis", Dtype::F32, 2, "[K, Nlambda]");
   const auto& scale_f = expect(file, "pack_scale", Dtype::F32, 3, "[Nphi, Ntheta, K]");
   const auto& coeff_f = expect(file, "pack_coeffs", Dtype::F16, 5, "[Nphi, Ntheta, K, N, N]");
-  const auto& jac = expect(file, "jacobian", Dtype::U8, 1, "[1]");
-  expect_dim(file, jac, 0, 1, "one flag byte");
 
-  const uint64_t np = phi.shape[0], nt = theta.shape[0], nb_file = wl.shape[0];
+  const uint64_t np = shared.phi_i->shape[0], nt = shared.theta_i->shape[0], nb_file = wl.shape[0];
   const uint64_t K = basis_f.shape[0];
   if (K < 1 || K > uint64_t(kMaxPackRank))
     fail(path, ": field 'pack_basis': rank ", K, " is outside 1 .. ", kMaxPackRank);
@@ -270,8 +264,6 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   expect_dim(file, coeff_f, 4, coeff_f.shape[3], "data tables are square");
   const uint64_t n = coeff_f.shape[3];
   expect_table_dims(path, "pack_coeffs", n, n);
-  expect_table_dims(path, "ndf", ndf.shape[0], ndf.shape[1]);
-  expect_table_dims(path, "sigma", sigma.shape[0], sigma.shape[1]);
   uint32_t vs[2];
   file.copy_to(vsize, 0, 2, vs);
   if (vs[0] < 2 || vs[1] < 2 || vs[0] > kMaxVndfSide || vs[1] > kMaxVndfSide)
@@ -299,17 +291,7 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
 
   // Shapes agree: copy out and check the values.
   RglTables t;
-  const auto dbytes = file.bytes(desc);
-  t.description.assign(reinterpret_cast<const char*>(dbytes.data()), dbytes.size());
-  t.theta_i = read_all(file, theta);
-  t.phi_i = read_all(file, phi);
-  t.ndf_h = uint32_t(ndf.shape[0]);
-  t.ndf_w = uint32_t(ndf.shape[1]);
-  t.ndf = read_all(file, ndf);
-  t.sigma_h = uint32_t(sigma.shape[0]);
-  t.sigma_w = uint32_t(sigma.shape[1]);
-  t.sigma = read_all(file, sigma);
-  file.copy_to(jac, 0, 1, &t.jacobian);
+  read_shared_fields(file, shared, t);
   const std::vector<float> all_bands = read_all(file, wl);
   check_grid(path, "wavelengths", all_bands, 1e-3f, 1e6f, "nm");
   const std::vector<float> basis = read_all(file, basis_f), scale = read_all(file, scale_f);
@@ -326,7 +308,8 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   const int rank = int(K);
   t.n = uint32_t(n);
   t.luminance = luminance_of(basis, nb_file, scale, coeff, slices, nn, rank, luminance_weights(all_bands));
-  auto [b0, b1] = rgl_band_range(all_bands, options.lambda_min, options.lambda_max);
+  const auto [b0, b1] = rgl_band_range(all_bands, options.lambda_min, options.lambda_max);
+  const size_t first = b0;  // a plain variable: lambdas cannot capture a structured binding in C++17
   t.file_band_count = uint32_t(nb_file);
   t.first_band = b0;
   t.wavelengths.assign(all_bands.begin() + b0, all_bands.begin() + b1 + 1);
@@ -337,7 +320,7 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
     const float* co = coeff.data() + s * K * nn;
     float* out = t.values.data() + s * nb * nn;
     for (size_t b = 0; b < nb; ++b)
-      for (size_t j = 0; j < nn; ++j) out[b * nn + j] = decode(basis.data(), nb_file, sc, co, nn, rank, b0 + b, j);
+      for (size_t j = 0; j < nn; ++j) out[b * nn + j] = decode(basis.data(), nb_file, sc, co, nn, rank, first + b, j);
   });
   t.vndf_h = vs[0];
   t.vndf_w = vs[1];
@@ -345,6 +328,21 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   else t.vndf = vndf_tables(t, vs[0]);
   check_rgl_tables(t, path);
   return t;
+}
+
+SpectralPackStats pack_rgl_file(const std::string& in, const std::string& out, const SpectralPackOptions& options) {
+  TensorFile file(in);
+  if (is_spectral_pack(file)) fail(in, ": already a spectral pack (unpack it first to pack it again)");
+  const RglTables t = read_rgl_tables(file);
+  if (t.rgb) fail(in, ": an RGB file (three channels): there is nothing across bands to pack");
+  return write_spectral_pack(t, out, options);
+}
+
+uint64_t unpack_rgl_file(const std::string& in, const std::string& out) {
+  TensorFile file(in);
+  if (!is_spectral_pack(file)) fail(in, ": not a spectral pack (no 'pack_version' field); nothing to unpack");
+  write_rgl_file(out, read_spectral_pack(file));
+  return TensorFile(out).file_size();
 }
 
 std::string describe_spectral_pack(const TensorFile& file) {

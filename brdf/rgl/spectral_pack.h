@@ -60,6 +60,12 @@ bool is_spectral_pack(const TensorFile& file);
 /// Decode a pack into RGL tables (the bands LoadOptions asks for, as read_rgl_tables does).
 /// Every field is checked (dtype, shape, finite, ranges); errors name the file and the field.
 RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options = {});
+/// `facet pack` (and Python's facet.pack): the spectral RGL file `in` (every band) packed into
+/// `out`. A pack, an RGB file or another format is refused, naming `in`.
+SpectralPackStats pack_rgl_file(const std::string& in, const std::string& out, const SpectralPackOptions& options);
+/// `facet pack --unpack`: the pack `in` decoded into the plain RGL file `out` (every band);
+/// anything but a pack is refused, naming `in`. Returns the bytes written.
+uint64_t unpack_rgl_file(const std::string& in, const std::string& out);
 /// One line for `facet info`: rank, norm, bands, and whether the vndf is stored.
 std::string describe_spectral_pack(const TensorFile& file);
 

@@ -36,6 +36,7 @@ T read_le(const std::byte* p) {
 
 template <typename Src, typename T>
 void convert(const std::byte* src, uint64_t n, T* out) {
+  if (n == 0) return;  // an empty field: out may be null (memcpy's pointers must not be)
   if constexpr (std::is_same_v<Src, T>) {
     std::memcpy(out, src, n * sizeof(T));
   } else {

@@ -1,9 +1,10 @@
 """facet from Python: measured and compressed BRDFs as numpy-batched materials.
 
 Any material file facet reads -- the RGL database's ``.bsdf`` tensor files (spectral and RGB),
-MERL ``.binary`` files and facet's compressed ``.fbrdf`` files -- loads as a :class:`Material`
-with batched ``eval``, ``pdf`` and ``sample``; ``fit``, ``measure`` and ``export`` are the
-command line's ``facet fit``, ``facet measure`` and ``facet export``. The work runs in facet's
+MERL ``.binary`` files, facet's compressed ``.fbrdf`` files and its spectral packs -- loads as
+a :class:`Material` with batched ``eval``, ``pdf`` and ``sample``; ``fit``, ``measure``,
+``export``, ``pack`` and ``unpack`` are the command line's ``facet fit``, ``facet measure``,
+``facet export``, ``facet pack`` and ``facet pack --unpack``. The work runs in facet's
 C++ code (the same calls as ``facet eval``, so the same floats), with the GIL released and the
 pairs spread over all cores.
 
@@ -32,7 +33,7 @@ from . import _facet
 
 Error = _facet.Error
 
-__all__ = ["Error", "Material", "load", "fit", "measure", "export", "preset_names", "model_names"]
+__all__ = ["Error", "Material", "load", "fit", "measure", "export", "pack", "unpack", "preset_names", "model_names"]
 
 
 class Material:
@@ -165,6 +166,22 @@ def export(path, out, preset="database", progress=False):
     seconds.
     """
     return _facet.export(str(path), str(out), preset, bool(progress))
+
+
+def pack(path, out, rank=6, norm="cie"):
+    """Re-encode a spectral RGL ``.bsdf`` as a spectral pack, as ``facet pack``: its own tables,
+    its spectra as a rank-``rank`` basis across bands (``norm`` "cie": fitted where the eye
+    looks under D65; "flat": every band alike), f16 coefficients. ``load`` reads the pack as it
+    reads the file. Returns a dict with path, bytes, rank, bands, row_rel_rms and row_rel_p99
+    (the spectra rows' relative error, every band alike) and vndf_stored.
+    """
+    return _facet.pack(str(path), str(out), int(rank), str(norm))
+
+
+def unpack(path, out):
+    """Decode a spectral pack into a plain RGL ``.bsdf`` (for pbrt-v4 and Mitsuba 3), as
+    ``facet pack --unpack``; returns the bytes written."""
+    return _facet.unpack(str(path), str(out))
 
 
 def preset_names():

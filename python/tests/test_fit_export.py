@@ -1,4 +1,4 @@
-"""facet.fit, facet.measure, facet.export from Python: the fit equals `facet fit` on the same
+"""facet.fit, facet.measure, facet.export, facet.pack from Python: the fit equals `facet fit` on the same
 input (the same model: the same floats at every pair; the same sizes and errors in the report),
 --target-error's ladder, the measured and exported files readable and what they say they are
 (a MERL file measured with merl_max_theta the CLI's own, byte for byte),
@@ -82,3 +82,32 @@ def test_example_script(materials, tmp_path):
     subprocess.run([sys.executable, script, materials["rgl_spectral"], materials["fbrdf_spectral"], "-o", str(png)],
                    check=True, capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
     assert png.stat().st_size > 10000
+
+
+def test_pack_equals_cli(materials, tmp_path):
+    """facet.pack writes the file `facet pack` writes, byte for byte; it loads and evaluates as
+    the CLI's does; facet.unpack gives the plain .bsdf `facet pack --unpack` gives; wrong
+    inputs are refused naming the file."""
+    src = materials["rgl_spectral"]
+    py_out, cli_out = tmp_path / "py.pack.bsdf", tmp_path / "cli.pack.bsdf"
+    r = facet.pack(src, py_out, rank=3)
+    run_cli("pack", src, "-o", cli_out, "--rank", "3")
+    assert open(py_out, "rb").read() == open(cli_out, "rb").read()
+    assert r["bytes"] == os.path.getsize(py_out) and r["rank"] == 3 and r["bands"] == 8
+    assert r["row_rel_rms"] > 0 and r["row_rel_p99"] > 0  # rank 3 of 8 bands of a gold Fresnel: not exact
+    m = facet.load(py_out)
+    assert m.format == "rgl" and "spectral pack" in m.describe()
+    wi, wo = random_pairs(2000, seed=13)
+    np.testing.assert_array_equal(m.eval(wi, wo), facet.load(cli_out).eval(wi, wo))
+    plain = tmp_path / "plain.bsdf"
+    assert facet.unpack(py_out, plain) == os.path.getsize(plain)
+    run_cli("pack", "--unpack", cli_out, "-o", tmp_path / "cli_plain.bsdf")
+    assert open(plain, "rb").read() == open(tmp_path / "cli_plain.bsdf", "rb").read()
+    np.testing.assert_array_equal(facet.load(plain).eval(wi, wo), m.eval(wi, wo))
+    with pytest.raises(facet.Error, match="ggx_rgb.bsdf.*RGB"):
+        facet.pack(materials["rgl_rgb"], tmp_path / "x.bsdf")
+    with pytest.raises(facet.Error, match="not a spectral pack"):
+        facet.unpack(src, tmp_path / "y.bsdf")
+    with pytest.raises(facet.Error, match="norm"):
+        facet.pack(src, tmp_path / "z.bsdf", norm="blue")
+    assert not os.path.exists(tmp_path / "x.bsdf") and not os.path.exists(tmp_path / "y.bsdf")
