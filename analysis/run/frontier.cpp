@@ -300,7 +300,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
         pack_hi.y.push_back(p->image.all.bias_rms_hi());
         f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
       } else if (p->brdf_nrmse > 0) {  // no image error the noise cannot explain: said in words
-        f.labels.push_back({p->preset + " (image: 0, within the noise)", x, p->brdf_nrmse});
+        f.labels.push_back({p->preset + ": image 0", x, p->brdf_nrmse});
       }
       continue;
     }
