@@ -5,7 +5,9 @@
 # (`facet compare --bias-map`: (B − A)² − Var A − Var B, relative; the interval is ±2 standard
 # errors). The factored model's `default` and `fine` fits of the file (from the main job's fit
 # cache, if there) are rendered and compared the same way, so the figures are like for like.
-# Usage: bench/pack-frontier.sh [RANKS (default 2,3,4,6,8)] [SPP (default 256)] [WORK (default out/pack-frontier)]
+# With HYBRID=1 it also measures issue 20's lead (bench_file_correction.cpp): the default fit
+# read through the file's own interpolant, times a luminance correction of M x M per incidence.
+# Usage: [HYBRID=1] bench/pack-frontier.sh [RANKS (default 2,3,4,6,8)] [SPP (default 256)] [WORK (default out/pack-frontier)]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 ranks="${1:-2,3,4,6,8}"
@@ -63,3 +65,23 @@ for k in ${ranks//,/ }; do
   scene "pack$k" "{\"type\": \"measured\", \"file\": \"$work/pack$k.bsdf\"}"
   compare "pack$k" "$(stat -c %s "$work/pack$k.bsdf")"
 done
+if [ "${HYBRID:-0}" = 1 ]; then
+  fit=$(ls "$root"/out/run/cache/morpho.default.*.fbrdf 2>/dev/null | head -1 || true)
+  [ -n "$fit" ] || { echo "HYBRID: no default fit in out/run/cache (run scripts/main-job.sh first)"; exit 1; }
+  [ -x "$root/build/bin/bench_file_correction" ] || cmake --build "$root/build" --target bench_file_correction
+  for m in 4 8 16; do
+    "$root/build/bin/bench_file_correction" "$file" "$fit" "$work/reference.json" "$work/hybrid$m" "$m" fitlum "$spp" 2 \
+      2> /dev/null | grep correction > "$work/hybrid$m.txt"
+    bytes=$(grep -o 'about [0-9.]* kB' "$work/hybrid$m.txt" | grep -o '[0-9.]*' | awk '{printf "%d", $1 * 1000}')
+    "$facet" -q compare "$work/reference.exr" "$work/hybrid$m.exr" --mask "$work/object_mask.exr" \
+      --bias-map "$work/hybrid${m}_bias.png" --json "$work/hybrid$m.cmp.json" > /dev/null
+    python3 - "$work/hybrid$m.cmp.json" "default fit, file's interpolant, luminance correction $m x $m" "$bytes" "$(stat -c %s "$file")" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))["compression_error"]["object"]
+size, whole = int(sys.argv[3]), int(sys.argv[4])
+lo, hi = j["interval_95"]
+print(f"| {sys.argv[2]} | {size / 1e3:.1f} kB | {whole / size:.0f}x | {100 * j['compression_error_rms']:.2f} % "
+      f"[{100 * lo:.2f}, {100 * hi:.2f}] | {100 * j['noise_rms']:.1f} % |")
+PY
+  done
+fi
