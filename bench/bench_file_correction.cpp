@@ -17,7 +17,7 @@
 // Measured on the main job's Morpho file, default fit, 256 spp against a 1024-spp render of
 // the file, the bunny's pixels, noise removed: fitlum M = 4: 3.2 % [2.9, 3.5], M = 8: 2.4 %
 // [2.0, 2.8], M = 16: 2.2 % [1.7, 2.6], M = 32: 0.0 %, at 136 / 148 / 197 / 394 kB with the
-// fit and ndf, σ in f16 (the like-for-like input is 82 MB: 605× / 556× / 418× / 209×); with the
+// fit and ndf, σ in f16 (like for like, 84.6 MB of the fitted bands: 622× / 570× / 429× / 215×); with the
 // tiny fit M = 8: 3.0 % at 107 kB; with fine no better than default.
 //
 // Usage: bench_file_correction FILE.bsdf FIT.fbrdf|FILE.bsdf SCENE.json OUT_STEM M MODE [SPP] [SEED]
