@@ -153,7 +153,8 @@ void pack_materials(const FrontierSetup& setup, int rank, SceneOptions& so, Fron
     p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, e.grazing.nrmse);
     so.fitted[path] = pack;
   }
-  p.peak_rss_mb = compress::peak_rss_mb();
+  // Packing runs inside the run's process, after its fits: the process's peak would be theirs.
+  p.peak_rss_mb = -1;
 }
 
 /// A preset's point: each measured file fitted (through the fit cache), the fits in so.fitted.
@@ -227,7 +228,7 @@ json frontier_json(const std::vector<FrontierPoint>& points) {
   for (const FrontierPoint& p : points) {
     json j = {{"preset", p.preset}, {"summary", p.summary}, {"output_bytes", p.output_bytes},
               {"input_bytes_like_for_like", p.input_bytes}, {"ratio_like_for_like", p.ratio},
-              {"fit_seconds", p.fit_seconds}, {"fit_peak_rss_mb", p.peak_rss_mb}, {"fits_reused_from_cache", p.reused},
+              {"fit_seconds", p.fit_seconds}, {"fit_peak_rss_mb", p.peak_rss_mb >= 0 ? json(p.peak_rss_mb) : json(nullptr)}, {"fits_reused_from_cache", p.reused},
               {"brdf_nrmse_cos", p.brdf_nrmse}, {"brdf_nrmse_cos_above_80deg", p.brdf_nrmse_grazing},
               {"render_seconds", p.render_seconds},
               {"image_compression_error", json(p.image.all)},
@@ -253,9 +254,11 @@ std::string frontier_markdown(const std::vector<FrontierPoint>& points) {
     std::string split = "—";
     if (p.image.near_grazing && p.image.rest)
       split = pct(p.image.near_grazing->bias_rms()) + " / " + pct(p.image.rest->bias_rms());
-    std::snprintf(b, sizeof b, "| %s | %.1f kB | %.0f× | %.1f s%s | %.0f MB | %.3f (%.3f) | %s %s | %s | %s, %s (%s) | %.2f s |\n",
+    char rss[32] = "— (in the run's process)";
+    if (p.peak_rss_mb >= 0) std::snprintf(rss, sizeof rss, "%.0f MB", p.peak_rss_mb);
+    std::snprintf(b, sizeof b, "| %s | %.1f kB | %.0f× | %.1f s%s | %s | %.3f (%.3f) | %s %s | %s | %s, %s (%s) | %.2f s |\n",
                   p.preset.c_str(), p.output_bytes / 1000.0, p.ratio, p.fit_seconds, p.reused ? " (cached)" : "",
-                  p.peak_rss_mb, p.brdf_nrmse, p.brdf_nrmse_grazing, pct(p.image.all.bias_rms()).c_str(),
+                  rss, p.brdf_nrmse, p.brdf_nrmse_grazing, pct(p.image.all.bias_rms()).c_str(),
                   interval(p.image.all).c_str(), split.c_str(), pct(p.windows.mean).c_str(), pct(p.windows.p95).c_str(),
                   pct(p.windows.noise_p95).c_str(), p.render_seconds);
     o << b;

@@ -50,7 +50,8 @@ struct FrontierPoint {
   std::string preset, summary;
   uint64_t output_bytes = 0, input_bytes = 0;  ///< sums over the scene's measured materials
   double ratio = 0;                            ///< like for like: input_bytes / output_bytes
-  double fit_seconds = 0, peak_rss_mb = 0;     ///< from the fit reports (as fitted, cached or not)
+  double fit_seconds = 0, peak_rss_mb = 0;     ///< from the fit reports (as fitted, cached or not);
+                                               ///< a pack's: −1, not measured apart (JSON null)
   bool reused = false;                         ///< every fit came from the cache
   double brdf_nrmse = 0;                       ///< validation nrmse_cos (the largest over materials)
   double brdf_nrmse_grazing = 0;               ///< ... of pairs beyond 80°

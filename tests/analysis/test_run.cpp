@@ -204,6 +204,10 @@ TEST_CASE("facet run --frontier with spectral packs: the file's own tables, scor
   std::ifstream md(opt.out_dir + "/report.md");
   std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   CHECK_THAT(text, Catch::Contains("| pack8 |"));
+  // Packs run in the run's own process, after its fits: no peak RSS of their own is claimed.
+  CHECK(f[2]["fit_peak_rss_mb"].is_null());
+  CHECK(f[0]["fit_peak_rss_mb"].get<double>() > 0);
+  CHECK_THAT(text, Catch::Contains("— (in the run's process)"));
 
   // An RGB file cannot be packed: a pack named on its own is refused before any work.
   AcquisitionSettings s = acquisition_preset("small", true, true);
