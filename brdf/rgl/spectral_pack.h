@@ -7,12 +7,12 @@
 // its nodes left the Morpho image 5.6 % off the file; a pack of rank 6 reads under 0.4 %).
 //
 // What is stored, in a tensor file (the RGL container, tensor_file.h), fields:
-//   pack_version u32 [1]; description u8; phi_i, theta_i, wavelengths f32;
-//   ndf, sigma f16 [H, W] and their scales table_scale f32 [2]; vndf_size u32 [2] (H, W);
-//   pack_basis f32 [K, Nλ]; pack_scale f32 [Nφ, Nθ, K]; pack_coeffs f16 [Nφ, Nθ, K, N, N]
-//   (each incidence's k-th coefficient table over its largest magnitude); jacobian u8 [1];
-//   pack_norm u8 (text: "cie" or "flat"); vndf f16 [Nφ, Nθ, H, W] only where it is not
-//   what vndf_tables() recomputes from ndf and σ (then with a scale in table_scale[2]).
+//   pack_version u32 [1]; description u8; phi_i, theta_i, wavelengths f32; ndf, sigma f32
+//   [H, W] (as the file has them); vndf_size u32 [2] (H, W); pack_basis f32 [K, Nλ];
+//   pack_scale f32 [Nφ, Nθ, K]; pack_coeffs f16 [Nφ, Nθ, K, N, N] (each incidence's k-th
+//   coefficient table over its largest magnitude, pack_scale); jacobian u8 [1]; pack_norm u8
+//   (text: "cie" or "flat"); vndf f32 [Nφ, Nθ, H, W] only where it is not what vndf_tables()
+//   recomputes from ndf and σ.
 // Decoding: spectra = max(0, Σ_k basis_k · scale·coeff_k); the luminance table (the sampler's)
 // from them with the acquisition's CIE ȳ weights; the vndf recomputed from ndf and σ as the
 // acquisition makes it (acquisition.h, step 4) unless stored.
