@@ -38,11 +38,10 @@ scene mask '{"type": "diffuse", "reflectance": 0}' mask
 oiiotool "$work/mask.exr" --ch R,G,B --mulc -1 --addc 1 -o "$work/object_mask.exr"
 scene reference "{\"type\": \"measured\", \"file\": \"$file\"}"
 "$facet" -q render "$work/reference.json" --spp "$spp" --seed 1 > /dev/null
-compare() {  # NAME SIZE_BYTES
-  "$facet" -q render "$work/$1.json" --spp "$spp" --seed 2 > /dev/null
+row() {  # NAME LABEL SIZE_BYTES: one table row from NAME's comparison against the reference
   "$facet" -q compare "$work/reference.exr" "$work/$1.exr" --mask "$work/object_mask.exr" \
     --bias-map "$work/$1_bias.png" --json "$work/$1.cmp.json" > /dev/null
-  python3 - "$work/$1.cmp.json" "$1" "$2" "$(stat -c %s "$file")" <<'PY'
+  python3 - "$work/$1.cmp.json" "$2" "$3" "$(stat -c %s "$file")" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))["compression_error"]["object"]
 size, whole = int(sys.argv[3]), int(sys.argv[4])
@@ -50,6 +49,10 @@ lo, hi = j["interval_95"]
 print(f"| {sys.argv[2]} | {size / 1e3:.1f} kB | {whole / size:.0f}x | {100 * j['compression_error_rms']:.2f} % "
       f"[{100 * lo:.2f}, {100 * hi:.2f}] | {100 * j['noise_rms']:.1f} % |")
 PY
+}
+compare() {  # NAME SIZE_BYTES: render NAME's scene (seed 2), then its row
+  "$facet" -q render "$work/$1.json" --spp "$spp" --seed 2 > /dev/null
+  row "$1" "$1" "$2"
 }
 echo "Morpho ($file), $spp spp per render, object pixels, noise removed:"
 echo "| material | size | ratio to the file | image error [95 %] | noise (rel. RMS) |"
@@ -73,15 +76,6 @@ if [ "${HYBRID:-0}" = 1 ]; then
     "$root/build/bin/bench_file_correction" "$file" "$fit" "$work/reference.json" "$work/hybrid$m" "$m" fitlum "$spp" 2 \
       2> /dev/null | grep correction > "$work/hybrid$m.txt"
     bytes=$(grep -o 'about [0-9.]* kB' "$work/hybrid$m.txt" | grep -o '[0-9.]*' | awk '{printf "%d", $1 * 1000}')
-    "$facet" -q compare "$work/reference.exr" "$work/hybrid$m.exr" --mask "$work/object_mask.exr" \
-      --bias-map "$work/hybrid${m}_bias.png" --json "$work/hybrid$m.cmp.json" > /dev/null
-    python3 - "$work/hybrid$m.cmp.json" "default fit, file's interpolant, luminance correction $m x $m" "$bytes" "$(stat -c %s "$file")" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))["compression_error"]["object"]
-size, whole = int(sys.argv[3]), int(sys.argv[4])
-lo, hi = j["interval_95"]
-print(f"| {sys.argv[2]} | {size / 1e3:.1f} kB | {whole / size:.0f}x | {100 * j['compression_error_rms']:.2f} % "
-      f"[{100 * lo:.2f}, {100 * hi:.2f}] | {100 * j['noise_rms']:.1f} % |")
-PY
+    row "hybrid$m" "default fit, file's interpolant, luminance correction $m x $m" "$bytes"
   done
 fi

@@ -210,6 +210,20 @@ AcquisitionSettings acquisition_preset(const std::string& name, bool rgb, bool i
   return s;
 }
 
+std::vector<double> luminance_weights(const std::vector<float>& wl) {
+  const size_t nb = wl.size();
+  std::vector<double> y(nb, 0.0);
+  double total = 0;
+  for (size_t k = 0; k < nb; ++k) {
+    const double lo = k > 0 ? 0.5 * (wl[k] - wl[k - 1]) : 0.0;
+    const double hi = k + 1 < nb ? 0.5 * (wl[k + 1] - wl[k]) : 0.0;
+    y[k] = cie_y_bar(wl[k]) * (nb > 1 ? lo + hi : 1.0);
+    total += y[k];
+  }
+  for (double& v : y) v = total > 1e-9 ? v / total : 1.0 / double(nb);  // no visible band: uniform
+  return y;
+}
+
 std::vector<float> vndf_tables(const RglTables& t, uint32_t nv) {
   Warp2D<0> ndf_table(t.ndf_w, t.ndf_h, t.ndf, {}, Warp2D<0>::Kind::Table);
   Warp2D<0> sigma_table(t.sigma_w, t.sigma_h, t.sigma, {}, Warp2D<0>::Kind::Table);
@@ -337,17 +351,7 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   std::vector<uint8_t> measured(s.rgb ? slices * nn : 0, 0);
   const bool model_rgb = model.band_kind() == BandKind::Rgb;
   const std::vector<float> rgb_lambda = rgb_node_wavelengths();  // rgb_from_spectrum's nodes
-  std::vector<double> ybar(nb, 0.0);  // luminance weights of the bands
-  if (!s.rgb) {
-    double total = 0;
-    for (size_t k = 0; k < nb; ++k) {
-      double lo = k > 0 ? 0.5 * (t.wavelengths[k] - t.wavelengths[k - 1]) : 0.0;
-      double hi = k + 1 < nb ? 0.5 * (t.wavelengths[k + 1] - t.wavelengths[k]) : 0.0;
-      ybar[k] = cie_y_bar(t.wavelengths[k]) * (nb > 1 ? lo + hi : 1.0);
-      total += ybar[k];
-    }
-    for (double& y : ybar) y = total > 1e-9 ? y / total : 1.0 / nb;  // no visible band: uniform
-  }
+  const std::vector<double> ybar = s.rgb ? std::vector<double>(nb, 0.0) : luminance_weights(t.wavelengths);
   tbb::parallel_for(size_t(0), slices, [&](size_t slice) {
     Vec3 wi;
     Vec2 u_wi;

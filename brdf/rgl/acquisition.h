@@ -55,6 +55,11 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& settings);
 /// incidence grid (what acquire_rgl stores; a spectral pack recomputes it so, spectral_pack.h).
 std::vector<float> vndf_tables(const RglTables& t, uint32_t nv);
 
+/// The luminance weights of spectral bands, as the acquisition's luminance table uses them:
+/// ȳ(λ) times the band's width (half the gaps to its neighbours), normalised to sum to one
+/// (uniform where no band is visible).
+std::vector<double> luminance_weights(const std::vector<float>& wavelengths);
+
 /// CIE 1931 2° ȳ(λ), from the analytic multi-lobe fit of Wyman, Sloan & Shirley 2013 ("Simple
 /// Analytic Approximations to the CIE XYZ Color Matching Functions", JCGT 2(2)); accurate to
 /// about 1% of the peak, enough for a sampling weight.

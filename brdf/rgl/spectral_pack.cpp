@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "brdf/rgl/acquisition.h"
@@ -61,44 +62,12 @@ Eigen::VectorXd norm_weights(const std::vector<float>& wl, bool cie) {
   return w;
 }
 
-/// The acquisition's luminance weights (CIE ȳ times the band's width, normalised; acquisition.h).
-std::vector<double> luminance_weights(const std::vector<float>& wl) {
-  const size_t nb = wl.size();
-  std::vector<double> y(nb);
-  double total = 0;
-  for (size_t k = 0; k < nb; ++k) {
-    const double lo = k > 0 ? 0.5 * (wl[k] - wl[k - 1]) : 0.0;
-    const double hi = k + 1 < nb ? 0.5 * (wl[k + 1] - wl[k]) : 0.0;
-    y[k] = cie_y_bar(wl[k]) * (nb > 1 ? lo + hi : 1.0);
-    total += y[k];
-  }
-  for (double& v : y) v = total > 1e-9 ? v / total : 1.0 / double(nb);
-  return y;
-}
-
 /// Band b of node j of incidence s, decoded: max(0, Σ_k basis[k, b] · scale[s, k] · coeff).
 inline float decode(const float* basis, size_t nb, const float* scale, const float* coeff, size_t nn, int rank,
                     size_t b, size_t j) {
   float v = 0;
   for (int k = 0; k < rank; ++k) v += basis[size_t(k) * nb + b] * (scale[k] * coeff[size_t(k) * nn + j]);
   return std::max(v, 0.f);
-}
-
-/// The luminance table of decoded spectra (every band of the pack), as the acquisition makes it.
-std::vector<float> luminance_of(const std::vector<float>& basis, size_t nb, const std::vector<float>& scale,
-                                const std::vector<float>& coeff, size_t slices, size_t nn, int rank,
-                                const std::vector<double>& ybar) {
-  std::vector<float> lum(slices * nn);
-  tbb::parallel_for(size_t(0), slices, [&](size_t s) {
-    const float* sc = scale.data() + s * size_t(rank);
-    const float* co = coeff.data() + s * size_t(rank) * nn;
-    for (size_t j = 0; j < nn; ++j) {
-      double acc = 0;
-      for (size_t b = 0; b < nb; ++b) acc += ybar[b] * decode(basis.data(), nb, sc, co, nn, rank, b, j);
-      lum[s * nn + j] = std::isfinite(acc) ? float(acc) : 0.f;
-    }
-  });
-  return lum;
 }
 
 /// Largest |a − b| over an incidence's largest |a|, over the incidences.
@@ -226,7 +195,7 @@ SpectralPackStats write_spectral_pack(const RglTables& t, const std::string& pat
   f.push_back({"pack_coeffs", Dtype::F16, {np, nt, uint64_t(K), t.n, t.n}, coeff_half.data()});
   f.push_back({"jacobian", Dtype::U8, {1}, &t.jacobian});
   write_tensor_file(path, f);
-  st.bytes = TensorFile(path).file_size();
+  st.bytes = std::filesystem::file_size(path);
   return st;
 }
 
@@ -304,10 +273,8 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   check_grid(path, "theta_i", t.theta_i, 0.f, 0.5f * kPi + 1e-3f, "radians");
   check_grid(path, "phi_i", t.phi_i, -kPi - 1e-3f, kPi + 1e-3f, "radians");
 
-  // The luminance from every band of the pack (so a band subset samples as the whole does).
   const int rank = int(K);
   t.n = uint32_t(n);
-  t.luminance = luminance_of(basis, nb_file, scale, coeff, slices, nn, rank, luminance_weights(all_bands));
   const auto [b0, b1] = rgl_band_range(all_bands, options.lambda_min, options.lambda_max);
   const size_t first = b0;  // a plain variable: lambdas cannot capture a structured binding in C++17
   t.file_band_count = uint32_t(nb_file);
@@ -315,12 +282,23 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   t.wavelengths.assign(all_bands.begin() + b0, all_bands.begin() + b1 + 1);
   const size_t nb = t.wavelengths.size();
   t.values = big_vector(slices * nb * nn);
+  t.luminance.assign(slices * nn, 0.f);
+  // Each incidence decoded once, every band of the pack: the luminance from all of them (so a
+  // band subset samples as the whole does, the acquisition's weights), the bands asked for kept.
+  const std::vector<double> ybar = luminance_weights(all_bands);
   tbb::parallel_for(size_t(0), size_t(slices), [&](size_t s) {
     const float* sc = scale.data() + s * K;
     const float* co = coeff.data() + s * K * nn;
-    float* out = t.values.data() + s * nb * nn;
-    for (size_t b = 0; b < nb; ++b)
-      for (size_t j = 0; j < nn; ++j) out[b * nn + j] = decode(basis.data(), nb_file, sc, co, nn, rank, first + b, j);
+    std::vector<float> row(nb_file);
+    for (size_t j = 0; j < nn; ++j) {
+      double lum = 0;
+      for (size_t b = 0; b < nb_file; ++b) {
+        row[b] = decode(basis.data(), nb_file, sc, co, nn, rank, b, j);
+        lum += ybar[b] * row[b];
+      }
+      t.luminance[s * nn + j] = std::isfinite(lum) ? float(lum) : 0.f;
+      for (size_t b = 0; b < nb; ++b) t.values[(s * nb + b) * nn + j] = row[first + b];
+    }
   });
   t.vndf_h = vs[0];
   t.vndf_w = vs[1];
@@ -342,7 +320,7 @@ uint64_t unpack_rgl_file(const std::string& in, const std::string& out) {
   TensorFile file(in);
   if (!is_spectral_pack(file)) fail(in, ": not a spectral pack (no 'pack_version' field); nothing to unpack");
   write_rgl_file(out, read_spectral_pack(file));
-  return TensorFile(out).file_size();
+  return std::filesystem::file_size(out);
 }
 
 std::string describe_spectral_pack(const TensorFile& file) {
