@@ -2,6 +2,8 @@
 // content-hash fit cache, and the .fbrdf entry points (see compress.h).
 #include "compress/compress.h"
 
+#include "compress/corrected_fit.h"
+
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -523,11 +525,13 @@ bool is_fbrdf(const std::string& path) {
 
 BrdfPtr load_material_file(const std::string& path, const LoadOptions& options) {
   if (is_fbrdf(path)) return load_fbrdf(path);
+  if (is_corrected_fit(path)) return load_corrected_fit(path, options);
   return load_measured(path, options);
 }
 
 std::string describe_material_file(const std::string& path) {
   if (is_fbrdf(path)) return describe_fbrdf(path);
+  if (is_corrected_fit(path)) return str("file        ", path, "\n", describe_corrected_fit(path), "\n");
   return describe_measured(path);
 }
 

@@ -371,6 +371,11 @@ FbrdfContents read_fbrdf(const std::string& path) {
     in.read(data.data(), std::streamsize(size));
     if (uint64_t(in.gcount()) != size) fail(path, ": short read");
   }
+  return read_fbrdf_bytes(path, data);
+}
+
+FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>& data) {
+  const uint64_t size = data.size();
   Reader r{path, data};
   r.need(8, "magic");
   if (std::memcmp(data.data(), kFbrdfMagic, 8) != 0) fail(path, ": bad magic (expected \"FBRDF\\0\\0\\0\")");

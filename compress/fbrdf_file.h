@@ -80,6 +80,8 @@ void write_fbrdf(const std::string& path, const FactoredModel& model, Precision 
                  const DBasis* basis, const std::string& summary, const DBasis* g_basis = nullptr);
 std::vector<LobeBases> one_lobe_bases(const FactoredModel& model, const DBasis* basis, const DBasis* g_basis);
 FbrdfContents read_fbrdf(const std::string& path);
+/// The same from the file's bytes (an .fbrdf held inside another file); `path` names it in errors.
+FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>& data);
 
 uint64_t fnv1a64(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ull);
 

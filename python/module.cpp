@@ -27,6 +27,7 @@
 #include "brdf/util/progress.h"
 #include "brdf/util/quoted.h"
 #include "compress/compress.h"
+#include "compress/corrected_fit.h"
 #include "compress/fbrdf_file.h"
 
 namespace py = pybind11;
@@ -160,7 +161,8 @@ Material load(const std::string& path, float lambda_min, float lambda_max) {
   o.lambda_max = lambda_max;
   Material m;
   m.path = path;
-  m.format = compress::is_fbrdf(path) ? "fbrdf"
+  m.format = compress::is_fbrdf(path)                            ? "fbrdf"
+             : compress::is_corrected_fit(path)                    ? "corrected_fit"
              : detect_measured_format(path) == MeasuredFormat::Merl ? "merl"
                                                                      : "rgl";
   py::gil_scoped_release release;
@@ -270,6 +272,26 @@ py::dict pack_file(const std::string& path, const std::string& out, int rank, co
   return d;
 }
 
+py::dict correct_file(const std::string& path, const std::string& fit, const std::string& out, uint32_t grid) {
+  compress::CorrectionOptions o;
+  o.grid = grid;
+  compress::CorrectedFitStats st;
+  {
+    py::gil_scoped_release release;
+    st = compress::write_corrected_fit(path, fit, out, o);
+  }
+  py::dict d;
+  d["path"] = out;
+  d["bytes"] = st.bytes;
+  d["fit_bytes"] = st.fit_bytes;
+  d["grid"] = st.grid;
+  d["bands"] = st.bands;
+  d["incidences"] = st.incidences;
+  d["log_rms_before"] = st.log_rms_before;
+  d["log_rms_after"] = st.log_rms_after;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_facet, m) {
@@ -307,9 +329,10 @@ PYBIND11_MODULE(_facet, m) {
         py::arg("rgb"), py::arg("isotropic"), py::arg("reduction"), py::arg("merl_max_theta"), py::arg("progress"));
   m.def("export", &export_file, py::arg("path"), py::arg("out"), py::arg("preset"), py::arg("progress"));
   m.def("pack", &pack_file, py::arg("path"), py::arg("out"), py::arg("rank"), py::arg("norm"));
+  m.def("correct", &correct_file, py::arg("path"), py::arg("fit"), py::arg("out"), py::arg("grid"));
   m.def("unpack", [](const std::string& path, const std::string& out) {
     py::gil_scoped_release release;
-    return unpack_rgl_file(path, out);
+    return compress::unpack_to_rgl(path, out);
   }, py::arg("path"), py::arg("out"));
   m.def("preset_names", [] { return compress::preset_names(); });
   m.def("model_names", [] {

@@ -16,6 +16,7 @@
 #include "brdf/rgl/spectral_pack.h"
 #include "brdf/util/error.h"
 #include "compress/compress.h"
+#include "compress/corrected_fit.h"
 #include "compress/fit_cache.h"
 #include "compress/metrics.h"
 #include "compress/presets.h"
@@ -84,11 +85,26 @@ int pack_rank(const std::string& name) {
   return k;
 }
 
+CorrectedEntry corrected_entry(const std::string& name) {
+  const size_t at = name.find("+c");
+  if (at == std::string::npos) return {};
+  const std::string preset = name.substr(0, at), digits = name.substr(at + 2);
+  const std::vector<std::string> known = compress::preset_names();
+  const bool number = !digits.empty() && digits.size() <= 2 &&
+                      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const int m = number ? std::stoi(digits) : 0;
+  if (std::find(known.begin(), known.end(), preset) == known.end() || m < 2 || m > int(compress::kMaxCorrectionGrid))
+    fail("--frontier: '", name, "' is no corrected fit: give PRESET+cM, a preset's name and M from 2 to ",
+         compress::kMaxCorrectionGrid, " (e.g. default+c8)");
+  return {preset, uint32_t(m)};
+}
+
 std::vector<std::string> frontier_presets(const std::string& spec) {
   if (spec == "all") {
     std::vector<std::string> p = compress::preset_ladder();
     p.push_back("paper");
     p.push_back("pack");
+    for (const char* c : kFrontierCorrected) p.push_back(c);
     return p;
   }
   std::vector<std::string> out;
@@ -96,10 +112,12 @@ std::vector<std::string> frontier_presets(const std::string& spec) {
   std::string name;
   const std::vector<std::string> known = compress::preset_names();
   while (std::getline(ss, name, ',')) {
-    if (pack_rank(name) == 0 && std::find(known.begin(), known.end(), name) == known.end()) {
+    if (pack_rank(name) == 0 && corrected_entry(name).grid == 0 &&
+        std::find(known.begin(), known.end(), name) == known.end()) {
       std::string k;
       for (const auto& n : known) k += (k.empty() ? "" : ", ") + n;
-      fail("--frontier: unknown preset '", name, "' (presets: ", k, "; a spectral pack: pack or packK; or all)");
+      fail("--frontier: unknown preset '", name, "' (presets: ", k,
+           "; a spectral pack: pack or packK; a corrected fit: PRESET+cM; or all)");
     }
     if (std::find(out.begin(), out.end(), name) != out.end()) fail("--frontier: preset '", name, "' named twice");
     out.push_back(name);
@@ -117,6 +135,14 @@ std::string pack_refusal(const std::string& path) {
   TensorFile f(path);
   if (is_spectral_pack(f)) return "already a spectral pack";
   if (!f.find("spectra")) return "an RGB file";
+  return "";
+}
+
+std::string correction_refusal(const std::string& path) {
+  if (detect_measured_format(path) != MeasuredFormat::Rgl) return "not an RGL .bsdf";
+  TensorFile f(path);
+  if (is_spectral_pack(f)) return "a spectral pack";
+  if (compress::is_corrected_fit(f)) return "a corrected fit";
   return "";
 }
 
@@ -176,6 +202,46 @@ void fit_materials(const FrontierSetup& setup, const std::string& preset, SceneO
   }
 }
 
+/// A corrected fit's point: each measured file fitted with the entry's preset (through the fit
+/// cache), the fit corrected in the file's parameterisation (compress/corrected_fit.h) and
+/// written to the run's cache, scored on the fits' validation pairs, decoded in so.fitted.
+void correct_materials(const FrontierSetup& setup, const CorrectedEntry& c, SceneOptions& so, FrontierPoint& p) {
+  if (setup.pack_dir.empty()) fail("frontier: no folder to write the corrected fits to");
+  p.summary = str(compress::make_preset(c.preset).summary, "; seen through the file's parameterisation with a luminance "
+                  "correction of ", c.grid, " x ", c.grid, " per incidence (compress/corrected_fit.h)");
+  so.compress.preset = c.preset;
+  p.reused = true;
+  LoadOptions lo;
+  lo.lambda_min = so.compress.lambda_min;
+  lo.lambda_max = so.compress.lambda_max;
+  for (size_t i = 0; i < setup.measured.size(); ++i) {
+    const auto& [path, loaded] = setup.measured[i];
+    compress::CachedFit fit = compress::fit_cached(path, so.compress, loaded);
+    if (fit.cache_path.empty()) fail("frontier: a corrected fit needs the run's fit cache (its fits' files)");
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string out = str(setup.pack_dir, "/", c.preset, "+c", c.grid, ".", i, ".",
+                                std::filesystem::path(path).stem().string(), ".bsdf");
+    compress::CorrectionOptions o;
+    o.grid = c.grid;
+    o.progress = setup.progress;
+    const compress::CorrectedFitStats st = compress::write_corrected_fit(path, fit.cache_path, out, o);
+    BrdfPtr corrected = compress::load_corrected_fit(out, lo);
+    p.fit_seconds += fit.summary.total_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    p.output_bytes += st.bytes;
+    p.input_bytes += fit.summary.input_bytes;
+    p.reused = p.reused && fit.reused;
+    const std::vector<float> bands(corrected->bands().begin(), corrected->bands().end());
+    const compress::ValidationSet vs =
+        compress::make_validation_set(*loaded, compress::FitOptions{}.validation_pairs, compress::validation_seed(*loaded));
+    const compress::BrdfErrors e = compress::brdf_errors(*loaded, *corrected, bands, vs);
+    p.brdf_nrmse = std::max(p.brdf_nrmse, e.overall.nrmse);
+    p.brdf_nrmse_grazing = std::max(p.brdf_nrmse_grazing, e.grazing.nrmse);
+    so.fitted[path] = corrected;
+  }
+  // The correction runs inside the run's process, after its fits: its peak is not its own.
+  p.peak_rss_mb = -1;
+}
+
 }  // namespace
 
 std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
@@ -199,6 +265,16 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
         continue;
       }
       pack_materials(setup, rank, so, p);
+    } else if (const CorrectedEntry c = corrected_entry(preset); c.grid) {
+      std::string why;
+      for (const auto& m : setup.measured)
+        if (why.empty() && !(why = correction_refusal(m.first)).empty()) why = m.first + ": " + why;
+      if (!why.empty()) {
+        if (!setup.skip_unpackable) fail("--frontier ", preset, ": a corrected fit needs plain RGL files; ", why);
+        if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
+        continue;
+      }
+      correct_materials(setup, c, so, p);
     } else {
       fit_materials(setup, preset, so, p);
     }
@@ -273,7 +349,7 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   for (const auto& p : points) by_size.push_back(&p);
   std::sort(by_size.begin(), by_size.end(), [](auto* a, auto* b) { return a->output_bytes < b->output_bytes; });
   LinePlot f;
-  f.title = "size against compression error, one point per preset (and per spectral pack)";
+  f.title = "size against compression error, one point per preset (and per spectral pack, corrected fit)";
   f.x_label = "compressed size [bytes]";
   f.y_label = "relative error";
   f.log_x = f.log_y = true;
@@ -284,23 +360,30 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   PlotSeries image_hi{"image: upper end of its 95 % interval", {}, {}};
   PlotSeries paper_brdf{"paper's configuration, BRDF space", {}, {}, false};
   PlotSeries paper_image{"paper's configuration, image (noise removed)", {}, {}, false};
-  PlotSeries pack_brdf{"spectral packs (the file's own tables), BRDF space", {}, {}, false};
-  PlotSeries pack_image{"spectral packs, image (noise removed)", {}, {}, false};
-  PlotSeries pack_hi{"spectral packs: upper end of the 95 % interval", {}, {}, false};
+  // Other representations than the ladder's fits: points of their own.
+  struct Others {
+    PlotSeries brdf, image, hi;
+  };
+  Others packs{{"spectral packs (the file's own tables), BRDF space", {}, {}, false},
+               {"spectral packs, image (noise removed)", {}, {}, false},
+               {"spectral packs: upper end of the 95 % interval", {}, {}, false}};
+  Others corrected{{"corrected fits (the file's parameterisation), BRDF space", {}, {}, false},
+                   {"corrected fits, image (noise removed)", {}, {}, false},
+                   {"corrected fits: upper end of the 95 % interval", {}, {}, false}};
   for (const FrontierPoint* p : by_size) {
     const double x = double(std::max<uint64_t>(p->output_bytes, 1));
-    if (pack_rank(p->preset)) {  // another representation: points of its own
+    if (Others* o = pack_rank(p->preset) ? &packs : corrected_entry(p->preset).grid ? &corrected : nullptr) {
       if (p->brdf_nrmse > 0) {
-        pack_brdf.x.push_back(x);
-        pack_brdf.y.push_back(p->brdf_nrmse);
+        o->brdf.x.push_back(x);
+        o->brdf.y.push_back(p->brdf_nrmse);
       }
       if (p->image.all.bias_rms() > 0) {
-        pack_image.x.push_back(x);
-        pack_image.y.push_back(p->image.all.bias_rms());
+        o->image.x.push_back(x);
+        o->image.y.push_back(p->image.all.bias_rms());
       }
       if (p->image.all.bias_rms_hi() > 0) {
-        pack_hi.x.push_back(x);
-        pack_hi.y.push_back(p->image.all.bias_rms_hi());
+        o->hi.x.push_back(x);
+        o->hi.y.push_back(p->image.all.bias_rms_hi());
         f.labels.push_back({p->preset, x, p->image.all.bias_rms_hi()});
       } else if (p->brdf_nrmse > 0) {  // no image error the noise cannot explain: said in words
         f.labels.push_back({p->preset + ": image 0", x, p->brdf_nrmse});
@@ -325,7 +408,8 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
     const double ly = p->image.all.bias_rms_hi() > 0 ? p->image.all.bias_rms_hi() : p->brdf_nrmse;
     if (ly > 0) f.labels.push_back({p->preset, x, ly});
   }
-  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &pack_brdf, &pack_image, &pack_hi})
+  for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &packs.brdf, &packs.image, &packs.hi,
+                        &corrected.brdf, &corrected.image, &corrected.hi})
     if (!s->x.empty()) f.series.push_back(*s);
   f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
   if (by_size.front()->input_bytes > 0)

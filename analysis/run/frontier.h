@@ -29,10 +29,11 @@ struct FrontierSetup {
   const NoisyLuminance* truth = nullptr;  ///< the high-spp measured render
   std::vector<uint8_t> object, grazing;   ///< pixel classes (a render of their own seed)
   double floor = 0;                    ///< the run's luminance floor
-  std::vector<std::string> presets;    ///< in the order to run them (and packs: pack_rank)
-  std::string pack_dir;                ///< where the packs are written (the run's cache folder)
-  /// A pack entry of a scene with a material that cannot be packed (MERL, RGB) is left out
-  /// with a note (--frontier all) rather than refused (a pack named on its own).
+  std::vector<std::string> presets;    ///< in the order to run them (packs: pack_rank; corrected fits: corrected_entry)
+  std::string pack_dir;                ///< where packs and corrected fits are written (the run's cache folder)
+  /// A pack or corrected-fit entry of a scene with a material that cannot be packed or
+  /// corrected (MERL; RGB for packs) is left out with a note (--frontier all) rather than
+  /// refused (an entry named on its own).
   bool skip_unpackable = false;
   bool progress = true;
 };
@@ -51,7 +52,7 @@ struct FrontierPoint {
   uint64_t output_bytes = 0, input_bytes = 0;  ///< sums over the scene's measured materials
   double ratio = 0;                            ///< like for like: input_bytes / output_bytes
   double fit_seconds = 0, peak_rss_mb = 0;     ///< from the fit reports (as fitted, cached or not);
-                                               ///< a pack's: −1, not measured apart (JSON null)
+                                               ///< a pack's or corrected fit's: −1, not measured apart (JSON null)
   bool reused = false;                         ///< every fit came from the cache
   double brdf_nrmse = 0;                       ///< validation nrmse_cos (the largest over materials)
   double brdf_nrmse_grazing = 0;               ///< ... of pairs beyond 80°
@@ -71,8 +72,9 @@ std::string frontier_markdown(const std::vector<FrontierPoint>& points);
 /// returns the names of those written (a plot with no positive value to show is left out).
 std::vector<std::string> write_frontier_plots(const std::string& dir, const std::vector<FrontierPoint>& points);
 
-/// The presets `--frontier` names: "all" is the ladder (compress::preset_ladder()), `paper` and
-/// `pack`; else a comma-separated list of preset names and packs, each checked.
+/// The presets `--frontier` names: "all" is the ladder (compress::preset_ladder()), `paper`,
+/// `pack` and kFrontierCorrected; else a comma-separated list of preset names, packs and
+/// corrected fits, each checked.
 std::vector<std::string> frontier_presets(const std::string& spec);
 
 /// A frontier entry that is a spectral pack of each measured file (brdf/rgl/spectral_pack.h)
@@ -82,5 +84,20 @@ int pack_rank(const std::string& name);
 inline constexpr int kFrontierPackRank = 6;
 /// Why a measured file cannot be packed ("" if it can): packs are of spectral RGL files.
 std::string pack_refusal(const std::string& path);
+
+/// A frontier entry that is a corrected fit (compress/corrected_fit.h): "PRESET+cM" is the
+/// preset's fit of each measured file, seen through the file's parameterisation with a
+/// luminance correction of M × M per incidence. Any other name gives {"", 0}; a PRESET+c name
+/// with an unknown preset or M outside 2 .. 64 throws, naming it.
+struct CorrectedEntry {
+  std::string preset;
+  uint32_t grid = 0;
+};
+CorrectedEntry corrected_entry(const std::string& name);
+/// The corrected fits `--frontier all` adds to the ladder.
+inline constexpr const char* kFrontierCorrected[] = {"tiny+c8", "default+c8", "default+c32"};
+/// Why a measured file cannot be corrected in its own parameterisation ("" if it can): plain
+/// RGL files (spectral or RGB).
+std::string correction_refusal(const std::string& path);
 
 }  // namespace facet::analysis

@@ -224,6 +224,24 @@ std::vector<double> luminance_weights(const std::vector<float>& wl) {
   return y;
 }
 
+ProjectedArea projected_area(const std::vector<float>& ndf, uint32_t nw, uint32_t nh, bool isotropic) {
+  Warp2D<0> ndf_table(nw, nh, ndf, {}, Warp2D<0>::Kind::Table);
+  NdfQuadrature quad(ndf_table, std::min(2 * (nw - 1), 512u), isotropic ? 128u : std::min(2 * (nh - 1), 256u));
+  ProjectedArea a;
+  a.norm = quad.sigma({0, 0, 1});
+  if (!(a.norm > 0.f) || !std::isfinite(a.norm)) fail("the NDF table integrates to zero (or is not finite)");
+  a.sigma.assign(ndf.size(), 0.f);
+  const uint32_t rows = isotropic ? 1 : nh;
+  tbb::parallel_for(size_t(0), size_t(nw) * rows, [&](size_t j) {
+    Vec2 u = node(uint32_t(j % nw), uint32_t(j / nw), nw, nh);
+    if (isotropic) u.y = 0.5f;  // φ = 0; σ does not depend on φ
+    a.sigma[j] = quad.sigma(square_to_dir(u)) / a.norm;
+  });
+  if (isotropic)
+    for (uint32_t y = 1; y < nh; ++y) std::copy(a.sigma.begin(), a.sigma.begin() + nw, a.sigma.begin() + size_t(y) * nw);
+  return a;
+}
+
 std::vector<float> vndf_tables(const RglTables& t, uint32_t nv) {
   Warp2D<0> ndf_table(t.ndf_w, t.ndf_h, t.ndf, {}, Warp2D<0>::Kind::Table);
   Warp2D<0> sigma_table(t.sigma_w, t.sigma_h, t.sigma, {}, Warp2D<0>::Kind::Table);
@@ -246,6 +264,82 @@ std::vector<float> vndf_tables(const RglTables& t, uint32_t nv) {
       }
   });
   return vndf;
+}
+
+void acquire_values(const Brdf& model, RglTables& t, uint32_t n, bool progress_on) {
+  const size_t nt = t.n_theta(), slices = t.n_phi() * nt;
+  const bool isotropic = t.isotropic();
+  Warp2D<0> ndf_table(t.ndf_w, t.ndf_h, t.ndf, {}, Warp2D<0>::Kind::Table);
+  Warp2D<0> sigma_table(t.sigma_w, t.sigma_h, t.sigma, {}, Warp2D<0>::Kind::Table);
+  Warp2D<2> vndf(t.vndf_w, t.vndf_h, t.vndf, {t.phi_i, t.theta_i}, Warp2D<2>::Kind::Distribution);
+  Progress progress("Measuring", slices, "incidences", progress_on);
+  auto incidence = [&](size_t slice, Vec3& wi, Vec2& u_wi) {
+    float phi = t.phi_i[slice / nt], theta = t.theta_i[slice % nt];
+    u_wi = {rgl_theta_to_u(theta), rgl_phi_to_u(phi)};
+    wi = clamp_dir(spherical_direction(theta, phi));
+  };
+  const size_t nb = t.n_bands(), nn = size_t(n) * n;
+  t.n = n;
+  t.values.assign(slices * nb * nn, 0.f);
+  t.luminance.assign(slices * nn, 0.f);
+  std::vector<uint8_t> measured(t.rgb ? slices * nn : 0, 0);
+  const bool model_rgb = model.band_kind() == BandKind::Rgb;
+  const std::vector<float> rgb_lambda = rgb_node_wavelengths();  // rgb_from_spectrum's nodes
+  const std::vector<double> ybar = t.rgb ? std::vector<double>(nb, 0.0) : luminance_weights(t.wavelengths);
+  tbb::parallel_for(size_t(0), slices, [&](size_t slice) {
+    Vec3 wi;
+    Vec2 u_wi;
+    incidence(slice, wi, u_wi);
+    float param[2] = {t.phi_i[slice / nt], t.theta_i[slice % nt]};
+    float phi_rel = isotropic ? param[0] : 0.f;
+    float sig = sigma_table.eval(u_wi, nullptr);
+    std::vector<float> f(t.rgb && !model_rgb ? rgb_lambda.size() : (t.rgb ? 3 : nb));
+    for (uint32_t y = 0; y < n; ++y)
+      for (uint32_t x = 0; x < n; ++x) {
+        Vec2 u_h = vndf.sample(node(x, y, n, n), param).first;
+        Vec3 h = square_to_dir(u_h, phi_rel);
+        Vec3 wo = reflect(wi, h);
+        float d = ndf_table.eval(u_h, nullptr);
+        if (!(wo.z > 0.f) || !(d > 0.f)) continue;  // below the horizon: no reflection
+        Vec3 woc = clamp_dir(wo);
+        float scale = woc.z * 4.f * sig / d;
+        size_t node_index = slice * nn + size_t(y) * n + x;
+        float* out = t.values.data() + slice * nb * nn + size_t(y) * n + x;
+        float lum = 0;
+        if (!t.rgb) {
+          model.eval(wi, woc, t.wavelengths, f);
+          double acc = 0;
+          for (size_t k = 0; k < nb; ++k) {
+            out[k * nn] = f[k] * scale;
+            acc += ybar[k] * out[k * nn];
+          }
+          lum = float(acc);
+        } else {
+          float c[3];
+          if (model_rgb) {
+            model.eval_bands(wi, woc, f);
+            for (int k = 0; k < 3; ++k) c[k] = f[k];
+          } else {
+            model.eval(wi, woc, rgb_lambda, f);
+            rgb_from_spectrum(f, c);  // its colour under D65 (spectrum.h)
+          }
+          for (int k = 0; k < 3; ++k) out[k * nn] = c[k] * scale;
+          lum = 0.2126f * out[0] + 0.7152f * out[nn] + 0.0722f * out[2 * nn];
+          measured[node_index] = 1;
+        }
+        t.luminance[node_index] = std::isfinite(lum) ? std::max(0.f, lum) : 0.f;
+      }
+    progress.add();
+  });
+  progress.done();
+  if (t.rgb) {  // bit-packed mask of measured nodes, in table order, least significant bit first
+    t.valid.assign((measured.size() + 7) / 8, 0);
+    for (size_t i = 0; i < measured.size(); ++i)
+      if (measured[i]) t.valid[i / 8] |= uint8_t(1u << (i % 8));
+  }
+  for (size_t i = 0; i < t.values.size(); ++i)
+    if (!std::isfinite(t.values[i]))
+      fail("virtual acquisition: the model returned a non-finite value (", t.values[i], ")");
 }
 
 RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
@@ -298,25 +392,11 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
     if (!std::isfinite(v)) fail("virtual acquisition: the model's NDF is not finite");
 
   // 2. σ on the same grid, and the normalisation ∫ D cos θ = σ(ẑ) = 1.
-  Warp2D<0> ndf_table(nw, nh, ndf, {}, Warp2D<0>::Kind::Table);
-  NdfQuadrature quad(ndf_table, std::min(2 * (nw - 1), 512u),
-                     s.isotropic ? 128u : std::min(2 * (nh - 1), 256u));
-  float norm = quad.sigma({0, 0, 1});
-  if (!(norm > 0.f) || !std::isfinite(norm))
-    fail("virtual acquisition: the model's NDF integrates to zero");
-  std::vector<float> sigma(ndf.size());
-  uint32_t sigma_rows = s.isotropic ? 1 : nh;
-  tbb::parallel_for(size_t(0), size_t(nw) * sigma_rows, [&](size_t j) {
-    Vec2 u = node(uint32_t(j % nw), uint32_t(j / nw), nw, nh);
-    if (s.isotropic) u.y = 0.5f;  // φ = 0; σ does not depend on φ
-    sigma[j] = quad.sigma(square_to_dir(u)) / norm;
-  });
-  if (s.isotropic) std::copy(sigma.begin(), sigma.begin() + nw, sigma.begin() + nw);
-  for (float& v : ndf) v /= norm;
+  ProjectedArea area = projected_area(ndf, nw, nh, s.isotropic);
+  for (float& v : ndf) v /= area.norm;
   t.ndf_w = t.sigma_w = nw;
   t.ndf_h = t.sigma_h = nh;
-  ndf_table = Warp2D<0>(nw, nh, ndf, {}, Warp2D<0>::Kind::Table);
-  Warp2D<0> sigma_table(nw, nh, sigma, {}, Warp2D<0>::Kind::Table);
+  const std::vector<float>& sigma = area.sigma;
 
   // 3. The incidence grid.
   t.theta_i = choose_theta_i(sigma, nw, nh, s.n_theta_i);
@@ -326,88 +406,19 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
     float span = 2.f * kPi / float(s.reduction);
     for (int a = 0; a < s.n_phi_i; ++a) t.phi_i.push_back(-kPi + span * a / (s.n_phi_i - 1));
   }
-  const size_t np = t.phi_i.size(), nt = t.theta_i.size(), slices = np * nt;
-  auto incidence = [&](size_t slice, Vec3& wi, Vec2& u_wi) {
-    float phi = t.phi_i[slice / nt], theta = t.theta_i[slice % nt];
-    u_wi = {rgl_theta_to_u(theta), rgl_phi_to_u(phi)};
-    wi = clamp_dir(spherical_direction(theta, phi));
-  };
 
   // 4. VNDF per incidence.
-  t.ndf = ndf;
-  t.sigma = sigma;
+  t.ndf = std::move(ndf);
+  t.sigma = std::move(area.sigma);
   const uint32_t nv = uint32_t(s.vndf_res);
   t.vndf_w = t.vndf_h = nv;
   t.vndf = vndf_tables(t, nv);
-  Progress progress("Measuring", slices, "incidences", s.progress);
-  Warp2D<2> vndf(nv, nv, t.vndf, {t.phi_i, t.theta_i}, Warp2D<2>::Kind::Distribution);
 
   // 5. Spectra (or RGB) at the warped data nodes, and their luminance.
-  const uint32_t n = uint32_t(s.data_res);
-  const size_t nb = t.n_bands(), nn = size_t(n) * n;
-  t.n = n;
-  t.values.assign(slices * nb * nn, 0.f);
-  t.luminance.assign(slices * nn, 0.f);
-  std::vector<uint8_t> measured(s.rgb ? slices * nn : 0, 0);
-  const bool model_rgb = model.band_kind() == BandKind::Rgb;
-  const std::vector<float> rgb_lambda = rgb_node_wavelengths();  // rgb_from_spectrum's nodes
-  const std::vector<double> ybar = s.rgb ? std::vector<double>(nb, 0.0) : luminance_weights(t.wavelengths);
-  tbb::parallel_for(size_t(0), slices, [&](size_t slice) {
-    Vec3 wi;
-    Vec2 u_wi;
-    incidence(slice, wi, u_wi);
-    float param[2] = {t.phi_i[slice / nt], t.theta_i[slice % nt]};
-    float phi_rel = s.isotropic ? param[0] : 0.f;
-    float sig = sigma_table.eval(u_wi, nullptr);
-    std::vector<float> f(s.rgb && !model_rgb ? rgb_lambda.size() : (s.rgb ? 3 : nb));
-    for (uint32_t y = 0; y < n; ++y)
-      for (uint32_t x = 0; x < n; ++x) {
-        Vec2 u_h = vndf.sample(node(x, y, n, n), param).first;
-        Vec3 h = square_to_dir(u_h, phi_rel);
-        Vec3 wo = reflect(wi, h);
-        float d = ndf_table.eval(u_h, nullptr);
-        if (!(wo.z > 0.f) || !(d > 0.f)) continue;  // below the horizon: no reflection
-        Vec3 woc = clamp_dir(wo);
-        float scale = woc.z * 4.f * sig / d;
-        size_t node_index = slice * nn + size_t(y) * n + x;
-        float* out = t.values.data() + slice * nb * nn + size_t(y) * n + x;
-        float lum = 0;
-        if (!s.rgb) {
-          model.eval(wi, woc, t.wavelengths, f);
-          double acc = 0;
-          for (size_t k = 0; k < nb; ++k) {
-            out[k * nn] = f[k] * scale;
-            acc += ybar[k] * out[k * nn];
-          }
-          lum = float(acc);
-        } else {
-          float c[3];
-          if (model_rgb) {
-            model.eval_bands(wi, woc, f);
-            for (int k = 0; k < 3; ++k) c[k] = f[k];
-          } else {
-            model.eval(wi, woc, rgb_lambda, f);
-            rgb_from_spectrum(f, c);  // its colour under D65 (spectrum.h)
-          }
-          for (int k = 0; k < 3; ++k) out[k * nn] = c[k] * scale;
-          lum = 0.2126f * out[0] + 0.7152f * out[nn] + 0.0722f * out[2 * nn];
-          measured[node_index] = 1;
-        }
-        t.luminance[node_index] = std::isfinite(lum) ? std::max(0.f, lum) : 0.f;
-      }
-    progress.add();
-  });
-  progress.done();
-  if (s.rgb) {  // bit-packed mask of measured nodes, in table order, least significant bit first
-    t.valid.assign((measured.size() + 7) / 8, 0);
-    for (size_t i = 0; i < measured.size(); ++i)
-      if (measured[i]) t.valid[i / 8] |= uint8_t(1u << (i % 8));
-  }
-  for (size_t i = 0; i < t.values.size(); ++i)
-    if (!std::isfinite(t.values[i]))
-      fail("virtual acquisition: the model returned a non-finite value (", t.values[i], ")");
+  acquire_values(model, t, uint32_t(s.data_res), s.progress);
   check_rgl_tables(t, "virtual acquisition");
   return t;
 }
+
 
 }  // namespace facet

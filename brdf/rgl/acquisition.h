@@ -51,6 +51,20 @@ AcquisitionSettings acquisition_preset(const std::string& name, bool rgb, bool i
 /// Measure the model into RGL tables (checked; write them with write_rgl_file).
 RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& settings);
 
+/// Step 2 alone: σ at every node of a w × h ndf table (x → θ, y → φ; isotropic: σ of the first
+/// row, copied to the others), divided by σ(ẑ) of the table as given, which is `norm` (the
+/// table over norm integrates to one). Throws if the table integrates to zero.
+struct ProjectedArea {
+  std::vector<float> sigma;
+  float norm = 1.f;
+};
+ProjectedArea projected_area(const std::vector<float>& ndf, uint32_t w, uint32_t h, bool isotropic);
+
+/// Step 5 alone: `model` measured at the n × n data nodes of every incidence of t, through t's
+/// ndf, σ and vndf tables (values and luminance set; RGB tables also their valid mask). A
+/// corrected fit is decoded so (compress/corrected_fit.h).
+void acquire_values(const Brdf& model, RglTables& t, uint32_t n, bool progress);
+
 /// Step 4 alone: the nv × nv VNDF table of every incidence of t, from its ndf and σ tables and
 /// incidence grid (what acquire_rgl stores; a spectral pack recomputes it so, spectral_pack.h).
 std::vector<float> vndf_tables(const RglTables& t, uint32_t nv);

@@ -33,7 +33,7 @@ from . import _facet
 
 Error = _facet.Error
 
-__all__ = ["Error", "Material", "load", "fit", "measure", "export", "pack", "unpack", "preset_names", "model_names"]
+__all__ = ["Error", "Material", "load", "fit", "measure", "export", "pack", "correct", "unpack", "preset_names", "model_names"]
 
 
 class Material:
@@ -178,9 +178,19 @@ def pack(path, out, rank=6, norm="cie"):
     return _facet.pack(str(path), str(out), int(rank), str(norm))
 
 
+def correct(path, fit, out, grid=8):
+    """A corrected fit, as ``facet pack PATH --fit FIT --correction GRID``: the fit ``fit`` (an
+    ``.fbrdf`` of the RGL file ``path``) seen through the file's own parameterisation, times a
+    luminance correction of ``grid`` x ``grid`` per incidence. ``load`` reads it (decoded to the
+    file's tables). Returns a dict with path, bytes, fit_bytes, grid, bands, incidences and
+    log_rms_before / log_rms_after (the luminance's ln ratio to the file, RMS over nodes).
+    """
+    return _facet.correct(str(path), str(fit), str(out), int(grid))
+
+
 def unpack(path, out):
-    """Decode a spectral pack into a plain RGL ``.bsdf`` (for pbrt-v4 and Mitsuba 3), as
-    ``facet pack --unpack``; returns the bytes written."""
+    """Decode a spectral pack or corrected fit into a plain RGL ``.bsdf`` (for pbrt-v4 and
+    Mitsuba 3), as ``facet pack --unpack``; returns the bytes written."""
     return _facet.unpack(str(path), str(out))
 
 

@@ -9,6 +9,7 @@
 #include "brdf/params.h"
 #include "brdf/util/error.h"
 #include "compress/compress.h"
+#include "compress/corrected_fit.h"
 #include "renderer/scene/spectrum_json.h"
 #include "renderer/materials/diffuse.h"
 
@@ -145,7 +146,8 @@ Material load_material(const std::string& name, const json& j, const Where& w, c
       check_keys(j, w, {"type", "file"});
       m.file = require_file(j, w, base_dir);
       m.kind = MaterialKind::Factored;
-      m.brdf = compress::load_fbrdf(m.file);
+      // An .fbrdf, or a corrected fit (compress/corrected_fit.h: decoded to the file's tables).
+      m.brdf = compress::is_corrected_fit(m.file) ? compress::load_corrected_fit(m.file, lopt) : compress::load_fbrdf(m.file);
     } else if (m.type == "compressed") {
       check_keys(j, w, {"type", "file", "preset"});
       m.file = require_file(j, w, base_dir);

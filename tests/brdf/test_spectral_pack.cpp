@@ -18,10 +18,13 @@
 #include "brdf/util/error.h"
 #include "brdf/angles.h"
 #include "rgl_test_models.h"
+#include "support/tensor_rewrite.h"
 #include "support/test_paths.h"
 
 using namespace facet;
 using test::TestAnisoGgx;
+using test::FieldEdit;
+using test::rewrite;
 
 namespace {
 
@@ -53,30 +56,6 @@ double worst_row_error(const RglTables& a, const RglTables& b) {
   return worst;
 }
 
-/// Rewrite a tensor file with one field changed by `edit` (its dtype, shape and raw bytes).
-using FieldEdit = std::function<void(std::string& name, Dtype& dtype, std::vector<uint64_t>& shape,
-                                     std::vector<std::byte>& data)>;
-void rewrite(const std::string& in, const std::string& out, const FieldEdit& edit) {
-  std::vector<std::string> names;
-  std::vector<Dtype> types;
-  std::vector<std::vector<uint64_t>> shapes;
-  std::vector<std::vector<std::byte>> blobs;
-  {
-    TensorFile f(in);
-    for (const TensorField& field : f.fields()) {
-      auto b = f.bytes(field);
-      names.push_back(field.name);
-      types.push_back(field.dtype);
-      shapes.push_back(field.shape);
-      blobs.emplace_back(b.begin(), b.end());
-    }
-  }
-  for (size_t i = 0; i < names.size(); ++i) edit(names[i], types[i], shapes[i], blobs[i]);
-  std::vector<TensorWriteField> fields;
-  for (size_t i = 0; i < names.size(); ++i)
-    if (!names[i].empty()) fields.push_back({names[i], types[i], shapes[i], blobs[i].data()});
-  write_tensor_file(out, fields);
-}
 
 /// The message of the error reading path as a pack, or "" if it reads.
 std::string read_error(const std::string& path) {

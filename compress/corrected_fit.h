@@ -1,0 +1,78 @@
+// A corrected fit: the factored model of an RGL measured BSDF (Dupuy & Jakob 2018; REFERENCES.md
+// §1) seen through the file's own parameterisation, times a small luminance correction per
+// incidence (issue 20). The factored fit alone misses the file in two ways of about the same
+// size on the Morpho (6 % each in the image): its own error at the file's nodes, and the file's
+// interpolant between incidences, which a model evaluated at the true directions does not have
+// (bench/bench_file_correction.cpp measured both). Decoded, a corrected fit is a table set like
+// the file's — the same incidences, the same warp of the outgoing square through a vndf made
+// from the file's ndf — so RglBrdf evaluates and samples it as it does the file, and the
+// correction, fitted there, removes what the fit misses at the resolution it is given.
+//
+// What is stored, in a tensor file (the RGL container, brdf/rgl/tensor_file.h), fields:
+//   corrected_fit_version u32 [1]; description u8; phi_i, theta_i f32 (the file's incidences);
+//   ndf f16 [H, W] (the file's, over its largest value); tables u32 [2] (N, the data nodes a
+//   side, and the vndf's side); fit u8 [bytes] (the .fbrdf, as `facet fit` writes it);
+//   correction f16 [Nφ, Nθ, M, M] (natural log of the luminance ratio file / fit, bilinear over
+//   the warped square, nodes at k / (M − 1)).
+// Decoding: σ from the ndf (projected_area) and the vndf from both (vndf_tables), as the
+// virtual acquisition makes them (brdf/rgl/acquisition.h); the fit measured at the N × N nodes
+// of every incidence (acquire_values); every band of a node times exp(correction there).
+//
+// The correction: at each node, the log of the file's luminance over the fit's (CIE ȳ weights
+// over the fit's bands; Rec. 709 for RGB), clamped to ±ln 100, where both are positive;
+// fitted per incidence to the M × M bilinear grid by least squares (every node alike, a small
+// ridge term for cells no node reaches). M = N makes the luminance exact at every node.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "brdf/brdf.h"
+#include "brdf/measured_file.h"
+#include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/tensor_file.h"
+
+namespace facet::compress {
+
+inline constexpr uint32_t kCorrectedFitVersion = 1;
+inline constexpr uint32_t kMaxCorrectionGrid = 64;
+
+struct CorrectionOptions {
+  uint32_t grid = 8;     ///< M: the correction's nodes a side, 2 .. min(N, kMaxCorrectionGrid)
+  bool progress = false;
+};
+
+struct CorrectedFitStats {
+  uint64_t bytes = 0;      ///< the corrected fit's file
+  uint64_t fit_bytes = 0;  ///< of which the .fbrdf
+  uint32_t grid = 0;       ///< M
+  size_t bands = 0;        ///< the fit's bands (RGB: 3)
+  size_t incidences = 0;
+  double log_rms_before = 0;  ///< RMS over nodes of ln(file / fit), luminance
+  double log_rms_after = 0;   ///< ... of ln(file / (fit · correction))
+  double seconds = 0;
+};
+
+/// Correct the fit `fit_path` (an .fbrdf of the RGL file `measured_path`, over bands of it) and
+/// write the result atomically to `out`. Refused, naming the file: a measured file that is not
+/// a plain RGL file, a fit that is not an .fbrdf or whose bands are not the file's, a grid
+/// outside 2 .. min(N, kMaxCorrectionGrid).
+CorrectedFitStats write_corrected_fit(const std::string& measured_path, const std::string& fit_path,
+                                      const std::string& out, const CorrectionOptions& options);
+/// Whether a tensor file is a corrected fit (holds a corrected_fit_version field).
+bool is_corrected_fit(const TensorFile& file);
+/// ... and of a file (false for anything that is not a readable tensor file).
+bool is_corrected_fit(const std::string& path);
+/// Decode into RGL tables (the bands LoadOptions asks for, as read_rgl_tables does). Every field
+/// is checked (dtype, shape, finite, ranges); errors name the file and the field.
+RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options = {});
+/// The decoded tables as a material (RglBrdf).
+BrdfPtr load_corrected_fit(const std::string& path, const LoadOptions& options = {});
+/// `facet pack --unpack` (and Python's facet.unpack): a corrected fit or a spectral pack decoded
+/// into the plain RGL file `out` (every band); anything else is refused, naming `in`. Returns
+/// the bytes written.
+uint64_t unpack_to_rgl(const std::string& in, const std::string& out);
+/// `facet info`'s summary: the grid, the fit's size and bands.
+std::string describe_corrected_fit(const std::string& path);
+
+}  // namespace facet::compress
