@@ -7,7 +7,11 @@
 // IN is any material file facet reads; `--model NAME --param k=v ...` fits an analytic model
 // instead (at --wavelengths, default 550 nm). `--residual TH,PH,TD,PD[,RANK]` adds a residual
 // table of that grid (θh', φh, θd, φd nodes) and spectral rank (default 4) to the preset's
-// model (compress/residual.h; `fine` has one of 24,12,16,6,4).
+// model (compress/residual.h; `fine` has one of 24,12,16,6,4). `--correction M` (an RGL input)
+// writes a corrected fit instead (compress/corrected_fit.h): the fit, seen through the file's
+// own parameterisation, with a luminance correction of M × M per incidence.
+#include <unistd.h>
+
 #include <filesystem>
 #include <iostream>
 
@@ -17,6 +21,7 @@
 #include "brdf/util/error.h"
 #include "brdf/util/progress.h"
 #include "compress/compress.h"
+#include "compress/corrected_fit.h"
 #include "compress/metrics.h"
 
 namespace facet::app {
@@ -29,6 +34,7 @@ void add_fit_command(CLI::App& app) {
     std::vector<float> wavelengths;
     float lambda_min = 0.f, lambda_max = 1e30f;
     int threads = 0, validation = 16384;
+    uint32_t correction = 0;
     double target = 0;
     std::vector<int> residual;
   };
@@ -56,8 +62,14 @@ void add_fit_command(CLI::App& app) {
       ->delimiter(',')
       ->expected(4, 5)
       ->check(CLI::Range(1, 4096));
+  cmd->add_option("--correction", a.correction,
+                  "an RGL input: write a corrected fit (the fit through the file's parameterisation, a luminance "
+                  "correction of M x M per incidence, 2 .. the file's data nodes, at most 64)")
+      ->check(CLI::Range(2u, compress::kMaxCorrectionGrid));
   cmd->callback([] {
     if (a.input.empty() == a.model.empty()) fail("facet fit: give either an input file or --model NAME");
+    if (a.correction && !a.model.empty()) fail("facet fit: --correction needs an RGL input file, not --model");
+    if (a.correction) compress::check_correctable(a.input, a.correction);  // before minutes of fitting
     compress::FitOptions o;
     o.preset = a.preset;
     o.lambda_min = a.lambda_min;
@@ -112,8 +124,28 @@ void add_fit_command(CLI::App& app) {
     else
       r = compress::fit_brdf(*brdf, o);
     if (!a.report.empty()) r.report.write(a.report);
-    compress::save_fit(r, a.output);
-    std::cout << r.report.text() << "wrote       " << a.output << "\n";
+    if (a.correction) {
+      // The fit goes to a temporary .fbrdf, which the corrected fit holds, then is removed.
+      const std::string tmp = (std::filesystem::temp_directory_path() /
+                               ("facet-fit-" + std::to_string(::getpid()) + ".fbrdf")).string();
+      struct Remove {
+        std::string path;
+        ~Remove() { std::filesystem::remove(path); }
+      } remove{tmp};
+      compress::save_fit(r, tmp);
+      compress::CorrectionOptions co;
+      co.grid = a.correction;
+      co.progress = progress_enabled();
+      const compress::CorrectedFitStats st = compress::write_corrected_fit(a.input, tmp, a.output, co);
+      std::cout << r.report.text() << "corrected   luminance correction " << st.grid << " x " << st.grid << " per incidence ("
+                << st.incidences << "): ln(file / fit) " << st.log_rms_before << " RMS over nodes before, "
+                << st.log_rms_after << " after, " << st.seconds << " s\n"
+                << "wrote       " << a.output << " (a corrected fit, " << st.bytes << " bytes: the fit's " << st.fit_bytes
+                << ", ndf and correction)\n";
+    } else {
+      compress::save_fit(r, a.output);
+      std::cout << r.report.text() << "wrote       " << a.output << "\n";
+    }
     if (!a.report.empty())
       std::cout << "report      " << a.report << "/fit_report.json, fit_bands.csv, fit_trace.csv\n";
     if (r.report.bound_checked && !r.report.bound.ok())

@@ -21,7 +21,7 @@ void add_pack_command(CLI::App& app) {
                                          "the spectra as a rank-K basis), or --unpack one into a plain .bsdf");
   static std::string in, out, norm = "cie", fit;
   static int rank = 6;
-  static uint32_t grid = 8;
+  static uint32_t grid = 8, ndf_side = 64;
   static bool unpack = false;
   cmd->add_option("input", in, "a spectral RGL .bsdf (or, with --unpack, a spectral pack)")
       ->required()->check(CLI::ExistingFile);
@@ -37,6 +37,9 @@ void add_pack_command(CLI::App& app) {
                                         "nodes, at most 64)")
       ->check(CLI::Range(2u, compress::kMaxCorrectionGrid))
       ->needs(fit_opt);
+  cmd->add_option("--ndf-side", ndf_side, "with --fit: the stored ndf's nodes a side at most (the file's resampled)")
+      ->check(CLI::Range(2u, 4096u))
+      ->needs(fit_opt);
   cmd->add_flag("--unpack", unpack, "decode a spectral pack or corrected fit into a plain RGL .bsdf");
   cmd->callback([] {
     render::check_output_path(out, "-o");
@@ -49,6 +52,7 @@ void add_pack_command(CLI::App& app) {
     if (!fit.empty()) {
       compress::CorrectionOptions o;
       o.grid = grid;
+      o.ndf_side = ndf_side;
       o.progress = true;
       const compress::CorrectedFitStats st = compress::write_corrected_fit(in, fit, out, o);
       std::printf("wrote %s: %s (%.1f kB) through %s's %zu incidences, luminance correction %u x %u each; %.1f kB, "

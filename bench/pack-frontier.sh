@@ -5,14 +5,16 @@
 # (`facet compare --bias-map`: (B − A)² − Var A − Var B, relative; the interval is ±2 standard
 # errors). The factored model's `default` and `fine` fits of the file (from the main job's fit
 # cache, if there) are rendered and compared the same way, so the figures are like for like.
-# With HYBRID=1 it also measures issue 20's lead (bench_file_correction.cpp): the default fit
-# read through the file's own interpolant, times a luminance correction of M x M per incidence.
-# Usage: [HYBRID=1] bench/pack-frontier.sh [RANKS (default 2,3,4,6,8)] [SPP (default 256)] [WORK (default out/pack-frontier)]
+# Then the corrected fits of CORRECTED (default tiny+c2,tiny+c4,tiny+c8,tiny+c16,default+c8,
+# default+c16; empty: none): the preset's fit from the main job's cache, `facet pack --fit`.
+# Ratios are to the whole file (195 bands; the fits hold the film's 144: `facet run`'s frontier
+# gives the like-for-like ratio).
+# Usage: [CORRECTED=LIST] bench/pack-frontier.sh [RANKS (default 2,3,4,6,8)] [SPP (default 256)] [WORK (default out/pack-frontier)]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 ranks="${1:-2,3,4,6,8}"
 spp="${2:-256}"
-work="${3:-$root/out/pack-frontier}"
+work="$(realpath -m "${3:-$root/out/pack-frontier}")"  # absolute: the scenes name their outputs by it
 facet="$root/build/bin/facet"
 file="$root/out/morpho.bsdf"
 [ -x "$facet" ] || FACET_TARGET=facet "$root/scripts/build.sh"
@@ -68,14 +70,14 @@ for k in ${ranks//,/ }; do
   scene "pack$k" "{\"type\": \"measured\", \"file\": \"$work/pack$k.bsdf\"}"
   compare "pack$k" "$(stat -c %s "$work/pack$k.bsdf")"
 done
-if [ "${HYBRID:-0}" = 1 ]; then
-  fit=$(ls "$root"/out/run/cache/morpho.default.*.fbrdf 2>/dev/null | head -1 || true)
-  [ -n "$fit" ] || { echo "HYBRID: no default fit in out/run/cache (run scripts/main-job.sh first)"; exit 1; }
-  [ -x "$root/build/bin/bench_file_correction" ] || cmake --build "$root/build" --target bench_file_correction
-  for m in 4 8 16; do
-    "$root/build/bin/bench_file_correction" "$file" "$fit" "$work/reference.json" "$work/hybrid$m" "$m" fitlum "$spp" 2 \
-      2> /dev/null | grep correction > "$work/hybrid$m.txt"
-    bytes=$(grep -o 'about [0-9.]* kB' "$work/hybrid$m.txt" | grep -o '[0-9.]*' | awk '{printf "%d", $1 * 1000}')
-    row "hybrid$m" "default fit, file's interpolant, luminance correction $m x $m" "$bytes"
-  done
-fi
+# Corrected fits (compress/corrected_fit.h): each PRESET+cM of CORRECTED, the preset's fit from
+# the main job's cache seen through the file's parameterisation, luminance correction M x M.
+for entry in $(echo "${CORRECTED-tiny+c2,tiny+c4,tiny+c8,tiny+c16,default+c8,default+c16}" | tr , ' '); do
+  preset=${entry%%+c*}
+  m=${entry##*+c}
+  fit=$(ls "$root"/out/run/cache/morpho."$preset".*.fbrdf 2>/dev/null | head -1 || true)
+  [ -n "$fit" ] || { echo "$entry: no $preset fit in out/run/cache (run scripts/main-job.sh first)"; continue; }
+  "$facet" -q pack "$file" -o "$work/$entry.bsdf" --fit "$fit" --correction "$m" > "$work/$entry.txt"
+  scene "$entry" "{\"type\": \"fbrdf\", \"file\": \"$work/$entry.bsdf\"}"
+  compare "$entry" "$(stat -c %s "$work/$entry.bsdf")"
+done

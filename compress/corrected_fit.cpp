@@ -16,6 +16,7 @@
 #include "brdf/rgl/field_checks.h"
 #include "brdf/rgl/rgl_brdf.h"
 #include "brdf/rgl/spectral_pack.h"
+#include "brdf/rgl/warp2d.h"
 #include "brdf/util/error.h"
 #include "compress/compress.h"
 #include "compress/factored_model.h"
@@ -144,19 +145,29 @@ CorrectedFitStats write_corrected_fit(const std::string& measured_path, const st
     fail(out, ": a correction grid of ", m, " x ", m, " (it takes 2 .. ", std::min(n, kMaxCorrectionGrid),
          ": at most the file's ", n, " x ", n, " data nodes and ", kMaxCorrectionGrid, ")");
 
-  // The ndf as stored: over its largest value, in f16.
+  // The ndf as stored: resampled (bilinearly) to at most ndf_side nodes a side, over its
+  // largest value, in f16. It only places the nodes (the vndf's warp) and scales them by D/(4σ),
+  // which the decoding undoes at the nodes: the fit and the correction are measured through it.
   const float top = *std::max_element(ft.ndf.begin(), ft.ndf.end());
   if (!(top > 0.f) || !std::isfinite(top)) fail(measured_path, ": field 'ndf' has no positive finite value");
-  std::vector<uint16_t> ndf_half(ft.ndf.size());
-  std::vector<float> ndf(ft.ndf.size());
-  for (size_t i = 0; i < ndf.size(); ++i) {
-    ndf_half[i] = float_to_half(ft.ndf[i] / top);
-    ndf[i] = half_to_float(ndf_half[i]);
-  }
+  if (o.ndf_side < 2) fail(out, ": an ndf of ", o.ndf_side, " nodes a side (it takes at least 2)");
+  const uint32_t ndf_w = std::min(ft.ndf_w, o.ndf_side), ndf_h = std::min(ft.ndf_h, o.ndf_side);
+  const Warp2D<0> file_ndf(ft.ndf_w, ft.ndf_h, ft.ndf, {}, Warp2D<0>::Kind::Table);
+  std::vector<uint16_t> ndf_half(size_t(ndf_w) * ndf_h);
+  std::vector<float> ndf(ndf_half.size());
+  for (uint32_t y = 0; y < ndf_h; ++y)
+    for (uint32_t x = 0; x < ndf_w; ++x) {
+      const size_t i = size_t(y) * ndf_w + x;
+      const float d = ndf_w == ft.ndf_w && ndf_h == ft.ndf_h
+                          ? ft.ndf[i]
+                          : file_ndf.eval({float(x) / float(ndf_w - 1), float(y) / float(ndf_h - 1)}, nullptr);
+      ndf_half[i] = float_to_half(std::max(0.f, d) / top);
+      ndf[i] = half_to_float(ndf_half[i]);
+    }
   const uint32_t nv = ft.vndf_w == ft.vndf_h ? ft.vndf_w : std::max(ft.vndf_w, ft.vndf_h);
   const std::string description = ft.description;
   const std::vector<float> phi_i = ft.phi_i, theta_i = ft.theta_i;
-  RglTables with_fit = grid_tables(description, phi_i, theta_i, ndf, ft.ndf_w, ft.ndf_h, nv, rgb, bands);
+  RglTables with_fit = grid_tables(description, phi_i, theta_i, ndf, ndf_w, ndf_h, nv, rgb, bands);
   RglTables with_file = with_fit;
   const RglBrdf measured(std::move(ft), measured_path);
   acquire_values(*fit, with_fit, n, o.progress);
@@ -238,6 +249,25 @@ CorrectedFitStats write_corrected_fit(const std::string& measured_path, const st
   st.log_rms_after = k > 0 ? std::sqrt(a2 / k) : 0.0;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return st;
+}
+
+std::string correction_refusal(const std::string& path) {
+  if (detect_measured_format(path) != MeasuredFormat::Rgl) return "not an RGL .bsdf";
+  TensorFile f(path);
+  if (is_spectral_pack(f)) return "a spectral pack";
+  if (is_corrected_fit(f)) return "a corrected fit";
+  return "";
+}
+
+void check_correctable(const std::string& path, uint32_t grid) {
+  if (const std::string why = correction_refusal(path); !why.empty())
+    fail(path, ": ", why, " (a corrected fit is made of a plain RGL .bsdf)");
+  const TensorFile f(path);
+  const TensorField* data = f.find("spectra") ? f.find("spectra") : f.find("rgb");
+  const uint64_t n = data && !data->shape.empty() ? data->shape.back() : 0;
+  if (grid < 2 || grid > std::min<uint64_t>(n, kMaxCorrectionGrid))
+    fail(path, ": a correction grid of ", grid, " x ", grid, " (it takes 2 .. ", std::min<uint64_t>(n, kMaxCorrectionGrid),
+         ": at most the file's ", n, " x ", n, " data nodes and ", kMaxCorrectionGrid, ")");
 }
 
 bool is_corrected_fit(const TensorFile& file) { return file.find("corrected_fit_version") != nullptr; }
@@ -343,12 +373,13 @@ uint64_t unpack_to_rgl(const std::string& in, const std::string& out) {
 
 std::string describe_corrected_fit(const std::string& path) {
   TensorFile file(path);
+  (void)read_corrected_fit(file);  // every field checked (as loading checks them) before any is described
   const TensorField& corr = expect(file, "correction", Dtype::F16, 4, "[Nphi, Ntheta, M, M]");
   const TensorField& fit_f = expect(file, "fit", Dtype::U8, 1, "[bytes] (an .fbrdf)");
   const auto fb = file.bytes(fit_f);
   const std::vector<char> fit_bytes(reinterpret_cast<const char*>(fb.data()), reinterpret_cast<const char*>(fb.data()) + fb.size());
   const FbrdfContents fit = read_fbrdf_bytes(path + " (field 'fit')", fit_bytes);
-  const TensorField& ndf = file.field("ndf");
+  const TensorField& ndf = expect(file, "ndf", Dtype::F16, 2, "[H, W]");
   std::ostringstream os;
   os << "corrected fit (facet), version " << kCorrectedFitVersion << ": a factored fit (.fbrdf version " << fit.version
      << ", " << fit_bytes.size() << " bytes, " << fit.model.wavelengths.size()

@@ -10,10 +10,10 @@
 //
 // What is stored, in a tensor file (the RGL container, brdf/rgl/tensor_file.h), fields:
 //   corrected_fit_version u32 [1]; description u8; phi_i, theta_i f32 (the file's incidences);
-//   ndf f16 [H, W] (the file's, over its largest value); tables u32 [2] (N, the data nodes a
-//   side, and the vndf's side); fit u8 [bytes] (the .fbrdf, as `facet fit` writes it);
-//   correction f16 [Nφ, Nθ, M, M] (natural log of the luminance ratio file / fit, bilinear over
-//   the warped square, nodes at k / (M − 1)).
+//   ndf f16 [H, W] (the file's, resampled to at most 64 a side, over its largest value);
+//   tables u32 [2] (N, the data nodes a side, and the vndf's side); fit u8 [bytes] (the
+//   .fbrdf, as `facet fit` writes it); correction f16 [Nφ, Nθ, M, M] (natural log of the
+//   luminance ratio file / fit, bilinear over the warped square, nodes at k / (M − 1)).
 // Decoding: σ from the ndf (projected_area) and the vndf from both (vndf_tables), as the
 // virtual acquisition makes them (brdf/rgl/acquisition.h); the fit measured at the N × N nodes
 // of every incidence (acquire_values); every band of a node times exp(correction there).
@@ -39,6 +39,9 @@ inline constexpr uint32_t kMaxCorrectionGrid = 64;
 
 struct CorrectionOptions {
   uint32_t grid = 8;     ///< M: the correction's nodes a side, 2 .. min(N, kMaxCorrectionGrid)
+  /// The stored ndf's nodes a side at most (the file's resampled bilinearly; on the Morpho the
+  /// image error is the same with 64² as with the file's 128², 1.3 %, and 1.6 % with 32²).
+  uint32_t ndf_side = 64;
   bool progress = false;
 };
 
@@ -59,6 +62,12 @@ struct CorrectedFitStats {
 /// outside 2 .. min(N, kMaxCorrectionGrid).
 CorrectedFitStats write_corrected_fit(const std::string& measured_path, const std::string& fit_path,
                                       const std::string& out, const CorrectionOptions& options);
+/// Why a measured file cannot have its fit corrected ("" if it can): a plain RGL file (spectral
+/// or RGB) is needed, not MERL, a spectral pack or a corrected fit.
+std::string correction_refusal(const std::string& measured_path);
+/// Throws, naming the file, if `measured_path` cannot be corrected at `grid` (checked before a fit
+/// that is to be corrected, so that it does not fail after the fit).
+void check_correctable(const std::string& measured_path, uint32_t grid);
 /// Whether a tensor file is a corrected fit (holds a corrected_fit_version field).
 bool is_corrected_fit(const TensorFile& file);
 /// ... and of a file (false for anything that is not a readable tensor file).

@@ -13,6 +13,7 @@
 #include "brdf/rgl/spectral_pack.h"
 #include "brdf/rgl/tensor_file.h"
 #include "brdf/util/error.h"
+#include "compress/corrected_fit.h"
 #include "compress/fbrdf_file.h"
 #include "compress/presets.h"
 #include "compress/spectral_basis.h"
@@ -76,6 +77,18 @@ int main(int argc, char** argv) {
     SpectralPackOptions pack;
     pack.rank = 2;
     write_spectral_pack(test::random_rgl_tables(spec, 1), (out / "rgl/spectral_pack.bsdf").string(), pack);
+    // A corrected fit (compress/corrected_fit.h) of the same tables, the small model below as its
+    // fit (f16, with its checksum: the corrected fit's reader checks it), a 2 x 2 correction.
+    {
+      const std::string file = (out / "rgl/tmp.bsdf").string(), fit = (out / "rgl/tmp.fbrdf").string();
+      write_rgl_file(file, test::random_rgl_tables(spec, 1));
+      compress::write_fbrdf(fit, small_model(3), compress::Precision::F16, nullptr, "");
+      compress::CorrectionOptions co;
+      co.grid = 2;
+      compress::write_corrected_fit(file, fit, (out / "rgl/corrected_fit.bsdf").string(), co);
+      fs::remove(file);
+      fs::remove(fit);
+    }
     spec.rgb = true;
     spec.n_phi = 1;
     write_rgl_file((out / "rgl/rgb_iso.bsdf").string(), test::random_rgl_tables(spec, 2));

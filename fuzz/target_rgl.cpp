@@ -1,12 +1,14 @@
 // Fuzz target: RGL tensor files (brdf/rgl/tensor_file.h) and the RGL BRDF built from one
-// (brdf/rgl/rgl_brdf.h), plain or a spectral pack (brdf/rgl/spectral_pack.h): parse, copy every
-// field out, load, then evaluate and sample a few directions of what loaded.
+// (brdf/rgl/rgl_brdf.h), plain, a spectral pack (brdf/rgl/spectral_pack.h) or a corrected fit
+// (compress/corrected_fit.h): parse, copy every field out, load, then evaluate and sample a few
+// directions of what loaded.
 #include <algorithm>
 #include <vector>
 
 #include "brdf/rgl/rgl_brdf.h"
 #include "brdf/rgl/tensor_file.h"
 #include "brdf/util/error.h"
+#include "compress/corrected_fit.h"
 #include "fuzz/fuzz_util.h"
 #include "fuzz/targets.h"
 
@@ -50,6 +52,16 @@ int fuzz_rgl(const uint8_t* data, size_t size) {
     narrow.lambda_min = 500.f;
     narrow.lambda_max = 600.f;
     exercise(*load_rgl(path, narrow));
+  } catch (const Error&) {
+  }
+  try {
+    if (!compress::is_corrected_fit(path)) return 0;
+    (void)compress::describe_corrected_fit(path);
+    exercise(*compress::load_corrected_fit(path));
+    LoadOptions narrow;
+    narrow.lambda_min = 500.f;
+    narrow.lambda_max = 600.f;
+    exercise(*compress::load_corrected_fit(path, narrow));
   } catch (const Error&) {
   }
   return 0;

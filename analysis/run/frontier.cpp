@@ -138,14 +138,6 @@ std::string pack_refusal(const std::string& path) {
   return "";
 }
 
-std::string correction_refusal(const std::string& path) {
-  if (detect_measured_format(path) != MeasuredFormat::Rgl) return "not an RGL .bsdf";
-  TensorFile f(path);
-  if (is_spectral_pack(f)) return "a spectral pack";
-  if (compress::is_corrected_fit(f)) return "a corrected fit";
-  return "";
-}
-
 namespace {
 
 /// The pack entry's point: each measured file packed at `rank` over the bands the run loads,
@@ -268,7 +260,7 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
     } else if (const CorrectedEntry c = corrected_entry(preset); c.grid) {
       std::string why;
       for (const auto& m : setup.measured)
-        if (why.empty() && !(why = correction_refusal(m.first)).empty()) why = m.first + ": " + why;
+        if (why.empty() && !(why = compress::correction_refusal(m.first)).empty()) why = m.first + ": " + why;
       if (!why.empty()) {
         if (!setup.skip_unpackable) fail("--frontier ", preset, ": a corrected fit needs plain RGL files; ", why);
         if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
@@ -411,7 +403,8 @@ std::vector<std::string> write_frontier_plots(const std::string& dir, const std:
   for (PlotSeries* s : {&brdf, &image, &image_hi, &paper_brdf, &paper_image, &packs.brdf, &packs.image, &packs.hi,
                         &corrected.brdf, &corrected.image, &corrected.hi})
     if (!s->x.empty()) f.series.push_back(*s);
-  f.key = "inside left bottom";  // sizes grow as errors fall: that corner stays empty
+  f.key = "below";  // several series of points spread over the whole plot: the key under it
+  f.height = 760;
   if (by_size.front()->input_bytes > 0)
     f.marks_x.push_back({"the paper's ratio, 34x (size of this input / 34)", double(by_size.front()->input_bytes) / kPaperRatio});
   if (!f.series.empty()) {

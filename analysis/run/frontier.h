@@ -95,9 +95,7 @@ struct CorrectedEntry {
 };
 CorrectedEntry corrected_entry(const std::string& name);
 /// The corrected fits `--frontier all` adds to the ladder.
-inline constexpr const char* kFrontierCorrected[] = {"tiny+c8", "default+c8", "default+c32"};
-/// Why a measured file cannot be corrected in its own parameterisation ("" if it can): plain
-/// RGL files (spectral or RGB).
-std::string correction_refusal(const std::string& path);
+inline constexpr const char* kFrontierCorrected[] = {"tiny+c4", "tiny+c8", "tiny+c16"};
+// Why a measured file cannot be corrected: compress::correction_refusal (compress/corrected_fit.h).
 
 }  // namespace facet::analysis

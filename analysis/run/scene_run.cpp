@@ -26,6 +26,7 @@
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
+#include "compress/corrected_fit.h"
 #include "compress/fit_cache.h"
 #include "analysis/compare/bias_estimate.h"
 #include "analysis/compare/compare_report.h"
@@ -69,14 +70,19 @@ json run_scene(const RunOptions& opt) {
   const std::string out = staged.path();  // where they are written
   // A wrong preset name fails before any work.
   const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);
-  // A pack named on its own needs spectral RGL files: told before any work too (with `all`, a
-  // material that cannot be packed leaves the pack out).
+  // A pack or corrected fit named on its own needs spectral (plain) RGL files: told before any
+  // work too (with `all`, a material that cannot be packed or corrected leaves the entry out).
   if (opt.frontier != "all")
-    for (const std::string& f : frontier)
+    for (const std::string& f : frontier) {
       if (pack_rank(f))
         for (const std::string& m : list_measured_materials(opt.scene))
           if (const std::string why = pack_refusal(m); !why.empty())
             fail("--frontier ", f, ": a spectral pack needs spectral RGL files; ", m, ": ", why);
+      if (corrected_entry(f).grid)
+        for (const std::string& m : list_measured_materials(opt.scene))
+          if (const std::string why = compress::correction_refusal(m); !why.empty())
+            fail("--frontier ", f, ": a corrected fit needs plain RGL files; ", m, ": ", why);
+    }
   const std::string cache = opt.cache_dir.empty() ? (fs::path(shown) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;

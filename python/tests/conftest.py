@@ -55,6 +55,7 @@ def materials(tmp_path_factory):
         "merl": str(d / "plastic.binary"),
         "fbrdf_spectral": str(d / "ggx.fbrdf"),
         "fbrdf_rgb": str(d / "plastic.fbrdf"),
+        "corrected_fit": str(d / "ggx.corrected.bsdf"),
     }
     gold = {"metal": "gold", "alpha_x": 0.15, "alpha_y": 0.3}
     facet.measure("ggx_conductor", gold, "small", files["rgl_spectral"])
@@ -62,6 +63,7 @@ def materials(tmp_path_factory):
     facet.measure("plastic", {"alpha": 0.1, "albedo": 0.4}, "small", files["merl"])
     run_cli("fit", files["rgl_spectral"], "-o", files["fbrdf_spectral"], "--preset", "tiny")
     run_cli("pack", files["rgl_spectral"], "-o", files["rgl_pack"], "--rank", "4")
+    run_cli("pack", files["rgl_spectral"], "--fit", files["fbrdf_spectral"], "--correction", "4", "-o", files["corrected_fit"])
     run_cli("fit", files["merl"], "-o", files["fbrdf_rgb"], "--preset", "tiny", "--validation-pairs", "2048")
     files["dir"] = str(d)
     return files

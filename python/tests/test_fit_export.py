@@ -111,3 +111,32 @@ def test_pack_equals_cli(materials, tmp_path):
     with pytest.raises(facet.Error, match="norm"):
         facet.pack(src, tmp_path / "z.bsdf", norm="blue")
     assert not os.path.exists(tmp_path / "x.bsdf") and not os.path.exists(tmp_path / "y.bsdf")
+
+
+def test_correct_equals_cli(materials, tmp_path):
+    """facet.correct writes the file `facet pack --fit` writes, byte for byte; the correction
+    lowers the luminance's error at the nodes; facet.unpack decodes it as the CLI does; wrong
+    inputs are refused naming the file."""
+    src, fit = materials["rgl_spectral"], materials["fbrdf_spectral"]
+    py_out, cli_out = tmp_path / "py.cf.bsdf", tmp_path / "cli.cf.bsdf"
+    r = facet.correct(src, fit, py_out, grid=8)
+    run_cli("pack", src, "--fit", fit, "--correction", "8", "-o", cli_out)
+    assert open(py_out, "rb").read() == open(cli_out, "rb").read()
+    assert r["bytes"] == os.path.getsize(py_out) and r["grid"] == 8 and r["bands"] == 8
+    assert r["fit_bytes"] == os.path.getsize(fit) and r["incidences"] == 48
+    assert r["log_rms_after"] < r["log_rms_before"]
+    m = facet.load(py_out)
+    assert m.format == "corrected_fit" and "corrected fit" in m.describe()
+    plain = tmp_path / "plain.bsdf"
+    assert facet.unpack(py_out, plain) == os.path.getsize(plain)
+    run_cli("pack", "--unpack", cli_out, "-o", tmp_path / "cli_plain.bsdf")
+    assert open(plain, "rb").read() == open(tmp_path / "cli_plain.bsdf", "rb").read()
+    wi, wo = random_pairs(2000, seed=17)
+    np.testing.assert_array_equal(facet.load(plain).eval(wi, wo), m.eval(wi, wo))
+    with pytest.raises(facet.Error, match="plastic.binary.*not an RGL"):
+        facet.correct(materials["merl"], fit, tmp_path / "x.bsdf")
+    with pytest.raises(facet.Error, match="ggx.bsdf.*not an .fbrdf"):
+        facet.correct(src, src, tmp_path / "x.bsdf")
+    with pytest.raises(facet.Error, match="correction grid of 40"):
+        facet.correct(src, fit, tmp_path / "x.bsdf", grid=40)
+    assert not os.path.exists(tmp_path / "x.bsdf")

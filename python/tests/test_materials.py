@@ -1,5 +1,5 @@
 """facet.load / Material.eval, pdf, sample: every input format (RGL spectral and RGB, a spectral
-pack, MERL, .fbrdf spectral and RGB) gives exactly the floats `facet eval` prints for the same pairs, off the
+pack, MERL, .fbrdf spectral and RGB, a corrected fit) gives exactly the floats `facet eval` prints for the same pairs, off the
 grid and at grazing; the sampler's pdf is pdf() and its weight fr*cos/pdf; bad shapes, dtypes,
 directions, wavelengths and files are refused the way the command line refuses them."""
 
@@ -12,13 +12,14 @@ import pytest
 import facet
 from conftest import cli_eval, random_pairs, run_cli
 
-KINDS = ["rgl_spectral", "rgl_rgb", "rgl_pack", "merl", "fbrdf_spectral", "fbrdf_rgb"]
+KINDS = ["rgl_spectral", "rgl_rgb", "rgl_pack", "merl", "fbrdf_spectral", "fbrdf_rgb", "corrected_fit"]
+TABLES = ("rgl", "corrected_fit")  # formats sampled through RGL tables (a corrected fit is decoded to them)
 
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_attributes(materials, kind):
     m = facet.load(materials[kind])
-    assert m.format == kind.split("_")[0]
+    assert m.format == ("corrected_fit" if kind == "corrected_fit" else kind.split("_")[0])
     rgb = kind in ("rgl_rgb", "merl", "fbrdf_rgb")
     assert m.kind == ("rgb" if rgb else "spectral")
     assert m.bands.dtype == np.float32
@@ -28,7 +29,7 @@ def test_attributes(materials, kind):
         assert len(m.bands) == 8 and m.bands[0] == 400.0 and m.bands[-1] == 700.0
     # MERL is isotropic by its format; the plastic's fit is measured isotropic; GGX is not
     assert m.isotropic == (kind in ("merl", "fbrdf_rgb"))
-    assert {"rgl": "RGL", "merl": "MERL", "fbrdf": "fbrdf"}[m.format] in m.describe()
+    assert {"rgl": "RGL", "merl": "MERL", "fbrdf": "fbrdf", "corrected_fit": "corrected fit"}[m.format] in m.describe()
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -61,12 +62,12 @@ def test_sample_and_pdf(materials, kind):
     # cosine sampling: computed the same way)
     p = m.pdf(wi[ok], wo[ok])
     rel = np.abs(p - pdf[ok]) / pdf[ok]
-    assert np.quantile(rel, 0.99) < (1e-3 if m.format == "rgl" else 1e-5)
+    assert np.quantile(rel, 0.99) < (1e-3 if m.format in TABLES else 1e-5)
     # the weight is fr·|cos θo| / pdf with fr from eval()
     f = m.eval(wi[ok], wo[ok])
     expect = f * np.abs(wo[ok][:, 2:3]) / pdf[ok][:, None]
     rel = np.abs(weight[ok] - expect) / np.maximum(expect, 1e-6)
-    assert np.quantile(rel, 0.99) < (1e-3 if m.format == "rgl" else 1e-5)
+    assert np.quantile(rel, 0.99) < (1e-3 if m.format in TABLES else 1e-5)
     assert np.all(weight[~ok] == 0)
     # the same u gives the same directions (the sampler is deterministic)
     np.testing.assert_array_equal(m.sample(wi, u)[0], wo)

@@ -11,6 +11,7 @@
 #include "brdf/model_registry.h"
 #include "brdf/rgl/acquisition.h"
 #include "brdf/rgl/rgl_tables.h"
+#include "brdf/rgl/spectral_pack.h"
 #include "analysis/run/run_report.h"
 #include "analysis/run/scene_run.h"
 #include "renderer/scene/scene_loader.h"
@@ -222,6 +223,45 @@ TEST_CASE("facet run --frontier with spectral packs: the file's own tables, scor
   CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
   opt.frontier = "pack99";
   CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains("'pack99' is no pack"));
+}
+
+TEST_CASE("facet run --frontier with corrected fits: the fit through the file's parameterisation, scored on the fits' pairs") {
+  std::string dir = test::scratch_dir("run_frontier_corrected");
+  analysis::RunOptions opt = measured_gold_run(dir, "0.3");
+  opt.sweep_max_spp = 1;
+  opt.frontier = "tiny,tiny+c4,tiny+c16";
+  nlohmann::json r = analysis::run_scene(opt);
+  const auto& f = r["frontier"];
+  REQUIRE(f.size() == 3);
+  CHECK(f[1]["preset"] == "tiny+c4");
+  CHECK_THAT(f[1]["summary"].get<std::string>(), Catch::Contains("luminance correction of 4 x 4"));
+  // Written to the run's cache; its size is the file's; like for like against the same bands.
+  const std::string c16 = opt.out_dir + "/cache/tiny+c16.0.gold.bsdf";
+  REQUIRE(fs::exists(c16));
+  CHECK(f[2]["output_bytes"].get<uint64_t>() == fs::file_size(c16));
+  CHECK(f[2]["input_bytes_like_for_like"] == f[0]["input_bytes_like_for_like"]);
+  CHECK(f[1]["output_bytes"].get<uint64_t>() > f[0]["output_bytes"].get<uint64_t>());  // the fit is inside
+  // With a correction node at every data node (the small file's 16 x 16) the luminance is the
+  // file's at its nodes and the file's interpolant is the corrected fit's: only the fit's colour
+  // error is left, under the fit's own (measured: 0.027 and 0.046).
+  CHECK(f[2]["brdf_nrmse_cos"].get<double>() < f[0]["brdf_nrmse_cos"].get<double>());
+  CHECK(f[1]["fit_peak_rss_mb"].is_null());
+  std::ifstream md(opt.out_dir + "/report.md");
+  std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("| tiny+c16 |"));
+
+  // A spectral pack is no plain RGL file: a corrected fit named on its own is refused before any work.
+  pack_rgl_file(dir + "/gold.bsdf", dir + "/gold.pack.bsdf", SpectralPackOptions{});
+  write_scene(dir + "/pack.json", R"({"type": "measured", "file": "gold.pack.bsdf"})");
+  opt.scene = dir + "/pack.json";
+  opt.out_dir = dir + "/out_pack";
+  opt.frontier = "tiny,default+c8";
+  CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains("gold.pack.bsdf") && Catch::Contains("a spectral pack"));
+  CHECK_FALSE(fs::exists(opt.out_dir + "/cache"));
+  for (const char* bad : {"tiny+c99", "huge+c4", "tiny+c"}) {
+    opt.frontier = bad;
+    CHECK_THROWS_WITH(analysis::run_scene(opt), Catch::Contains(std::string("'") + bad + "' is no corrected fit"));
+  }
 }
 
 TEST_CASE("facet run's report reads each fit through the typed summary: a report lacking keys is named, not read past") {

@@ -1,6 +1,7 @@
 // `facet pack` and `facet pack --unpack` (brdf/rgl/spectral_pack.h) from the command line: a
 // pack that renders, evaluates and unpacks into a plain .bsdf equal to what it decodes to, and
-// inputs that cannot be packed refused with the file named, a non-zero exit and nothing written.
+// inputs that cannot be packed refused with the file named, a non-zero exit and nothing written;
+// `facet pack --fit` (compress/corrected_fit.h) the same for a corrected fit.
 #include <catch2/catch.hpp>
 
 #include <fstream>
@@ -8,6 +9,7 @@
 #include "brdf/rgl/rgl_tables.h"
 #include "brdf/rgl/spectral_pack.h"
 #include "brdf/rgl/tensor_file.h"
+#include "compress/corrected_fit.h"
 #include "facet_cli.h"
 #include "support/test_paths.h"
 
@@ -68,6 +70,66 @@ TEST_CASE("facet pack: RGB files, packs and plain files given to --unpack are re
     INFO(c.args[1] << ": " << r.err);
     CHECK(r.status != 0);
     CHECK(r.err.find(c.names) != std::string::npos);
+    CHECK(test::folder_entries(dir) == before);
+  }
+}
+
+TEST_CASE("facet pack --fit: a corrected fit that renders, describes itself and unpacks; bad inputs refused", "[app]") {
+  const std::string dir = test::scratch_dir("cli_pack_corrected");
+  REQUIRE(test::run_facet({"measure", "--model", "morpho", "--preset", "small", "-o", "m.bsdf"}, dir).status == 0);
+  REQUIRE(test::run_facet({"fit", "m.bsdf", "--preset", "tiny", "-o", "m.fbrdf"}, dir).status == 0);
+  auto p = test::run_facet({"pack", "m.bsdf", "--fit", "m.fbrdf", "--correction", "4", "-o", "m.cf.bsdf"}, dir);
+  INFO(p.err);
+  REQUIRE(p.status == 0);
+  CHECK(p.out.find("luminance correction 4 x 4 each") != std::string::npos);
+  auto info = test::run_facet({"info", "m.cf.bsdf"}, dir);
+  CHECK(info.status == 0);
+  CHECK(info.out.find("corrected fit (facet)") != std::string::npos);
+  // A scene takes it as an fbrdf material; eval reads it.
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 8, "height": 8, "lambda_min": 400, "lambda_max": 700},
+  "integrator": {"spp": 2, "max_depth": 3, "seed": 3},
+  "materials": {"a": {"type": "fbrdf", "file": "m.cf.bsdf"}},
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "a"}],
+  "environment": {"type": "studio"}
+})";
+  auto r = test::run_facet({"render", "scene.json", "-o", "img"}, dir);
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK((r.out + r.err).find("0 NaN/Inf") != std::string::npos);
+  auto u = test::run_facet({"pack", "--unpack", "m.cf.bsdf", "-o", "u.bsdf"}, dir);
+  INFO(u.err);
+  REQUIRE(u.status == 0);
+  CHECK(u.out.find("the corrected fit decoded") != std::string::npos);
+  const RglTables a = compress::read_corrected_fit(TensorFile(dir + "/m.cf.bsdf")), b = read_rgl_tables(TensorFile(dir + "/u.bsdf"));
+  CHECK(a.values == b.values);
+  CHECK(a.vndf == b.vndf);
+
+  // `facet fit --correction` writes one in a single step.
+  auto fc = test::run_facet({"fit", "m.bsdf", "--preset", "tiny", "--correction", "4", "-o", "m.fc.bsdf"}, dir);
+  INFO(fc.err);
+  REQUIRE(fc.status == 0);
+  CHECK(fc.out.find("a corrected fit") != std::string::npos);
+  CHECK(compress::is_corrected_fit(dir + "/m.fc.bsdf"));
+  CHECK(compress::read_corrected_fit(TensorFile(dir + "/m.fc.bsdf")).values.size() == a.values.size());
+
+  const auto before = test::folder_entries(dir);
+  struct Case {
+    std::vector<std::string> args;
+    const char* names;
+  };
+  for (const Case& c : {Case{{"fit", "m.fbrdf", "--correction", "4", "-o", "x.bsdf"}, "m.fbrdf: not an RGL"},
+                        Case{{"fit", "m.bsdf", "--correction", "17", "-o", "x.bsdf"}, "m.bsdf: a correction grid of 17"},
+                        Case{{"fit", "--model", "lambertian", "--correction", "4", "-o", "x.bsdf"}, "--correction"},
+                        Case{{"pack", "m.bsdf", "--fit", "m.bsdf", "-o", "x.bsdf"}, "m.bsdf: not an .fbrdf"},
+                        Case{{"pack", "m.cf.bsdf", "--fit", "m.fbrdf", "-o", "x.bsdf"}, "m.cf.bsdf: already a corrected fit"},
+                        Case{{"pack", "m.bsdf", "--fit", "m.fbrdf", "--correction", "32", "-o", "x.bsdf"}, "x.bsdf: a correction grid"},
+                        Case{{"pack", "m.bsdf", "--correction", "4", "-o", "x.bsdf"}, "--fit"}}) {
+    auto e = test::run_facet(c.args, dir);
+    INFO(c.args[1] << ": " << e.err);
+    CHECK(e.status != 0);
+    CHECK(e.err.find(c.names) != std::string::npos);
     CHECK(test::folder_entries(dir) == before);
   }
 }

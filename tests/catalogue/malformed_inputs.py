@@ -114,6 +114,8 @@ def build_cases(facet, work, rng):
     facet_run(facet, ["fit", "good.bsdf", "-o", "residual.fbrdf", "--preset", "tiny", "--residual", "6,4,5,4,2"], good)
     # A spectral pack (brdf/rgl/spectral_pack.h) of the spectral file.
     facet_run(facet, ["pack", "spectral.bsdf", "-o", "pack.bsdf", "--rank", "2"], good)
+    # A corrected fit (compress/corrected_fit.h) of the RGB file, through its tiny fit.
+    facet_run(facet, ["pack", "good.bsdf", "--fit", "good.fbrdf", "--correction", "4", "-o", "corrected.bsdf"], good)
     write(os.path.join(good, "mesh.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n")
     scene = ('{"camera": {"position": [0, 0.3, 3], "look_at": [0, 0, 0], "fov": 40},\n'
              ' "film": {"width": 8, "height": 8}, "integrator": {"spp": 1, "seed": 3},\n'
@@ -127,10 +129,11 @@ def build_cases(facet, work, rng):
     exr = read(os.path.join(good, "r0.exr"))
     residual = read(os.path.join(good, "residual.fbrdf"))
     pack = read(os.path.join(good, "pack.bsdf"))
+    corrected = read(os.path.join(good, "corrected.bsdf"))
 
     def case_dir(group):
         d = tempfile.mkdtemp(prefix=group + "-", dir=work)
-        for f in ("r1.exr", "mesh.obj", "good.bsdf"):
+        for f in ("r1.exr", "mesh.obj", "good.bsdf", "good.fbrdf"):
             os.link(os.path.join(good, f), os.path.join(d, f))
         return d
 
@@ -152,6 +155,12 @@ def build_cases(facet, work, rng):
             elif c == "unpack":
                 cases.append(Case(group, label, ["pack", "--unpack", name, "-o", "out.bsdf"], d, expect, names,
                                   outs=["out.bsdf"]))
+            elif c == "correct-file":  # the file to correct a fit of (the good RGB file's fit)
+                cases.append(Case(group, label, ["pack", name, "--fit", "good.fbrdf", "-o", "out.bsdf"], d, expect, names,
+                                  outs=["out.bsdf"]))
+            elif c == "correct-fit":  # the fit to correct (of the good RGB file)
+                cases.append(Case(group, label, ["pack", "good.bsdf", "--fit", name, "-o", "out.bsdf"], d, expect,
+                                  names or [name], outs=["out.bsdf"]))
             elif c == "export":
                 cases.append(Case(group, label, ["export", name, "-o", "out.binary"], d, expect, names, outs=["out.binary"]))
             elif c == "render":
@@ -305,6 +314,37 @@ def build_cases(facet, work, rng):
                  patched(pack, byname[nm]["shape_at"], struct.pack("<Q", 2**40)), commands=("info", "eval"))
     material("rgl-pack", "an RGB file given to facet pack", "rgb.bsdf", bsdf, commands=("pack",))
     material("rgl-pack", "a plain .bsdf given to facet pack --unpack", "s.bsdf", spectral, commands=("unpack",))
+
+    # A corrected fit: as written, truncated, fields made wrong one at a time; wrong inputs to make one.
+    material("rgl-corrected", "corrected fit as written", "c.bsdf", corrected, expect="accept",
+             commands=("info", "eval", "unpack"))
+    cfields, cheader_end = tensor_fields(corrected)
+    for i, at in enumerate(sorted({10, cheader_end - 3, cheader_end + 5, len(corrected) // 2, len(corrected) - 1})):
+        material("rgl-corrected", f"truncated at byte {at} of {len(corrected)}", "t.bsdf", corrected[:at],
+                 commands=("info", "unpack", "correct-file") if i % 2 == 0 else ("eval",))
+    cbyname = {f["name"]: f for f in cfields}
+    for nm, label, value in [("corrected_fit_version", "version 2", struct.pack("<I", 2)),
+                             ("correction", "an f16 NaN", struct.pack("<H", 0x7e00)),
+                             ("correction", "an f16 infinity", struct.pack("<H", 0x7c00)),
+                             ("correction", "9 (beyond ln 100)", struct.pack("<H", 0x4880)),
+                             ("ndf", "an f16 NaN", struct.pack("<H", 0x7e00)),
+                             ("ndf", "-1", struct.pack("<H", 0xbc00)),
+                             ("tables", "a side of 5000", struct.pack("<I", 5000)),
+                             ("tables", "a side of 1", struct.pack("<I", 1)),
+                             ("phi_i", "NaN", struct.pack("<f", float("nan"))),
+                             ("theta_i", "-1", struct.pack("<f", -1.0)),
+                             ("fit", "a bad magic", b"XBRDF")]:
+        material("rgl-corrected", f"field '{nm}': {label} first", "v.bsdf", patched(corrected, cbyname[nm]["offset"], value),
+                 commands=("info", "eval", "unpack"))
+    for nm in ("correction", "ndf", "fit"):
+        material("rgl-corrected", f"field '{nm}' dimension 0 = 2^40", "h.bsdf",
+                 patched(corrected, cbyname[nm]["shape_at"], struct.pack("<Q", 2**40)), commands=("info", "eval"))
+    material("rgl-corrected", "a corrected fit given as the file to correct", "c.bsdf", corrected, commands=("correct-file",))
+    material("rgl-corrected", "a corrected fit given as the fit", "c.bsdf", corrected, commands=("correct-fit",))
+    material("rgl-corrected", "a spectral pack given as the file to correct", "p.bsdf", pack, commands=("correct-file",))
+    for at in (8, len(fbrdf) // 2, len(fbrdf) - 1):
+        material("rgl-corrected", f"the fit truncated at byte {at} of {len(fbrdf)}", "f.fbrdf", fbrdf[:at],
+                 commands=("correct-fit",))
 
     # ---- scene JSON: facet render (and run)
     def scene_case(group, label, text, names, expect="refuse", extra=None, command="render"):
