@@ -74,7 +74,7 @@ TEST_CASE("facet pack: RGB files, packs and plain files given to --unpack are re
   }
 }
 
-TEST_CASE("facet pack --fit: a corrected fit that renders, describes itself and unpacks; bad inputs refused", "[app]") {
+TEST_CASE("facet pack --fit: a corrected fit that renders, describes itself and unpacks, and bad inputs refused", "[app]") {
   const std::string dir = test::scratch_dir("cli_pack_corrected");
   REQUIRE(test::run_facet({"measure", "--model", "morpho", "--preset", "small", "-o", "m.bsdf"}, dir).status == 0);
   REQUIRE(test::run_facet({"fit", "m.bsdf", "--preset", "tiny", "-o", "m.fbrdf"}, dir).status == 0);
