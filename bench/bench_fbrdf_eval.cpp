@@ -2,12 +2,17 @@
 // lobes costs at most 2x the one-lobe model per evaluation, so a compressed render stays faster
 // than a measured one): ns per evaluation of fr at four wavelengths, one thread, on the same
 // random direction pairs, for each .fbrdf given — their lobes, size and the ratio to the first
-// file measured in the same run (give the one-lobe file first). Each file is timed in several
-// alternating rounds and its best round kept (the machines are shared and noisy).
+// file measured in the same run (give the one-lobe file first). Any other material file facet
+// reads can be given beside them — the measured file, a corrected fit (compress/corrected_fit.h,
+// which evaluates as RGL tables), a spectral pack — to time the same pairs against it. Each file
+// is timed in several alternating rounds and its best round kept (the machines are shared and
+// noisy).
 //
-//   bench_fbrdf_eval A.fbrdf [B.fbrdf ...] [--pairs N] [--rounds R]
+//   bench_fbrdf_eval A.fbrdf [B.fbrdf | FILE ...] [--pairs N] [--rounds R]
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,11 +27,11 @@ int main(int argc, char** argv) {
   const std::vector<std::string>& files = args.files;
   const int pairs = args.pairs, rounds = args.rounds;
   std::vector<std::shared_ptr<const Brdf>> models;
-  std::vector<compress::FbrdfContents> info;
+  std::vector<std::optional<compress::FbrdfContents>> info;  // none: not an .fbrdf
   try {
     for (const auto& f : files) {
-      info.push_back(compress::read_fbrdf(f));
-      models.push_back(compress::load_fbrdf(f));
+      info.push_back(compress::is_fbrdf(f) ? std::optional(compress::read_fbrdf(f)) : std::nullopt);
+      models.push_back(compress::load_material_file(f));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_fbrdf_eval: %s\n", e.what());
@@ -50,8 +55,10 @@ int main(int argc, char** argv) {
     }
   std::printf("bench_fbrdf_eval: %d pairs, 4 wavelengths each, one thread, best of %d rounds (checksum %.3g)\n", pairs,
               rounds, sink);
-  for (size_t m = 0; m < files.size(); ++m)
-    std::printf("%-40s %2zu lobes %9llu B  %7.1f ns/eval  %.2fx the first\n", files[m].c_str(), info[m].model.lobes(),
-                (unsigned long long)info[m].file_bytes, best[m], best[m] / best[0]);
+  for (size_t m = 0; m < files.size(); ++m) {
+    const std::string lobes = info[m] ? std::to_string(info[m]->model.lobes()) + " lobes" : "(not .fbrdf)";
+    std::printf("%-40s %-13s %9llu B  %7.1f ns/eval  %.2fx the first\n", files[m].c_str(), lobes.c_str(),
+                (unsigned long long)std::filesystem::file_size(files[m]), best[m], best[m] / best[0]);
+  }
   return 0;
 }
