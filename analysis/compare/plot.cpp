@@ -101,10 +101,12 @@ void write_line_plot(const std::string& png_path, const LinePlot& p) {
     g << "set arrow from " << m.x << ", graph 0 to " << m.x << ", graph 1 nohead dt 4 lw 2 lc rgb '#2c7fb8' back\n"
       << "set label " << gnuplot_text(m.name) << " at " << m.x << ", graph 0.04 rotate by 90 offset -0.8,0 left tc rgb '#2c7fb8'\n";
   g << "plot ";
+  // Six point shapes against gnuplot's eight colours: no two of the first 24 series look alike.
+  const int shapes[6] = {5, 7, 9, 11, 13, 4};
   for (size_t k = 0; k < p.series.size(); ++k)
     g << (k ? ", \\\n     " : "") << gnuplot_path(dat) << " index " << k << " using 1:2 with "
-      << (!p.series[k].joined ? "points pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.6"
-          : p.points          ? "linespoints pt " + std::to_string(5 + 2 * (k % 4)) + " ps 1.2"
+      << (!p.series[k].joined ? "points pt " + std::to_string(shapes[k % 6]) + " ps 1.6"
+          : p.points          ? "linespoints pt " + std::to_string(shapes[k % 6]) + " ps 1.2"
                               : std::string("lines"))
       << " lw 2 title " << gnuplot_text(p.series[k].name);
   for (size_t k = 0; k < p.levels.size(); ++k)
