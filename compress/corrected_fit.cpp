@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "brdf/rgl/acquisition.h"
@@ -95,16 +94,10 @@ void apply_correction(RglTables& t, const std::vector<float>& corr, uint32_t m) 
   });
 }
 
-std::vector<char> read_bytes(const std::string& path) {
-  std::error_code ec;
-  const uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) fail(path, ": cannot open file (", ec.message(), ")");
-  std::vector<char> data(size);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, ": cannot open file");
-  in.read(data.data(), std::streamsize(size));
-  if (uint64_t(in.gcount()) != size) fail(path, ": short read");
-  return data;
+/// The embedded .fbrdf's bytes (field 'fit', u8 [bytes]).
+std::vector<char> fit_bytes_of(const TensorFile& file) {
+  const auto b = file.bytes(expect(file, "fit", Dtype::U8, 1, "[bytes] (an .fbrdf)"));
+  return std::vector<char>(reinterpret_cast<const char*>(b.data()), reinterpret_cast<const char*>(b.data()) + b.size());
 }
 
 }  // namespace
@@ -119,7 +112,7 @@ CorrectedFitStats write_corrected_fit(const std::string& measured_path, const st
     fail(measured_path, ": already a ", is_spectral_pack(file) ? "spectral pack" : "corrected fit",
          "; give the plain RGL file it was made from");
   if (!is_fbrdf(fit_path)) fail(fit_path, ": not an .fbrdf file (give a fit of ", measured_path, " written by facet fit)");
-  const std::vector<char> fit_bytes = read_bytes(fit_path);
+  const std::vector<char> fit_bytes = read_fbrdf_file(fit_path);
   auto fit = std::make_shared<FactoredBrdf>(read_fbrdf_bytes(fit_path, fit_bytes).model);
   const bool rgb = fit->band_kind() == BandKind::Rgb;
   const std::vector<float> bands(fit->bands().begin(), fit->bands().end());
@@ -164,7 +157,7 @@ CorrectedFitStats write_corrected_fit(const std::string& measured_path, const st
       ndf_half[i] = float_to_half(std::max(0.f, d) / top);
       ndf[i] = half_to_float(ndf_half[i]);
     }
-  const uint32_t nv = ft.vndf_w == ft.vndf_h ? ft.vndf_w : std::max(ft.vndf_w, ft.vndf_h);
+  const uint32_t nv = std::max(ft.vndf_w, ft.vndf_h);  // the recomputed vndf is square
   const std::string description = ft.description;
   const std::vector<float> phi_i = ft.phi_i, theta_i = ft.theta_i;
   RglTables with_fit = grid_tables(description, phi_i, theta_i, ndf, ndf_w, ndf_h, nv, rgb, bands);
@@ -296,7 +289,6 @@ RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options)
   const auto& ndf_f = expect(file, "ndf", Dtype::F16, 2, "[H, W]");
   const auto& tables_f = expect(file, "tables", Dtype::U32, 1, "[2] (N, vndf side)");
   expect_dim(file, tables_f, 0, 2, "the data tables' and the vndf's side");
-  const auto& fit_f = expect(file, "fit", Dtype::U8, 1, "[bytes] (an .fbrdf)");
   const auto& corr_f = expect(file, "correction", Dtype::F16, 4, "[Nphi, Ntheta, M, M]");
   const uint64_t np = phi_f.shape[0], nt = theta_f.shape[0];
   expect_dim(file, corr_f, 0, np, "the number of phi_i values");
@@ -331,9 +323,7 @@ RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options)
   for (size_t i = 0; i < corr.size(); ++i)
     if (std::abs(corr[i]) > kMaxLogRatio + 0.01)
       fail(path, ": field 'correction': element ", i, " is ", corr[i], ", outside the log-ratio range +-ln 100");
-  const auto fb = file.bytes(fit_f);
-  const std::vector<char> fit_bytes(reinterpret_cast<const char*>(fb.data()), reinterpret_cast<const char*>(fb.data()) + fb.size());
-  const FactoredBrdf fit(read_fbrdf_bytes(path + " (field 'fit')", fit_bytes).model);
+  const FactoredBrdf fit(read_fbrdf_bytes(path + " (field 'fit')", fit_bytes_of(file)).model);
   const bool rgb = fit.band_kind() == BandKind::Rgb;
   const std::vector<float> all_bands(fit.bands().begin(), fit.bands().end());
   if (!rgb && slices * all_bands.size() * n * n > kMaxDecodedFloats)
@@ -375,9 +365,7 @@ std::string describe_corrected_fit(const std::string& path) {
   TensorFile file(path);
   (void)read_corrected_fit(file);  // every field checked (as loading checks them) before any is described
   const TensorField& corr = expect(file, "correction", Dtype::F16, 4, "[Nphi, Ntheta, M, M]");
-  const TensorField& fit_f = expect(file, "fit", Dtype::U8, 1, "[bytes] (an .fbrdf)");
-  const auto fb = file.bytes(fit_f);
-  const std::vector<char> fit_bytes(reinterpret_cast<const char*>(fb.data()), reinterpret_cast<const char*>(fb.data()) + fb.size());
+  const std::vector<char> fit_bytes = fit_bytes_of(file);
   const FbrdfContents fit = read_fbrdf_bytes(path + " (field 'fit')", fit_bytes);
   const TensorField& ndf = expect(file, "ndf", Dtype::F16, 2, "[H, W]");
   std::ostringstream os;

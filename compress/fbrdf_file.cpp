@@ -359,20 +359,20 @@ void read_payload_v4(Reader& r, FbrdfContents& c, uint32_t nb, uint32_t lobes) {
 
 }  // namespace
 
-FbrdfContents read_fbrdf(const std::string& path) {
+std::vector<char> read_fbrdf_file(const std::string& path) {
   std::error_code ec;
   uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) fail(path, ": cannot open file (", ec.message(), ")");
   if (size > kMaxFile) fail(path, ": file is ", size, " bytes (an .fbrdf is at most ", kMaxFile, ")");
   std::vector<char> data(size);
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, ": cannot open file");
-    in.read(data.data(), std::streamsize(size));
-    if (uint64_t(in.gcount()) != size) fail(path, ": short read");
-  }
-  return read_fbrdf_bytes(path, data);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, ": cannot open file");
+  in.read(data.data(), std::streamsize(size));
+  if (uint64_t(in.gcount()) != size) fail(path, ": short read");
+  return data;
 }
+
+FbrdfContents read_fbrdf(const std::string& path) { return read_fbrdf_bytes(path, read_fbrdf_file(path)); }
 
 FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>& data) {
   const uint64_t size = data.size();

@@ -82,6 +82,8 @@ std::vector<LobeBases> one_lobe_bases(const FactoredModel& model, const DBasis* 
 FbrdfContents read_fbrdf(const std::string& path);
 /// The same from the file's bytes (an .fbrdf held inside another file); `path` names it in errors.
 FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>& data);
+/// The bytes of an .fbrdf file, unparsed (size-checked as read_fbrdf checks it).
+std::vector<char> read_fbrdf_file(const std::string& path);
 
 uint64_t fnv1a64(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ull);
 

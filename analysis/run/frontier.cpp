@@ -138,6 +138,15 @@ std::string pack_refusal(const std::string& path) {
   return "";
 }
 
+std::string entry_refusal(const std::string& entry, const std::vector<std::string>& measured) {
+  const bool pack = pack_rank(entry) != 0, corrected = !pack && corrected_entry(entry).grid != 0;
+  if (!pack && !corrected) return "";
+  for (const std::string& m : measured)
+    if (const std::string why = pack ? pack_refusal(m) : compress::correction_refusal(m); !why.empty())
+      return str(pack ? "a spectral pack needs spectral RGL files; " : "a corrected fit needs plain RGL files; ", m, ": ", why);
+  return "";
+}
+
 namespace {
 
 /// The pack entry's point: each measured file packed at `rank` over the bands the run loads,
@@ -247,29 +256,19 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
     SceneOptions so = setup.scene_options;
     so.mode = MaterialMode::Compressed;
     so.fitted.clear();
-    if (const int rank = pack_rank(preset)) {
-      std::string why;
-      for (const auto& m : setup.measured)
-        if (why.empty() && !(why = pack_refusal(m.first)).empty()) why = m.first + ": " + why;
-      if (!why.empty()) {
-        if (!setup.skip_unpackable) fail("--frontier ", preset, ": a spectral pack needs spectral RGL files; ", why);
-        if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
-        continue;
-      }
-      pack_materials(setup, rank, so, p);
-    } else if (const CorrectedEntry c = corrected_entry(preset); c.grid) {
-      std::string why;
-      for (const auto& m : setup.measured)
-        if (why.empty() && !(why = compress::correction_refusal(m.first)).empty()) why = m.first + ": " + why;
-      if (!why.empty()) {
-        if (!setup.skip_unpackable) fail("--frontier ", preset, ": a corrected fit needs plain RGL files; ", why);
-        if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
-        continue;
-      }
-      correct_materials(setup, c, so, p);
-    } else {
-      fit_materials(setup, preset, so, p);
+    std::vector<std::string> paths;
+    for (const auto& m : setup.measured) paths.push_back(m.first);
+    if (const std::string why = entry_refusal(preset, paths); !why.empty()) {
+      if (!setup.skip_unpackable) fail("--frontier ", preset, ": ", why);
+      if (setup.progress) std::fprintf(stderr, "frontier: %s left out (%s)\n", preset.c_str(), why.c_str());
+      continue;
     }
+    if (const int rank = pack_rank(preset))
+      pack_materials(setup, rank, so, p);
+    else if (const CorrectedEntry c = corrected_entry(preset); c.grid)
+      correct_materials(setup, c, so, p);
+    else
+      fit_materials(setup, preset, so, p);
     p.ratio = p.output_bytes > 0 ? double(p.input_bytes) / double(p.output_bytes) : 0.0;
     Scene scene = load_scene(setup.scene, so);
     RenderOptions ro = setup.render;

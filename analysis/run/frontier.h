@@ -96,6 +96,9 @@ struct CorrectedEntry {
 CorrectedEntry corrected_entry(const std::string& name);
 /// The corrected fits `--frontier all` adds to the ladder.
 inline constexpr const char* kFrontierCorrected[] = {"tiny+c4", "tiny+c8", "tiny+c16"};
-// Why a measured file cannot be corrected: compress::correction_refusal (compress/corrected_fit.h).
+/// Why a pack or corrected-fit entry cannot be made of these measured files ("" if it can, and
+/// for a preset): "a spectral pack needs spectral RGL files; FILE: why" (pack_refusal) or "a
+/// corrected fit needs plain RGL files; FILE: why" (compress::correction_refusal).
+std::string entry_refusal(const std::string& entry, const std::vector<std::string>& measured);
 
 }  // namespace facet::analysis

@@ -26,7 +26,6 @@
 
 #include "brdf/util/atomic_file.h"
 #include "brdf/util/error.h"
-#include "compress/corrected_fit.h"
 #include "compress/fit_cache.h"
 #include "analysis/compare/bias_estimate.h"
 #include "analysis/compare/compare_report.h"
@@ -72,17 +71,11 @@ json run_scene(const RunOptions& opt) {
   const std::vector<std::string> frontier = opt.frontier.empty() ? std::vector<std::string>{} : frontier_presets(opt.frontier);
   // A pack or corrected fit named on its own needs spectral (plain) RGL files: told before any
   // work too (with `all`, a material that cannot be packed or corrected leaves the entry out).
-  if (opt.frontier != "all")
-    for (const std::string& f : frontier) {
-      if (pack_rank(f))
-        for (const std::string& m : list_measured_materials(opt.scene))
-          if (const std::string why = pack_refusal(m); !why.empty())
-            fail("--frontier ", f, ": a spectral pack needs spectral RGL files; ", m, ": ", why);
-      if (corrected_entry(f).grid)
-        for (const std::string& m : list_measured_materials(opt.scene))
-          if (const std::string why = compress::correction_refusal(m); !why.empty())
-            fail("--frontier ", f, ": a corrected fit needs plain RGL files; ", m, ": ", why);
-    }
+  if (opt.frontier != "all") {
+    const std::vector<std::string> measured = list_measured_materials(opt.scene);
+    for (const std::string& f : frontier)
+      if (const std::string why = entry_refusal(f, measured); !why.empty()) fail("--frontier ", f, ": ", why);
+  }
   const std::string cache = opt.cache_dir.empty() ? (fs::path(shown) / "cache").string() : opt.cache_dir;
 
   SceneOptions so;

@@ -394,12 +394,13 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   // 2. σ on the same grid, and the normalisation ∫ D cos θ = σ(ẑ) = 1.
   ProjectedArea area = projected_area(ndf, nw, nh, s.isotropic);
   for (float& v : ndf) v /= area.norm;
+  t.ndf = std::move(ndf);
+  t.sigma = std::move(area.sigma);
   t.ndf_w = t.sigma_w = nw;
   t.ndf_h = t.sigma_h = nh;
-  const std::vector<float>& sigma = area.sigma;
 
   // 3. The incidence grid.
-  t.theta_i = choose_theta_i(sigma, nw, nh, s.n_theta_i);
+  t.theta_i = choose_theta_i(t.sigma, nw, nh, s.n_theta_i);
   if (s.isotropic) {
     t.phi_i = {0.f};
   } else {
@@ -408,8 +409,6 @@ RglTables acquire_rgl(const Brdf& model, const AcquisitionSettings& s) {
   }
 
   // 4. VNDF per incidence.
-  t.ndf = std::move(ndf);
-  t.sigma = std::move(area.sigma);
   const uint32_t nv = uint32_t(s.vndf_res);
   t.vndf_w = t.vndf_h = nv;
   t.vndf = vndf_tables(t, nv);

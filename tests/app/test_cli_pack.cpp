@@ -15,6 +15,24 @@
 
 using namespace facet;
 
+namespace {
+/// A sphere of `material` (scene JSON) rendered in `dir` at 8 x 8: it renders, with no NaN.
+void renders_without_nan(const std::string& dir, const std::string& material) {
+  std::ofstream(dir + "/scene.json") << R"({
+  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
+  "film": {"width": 8, "height": 8, "lambda_min": 400, "lambda_max": 700},
+  "integrator": {"spp": 2, "max_depth": 3, "seed": 3},
+  "materials": {"a": )" << material << R"(},
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "a"}],
+  "environment": {"type": "studio"}
+})";
+  auto r = test::run_facet({"render", "scene.json", "-o", "img"}, dir);
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK((r.out + r.err).find("0 NaN/Inf") != std::string::npos);
+}
+}  // namespace
+
 TEST_CASE("facet pack: pack, render, evaluate and unpack a spectral .bsdf", "[app]") {
   const std::string dir = test::scratch_dir("cli_pack");
   auto m = test::run_facet({"measure", "--model", "morpho", "--preset", "small", "-o", "m.bsdf"}, dir);
@@ -27,18 +45,7 @@ TEST_CASE("facet pack: pack, render, evaluate and unpack a spectral .bsdf", "[ap
   CHECK(info.status == 0);
   CHECK(info.out.find("spectral pack") != std::string::npos);
   // A scene takes it as a measured material.
-  std::ofstream(dir + "/scene.json") << R"({
-  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
-  "film": {"width": 8, "height": 8, "lambda_min": 400, "lambda_max": 700},
-  "integrator": {"spp": 2, "max_depth": 3, "seed": 3},
-  "materials": {"a": {"type": "measured", "file": "m.pack.bsdf"}},
-  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "a"}],
-  "environment": {"type": "studio"}
-})";
-  auto r = test::run_facet({"render", "scene.json", "-o", "img"}, dir);
-  INFO(r.err);
-  CHECK(r.status == 0);
-  CHECK((r.out + r.err).find("0 NaN/Inf") != std::string::npos);
+  renders_without_nan(dir, R"({"type": "measured", "file": "m.pack.bsdf"})");
   // Unpacked: a plain RGL file (no pack fields) whose tables are the pack's, decoded.
   auto u = test::run_facet({"pack", "--unpack", "m.pack.bsdf", "-o", "u.bsdf"}, dir);
   INFO(u.err);
@@ -86,18 +93,7 @@ TEST_CASE("facet pack --fit: a corrected fit that renders, describes itself and 
   CHECK(info.status == 0);
   CHECK(info.out.find("corrected fit (facet)") != std::string::npos);
   // A scene takes it as an fbrdf material; eval reads it.
-  std::ofstream(dir + "/scene.json") << R"({
-  "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 40},
-  "film": {"width": 8, "height": 8, "lambda_min": 400, "lambda_max": 700},
-  "integrator": {"spp": 2, "max_depth": 3, "seed": 3},
-  "materials": {"a": {"type": "fbrdf", "file": "m.cf.bsdf"}},
-  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.8, "material": "a"}],
-  "environment": {"type": "studio"}
-})";
-  auto r = test::run_facet({"render", "scene.json", "-o", "img"}, dir);
-  INFO(r.err);
-  CHECK(r.status == 0);
-  CHECK((r.out + r.err).find("0 NaN/Inf") != std::string::npos);
+  renders_without_nan(dir, R"({"type": "fbrdf", "file": "m.cf.bsdf"})");
   auto u = test::run_facet({"pack", "--unpack", "m.cf.bsdf", "-o", "u.bsdf"}, dir);
   INFO(u.err);
   REQUIRE(u.status == 0);
