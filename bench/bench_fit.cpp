@@ -23,7 +23,7 @@
 //          --narrowing 0|1 (every preset: D without or with the narrowing toward grazing, narrowing.h)
 //          --diffuse-shape 0|1 (every preset: a constant ρd or ρd·Q(θi)·Q(θo), factored_model.h)
 //          --log-floor E (default preset: ε of the log-error weight, weights.h; 1 is the shipped)
-//          --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
+//          --save FILE (the fit written as an .fbrdf)  --diag (where the residuals are), FILE --vs-model NAME (the file against a model)
 //          (the last group overrides the default preset, for experiments)
 // The synthetic input is the tests' anisotropic GGX (tests/compress/test_models.h): αx = 0.06,
 // αy = 0.3, lobe width ∝ (λ/550)^-0.5, a blue Schlick F0 peak at 470 nm over a dark diffuse
@@ -33,6 +33,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -75,6 +76,7 @@ struct Args {
   int f_phi = -1;                                  // every preset: F of (θd, φd) (1) or θd (0)
   double tol = -1, wi_exp = -1, wc_p = -1;
   bool diag = false;
+  std::string save;  ///< --save FILE: the last preset's fit written as an .fbrdf (for inspection)
   int narrowing = -1;   ///< --narrowing 0|1: every preset without or with the lobes' narrowing
   int diffuse_shape = -1;  ///< --diffuse-shape 0|1: every preset with a constant ρd or ρd·Q(θi)·Q(θo)
   double log_floor = -1;  ///< --log-floor E: ε of the log-error weight (weights.h)
@@ -120,7 +122,7 @@ void print_diag(const Brdf& ref, const compress::FitResult& r) {
     size_t best = 0;
     for (size_t b = 0; b < lam.size(); ++b)
       if (std::abs(lam[b] - want) < std::abs(lam[best] - want)) best = b;
-    picks.push_back(best);
+    if (std::find(picks.begin(), picks.end(), best) == picks.end()) picks.push_back(best);  // each band once
   }
   auto rnb = ref.bands();
   auto errs = [&](const std::vector<Vec3>& wi, const std::vector<Vec3>& wo, size_t b, std::vector<float>& rel,
@@ -279,6 +281,7 @@ std::string run_one(const Args& a, const std::string& preset) {
   }
   compress::FitResult r = compress::fit_brdf(*brdf, o);
   if (a.diag) print_diag(*brdf, r);
+  if (!a.save.empty()) compress::save_fit(r, a.save);
   if (!a.model.empty()) print_mirror_ratios(*brdf, *r.brdf, preset);
   std::fflush(stdout);
   auto j = r.report.to_json(false);
@@ -511,6 +514,7 @@ int main(int argc, char** argv) {
     };
     if (s == "--synthetic") a.synthetic = true;
     else if (s == "--diag") a.diag = true;
+    else if (s == "--save") a.save = next();
     else if (s == "--wc-p") a.wc_p = std::stod(next());
     else if (s == "--vs-model") a.vs_model = next();
     else if (s == "--model") a.model = next();

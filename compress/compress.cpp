@@ -104,6 +104,7 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
   if (opt.grid) return;  // a grid given is fitted as given (measured and reported all the same)
   if (sym.isotropic()) {
     preset.grid = isotropic_grid(preset.grid);
+    if (preset.isotropic_theta_d > 0) preset.grid.theta_d.n = preset.isotropic_theta_d;
     if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;
     if (!opt.fitter && opt.diffuse_shape < 0) preset.fitter.diffuse_shape = preset.isotropic_diffuse_shape;
   } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
@@ -349,6 +350,117 @@ void check_and_measure(const Brdf& brdf, const FitOptions& opt, const Validation
   }
 }
 
+// One fit of the resampled data with the preset as it is: every band, the spectral bases, the
+// tables as the file stores them, the model (its errors are measured by the caller).
+struct Candidate {
+  std::vector<BandFit> fits;
+  std::vector<LobeBases> bases;
+  FactoredModel model;
+  double fit_seconds = 0, basis_seconds = 0;
+};
+
+Candidate fit_candidate(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt) {
+  Candidate c;
+  auto tf = Clock::now();
+  c.fits = fit_bands(data, preset.fitter);
+  c.fit_seconds = since(tf);
+  auto tb = Clock::now();
+  LobeTables tables = lobe_tables(c.fits);
+  c.bases = fit_spectral_bases(data, preset, tables, c.fits);
+  if (preset.precision == Precision::F16) quantise_tables(tables, c.bases);
+  c.basis_seconds = since(tb);
+  c.model = assemble_model(brdf, data, preset, opt, tables);
+  return c;
+}
+
+// Whether the fit chooses its lobe count (Preset::select_isotropic_lobes): isotropic data
+// (their grid has no azimuth), several lobes allowed, none asked for by the options.
+bool selects_lobes(const Preset& preset, const FitOptions& opt) {
+  return preset.select_isotropic_lobes && preset.grid.phi_h.n == 1 && preset.fitter.lobes > 1 && opt.lobes <= 0 &&
+         !opt.fitter && !opt.grid;
+}
+
+// Fits 1, 2, ... lobes (at most preset.fitter.lobes), stopping at the first count that does not
+// pay, and keeps the one whose log-RMSE (pooled over bands) on the selection pairs (metrics.h:
+// selection_seed) is lowest, each model clamped at
+// kFitBoundFactor times its data's largest grid value as the file's will be. A fit with more
+// lobes is kept only if it is at least kLobeGain (presets.h) better than the best with fewer: a lobe costs
+// a fifth to a half of the lobes' bytes and one more table lookup per evaluation, which a gain
+// of a few per cent does not pay for (MERL stand-ins at `tiny`: a second lobe bought 1.5-2.4 %
+// on the gold, copper and dielectric ones, and made tiny's file larger than default's; 23 % on
+// the rough plastic, 84 % on the sharp glossy coat).
+// On data of more bands than kSelectionBands the counts are compared on that many bands spread
+// over the range (the lobes a material needs are a property of its shape, which its bands
+// share), and the count kept is then fitted on every band: on a 195-band isotropic RGL file the
+// selection on every band took 7.6 s against 3.1 s for three lobes alone.
+constexpr int kSelectionPairs = 8192;
+constexpr size_t kSelectionBands = 12;
+
+// `data` with only the bands `keep` (indices, increasing).
+Resampled band_subset(const Resampled& data, const std::vector<size_t>& keep) {
+  Resampled s;
+  s.samples = data.samples;
+  s.kind = data.kind;
+  s.no_data = data.no_data;
+  const size_t n = data.samples.size();
+  for (size_t b : keep) {
+    s.wavelengths.push_back(data.wavelengths[b]);
+    s.masked.push_back(data.masked[b]);
+    s.values.insert(s.values.end(), data.band(b), data.band(b) + n);
+  }
+  return s;
+}
+
+Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
+                       FitReport& rep) {
+  const int most = preset.fitter.lobes;
+  const size_t nb = data.wavelengths.size();
+  Resampled subset;
+  if (nb > kSelectionBands) {
+    std::vector<size_t> keep;
+    for (size_t i = 0; i < kSelectionBands; ++i) keep.push_back((i * (nb - 1) + (kSelectionBands - 1) / 2) / (kSelectionBands - 1));
+    subset = band_subset(data, keep);
+  }
+  const Resampled& scored = nb > kSelectionBands ? subset : data;
+  const ValidationSet sel = make_validation_set(brdf, kSelectionPairs, selection_seed(brdf));
+  const SampledValues ref = sample_values(brdf, scored.wavelengths, sel);
+  const std::vector<float> data_max = data_maxima(scored);
+  Candidate best;
+  double best_e = 0;
+  int best_k = 1;
+  rep.lobe_selection.clear();
+  // One lobe gets the sweeps lobe 0 gets among several (its greedy fit, then each back-fitting
+  // round), so that it is not scored, and kept, less converged than they are.
+  const Preset base = preset;
+  auto with_lobes = [&](int k) {
+    Preset p = base;
+    p.fitter.lobes = k;
+    if (k == 1) p.fitter.max_sweeps += base.fitter.lobe_rounds * base.fitter.lobe_round_sweeps;
+    return p;
+  };
+  for (int k = 1; k <= most; ++k) {
+    Candidate c = fit_candidate(brdf, scored, with_lobes(k), opt);
+    FactoredModel clamped = c.model;
+    for (size_t b = 0; b < clamped.bands.size(); ++b)
+      if (data_max[b] > 0) clamped.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
+    const double e = brdf_errors(ref, FactoredBrdf(clamped), scored.wavelengths, sel).overall.log_rmse;
+    rep.lobe_selection.push_back(e);
+    rep.fit_seconds += c.fit_seconds;
+    rep.basis_seconds += c.basis_seconds;
+    if (k > 1 && !(e < best_e * (1 - kLobeGain))) break;  // a lobe that does not pay: stop adding
+    best = std::move(c);
+    best_e = e;
+    best_k = k;
+  }
+  rep.selection_pairs = sel.size();
+  rep.selection_bands = scored.wavelengths.size();
+  if (&scored == &data) return best;
+  Candidate c = fit_candidate(brdf, data, with_lobes(best_k), opt);
+  rep.fit_seconds += c.fit_seconds;
+  rep.basis_seconds += c.basis_seconds;
+  return c;
+}
+
 }  // namespace
 
 FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
@@ -365,16 +477,18 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     choose_narrowing(brdf, opt, preset);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
-    auto tf = Clock::now();
-    res.fits = fit_bands(data, preset.fitter);
-    rep.fit_seconds = since(tf);
-    auto tb = Clock::now();
-    LobeTables tables = lobe_tables(res.fits);
-    res.bases = fit_spectral_bases(data, preset, tables, res.fits);
+    Candidate c;
+    if (selects_lobes(preset, opt)) {
+      c = choose_lobes(brdf, data, preset, opt, rep);
+    } else {
+      c = fit_candidate(brdf, data, preset, opt);
+      rep.fit_seconds = c.fit_seconds;
+      rep.basis_seconds = c.basis_seconds;
+    }
+    res.fits = std::move(c.fits);
+    res.bases = std::move(c.bases);
+    res.model = std::move(c.model);
     res.precision = preset.precision;
-    if (preset.precision == Precision::F16) quantise_tables(tables, res.bases);
-    rep.basis_seconds = since(tb);
-    res.model = assemble_model(brdf, data, preset, opt, tables);
     res.brdf = std::make_shared<FactoredBrdf>(res.model);
     report_fit(brdf, data, preset, opt, res, threads, rep);
     if (preset.residual.enabled()) fit_model_residual(data, preset, res);

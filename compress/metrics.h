@@ -90,6 +90,10 @@ ValidationSet make_validation_set(const Brdf& reference, int pairs, uint64_t see
 /// description holds its path, and the same data read from another path (a copy, a scratch
 /// folder, another machine) must be scored on the same pairs.
 uint64_t validation_seed(const Brdf& reference);
+/// The seed of the selection pairs: pairs drawn as the validation pairs are, from another seed
+/// of the same input, on which a fit chooses among its candidates (compress.cpp: how many
+/// lobes), so that the validation pairs that report the chosen fit's error had no say in it.
+inline uint64_t selection_seed(const Brdf& reference) { return validation_seed(reference) ^ 0x5e1ec7ed5e1ec7edull; }
 
 struct ErrorStats {
   double rmse = 0, nrmse = 0, log_rmse = 0, rel_p50 = 0, rel_p90 = 0, rel_p99 = 0;

@@ -26,7 +26,10 @@ std::string preset_fingerprint(const Preset& p) {
              p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
-             f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes, p.isotropic_diffuse_shape ? ", diffuse shape" : "", ") rounds ",
+             f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes,
+             p.select_isotropic_lobes ? " or fewer, selected" : "",
+             p.isotropic_theta_d ? str(", theta_d ", p.isotropic_theta_d) : std::string(),
+             p.isotropic_diffuse_shape ? ", diffuse shape" : "", ") rounds ",
              f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", f.diffuse_shape ? "|diffuse shape" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance,
              p.residual.enabled() ? "|" + p.residual.describe() : std::string());
 }
@@ -40,9 +43,17 @@ namespace {
 // half precision, spectral bases for D and G re-fitted after, warm-started neighbouring bands,
 // plain alternating least squares with the paper's weights; they differ in grid and ranks.
 void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int g_rank, double g_tol, int sweeps,
-                     int lobes, int isotropic_lobes) {
+                     int lobes, int isotropic_lobes, int isotropic_theta_d) {
   p.fitter.lobes = lobes;
   p.isotropic_lobes = isotropic_lobes;
+  p.isotropic_theta_d = isotropic_theta_d;
+  // Isotropic data: up to isotropic_lobes lobes, as many as lower the error (compress.cpp,
+  // choose_lobes). More lobes are not always better off the grid: on a rough copper stand-in
+  // (MERL file, `beckmann_conductor metal=copper alpha=0.3`) three lobes read log-RMSE 0.061
+  // where one reads 0.0067 (their extra lobes overshoot near grazing, where the grid's
+  // weights see little), while a rough plastic (`plastic alpha=0.3`, analytic) needs three
+  // (selection pairs: 0.0078 with one, 0.0034 with two, 0.0026 with three).
+  p.select_isotropic_lobes = true;
   // The lobes' narrowing toward grazing, measured from the data (narrowing.h): on the glossy
   // stand-in the default fit's mirror peak at 75/80/85° reads 1.18/1.09/1.37 of the data with it
   // against 0.50/0.27/0.09 without (log-RMSE 0.21 against 0.48; `bench_fit --model glossy
@@ -77,8 +88,8 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.summary = str(p.name, ": grid ", grid.theta_h.n, "(sqrt)x", grid.phi_h.n, "x", grid.theta_d.n, "x", grid.phi_d.n,
                   ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
                   ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts, ", lobes,
-                  lobes > 1 ? " lobes" : " lobe", " (", isotropic_lobes, " for isotropic data, which need no azimuth), "
-                  "log-error weights");
+                  lobes > 1 ? " lobes" : " lobe", " (up to ", isotropic_lobes,
+                  " for isotropic data, which need no azimuth, on ", isotropic_theta_d, " theta_d nodes), log-error weights");
 }
 }  // namespace
 
@@ -109,18 +120,29 @@ Preset make_preset(const std::string& name) {
     // from band to band as D's: a basis of rank <= 8 for them too (the G of elevation and
     // azimuth is then a few kB for all bands instead of 256 B per band).
     // Lobes (factored_model.h): one for anisotropic data (the Morpho file's image error: 7.6 %
-    // with one, 6.2 % with three at 3x the bytes — fine's place), three for isotropic data,
-    // where a lobe is a 48th of the size (no azimuth: symmetry.h) and a glossy coat's peak,
-    // which grows and narrows toward grazing, needs them (the glossy stand-in's log-RMSE: 1.02
-    // with one lobe, 0.16 with three; four or six add nothing there).
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3);
+    // with one, 6.2 % with three at 3x the bytes — fine's place); for isotropic data, where a
+    // lobe is a 48th of the size (no azimuth: symmetry.h), up to three, as many as the
+    // selection pairs ask for (a sharp glossy coat needs them, a rough conductor is worse
+    // with them: see frontier_preset).
+    // Isotropic data get 44 θd nodes: their peak grows toward grazing by ~1.6x per degree
+    // (the glossy stand-in from 70 to 85°), which F, linear between nodes 2.8° apart (32
+    // nodes), overshoots by up to 25 % midway. The MERL stand-ins' log-RMSE at `default`
+    // (`facet fit FILE.binary`; before: three lobes on 32 nodes; now the count chosen on 44):
+    // glossy 0.083 → 0.043, glossy α0 0.02 0.117 → 0.075, plastic 0.035 → 0.027, rough
+    // plastic 0.0069 → 0.0057, dielectric 0.022 → 0.017, gold 0.020 → 0.019, copper 0.0070
+    // → 0.0067, silver α 0.02 0.043 → 0.042 (README "Glossy materials" has the table). Not more than 44: with 45 or more cell-centred nodes the last lies beyond
+    // 89°, in a MERL file's last θd bin (89–90°), whose values were measured at 89.5°, past the
+    // fit's domain (89.43°); fitting that row wrecked the whole fit of the glossy file (log-RMSE
+    // 0.16 at 48 and 64 nodes against 0.050 and 0.045 without that row).
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3, 44);
   } else if (name == "tiny") {
-    // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4.
-    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2);
+    // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4
+    // (isotropic: 36 θd nodes, up to two lobes).
+    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2, 36);
   } else if (name == "fine") {
     // Fidelity first: default's lobe with a residual table (residual.h) of 24 (θh', square
-    // root) × 12 (φh) × 16 (θd) × 6 (φd) nodes at spectral rank 4; four lobes and the residual
-    // (no φh) for isotropic data. On the 111 MB Morpho file's image (128 spp against 512, noise
+    // root) × 12 (φh) × 16 (θd) × 6 (φd) nodes at spectral rank 4; for isotropic data up to
+    // four lobes on default's 44 θd nodes and the residual (no φh). On the 111 MB Morpho file's image (128 spp against 512, noise
     // removed) it reads 5.5 % [5.1, 5.9] at 290 kB (384x), against default's 6.3 % [5.9, 6.7];
     // measured and not kept: three lobes (the previous fine, 193 kB) 5.8 % (64 spp), three
     // lobes and the residual 5.5 %, rank 8 (524 kB) 5.4 %, 16 × 8 × 12 × 4 (118 kB) 5.8 %, a
@@ -131,7 +153,7 @@ Preset make_preset(const std::string& name) {
     // interpolant between its incidences), which no table over (θh, φh, θd, φd) holds. A finer
     // grid alone bought nothing either (θh 64, φh 32, θd 48, φd 16, G 16 × 16: 185 kB, 7.8 %
     // against default's 7.6 % at the time).
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 4);
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 4, 44);
     p.residual.theta_h = 24;
     p.residual.phi_h = 12;
     p.residual.theta_d = 16;

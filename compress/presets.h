@@ -4,8 +4,9 @@
 // table (its resolution is not in the paper) has 45 nodes like θd. `tiny`, `default` and
 // `fine` are the size–error frontier (see presets.cpp for what each choice buys, measured):
 // `tiny` and `default` one lobe on a coarser and the default grid, `fine` default's lobe with a
-// residual table (residual.h); on isotropic data, whose lobes have no azimuth (symmetry.h), 2,
-// 3 and 4 lobes (fine's with the residual).
+// residual table (residual.h); on isotropic data, whose lobes have no azimuth (symmetry.h), up to
+// 2, 3 and 4 lobes (fine's with the residual), as many as the selection pairs ask for, on a θd
+// axis of 36, 44 and 44 nodes.
 #pragma once
 
 #include <string>
@@ -28,7 +29,12 @@ struct Preset {
   int g_max_rank = 0;          ///< spectral basis for G (a G of elevation and azimuth): 0 none
   double g_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
-  int isotropic_lobes = 1;     ///< lobes for isotropic data (fitter.lobes: for the rest)
+  int isotropic_lobes = 1;     ///< the most lobes for isotropic data (fitter.lobes: for the rest)
+  /// Isotropic data: fit 1 .. isotropic_lobes lobes and keep the count whose log-RMSE on the
+  /// selection pairs (metrics.h: make_selection_set, pairs of the input apart from the
+  /// validation pairs) is lowest (compress.cpp, choose_lobes); false: isotropic_lobes always.
+  bool select_isotropic_lobes = false;
+  int isotropic_theta_d = 0;   ///< θd nodes for isotropic data (0: the grid's)
   bool isotropic_diffuse_shape = false;  ///< ρd·Q(θi)·Q(θo) for isotropic data (fitter.diffuse_shape: for the rest)
   bool narrowing = false;      ///< measure and fit the lobes' narrowing toward grazing (narrowing.h)
   ResidualSpec residual;       ///< a residual table fitted last (residual.h; `fine` has one)
@@ -40,8 +46,11 @@ Preset make_preset(const std::string& name);
 /// Everything in a preset that changes a fit, as text (grid, precision, basis, fitter options,
 /// weights) plus kFitterVersion: the fit cache keys on it.
 std::string preset_fingerprint(const Preset& p);
+/// The relative log-RMSE gain on the selection pairs for which a further lobe is kept
+/// (Preset::select_isotropic_lobes; compress.cpp says why 5 %).
+constexpr double kLobeGain = 0.05;
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 7;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual
+constexpr int kFitterVersion = 8;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

@@ -52,6 +52,9 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["g_basis_rank"] = g_rank;
   j["g_basis_max_band_residual"] = g_rank_residual;
   j["lobes"] = lobes;
+  if (!lobe_selection.empty())
+    j["lobe_selection"] = {{"log_rmse_by_lobes", lobe_selection}, {"pairs", selection_pairs},
+                           {"bands", selection_bands}, {"chosen", lobes}};
   if (!residual.empty()) {
     j["residual"] = {{"table", residual},
                      {"seconds", residual_seconds},
@@ -266,6 +269,17 @@ std::string FitReport::text() const {
     std::string r;
     for (const auto& [d, g] : lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
     line("lobes       %d (D/G basis ranks per lobe: %s)", lobes, r.c_str());
+  }
+  if (!lobe_selection.empty()) {
+    std::string r;
+    for (size_t k = 0; k < lobe_selection.size(); ++k) {
+      char v[32];
+      std::snprintf(v, sizeof v, "%.4g", lobe_selection[k]);
+      r += str(k ? ", " : "", k + 1, ": ", v);
+    }
+    line("selection   %d lobe%s, by log-rmse on %llu selection pairs%s (%s)", lobes, lobes > 1 ? "s" : "",
+         (unsigned long long)selection_pairs,
+         selection_bands < bands.size() ? str(" and ", selection_bands, " of the bands").c_str() : "", r.c_str());
   }
   if (!residual.empty())
     line("residual    %s: weighted log misfit on the grid %.4g -> %.4g (basis: worst band residual %.2g), %.1f s",

@@ -59,6 +59,12 @@ struct FitReport {
   int g_rank = 0;                ///< G's basis rank (0: none)
   double g_rank_residual = 0;    ///< largest relative G residual of a band under its basis
   int lobes = 1;                 ///< K (factored_model.h)
+  /// Where the lobe count was selected (Preset::select_isotropic_lobes): the log-RMSE of the
+  /// fit with 1, 2, ... lobes on selection_pairs pairs, up to the first count that did not pay
+  /// (or the preset's most); empty: the preset's count, not selected.
+  std::vector<double> lobe_selection;
+  uint64_t selection_pairs = 0;
+  uint64_t selection_bands = 0;  ///< the bands the counts were compared on (all, or a spread of them)
   std::string residual;          ///< the residual table (residual.h): its grid and rank; empty: none
   double residual_seconds = 0;
   double residual_e_before = 0, residual_e_after = 0;  ///< its weighted log misfit on the grid, before and after

@@ -244,7 +244,7 @@ TEST_CASE("stiff cases with the shipped presets: accurate where the model can be
       g.ax = g.ay = 0.3f;
       auto sep = separable_ggx(g);
       auto r = fit_shipped(sep, preset);
-      INFO("rel p50 " << r.report.errors.overall.rel_p50 << " p90 " << r.report.errors.overall.rel_p90);
+      INFO("rel p50 " << r.report.errors.overall.rel_p50 << " p90 " << r.report.errors.overall.rel_p90 << ", " << r.model.lobes() << " lobes, log-rmse " << r.report.errors.overall.log_rmse << ", grid " << r.model.grid.describe());
       CHECK(r.report.errors.overall.rel_p50 < (preset == "tiny" ? 0.015 : 0.01));
       CHECK(r.report.errors.rest.rel_p90 < 0.03);
     }

@@ -9,10 +9,12 @@
 
 #include <cmath>
 
+#include "brdf/merl/merl_brdf.h"
 #include "brdf/model_registry.h"
 #include "brdf/params.h"
 #include "compress/compress.h"
 #include "compress/presets.h"
+#include "support/test_paths.h"
 
 using namespace facet;
 using namespace facet::compress;
@@ -70,9 +72,13 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
     const Preset preset = make_preset(p);
     INFO(p << ": " << r.model.lobes() << " lobes, " << r.report.output_bytes << " B, log-rmse "
            << r.report.errors.overall.log_rmse << " (one lobe, paper weights " << one.report.errors.overall.log_rmse << ")");
-    // Isotropic: no azimuth, the preset's isotropic lobes.
+    // Isotropic: no azimuth, the preset's isotropic θd, and at most its isotropic lobes, the
+    // count chosen on the selection pairs (test_lobe_selection.cpp).
     CHECK(r.model.grid.phi_h.n == 1);
-    CHECK(int(r.model.lobes()) == preset.isotropic_lobes);
+    CHECK(r.model.grid.theta_d.n == preset.isotropic_theta_d);
+    CHECK(int(r.model.lobes()) <= preset.isotropic_lobes);
+    CHECK(r.report.lobe_selection.size() >= r.model.lobes());
+    CHECK(r.report.lobe_selection.size() <= size_t(preset.isotropic_lobes));
     CHECK(r.report.bound.ok());
     // Grazing: finite, and the model's largest value within the global bound (checked above)
     // at every grazing pair.
@@ -107,4 +113,32 @@ TEST_CASE("glossy stand-in: lobes follow the peak that grows and narrows toward 
   FitResult flat = fit_brdf(*glossy, o);
   CHECK(!flat.model.has_diffuse_shape());
   CHECK(worst_base_ratio(*flat.brdf, *glossy) > std::log(1.5));
+}
+
+TEST_CASE("glossy stand-in's MERL file at default: the issue's targets, log-RMSE at most 0.08 and the mirror peak within a factor 2 from normal incidence to 85 deg") {
+  // The file `facet measure --model glossy -o glossy.binary` writes (RGB, nearest-bin), fitted
+  // as `facet fit glossy.binary` fits it. Measured: log-RMSE 0.043 (one lobe on 44 θd nodes;
+  // 0.083 with three on 32), the mirror within 0.56 (85°) to 1.40 (75°) of the file over 0–85°.
+  const std::string dir = test::scratch_dir("glossy_merl");
+  BrdfPtr glossy = make_model("glossy", ModelParams::parse({}, "test"));
+  write_merl_from_model(*glossy, dir + "/glossy.binary");
+  BrdfPtr file = load_material_file(dir + "/glossy.binary");
+  FitOptions o;
+  o.progress = false;
+  o.input_file = dir + "/glossy.binary";
+  FitResult r = fit_brdf(*file, o);
+  INFO(r.model.lobes() << " lobes, " << r.report.output_bytes << " B, log-rmse " << r.report.errors.overall.log_rmse);
+  CHECK(r.model.grid.theta_d.n == make_preset("default").isotropic_theta_d);
+  CHECK(r.report.errors.overall.log_rmse <= 0.08);
+  CHECK(r.report.bound.ok());
+  CHECK(r.report.local_bound.ok());
+  std::vector<float> a(3), b(3);
+  for (double deg = 0; deg <= 85; deg += 1) {
+    const double t = deg * kPiD / 180;
+    Vec3 wi{float(std::sin(t)), 0.f, float(std::cos(t))}, wo{-wi.x, 0.f, wi.z};
+    file->eval_bands(wi, wo, a);
+    r.brdf->eval_bands(wi, wo, b);
+    INFO("mirror at " << deg << " deg: " << b[1] / a[1] << " of the file (green)");
+    CHECK(std::abs(std::log(double(b[1]) / double(a[1]))) < std::log(2.0));
+  }
 }

@@ -230,9 +230,11 @@ class RgbGgx final : public Brdf {
   bool two_;
 };
 
-std::string fit_to_file(const Brdf& brdf, const std::string& preset, const std::string& path, FitResult* out = nullptr) {
+std::string fit_to_file(const Brdf& brdf, const std::string& preset, const std::string& path, FitResult* out = nullptr,
+                        int lobes = 0) {
   FitOptions o;
   o.preset = preset;
+  o.lobes = lobes;  // 0: the preset's (for isotropic data, as many as the selection keeps)
   o.progress = false;
   o.validation_pairs = 0;
   o.threads = 2;
@@ -303,7 +305,8 @@ TEST_CASE("fbrdf.h: fits at the fine preset (a residual table, version 7, and 4 
   REQUIRE(!r.model.residual.empty());
   CHECK(fbrdf::Material(f).version() == 7u);
   check_equal(f);
-  const std::string iso = fit_to_file(ggx(0.25f, 0.25f), "fine", dir + "/fine_iso.fbrdf", &r);
+  // Fine's most lobes, asked for (the selection keeps one on a single GGX lobe).
+  const std::string iso = fit_to_file(ggx(0.25f, 0.25f), "fine", dir + "/fine_iso.fbrdf", &r, make_preset("fine").isotropic_lobes);
   CHECK(r.model.lobes() == 4);
   REQUIRE(!r.model.residual.empty());
   CHECK(r.model.residual.phi_h.n == 1);  // isotropic: no azimuth in the residual either
