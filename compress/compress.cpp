@@ -93,7 +93,11 @@ std::vector<float> bands_to_fit(const Brdf& brdf, const FitOptions& opt, bool& n
 
 // The azimuth axes from the data's symmetries (symmetry.h): none for isotropic data, the
 // preset's half circle where the input has the half-turn symmetry, the whole circle where not.
+// Preset::select_isotropic_lobes stays set only where the isotropic lobes are applied (several,
+// none asked for by the options).
 void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset, FitReport& rep) {
+  const bool select = preset.select_isotropic_lobes;
+  preset.select_isotropic_lobes = false;
   bool native;
   std::vector<float> lambdas = bands_to_fit(brdf, opt, native);
   if (!opt.detect_symmetry) return;
@@ -105,7 +109,10 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
   if (sym.isotropic()) {
     preset.grid = isotropic_grid(preset.grid);
     if (preset.isotropic_theta_d > 0) preset.grid.theta_d.n = preset.isotropic_theta_d;
-    if (!opt.fitter && opt.lobes <= 0) preset.fitter.lobes = preset.isotropic_lobes;
+    if (!opt.fitter && opt.lobes <= 0) {
+      preset.fitter.lobes = preset.isotropic_lobes;
+      preset.select_isotropic_lobes = select && preset.isotropic_lobes > 1;
+    }
     if (!opt.fitter && opt.diffuse_shape < 0) preset.fitter.diffuse_shape = preset.isotropic_diffuse_shape;
   } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
@@ -316,6 +323,12 @@ std::vector<float> data_maxima(const Resampled& data) {
   return mx;
 }
 
+// The file's clamp (BandTables::fr_max): kFitBoundFactor times each band's largest data value.
+void clamp_to_data(FactoredModel& model, const std::vector<float>& data_max) {
+  for (size_t b = 0; b < model.bands.size(); ++b)
+    if (data_max[b] > 0) model.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
+}
+
 // The global bound of the model as fitted (no clamp yet), on the validation pairs and on a dense
 // near-mirror grazing set, against the largest value of the data on the grid and wherever the
 // reference was evaluated inside the fit's domain; then the file's clamp at kFitBoundFactor
@@ -338,10 +351,8 @@ void check_and_measure(const Brdf& brdf, const FitOptions& opt, const Validation
     rep.bound.over = a.over + g.over;
     rep.bound_checked = true;
   }
-  for (size_t b = 0; b < nb; ++b) {
-    rep.bands[b].data_max = data_max[b];
-    if (data_max[b] > 0) res.model.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
-  }
+  for (size_t b = 0; b < nb; ++b) rep.bands[b].data_max = data_max[b];
+  clamp_to_data(res.model, data_max);
   res.brdf = std::make_shared<FactoredBrdf>(res.model);
   if (opt.validation_pairs > 0) {
     rep.validation_pairs = vs.size();
@@ -373,13 +384,6 @@ Candidate fit_candidate(const Brdf& brdf, const Resampled& data, const Preset& p
   return c;
 }
 
-// Whether the fit chooses its lobe count (Preset::select_isotropic_lobes): isotropic data
-// (their grid has no azimuth), several lobes allowed, none asked for by the options.
-bool selects_lobes(const Preset& preset, const FitOptions& opt) {
-  return preset.select_isotropic_lobes && preset.grid.phi_h.n == 1 && preset.fitter.lobes > 1 && opt.lobes <= 0 &&
-         !opt.fitter && !opt.grid;
-}
-
 // Fits 1, 2, ... lobes (at most preset.fitter.lobes), stopping at the first count that does not
 // pay, and keeps the one whose log-RMSE (pooled over bands) on the selection pairs (metrics.h:
 // selection_seed) is lowest, each model clamped at
@@ -388,7 +392,7 @@ bool selects_lobes(const Preset& preset, const FitOptions& opt) {
 // a fifth to a half of the lobes' bytes and one more table lookup per evaluation, which a gain
 // of a few per cent does not pay for (MERL stand-ins at `tiny`: a second lobe bought 1.5-2.4 %
 // on the gold, copper and dielectric ones, and made tiny's file larger than default's; 23 % on
-// the rough plastic, 84 % on the sharp glossy coat).
+// the rough plastic).
 // On data of more bands than kSelectionBands the counts are compared on that many bands spread
 // over the range (the lobes a material needs are a property of its shape, which its bands
 // share), and the count kept is then fitted on every band: on a 195-band isotropic RGL file the
@@ -427,22 +431,19 @@ Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& pr
   const std::vector<float> data_max = data_maxima(scored);
   Candidate best;
   double best_e = 0;
-  int best_k = 1;
   rep.lobe_selection.clear();
   // One lobe gets the sweeps lobe 0 gets among several (its greedy fit, then each back-fitting
   // round), so that it is not scored, and kept, less converged than they are.
-  const Preset base = preset;
   auto with_lobes = [&](int k) {
-    Preset p = base;
+    Preset p = preset;
     p.fitter.lobes = k;
-    if (k == 1) p.fitter.max_sweeps += base.fitter.lobe_rounds * base.fitter.lobe_round_sweeps;
+    if (k == 1) p.fitter.max_sweeps += preset.fitter.lobe_rounds * preset.fitter.lobe_round_sweeps;
     return p;
   };
   for (int k = 1; k <= most; ++k) {
     Candidate c = fit_candidate(brdf, scored, with_lobes(k), opt);
     FactoredModel clamped = c.model;
-    for (size_t b = 0; b < clamped.bands.size(); ++b)
-      if (data_max[b] > 0) clamped.bands[b].fr_max = float(kFitBoundFactor * data_max[b]);
+    clamp_to_data(clamped, data_max);
     const double e = brdf_errors(ref, FactoredBrdf(clamped), scored.wavelengths, sel).overall.log_rmse;
     rep.lobe_selection.push_back(e);
     rep.fit_seconds += c.fit_seconds;
@@ -450,12 +451,11 @@ Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& pr
     if (k > 1 && !(e < best_e * (1 - kLobeGain))) break;  // a lobe that does not pay: stop adding
     best = std::move(c);
     best_e = e;
-    best_k = k;
   }
   rep.selection_pairs = sel.size();
   rep.selection_bands = scored.wavelengths.size();
   if (&scored == &data) return best;
-  Candidate c = fit_candidate(brdf, data, with_lobes(best_k), opt);
+  Candidate c = fit_candidate(brdf, data, with_lobes(int(best.model.lobes())), opt);
   rep.fit_seconds += c.fit_seconds;
   rep.basis_seconds += c.basis_seconds;
   return c;
@@ -478,7 +478,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
     Candidate c;
-    if (selects_lobes(preset, opt)) {
+    if (preset.select_isotropic_lobes) {
       c = choose_lobes(brdf, data, preset, opt, rep);
     } else {
       c = fit_candidate(brdf, data, preset, opt);

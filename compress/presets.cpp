@@ -122,18 +122,19 @@ Preset make_preset(const std::string& name) {
     // Lobes (factored_model.h): one for anisotropic data (the Morpho file's image error: 7.6 %
     // with one, 6.2 % with three at 3x the bytes — fine's place); for isotropic data, where a
     // lobe is a 48th of the size (no azimuth: symmetry.h), up to three, as many as the
-    // selection pairs ask for (a sharp glossy coat needs them, a rough conductor is worse
-    // with them: see frontier_preset).
+    // selection pairs ask for (a rough plastic needs them, a rough conductor is worse with
+    // them: see frontier_preset).
     // Isotropic data get 44 θd nodes: their peak grows toward grazing by ~1.6x per degree
     // (the glossy stand-in from 70 to 85°), which F, linear between nodes 2.8° apart (32
     // nodes), overshoots by up to 25 % midway. The MERL stand-ins' log-RMSE at `default`
     // (`facet fit FILE.binary`; before: three lobes on 32 nodes; now the count chosen on 44):
     // glossy 0.083 → 0.043, glossy α0 0.02 0.117 → 0.075, plastic 0.035 → 0.027, rough
     // plastic 0.0069 → 0.0057, dielectric 0.022 → 0.017, gold 0.020 → 0.019, copper 0.0070
-    // → 0.0067, silver α 0.02 0.043 → 0.042 (README "Glossy materials" has the table). Not more than 44: with 45 or more cell-centred nodes the last lies beyond
-    // 89°, in a MERL file's last θd bin (89–90°), whose values were measured at 89.5°, past the
-    // fit's domain (89.43°); fitting that row wrecked the whole fit of the glossy file (log-RMSE
-    // 0.16 at 48 and 64 nodes against 0.050 and 0.045 without that row).
+    // → 0.0067, silver α 0.02 0.043 → 0.042 (README "Glossy materials" has the table).
+    // Not more than 44: with 45 or more cell-centred nodes the last lies beyond 89°, in a MERL
+    // file's last θd bin (89–90°), whose values were measured at 89.5°, past the fit's domain
+    // (89.43°); fitting that row wrecked the whole fit of the glossy file (log-RMSE 0.16 at 48
+    // and 64 nodes against 0.050 and 0.045 without that row).
     frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3, 44);
   } else if (name == "tiny") {
     // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4
@@ -142,8 +143,8 @@ Preset make_preset(const std::string& name) {
   } else if (name == "fine") {
     // Fidelity first: default's lobe with a residual table (residual.h) of 24 (θh', square
     // root) × 12 (φh) × 16 (θd) × 6 (φd) nodes at spectral rank 4; for isotropic data up to
-    // four lobes on default's 44 θd nodes and the residual (no φh). On the 111 MB Morpho file's image (128 spp against 512, noise
-    // removed) it reads 5.5 % [5.1, 5.9] at 290 kB (384x), against default's 6.3 % [5.9, 6.7];
+    // four lobes on default's 44 θd nodes and the residual (no φh). On the 111 MB Morpho
+    // file's image (128 spp against 512, noise removed) it reads 5.5 % [5.1, 5.9] at 290 kB (384x), against default's 6.3 % [5.9, 6.7];
     // measured and not kept: three lobes (the previous fine, 193 kB) 5.8 % (64 spp), three
     // lobes and the residual 5.5 %, rank 8 (524 kB) 5.4 %, 16 × 8 × 12 × 4 (118 kB) 5.8 %, a
     // residual on the whole fit grid (48 × 24 × 32 × 12, rank 16, 14 MB, no smoothing) 5.6 %:

@@ -33,6 +33,8 @@ struct Preset {
   /// Isotropic data: fit 1 .. isotropic_lobes lobes and keep the count whose log-RMSE on the
   /// selection pairs (metrics.h: make_selection_set, pairs of the input apart from the
   /// validation pairs) is lowest (compress.cpp, choose_lobes); false: isotropic_lobes always.
+  /// The fit's copy of the preset keeps it set only where it applies the isotropic lobes (the
+  /// input isotropic, no count, fitter or grid given: compress.cpp, choose_azimuth_axes).
   bool select_isotropic_lobes = false;
   int isotropic_theta_d = 0;   ///< θd nodes for isotropic data (0: the grid's)
   bool isotropic_diffuse_shape = false;  ///< ρd·Q(θi)·Q(θo) for isotropic data (fitter.diffuse_shape: for the rest)

@@ -20,10 +20,17 @@ using namespace facet;
 using namespace facet::compress;
 
 namespace {
+// wi at θi (degrees) in the xz plane, wo its mirror direction.
+void mirror_pair(double deg, Vec3& wi, Vec3& wo) {
+  const double t = deg * kPiD / 180;
+  wi = {float(std::sin(t)), 0.f, float(std::cos(t))};
+  wo = {-wi.x, 0.f, wi.z};
+}
+
 // fm / fr at the mirror direction of θi (degrees), 550 nm.
 double mirror_ratio(const Brdf& model, const Brdf& ref, double deg) {
-  const double t = deg * kPiD / 180;
-  Vec3 wi{float(std::sin(t)), 0.f, float(std::cos(t))}, wo{-wi.x, 0.f, wi.z};
+  Vec3 wi, wo;
+  mirror_pair(deg, wi, wo);
   float l[1] = {550.f}, a[1], b[1];
   ref.eval(wi, wo, l, a);
   model.eval(wi, wo, l, b);
@@ -134,8 +141,8 @@ TEST_CASE("glossy stand-in's MERL file at default: the issue's targets, log-RMSE
   CHECK(r.report.local_bound.ok());
   std::vector<float> a(3), b(3);
   for (double deg = 0; deg <= 85; deg += 1) {
-    const double t = deg * kPiD / 180;
-    Vec3 wi{float(std::sin(t)), 0.f, float(std::cos(t))}, wo{-wi.x, 0.f, wi.z};
+    Vec3 wi, wo;
+    mirror_pair(deg, wi, wo);
     file->eval_bands(wi, wo, a);
     r.brdf->eval_bands(wi, wo, b);
     INFO("mirror at " << deg << " deg: " << b[1] / a[1] << " of the file (green)");
