@@ -273,7 +273,7 @@ bool is_corrected_fit(const std::string& path) {
   }
 }
 
-RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options) {
+RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options, int basis_rank) {
   const std::string& path = file.path();
   if (!(options.lambda_min <= options.lambda_max))
     fail(path, ": wavelength range [", options.lambda_min, ", ", options.lambda_max, "] is empty");
@@ -346,13 +346,14 @@ RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options)
     }
     t.file_band_count = uint32_t(nb_all);
     t.first_band = uint32_t(first);
+    if (basis_rank > 0) hold_spectra_as_basis(t, basis_rank);
   }
   check_rgl_tables(t, path);
   return t;
 }
 
 BrdfPtr load_corrected_fit(const std::string& path, const LoadOptions& options) {
-  return std::make_shared<RglBrdf>(read_corrected_fit(TensorFile(path), options), path);
+  return std::make_shared<RglBrdf>(read_corrected_fit(TensorFile(path), options, kCorrectedFitBasisRank), path);
 }
 
 uint64_t unpack_to_rgl(const std::string& in, const std::string& out) {

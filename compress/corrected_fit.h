@@ -36,6 +36,8 @@ namespace facet::compress {
 
 inline constexpr uint32_t kCorrectedFitVersion = 1;
 inline constexpr uint32_t kMaxCorrectionGrid = 64;
+/// The basis a loaded corrected fit holds its decoded spectra in (see corrected_fit.cpp).
+inline constexpr int kCorrectedFitBasisRank = 16;
 
 struct CorrectionOptions {
   uint32_t grid = 8;     ///< M: the correction's nodes a side, 2 .. min(N, kMaxCorrectionGrid)
@@ -73,9 +75,11 @@ bool is_corrected_fit(const TensorFile& file);
 /// ... and of a file (false for anything that is not a readable tensor file).
 bool is_corrected_fit(const std::string& path);
 /// Decode into RGL tables (the bands LoadOptions asks for, as read_rgl_tables does). Every field
-/// is checked (dtype, shape, finite, ranges); errors name the file and the field.
-RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options = {});
-/// The decoded tables as a material (RglBrdf).
+/// is checked (dtype, shape, finite, ranges); errors name the file and the field. basis_rank > 0:
+/// the decoded spectra are then held as a basis of that rank (hold_spectra_as_basis, the eye's
+/// norm), as loading for rendering does; 0: band by band, as unpacking does.
+RglTables read_corrected_fit(const TensorFile& file, const LoadOptions& options = {}, int basis_rank = 0);
+/// The decoded tables as a material (RglBrdf), spectra held as a basis of kCorrectedFitBasisRank.
 BrdfPtr load_corrected_fit(const std::string& path, const LoadOptions& options = {});
 /// `facet pack --unpack` (and Python's facet.unpack): a corrected fit or a spectral pack decoded
 /// into the plain RGL file `out` (every band); anything else is refused, naming `in`. Returns

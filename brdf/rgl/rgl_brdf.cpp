@@ -43,9 +43,21 @@ RglBrdf::RglBrdf(RglTables t, std::string name)
   sigma_ = Warp2D<0>(t.sigma_w, t.sigma_h, std::move(t.sigma), {}, K0::Table);
   vndf_ = Warp2D<2>(t.vndf_w, t.vndf_h, std::move(t.vndf), {t.phi_i, t.theta_i}, K2::Distribution);
   luminance_ = Warp2D<2>(t.n, t.n, std::move(t.luminance), {t.phi_i, t.theta_i}, K2::Distribution);
-  std::vector<float> last = rgb_ ? std::vector<float>{0.f, 1.f, 2.f} : t.wavelengths;
-  values_ = Warp2D<3>(t.n, t.n, std::move(t.values), {t.phi_i, t.theta_i, last},
-                      Warp2D<3>::Kind::Table);
+  rank_ = t.basis_rank();
+  if (rank_ > 0) {
+    // A node's K coefficients side by side ([φi][θi][y][x][k]), so one lookup reads them all.
+    basis_ = std::move(t.basis);
+    const size_t slices = t.n_phi() * t.n_theta(), nn = size_t(t.n) * t.n;
+    std::vector<float> c(t.values.size());
+    for (size_t s = 0; s < slices; ++s)
+      for (size_t k = 0; k < rank_; ++k)
+        for (size_t j = 0; j < nn; ++j) c[(s * nn + j) * rank_ + k] = t.values[(s * rank_ + k) * nn + j];
+    std::vector<float>().swap(t.values);
+    coefficients_ = Warp2D<2>(t.n, t.n, uint32_t(rank_), std::move(c), {t.phi_i, t.theta_i});
+  } else {
+    std::vector<float> last = rgb_ ? std::vector<float>{0.f, 1.f, 2.f} : t.wavelengths;
+    values_ = Warp2D<3>(t.n, t.n, std::move(t.values), {t.phi_i, t.theta_i, last}, Warp2D<3>::Kind::Table);
+  }
   if (rgb_) bands_.assign(std::begin(kRgbNominal), std::end(kRgbNominal));
   else bands_ = t.wavelengths;
 }
@@ -61,7 +73,19 @@ std::span<const float> RglBrdf::bands() const { return bands_; }
 
 size_t RglBrdf::memory_bytes() const {
   return ndf_.memory_bytes() + sigma_.memory_bytes() + vndf_.memory_bytes() +
-         luminance_.memory_bytes() + values_.memory_bytes();
+         luminance_.memory_bytes() + values_.memory_bytes() + coefficients_.memory_bytes() +
+         basis_.size() * sizeof(float);
+}
+
+void RglBrdf::coefficients(Vec2 sample, const float* param, float* c) const {
+  coefficients_.eval_channels(sample, param, {c, rank_});
+}
+
+float RglBrdf::band_value(const float* c, size_t b) const {
+  const size_t nb = bands_.size();
+  float v = 0.f;
+  for (size_t k = 0; k < rank_; ++k) v += basis_[k * nb + b] * c[k];
+  return std::max(v, 0.f);
 }
 
 void RglBrdf::mirror(Vec3& wi, Vec3* wo, float& sx, float& sy) const {
@@ -138,6 +162,28 @@ void RglBrdf::spectra(Vec2 sample, const float* param, float scale, std::span<co
     }
     return;
   }
+  if (rank_ > 0) {
+    // The bands around each λ, as the spectra's last parameter is interpolated (clamped at the
+    // ends), each band's value from the coefficients.
+    float c[kMaxBasisRank];
+    coefficients(sample, param, c);
+    const size_t nb = bands_.size();
+    for (size_t k = 0; k < lambda.size(); ++k) {
+      const float l = lambda[k];
+      size_t i = size_t(std::upper_bound(bands_.begin(), bands_.end(), l) - bands_.begin());
+      i = i > 0 ? i - 1 : 0;
+      if (nb < 2) {
+        out[k] = band_value(c, 0) * scale;
+        continue;
+      }
+      i = std::min(i, nb - 2);
+      float t = (l - bands_[i]) / (bands_[i + 1] - bands_[i]);
+      t = t > 0.f ? std::min(t, 1.f) : 0.f;
+      const float v0 = t < 1.f ? band_value(c, i) : 0.f, v1 = t > 0.f ? band_value(c, i + 1) : 0.f;
+      out[k] = (v0 * (1.f - t) + v1 * t) * scale;
+    }
+    return;
+  }
   values_.eval_last(sample, param, lambda, out);
   for (size_t k = 0; k < lambda.size(); ++k) out[k] *= scale;
 }
@@ -146,6 +192,12 @@ void RglBrdf::eval_cos_bands(const Vec3& wi, const Vec3& wo, std::span<float> ou
   Lookup q;
   if (!lookup(wi, wo, q)) {
     std::fill(out.begin(), out.end(), 0.f);
+    return;
+  }
+  if (rank_ > 0) {
+    float c[kMaxBasisRank];
+    coefficients(q.sample, q.param, c);
+    for (size_t b = 0; b < out.size(); ++b) out[b] = band_value(c, b) * q.factor;
     return;
   }
   values_.eval_last_nodes(q.sample, q.param, out);
@@ -223,13 +275,13 @@ float RglBrdf::pdf(const Vec3& wi, const Vec3& wo) const {
 BrdfPtr load_rgl(const std::string& path, const LoadOptions& options) {
   TensorFile file(path);
   return std::make_shared<RglBrdf>(
-      is_spectral_pack(file) ? read_spectral_pack(file, options) : read_rgl_tables(file, options), path);
+      is_spectral_pack(file) ? read_spectral_pack(file, options, true) : read_rgl_tables(file, options), path);
 }
 
 std::string describe_rgl(const std::string& path) {
   TensorFile file(path);
   const bool pack = is_spectral_pack(file);
-  RglTables t = pack ? read_spectral_pack(file, {}) : read_rgl_tables(file, {});
+  RglTables t = pack ? read_spectral_pack(file, {}, true) : read_rgl_tables(file, {});
   constexpr double kDeg = 180.0 / kPiD;
   std::ostringstream os;
   auto list = [&](const std::vector<float>& v, double scale) {

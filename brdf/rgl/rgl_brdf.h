@@ -8,7 +8,11 @@
 // so for the same file and directions eval()·cosθo equals powitacq's value to float precision
 // (facet returns fr without the cosine, so it divides by cosθo, floored at 1e-6). RGB files
 // clip negative channels to 0 and give fr at λ with rgb_basis() (spectrum.h). Sampling warps
-// through the luminance and vndf tables; pdf() is the density sample() draws with.
+// through the luminance and vndf tables; pdf() is the density sample() draws with. Tables whose
+// spectra are a basis across bands (spectral packs, corrected fits; RglTables::basis) keep the
+// coefficients and take the sum where a value is looked up: max(0, Σ_k basis_k(λ) c_k), c the
+// coefficients interpolated as the spectra would be (equal to interpolating the decoded spectra
+// wherever no node around is clamped at 0; below it where one is).
 // Elevations use the robust 2·asin(|w − z|/2) (as Mitsuba 3) rather than acos(w.z).
 #pragma once
 
@@ -86,7 +90,13 @@ class RglBrdf final : public Brdf {
   std::vector<float> bands_;
   Warp2D<0> ndf_, sigma_;
   Warp2D<2> vndf_, luminance_;
-  Warp2D<3> values_;  ///< spectra (φi, θi, λ) or rgb (φi, θi, channel)
+  Warp2D<3> values_;  ///< spectra (φi, θi, λ) or rgb (φi, θi, channel); unused in basis form
+  Warp2D<2> coefficients_;    ///< basis form: K channels a node (φi, θi)
+  std::vector<float> basis_;  ///< [K, bands] when the spectra are a basis (else empty)
+  size_t rank_ = 0;           ///< K
+  /// Basis form: the coefficients at a table position, and band b's value from them.
+  void coefficients(Vec2 sample, const float* param, float* c) const;
+  float band_value(const float* c, size_t b) const;
 };
 
 /// Load an RGL .bsdf file (only the bands LoadOptions asks for); errors name the file and field.

@@ -161,7 +161,16 @@ void check_rgl_tables(const RglTables& t, const std::string& where) {
     if (t.wavelengths.empty()) fail(where, ": field 'wavelengths' is empty");
     check_grid(where, "wavelengths", t.wavelengths, 1e-3f, 1e6f, "nm");
   }
-  expect_size(t.rgb ? "rgb" : "spectra", t.values.size(), np * nt * t.n_bands() * t.n * t.n);
+  if (!t.basis.empty()) {
+    if (t.rgb) fail(where, ": RGB tables hold their three channels, not a spectral basis");
+    if (t.basis.size() % t.wavelengths.size() != 0)
+      fail(where, ": the spectral basis has ", t.basis.size(), " values, not a whole number of ",
+           t.wavelengths.size(), "-band vectors");
+    if (t.basis_rank() > kMaxBasisRank)
+      fail(where, ": the spectral basis has ", t.basis_rank(), " vectors, more than ", kMaxBasisRank);
+    check_values(where, "spectral basis", t.basis, false);
+  }
+  expect_size(t.rgb ? "rgb" : "spectra", t.values.size(), np * nt * t.values_per_node() * t.n * t.n);
   check_values(where, "ndf", t.ndf, true);
   check_values(where, "sigma", t.sigma, true);
   check_values(where, "vndf", t.vndf, true);
@@ -238,8 +247,30 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options) {
   return t;
 }
 
-void write_rgl_file(const std::string& path, const RglTables& t) {
-  check_rgl_tables(t, path);
+void expand_basis(RglTables& t) {
+  if (t.basis.empty()) return;
+  const size_t K = t.basis_rank(), nb = t.n_bands(), nn = size_t(t.n) * t.n;
+  const size_t slices = t.n_phi() * t.n_theta();
+  std::vector<float> spectra = big_vector(slices * nb * nn);
+  for (size_t s = 0; s < slices; ++s)
+    for (size_t b = 0; b < nb; ++b)
+      for (size_t j = 0; j < nn; ++j) {
+        float v = 0.f;
+        for (size_t k = 0; k < K; ++k) v += t.basis[k * nb + b] * t.values[(s * K + k) * nn + j];
+        spectra[(s * nb + b) * nn + j] = std::max(v, 0.f);
+      }
+  t.values = std::move(spectra);
+  t.basis.clear();
+}
+
+void write_rgl_file(const std::string& path, const RglTables& tables) {
+  check_rgl_tables(tables, path);
+  RglTables expanded;
+  if (!tables.basis.empty()) {
+    expanded = tables;
+    expand_basis(expanded);
+  }
+  const RglTables& t = tables.basis.empty() ? tables : expanded;
   if (!t.rgb && (t.first_band != 0 || t.file_band_count != t.wavelengths.size()) &&
       t.file_band_count != 0)
     fail(path, ": refusing to write a band subset as if it were the whole file");

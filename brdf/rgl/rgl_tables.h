@@ -14,6 +14,9 @@
 
 namespace facet {
 
+/// The most basis vectors a table set's spectra may be held as (RglTables::basis).
+inline constexpr size_t kMaxBasisRank = 64;
+
 struct RglTables {
   std::string description;
   std::vector<float> phi_i, theta_i;  ///< incidence grid, radians, ascending
@@ -29,8 +32,14 @@ struct RglTables {
   /// Spectral files: the wavelengths (nm) of the bands held in `values` (all of the file's, or
   /// the subset a LoadOptions range asked for). RGB files: empty.
   std::vector<float> wavelengths;
-  /// spectra [Nφ, Nθ, Nb, N, N] (Nb = wavelengths.size()), or rgb [Nφ, Nθ, 3, N, N].
+  /// spectra [Nφ, Nθ, Nb, N, N] (Nb = wavelengths.size()), or rgb [Nφ, Nθ, 3, N, N]; with a
+  /// basis (below), the spectra's coefficients [Nφ, Nθ, K, N, N].
   std::vector<float> values;
+  /// Spectral tables may hold their spectra as a basis across bands (spectral packs and
+  /// corrected fits, decoded for rendering): basis [K, Nb] over `wavelengths`, band b of a node
+  /// max(0, Σ_k basis[k, b] · coefficient_k). Empty: `values` holds the spectra themselves.
+  /// A K-band node costs K floats instead of Nb (the Morpho's 144 bands: 75 MB or ~5 MB).
+  std::vector<float> basis;
   std::vector<uint8_t> valid;  ///< RGB files: bit-packed mask of measured nodes (may be empty)
   uint8_t jacobian = 1;
 
@@ -42,6 +51,10 @@ struct RglTables {
   size_t n_theta() const { return theta_i.size(); }
   size_t n_bands() const { return rgb ? 3 : wavelengths.size(); }
   bool isotropic() const { return phi_i.size() <= 2; }
+  /// K of the basis form (0: the spectra themselves).
+  size_t basis_rank() const { return basis.empty() || wavelengths.empty() ? 0 : basis.size() / wavelengths.size(); }
+  /// Values per node: the bands, or K coefficients.
+  size_t values_per_node() const { return basis.empty() ? n_bands() : basis_rank(); }
   /// Anisotropic files cover 2π/reduction of φi (1, 2 or 4); isotropic files: 1.
   int reduction() const;
 };
@@ -55,7 +68,12 @@ RglTables read_rgl_tables(const TensorFile& file, const LoadOptions& options = {
 /// errors. read_rgl_tables and write_rgl_file call it.
 void check_rgl_tables(const RglTables& t, const std::string& where);
 
-/// Write the tables as an RGL tensor file (all bands held; atomic: temp file + rename).
+/// The spectra of basis-form tables decoded into `values` (the basis cleared); other tables
+/// are left as they are.
+void expand_basis(RglTables& t);
+
+/// Write the tables as an RGL tensor file (all bands held; atomic: temp file + rename). Tables
+/// in basis form are written decoded.
 void write_rgl_file(const std::string& path, const RglTables& t);
 
 /// The bands [first, last] (indices) that a wavelength range needs: those inside it plus the

@@ -2,7 +2,9 @@
 // spectral_pack.h).
 #include "brdf/rgl/spectral_pack.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -86,50 +88,95 @@ double largest_relative_difference(const std::vector<float>& a, const std::vecto
 
 }  // namespace
 
-SpectralPackStats write_spectral_pack(const RglTables& t, const std::string& path,
-                                      const SpectralPackOptions& o) {
-  check_rgl_tables(t, path);
-  if (t.rgb)
-    fail(path, ": a spectral pack needs a spectral file; this one holds RGB (three channels, nothing to reduce)");
-  const size_t nb = t.n_bands(), slices = t.n_phi() * t.n_theta(), nn = size_t(t.n) * t.n;
-  const int max_rank = int(std::min<size_t>(nb, kMaxPackRank));
-  if (o.rank < 1 || o.rank > max_rank)
-    fail(path, ": pack rank ", o.rank, " is outside 1 .. ", max_rank, " (the file has ", nb, " bands)");
-  const int K = o.rank;
-  const Eigen::VectorXd sw = norm_weights(t.wavelengths, o.cie_norm);
+namespace {
 
-  // The rows of one incidence in the norm's units: nn × nb.
-  auto rows_of = [&](size_t s) {
+/// The top-K basis of a spectral table set's rows in a norm (see spectral_pack.h): `norm_basis`
+/// (nb × K) in the norm's units, `basis` [K, nb] in band units; a row r has coefficients
+/// c = norm_basisᵀ (sw ∘ r) and decodes as Σ_k c_k · basis_k.
+struct BandBasis {
+  Eigen::VectorXd sw;
+  Eigen::MatrixXd norm_basis;
+  std::vector<float> basis;
+  /// The rows of incidence s in the norm's units: nn × nb.
+  Eigen::MatrixXd rows(const RglTables& t, size_t s) const {
+    const size_t nb = t.n_bands(), nn = size_t(t.n) * t.n;
     Eigen::MatrixXd a(static_cast<Eigen::Index>(nn), static_cast<Eigen::Index>(nb));
     const float* v = t.values.data() + s * nb * nn;
     for (size_t b = 0; b < nb; ++b)
       for (size_t j = 0; j < nn; ++j) a(Eigen::Index(j), Eigen::Index(b)) = double(v[b * nn + j]) * sw[Eigen::Index(b)];
     return a;
-  };
-  // Gram matrix of the unit-norm rows; its top eigenvectors are the basis in the norm.
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(Eigen::Index(nb), Eigen::Index(nb));
-  for (size_t s = 0; s < slices; ++s) {
-    Eigen::MatrixXd a = rows_of(s);
-    for (Eigen::Index j = 0; j < a.rows(); ++j) {
-      const double n = a.row(j).norm();
-      a.row(j) = n > 0 ? Eigen::RowVectorXd(a.row(j) / n) : Eigen::RowVectorXd::Zero(a.cols());
-    }
-    gram.noalias() += a.transpose() * a;
   }
+};
+
+BandBasis fit_band_basis(const RglTables& t, int K, bool cie_norm) {
+  const size_t nb = t.n_bands(), slices = t.n_phi() * t.n_theta();
+  BandBasis bb;
+  bb.sw = norm_weights(t.wavelengths, cie_norm);
+  // Gram matrix of the unit-norm rows (summed in a fixed order, in parallel); its top
+  // eigenvectors are the basis in the norm.
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(Eigen::Index(nb), Eigen::Index(nb));
+  const Eigen::MatrixXd gram = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<size_t>(0, slices), zero,
+      [&](const tbb::blocked_range<size_t>& r, Eigen::MatrixXd g) {
+        for (size_t s = r.begin(); s < r.end(); ++s) {
+          Eigen::MatrixXd a = bb.rows(t, s);
+          for (Eigen::Index j = 0; j < a.rows(); ++j) {
+            const double n = a.row(j).norm();
+            a.row(j) = n > 0 ? Eigen::RowVectorXd(a.row(j) / n) : Eigen::RowVectorXd::Zero(a.cols());
+          }
+          g.noalias() += a.transpose() * a;
+        }
+        return g;
+      },
+      [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return Eigen::MatrixXd(a + b); });
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
-  Eigen::MatrixXd B(Eigen::Index(nb), K);
-  for (int k = 0; k < K; ++k) B.col(k) = eig.eigenvectors().col(Eigen::Index(nb) - 1 - k);
-  // Stored in band units: a row r is Σ_k c_k · basis_k with c = Bᵀ (sw ∘ r), basis_k = B_k / sw.
-  std::vector<float> basis(size_t(K) * nb);
+  bb.norm_basis.resize(Eigen::Index(nb), K);
+  for (int k = 0; k < K; ++k) bb.norm_basis.col(k) = eig.eigenvectors().col(Eigen::Index(nb) - 1 - k);
+  bb.basis.resize(size_t(K) * nb);
   for (int k = 0; k < K; ++k)
     for (size_t b = 0; b < nb; ++b)
-      basis[size_t(k) * nb + b] = float(B(Eigen::Index(b), k) / sw[Eigen::Index(b)]);
+      bb.basis[size_t(k) * nb + b] = float(bb.norm_basis(Eigen::Index(b), k) / bb.sw[Eigen::Index(b)]);
+  return bb;
+}
+
+}  // namespace
+
+void hold_spectra_as_basis(RglTables& t, int rank, bool cie_norm) {
+  check_rgl_tables(t, "spectral tables");
+  if (t.rgb || !t.basis.empty()) return;
+  const size_t nb = t.n_bands(), slices = t.n_phi() * t.n_theta(), nn = size_t(t.n) * t.n;
+  const int K = std::clamp(rank, 1, int(std::min<size_t>(nb, kMaxPackRank)));
+  if (size_t(K) >= nb) return;  // no smaller than the spectra themselves
+  const BandBasis bb = fit_band_basis(t, K, cie_norm);
+  std::vector<float> coeff = big_vector(slices * size_t(K) * nn);
+  tbb::parallel_for(size_t(0), slices, [&](size_t s) {
+    const Eigen::MatrixXd c = bb.rows(t, s) * bb.norm_basis;  // nn × K
+    for (int k = 0; k < K; ++k)
+      for (size_t j = 0; j < nn; ++j) coeff[(s * size_t(K) + size_t(k)) * nn + j] = float(c(Eigen::Index(j), k));
+  });
+  t.values = std::move(coeff);
+  t.basis = bb.basis;
+}
+
+SpectralPackStats write_spectral_pack(const RglTables& t, const std::string& path,
+                                      const SpectralPackOptions& o) {
+  check_rgl_tables(t, path);
+  if (t.rgb)
+    fail(path, ": a spectral pack needs a spectral file; this one holds RGB (three channels, nothing to reduce)");
+  if (!t.basis.empty()) fail(path, ": the tables hold a spectral basis already (expand them to pack them)");
+  const size_t nb = t.n_bands(), slices = t.n_phi() * t.n_theta(), nn = size_t(t.n) * t.n;
+  const int max_rank = int(std::min<size_t>(nb, kMaxPackRank));
+  if (o.rank < 1 || o.rank > max_rank)
+    fail(path, ": pack rank ", o.rank, " is outside 1 .. ", max_rank, " (the file has ", nb, " bands)");
+  const int K = o.rank;
+  const BandBasis bb = fit_band_basis(t, K, o.cie_norm);
+  const std::vector<float>& basis = bb.basis;
 
   std::vector<float> scale(slices * size_t(K), 1.f), coeff(slices * size_t(K) * nn);
   std::vector<uint16_t> coeff_half(coeff.size());
   std::vector<double> rel(slices * nn, -1.0);
   tbb::parallel_for(size_t(0), slices, [&](size_t s) {
-    const Eigen::MatrixXd c = rows_of(s) * B;  // nn × K
+    const Eigen::MatrixXd c = bb.rows(t, s) * bb.norm_basis;  // nn × K
     for (int k = 0; k < K; ++k) {
       const double top = c.col(k).cwiseAbs().maxCoeff();
       const float sc = top > 0 && std::isfinite(top) ? float(top) : 1.f;
@@ -201,7 +248,7 @@ SpectralPackStats write_spectral_pack(const RglTables& t, const std::string& pat
 
 bool is_spectral_pack(const TensorFile& file) { return file.find("pack_version") != nullptr; }
 
-RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options) {
+RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options, bool as_basis) {
   const std::string& path = file.path();
   if (!(options.lambda_min <= options.lambda_max))
     fail(path, ": wavelength range [", options.lambda_min, ", ", options.lambda_max, "] is empty");
@@ -281,8 +328,13 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
   t.first_band = b0;
   t.wavelengths.assign(all_bands.begin() + b0, all_bands.begin() + b1 + 1);
   const size_t nb = t.wavelengths.size();
-  t.values = big_vector(slices * nb * nn);
+  t.values = big_vector(slices * (as_basis ? size_t(K) : nb) * nn);
   t.luminance.assign(slices * nn, 0.f);
+  if (as_basis) {  // the basis's columns of the bands asked for; coefficients times their scale
+    t.basis.resize(size_t(K) * nb);
+    for (size_t k = 0; k < K; ++k)
+      std::copy_n(basis.begin() + ptrdiff_t(k * nb_file + first), nb, t.basis.begin() + ptrdiff_t(k * nb));
+  }
   // Each incidence decoded once, every band of the pack: the luminance from all of them (so a
   // band subset samples as the whole does, the acquisition's weights), the bands asked for kept.
   const std::vector<double> ybar = luminance_weights(all_bands);
@@ -297,7 +349,10 @@ RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options)
         lum += ybar[b] * row[b];
       }
       t.luminance[s * nn + j] = std::isfinite(lum) ? float(lum) : 0.f;
-      for (size_t b = 0; b < nb; ++b) t.values[(s * nb + b) * nn + j] = row[first + b];
+      if (as_basis)
+        for (size_t k = 0; k < K; ++k) t.values[(s * K + k) * nn + j] = sc[k] * co[k * nn + j];
+      else
+        for (size_t b = 0; b < nb; ++b) t.values[(s * nb + b) * nn + j] = row[first + b];
     }
   });
   t.vndf_h = vs[0];

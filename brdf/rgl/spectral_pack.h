@@ -13,7 +13,8 @@
 //   coefficient table over its largest magnitude, pack_scale); jacobian u8 [1]; pack_norm u8
 //   (text: "cie" or "flat"); vndf f32 [Nφ, Nθ, H, W] only where it is not what vndf_tables()
 //   recomputes from ndf and σ.
-// Decoding: spectra = max(0, Σ_k basis_k · scale·coeff_k); the luminance table (the sampler's)
+// Decoding: spectra = max(0, Σ_k basis_k · scale·coeff_k) (for rendering, the sum is taken where
+// a value is looked up, from the coefficients interpolated there); the luminance table (the sampler's)
 // from them with the acquisition's CIE ȳ weights; the vndf recomputed from ndf and σ as the
 // acquisition makes it (acquisition.h, step 4) unless stored.
 //
@@ -34,7 +35,7 @@
 namespace facet {
 
 inline constexpr uint32_t kSpectralPackVersion = 1;
-inline constexpr int kMaxPackRank = 64;
+inline constexpr int kMaxPackRank = int(kMaxBasisRank);
 
 struct SpectralPackOptions {
   int rank = 6;          ///< basis vectors, 1 .. min(bands, kMaxPackRank)
@@ -59,7 +60,13 @@ SpectralPackStats write_spectral_pack(const RglTables& tables, const std::string
 bool is_spectral_pack(const TensorFile& file);
 /// Decode a pack into RGL tables (the bands LoadOptions asks for, as read_rgl_tables does).
 /// Every field is checked (dtype, shape, finite, ranges); errors name the file and the field.
-RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options = {});
+/// as_basis: the spectra stay the pack's basis and coefficients (RglTables::basis; what loading
+/// for rendering does, a K-th of the bands' memory), else they are decoded band by band.
+RglTables read_spectral_pack(const TensorFile& file, const LoadOptions& options = {}, bool as_basis = false);
+/// Hold spectral tables' spectra as a rank-`rank` basis fitted to them in a norm (as a pack's,
+/// unrounded): RglTables::basis and the coefficients in `values`. Left as they are: RGB
+/// tables, tables in basis form already, and a rank not below the bands (clamped to 1 .. 64).
+void hold_spectra_as_basis(RglTables& t, int rank, bool cie_norm = true);
 /// `facet pack` (and Python's facet.pack): the spectral RGL file `in` (every band) packed into
 /// `out`. A pack, an RGB file or another format is refused, naming `in`.
 SpectralPackStats pack_rgl_file(const std::string& in, const std::string& out, const SpectralPackOptions& options);

@@ -32,12 +32,10 @@ inline float invert_linear(float u, float a, float b) {
 }  // namespace
 
 template <int D>
-Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
-                  std::array<std::vector<float>, D> params, Kind kind)
-    : width_(width), height_(height), params_(std::move(params)) {
-  if (width < 2 || height < 2) fail("Warp2D: a table needs at least 2x2 nodes");
-  inv_patch_x_ = float(width - 1);
-  inv_patch_y_ = float(height - 1);
+size_t Warp2D<D>::set_up_grid() {
+  if (width_ < 2 || height_ < 2) fail("Warp2D: a table needs at least 2x2 nodes");
+  inv_patch_x_ = float(width_ - 1);
+  inv_patch_y_ = float(height_ - 1);
   patch_x_ = 1.f / inv_patch_x_;
   patch_y_ = 1.f / inv_patch_y_;
   size_t slices = 1;
@@ -49,6 +47,14 @@ Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
     param_step_[d] = params_[d].size() > 1 ? slices : 0;
     slices *= params_[d].size();
   }
+  return slices;
+}
+
+template <int D>
+Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
+                  std::array<std::vector<float>, D> params, Kind kind)
+    : width_(width), height_(height), params_(std::move(params)) {
+  const size_t slices = set_up_grid();
   const size_t n = size_t(width) * height;
   if (data.size() != slices * n) fail("Warp2D: expected ", slices * n, " values, got ", data.size());
   data_ = std::move(data);
@@ -87,6 +93,44 @@ Warp2D<D>::Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
       d[i] *= norm;
     }
     for (uint32_t y = 0; y < height; ++y) marg[y] *= norm;
+  }
+}
+
+template <int D>
+Warp2D<D>::Warp2D(uint32_t width, uint32_t height, uint32_t channels, std::vector<float> data,
+                  std::array<std::vector<float>, D> params)
+    : width_(width), height_(height), channels_(channels), params_(std::move(params)) {
+  if (channels < 1) fail("Warp2D: a table needs at least one channel");
+  const size_t want = set_up_grid() * width * height * channels;
+  if (data.size() != want) fail("Warp2D: expected ", want, " values, got ", data.size());
+  data_ = std::move(data);
+}
+
+template <int D>
+void Warp2D<D>::eval_channels(Vec2 pos, const float* param, std::span<float> out) const {
+  const ParamPos pp = locate(param);
+  const size_t n = size_t(width_) * height_, c = channels_;
+  const float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  const uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  const float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
+  const size_t off = size_t(iy) * width_ + ix;
+  const size_t node[4] = {off, off + 1, off + width_, off + width_ + 1};
+  const float wxy[4] = {w0y * w0x, w0y * w1x, w1y * w0x, w1y * w1x};
+  std::fill_n(out.data(), c, 0.f);
+  for (uint32_t corner = 0; corner < (1u << D); ++corner) {
+    size_t slice = pp.slice;
+    float w = 1.f;
+    for (int d = 0; d < D; ++d) {
+      const bool up = corner >> d & 1;
+      if (up) slice += param_step_[d];
+      w *= up ? pp.w1[d] : pp.w0[d];
+    }
+    if (w == 0.f) continue;  // a parameter at a node (or one value): the slice beyond it adds nothing
+    for (int q = 0; q < 4; ++q) {
+      const float* v = data_.data() + (slice * n + node[q]) * c;
+      const float wq = w * wxy[q];
+      for (size_t k = 0; k < c; ++k) out[k] += wq * v[k];
+    }
   }
 }
 
@@ -260,12 +304,28 @@ template <int D>
 void Warp2D<D>::eval_last_nodes(Vec2 pos, const float* param_first, std::span<float> out) const
   requires(D >= 1)
 {
-  uint32_t nv = static_cast<uint32_t>(params_[D - 1].size());
-  // Exactly the node: weight 1 on it (as eval() at the node's value gives).
-  eval_last_each(pos, param_first, std::min<size_t>(nv, out.size()), out.data(), [&](size_t k, uint32_t& i, float& t) {
-    i = std::min(uint32_t(k), nv - 2);
-    t = k == nv - 1 ? 1.f : 0.f;
-  });
+  // At a node of the last parameter its weight is 1 there and 0 at the neighbour (as eval() at
+  // the node's value gives), so only the other parameters are interpolated: half the reads of
+  // eval_last.
+  std::array<float, D> param{};
+  for (int d = 0; d + 1 < D; ++d) param[d] = param_first[d];
+  param[D - 1] = params_[D - 1][0];
+  const ParamPos base = locate(param.data());
+  const size_t n = size_t(width_) * height_;
+  float x = pos.x * inv_patch_x_, y = pos.y * inv_patch_y_;
+  uint32_t ix = cell(x, width_), iy = cell(y, height_);
+  float w1x = x - float(ix), w1y = y - float(iy), w0x = 1.f - w1x, w0y = 1.f - w1y;
+  const size_t off = size_t(iy) * width_ + ix;
+  const float scale = marginal_cdf_.empty() ? 1.f : inv_patch_x_ * inv_patch_y_;
+  const float* d = data_.data();
+  const size_t count = std::min(params_[D - 1].size(), out.size());
+  for (size_t k = 0; k < count; ++k) {
+    ParamPos pp = base;
+    pp.slice += param_step_[D - 1] * k;
+    const float v00 = lookup<D - 1>(d + off, n, pp), v10 = lookup<D - 1>(d + off + 1, n, pp);
+    const float v01 = lookup<D - 1>(d + off + width_, n, pp), v11 = lookup<D - 1>(d + off + width_ + 1, n, pp);
+    out[k] = (w0y * (w0x * v00 + w1x * v10) + w1y * (w0x * v01 + w1x * v11)) * scale;
+  }
 }
 
 template <int D>

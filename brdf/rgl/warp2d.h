@@ -50,6 +50,10 @@ class Warp2D {
   /// size ≥ 1). width and height must be ≥ 2.
   Warp2D(uint32_t width, uint32_t height, std::vector<float> data,
          std::array<std::vector<float>, D> params, Kind kind);
+  /// A Table of `channels` values a node, stored together ([parameters…][height][width][channel],
+  /// the channel fastest), read only with eval_channels: one lookup interpolates them all.
+  Warp2D(uint32_t width, uint32_t height, uint32_t channels, std::vector<float> data,
+         std::array<std::vector<float>, D> params);
 
   /// Warp a uniform point u ∈ [0,1]² to the distribution; returns (position, density).
   std::pair<Vec2, float> sample(Vec2 u, const float* param) const;
@@ -63,6 +67,10 @@ class Warp2D {
   void eval_last(Vec2 pos, const float* param_first, std::span<const float> last,
                  std::span<float> out) const
     requires(D >= 1);
+  /// A table of channels: every channel's bilinear value at pos (out.size() ≥ channels()), as
+  /// eval() would give for each channel stored as a table of its own.
+  void eval_channels(Vec2 pos, const float* param, std::span<float> out) const;
+  uint32_t channels() const { return channels_; }
   /// For D ≥ 1: eval at pos at every grid value of the last parameter (out.size() == its size).
   void eval_last_nodes(Vec2 pos, const float* param_first, std::span<float> out) const
     requires(D >= 1);
@@ -79,6 +87,8 @@ class Warp2D {
     std::array<float, D> w0{}, w1{};  ///< interpolation weights per parameter
   };
   ParamPos locate(const float* param) const;
+  /// Check the grid and the parameters, set the patch sizes, indices and strides; the slices.
+  size_t set_up_grid();
   /// eval_last / eval_last_nodes: out[k] for k < count, the last parameter between its nodes
   /// i and i + 1 at weight t as bracket(k, i, t) sets them (called only with ≥ 2 nodes).
   template <class Bracket>
@@ -105,7 +115,7 @@ class Warp2D {
             data_at(d, off + width_, slice_len, pp), data_at(d, off + width_ + 1, slice_len, pp)};
   }
 
-  uint32_t width_ = 0, height_ = 0;
+  uint32_t width_ = 0, height_ = 0, channels_ = 1;
   float inv_patch_x_ = 0, inv_patch_y_ = 0, patch_x_ = 0, patch_y_ = 0;
   std::array<std::vector<float>, D> params_;
   std::array<IntervalIndex, D> index_;  ///< O(1) find_interval over each parameter's values

@@ -103,7 +103,14 @@ def test_pack_equals_cli(materials, tmp_path):
     assert facet.unpack(py_out, plain) == os.path.getsize(plain)
     run_cli("pack", "--unpack", cli_out, "-o", tmp_path / "cli_plain.bsdf")
     assert open(plain, "rb").read() == open(tmp_path / "cli_plain.bsdf", "rb").read()
-    np.testing.assert_array_equal(facet.load(plain).eval(wi, wo), m.eval(wi, wo))
+    # Loaded, a pack keeps its basis and sums it where a value is looked up, from coefficients
+    # interpolated there; the plain file interpolates the decoded spectra. The two are the same
+    # linear map but for float rounding (sums of 16 corners × 3 terms: 1e-5 of the value) and
+    # the clamp at 0 of a decoded value, which only lowers the pack's (the clamp of a mean is at
+    # most the mean of the clamps); this rank-3 gold decodes to nothing negative near these pairs.
+    f_plain, f_pack = facet.load(plain).eval(wi, wo), m.eval(wi, wo)
+    assert np.all(f_pack <= f_plain * (1 + 1e-5) + 1e-7)
+    np.testing.assert_allclose(f_pack, f_plain, rtol=1e-5, atol=1e-7)
     with pytest.raises(facet.Error, match="ggx_rgb.bsdf.*RGB"):
         facet.pack(materials["rgl_rgb"], tmp_path / "x.bsdf")
     with pytest.raises(facet.Error, match="not a spectral pack"):

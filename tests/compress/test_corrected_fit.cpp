@@ -181,6 +181,64 @@ TEST_CASE("corrected fit: the correction's error falls on nested grids, and deco
   CHECK(all.wavelengths[part.first_band] == part.wavelengths[0]);
 }
 
+TEST_CASE("corrected fit: decoded for rendering, its spectra held as a basis whose error falls with the rank") {
+  const std::string dir = test::scratch_dir("corrected_fit_basis");
+  const Fixture f = make_fixture("morpho", false, false, dir);
+  const std::string cf = dir + "/c.bsdf";
+  CorrectionOptions o;
+  o.grid = 4;
+  write_corrected_fit(f.file, f.fit, cf, o);
+  const RglTables all = read_corrected_fit(TensorFile(cf));
+  const size_t nb = all.n_bands(), nn = size_t(all.n) * all.n, slices = all.n_phi() * all.n_theta();
+  REQUIRE(nb == 8);
+  // Loading holds the decoded spectra as hold_spectra_as_basis does (the eye's norm).
+  for (int k : {2, 5}) {
+    RglTables held = all;
+    hold_spectra_as_basis(held, k);
+    const RglTables loaded = read_corrected_fit(TensorFile(cf), {}, k);
+    REQUIRE(loaded.basis_rank() == size_t(k));
+    CHECK(loaded.basis == held.basis);
+    CHECK(loaded.values == held.values);
+    CHECK(loaded.luminance == all.luminance);  // the sampler's table is the decode's
+  }
+  // The basis is the top eigenvectors of the rows' Gram matrix in its norm (here every band
+  // alike), each row scaled to unit norm, and a row's coefficients are its projection. So the
+  // sum over rows of ‖row − Σ_k c_k basis_k‖² / ‖row‖² is the sum of the eigenvalues left out:
+  // it falls as K grows (each eigenvalue of these spectra, a fit measured at its nodes, is > 0).
+  double last = 1e30;
+  for (int k : {1, 2, 3, 5, 7}) {
+    CAPTURE(k);
+    RglTables held = all;
+    hold_spectra_as_basis(held, k, false);
+    REQUIRE(held.basis_rank() == size_t(k));
+    double e2 = 0;
+    size_t rows = 0;
+    for (size_t s = 0; s < slices; ++s)
+      for (size_t j = 0; j < nn; ++j) {
+        double r2 = 0, d2 = 0;
+        for (size_t b = 0; b < nb; ++b) {
+          double v = 0;
+          for (int q = 0; q < k; ++q) v += double(held.basis[size_t(q) * nb + b]) * held.values[(s * size_t(k) + size_t(q)) * nn + j];
+          const double x = all.values[(s * nb + b) * nn + j];
+          r2 += x * x;
+          d2 += (v - x) * (v - x);
+        }
+        if (r2 > 0) {
+          e2 += d2 / r2;
+          ++rows;
+        }
+      }
+    const double rms = std::sqrt(e2 / double(rows));
+    CAPTURE(rms);
+    CHECK(rms < last);
+    last = rms;
+  }
+  // Loading does it at kCorrectedFitBasisRank; fewer bands than that are kept as they are.
+  const RglTables kept = read_corrected_fit(TensorFile(cf), {}, kCorrectedFitBasisRank);
+  CHECK(kept.basis.empty());
+  CHECK(kept.values == all.values);
+}
+
 TEST_CASE("corrected fit: an RGB file and its RGB fit decode to three channels, through load_material_file") {
   const std::string dir = test::scratch_dir("corrected_fit_rgb");
   const Fixture f = make_fixture("glossy", true, false, dir);
