@@ -6,9 +6,11 @@
 // those pairs: relative RMS of fr over the pairs (every wavelength alike; pairs where the decode
 // is 0 left out) and of the luminance (CIE ȳ over the bands), and the largest relative
 // difference. A pack's own basis (rank "pack") is exact up to the clamp at 0; a corrected fit's
-// decoded spectra are fitted by a basis of each rank asked for.
+// decoded spectra are fitted by a basis of each rank asked for. With --measured, each form is
+// also scored against the measured file as `facet run --frontier` scores it: nrmse_cos on the
+// file's validation pairs (compress/metrics.h), overall and beyond 80°, every band alike.
 //
-//   bench_basis_form FILE [--ranks 6,8,12,16] [--pairs N] [--rounds R]
+//   bench_basis_form FILE [--ranks 6,8,12,16] [--measured FILE.bsdf] [--pairs N] [--rounds R]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,27 +26,31 @@
 #include "brdf/rgl/rgl_brdf.h"
 #include "brdf/rgl/spectral_pack.h"
 #include "brdf/rgl/tensor_file.h"
+#include "brdf/measured_file.h"
+#include "compress/compress.h"
 #include "compress/corrected_fit.h"
+#include "compress/metrics.h"
 
 using namespace facet;
 using Clock = std::chrono::steady_clock;
 
 int main(int argc, char** argv) {
-  std::string path, ranks_arg = "6,8,12,16";
+  std::string path, ranks_arg = "6,8,12,16", measured;
   int pairs = 1 << 18, rounds = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--ranks" && i + 1 < argc) ranks_arg = argv[++i];
+    else if (a == "--measured" && i + 1 < argc) measured = argv[++i];
     else if (a == "--pairs" && i + 1 < argc) pairs = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rounds" && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
     else if (path.empty() && a[0] != '-') path = a;
     else {
-      std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--pairs N] [--rounds R]\n");
+      std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--measured FILE.bsdf] [--pairs N] [--rounds R]\n");
       return 2;
     }
   }
   if (path.empty()) {
-    std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--pairs N] [--rounds R]\n");
+    std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--measured FILE.bsdf] [--pairs N] [--rounds R]\n");
     return 2;
   }
   std::vector<int> ranks;
@@ -115,8 +121,28 @@ int main(int argc, char** argv) {
     }
   std::printf("bench_basis_form: %s, %zu bands, %d pairs, 4 wavelengths each, one thread, best of %d (checksum %.3g)\n",
               path.c_str(), bands.size(), pairs, rounds, sink);
-  std::printf("%-14s %10s %8s %10s %12s %12s %12s\n", "form", "memory", "load", "ns/eval", "fr rel rms", "lum rel rms",
-              "largest rel");
+  // Against the measured file, on its validation pairs (as facet run's frontier scores them).
+  std::vector<std::pair<double, double>> scores(entries.size(), {-1.0, -1.0});
+  if (!measured.empty()) {
+    try {
+      LoadOptions lo;
+      lo.lambda_min = bands.front();
+      lo.lambda_max = bands.back();
+      const BrdfPtr file = load_measured(measured, lo);
+      const compress::ValidationSet vs =
+          compress::make_validation_set(*file, compress::FitOptions{}.validation_pairs, compress::validation_seed(*file));
+      const compress::SampledValues ref_values = compress::sample_values(*file, bands, vs);
+      for (size_t e = 0; e < entries.size(); ++e) {
+        const compress::BrdfErrors err = compress::brdf_errors(ref_values, *entries[e].brdf, bands, vs);
+        scores[e] = {err.overall.nrmse, err.grazing.nrmse};
+      }
+    } catch (const std::exception& ex) {
+      std::fprintf(stderr, "bench_basis_form: %s\n", ex.what());
+      return 1;
+    }
+  }
+  std::printf("%-14s %10s %8s %10s %12s %12s %12s%s\n", "form", "memory", "load", "ns/eval", "fr rel rms", "lum rel rms",
+              "largest rel", measured.empty() ? "" : "   nrmse_cos (>80°) against the file");
   for (size_t e = 0; e < entries.size(); ++e) {
     double e2 = 0, r2 = 0, l2 = 0, lr2 = 0, worst = 0;
     float out[4];
@@ -138,9 +164,11 @@ int main(int argc, char** argv) {
         lr2 += double(ref_lum[p]) * ref_lum[p];
       }
     }
-    std::printf("%-14s %8.1f MB %6.2f s %10.1f %12.3g %12.3g %12.3g\n", entries[e].name.c_str(),
+    std::printf("%-14s %8.1f MB %6.2f s %10.1f %12.3g %12.3g %12.3g", entries[e].name.c_str(),
                 double(entries[e].brdf->memory_bytes()) / 1e6, entries[e].seconds, best[e],
                 r2 > 0 ? std::sqrt(e2 / r2) : 0.0, lr2 > 0 ? std::sqrt(l2 / lr2) : 0.0, worst);
+    if (scores[e].first >= 0) std::printf("   %.4f (%.3f)", scores[e].first, scores[e].second);
+    std::printf("\n");
   }
   return 0;
 }

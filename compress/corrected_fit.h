@@ -16,7 +16,8 @@
 //   luminance ratio file / fit, bilinear over the warped square, nodes at k / (M − 1)).
 // Decoding: σ from the ndf (projected_area) and the vndf from both (vndf_tables), as the
 // virtual acquisition makes them (brdf/rgl/acquisition.h); the fit measured at the N × N nodes
-// of every incidence (acquire_values); every band of a node times exp(correction there).
+// of every incidence (acquire_values); every band of a node times exp(correction there). Loaded
+// for rendering, the decoded spectra are then held as a basis (kCorrectedFitBasisRank below).
 //
 // The correction: at each node, the log of the file's luminance over the fit's (CIE ȳ weights
 // over the fit's bands; Rec. 709 for RGB), clamped to ±ln 100, where both are positive;
@@ -36,8 +37,13 @@ namespace facet::compress {
 
 inline constexpr uint32_t kCorrectedFitVersion = 1;
 inline constexpr uint32_t kMaxCorrectionGrid = 64;
-/// The basis a loaded corrected fit holds its decoded spectra in (see corrected_fit.cpp).
-inline constexpr int kCorrectedFitBasisRank = 16;
+/// The basis a loaded corrected fit holds its decoded spectra in (hold_spectra_as_basis, the
+/// eye's norm). Why 24: on the Morpho's tiny+c8 (144 bands) the luminance is within 6e-4 of the
+/// band-by-band decode from rank 12 on, but nrmse_cos against the file, every band alike, reads
+/// 0.114 / 0.100 / 0.0952 / 0.0949 at ranks 12 / 16 / 24 / 32 against 0.0947 band by band
+/// (bench_basis_form --measured): 24 is where the spectra's own error stops showing, at 30 MB
+/// in memory (93 MB band by band) and 0.60 µs an evaluation (0.70).
+inline constexpr int kCorrectedFitBasisRank = 24;
 
 struct CorrectionOptions {
   uint32_t grid = 8;     ///< M: the correction's nodes a side, 2 .. min(N, kMaxCorrectionGrid)
