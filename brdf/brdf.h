@@ -89,6 +89,10 @@ class Brdf {
   /// The model's microfacet normal distribution D(h) (∫ D(h) cos θh dh = 1), where it has
   /// one; virtual acquisition tabulates it instead of estimating it from retro-reflection.
   virtual std::optional<float> ndf(const Vec3& h) const { return std::nullopt; }
+
+  /// Bytes of the tables it holds in memory to evaluate and sample (data, CDFs, lookup
+  /// tables): what rendering it costs in memory, beside its file's size. 0 for analytic models.
+  virtual size_t memory_bytes() const { return 0; }
 };
 
 using BrdfPtr = std::shared_ptr<const Brdf>;

@@ -644,9 +644,15 @@ BrdfPtr load_material_file(const std::string& path, const LoadOptions& options) 
 }
 
 std::string describe_material_file(const std::string& path) {
-  if (is_fbrdf(path)) return describe_fbrdf(path);
-  if (is_corrected_fit(path)) return str("file        ", path, "\n", describe_corrected_fit(path), "\n");
-  return describe_measured(path);
+  std::string d = is_fbrdf(path)            ? describe_fbrdf(path)
+                  : is_corrected_fit(path) ? str("file        ", path, "\n", describe_corrected_fit(path), "\n")
+                                           : describe_measured(path);
+  // What rendering it costs in memory, beside the file's size (a corrected fit or a pack decodes
+  // to tables over the file's incidences; a fit's bands are held in float).
+  char mem[96];
+  std::snprintf(mem, sizeof mem, "in memory   %.2f MB to render (tables, CDFs and lookup tables, every band)\n",
+                double(load_material_file(path)->memory_bytes()) / 1e6);
+  return d + mem;
 }
 
 }  // namespace facet::compress

@@ -305,6 +305,17 @@ std::vector<float> FactoredBrdf::retro_table() const {
   return std::vector<float>(d.begin(), d.end());
 }
 
+size_t FactoredBrdf::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
+  auto tables = [&](const BandTables& t) { return sizeof(BandTables) + bytes(t.D) + bytes(t.F) + bytes(t.G) + bytes(t.Q); };
+  size_t b = bytes(model_.wavelengths) + bytes(model_.residual.basis) + bytes(model_.residual.coeffs);
+  for (const BandTables& t : model_.bands) b += tables(t);
+  for (const auto& lobe : model_.extra_lobes)
+    for (const BandTables& t : lobe) b += tables(t);
+  return b + bytes(theta_edges_) + bytes(cell_pdf_) + bytes(cdf_) + bytes(sin2_edges_) + bytes(row_scale_) +
+         bytes(col_cos_) + bytes(col_sin_) + bytes(ndf_);
+}
+
 std::optional<float> FactoredBrdf::ndf(const Vec3& h) const {
   if (!(h.z > 0.f)) return 0.f;
   // The lobes' distribution mixed with the diffuse term's, a constant 1/π (∫ cos θh / π = 1),

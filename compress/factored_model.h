@@ -179,6 +179,9 @@ class FactoredBrdf final : public Brdf {
   /// normalised to ∫ D cos θh dh = 1, mixed with the diffuse term's 1/π by the sampler's
   /// diffuse weight.
   std::optional<float> ndf(const Vec3& h) const override;
+  /// Every band's tables as evaluated (float; the file holds them as spectral bases in half
+  /// precision, so this is more than the file), the residual's and the sampler's.
+  size_t memory_bytes() const override;
 
   const FactoredModel& model() const { return model_; }
   float diffuse_weight() const { return w_diffuse_; }

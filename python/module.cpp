@@ -312,6 +312,7 @@ PYBIND11_MODULE(_facet, m) {
       })
       .def_property_readonly("isotropic", [](const Material& x) { return x.brdf->isotropic(); })
       .def_property_readonly("two_sided", [](const Material& x) { return x.brdf->two_sided(); })
+      .def_property_readonly("memory_bytes", [](const Material& x) { return x.brdf->memory_bytes(); })
       .def_property_readonly("bands", [](const Material& x) {
         auto b = x.brdf->bands();
         return py::array_t<float>(py::ssize_t(b.size()), b.data());

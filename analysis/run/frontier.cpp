@@ -270,6 +270,7 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
     else
       fit_materials(setup, preset, so, p);
     p.ratio = p.output_bytes > 0 ? double(p.input_bytes) / double(p.output_bytes) : 0.0;
+    for (const auto& [path, material] : so.fitted) p.memory_bytes += material->memory_bytes();
     Scene scene = load_scene(setup.scene, so);
     RenderOptions ro = setup.render;
     ro.label = "compressed (" + preset + ")";
@@ -293,7 +294,7 @@ std::vector<FrontierPoint> run_frontier(const FrontierSetup& setup) {
 json frontier_json(const std::vector<FrontierPoint>& points) {
   json a = json::array();
   for (const FrontierPoint& p : points) {
-    json j = {{"preset", p.preset}, {"summary", p.summary}, {"output_bytes", p.output_bytes},
+    json j = {{"preset", p.preset}, {"summary", p.summary}, {"output_bytes", p.output_bytes}, {"memory_bytes", p.memory_bytes},
               {"input_bytes_like_for_like", p.input_bytes}, {"ratio_like_for_like", p.ratio},
               {"fit_seconds", p.fit_seconds}, {"fit_peak_rss_mb", p.peak_rss_mb >= 0 ? json(p.peak_rss_mb) : json(nullptr)}, {"fits_reused_from_cache", p.reused},
               {"brdf_nrmse_cos", p.brdf_nrmse}, {"brdf_nrmse_cos_above_80deg", p.brdf_nrmse_grazing},
@@ -313,9 +314,9 @@ json frontier_json(const std::vector<FrontierPoint>& points) {
 
 std::string frontier_markdown(const std::vector<FrontierPoint>& points) {
   std::ostringstream o;
-  o << "| preset | size | ratio (like for like) | fit | peak RSS of the fitting process | BRDF nrmse_cos (>80°) "
+  o << "| preset | size | in memory | ratio (like for like) | fit | peak RSS of the fitting process | BRDF nrmse_cos (>80°) "
        "| image error, RMS [95 %] | near grazing / rest | 5×5 windows: mean, p95 (noise p95) | render |\n"
-       "|---|---|---|---|---|---|---|---|---|---|\n";
+       "|---|---|---|---|---|---|---|---|---|---|---|\n";
   char b[512];
   for (const FrontierPoint& p : points) {
     std::string split = "—";
@@ -323,8 +324,8 @@ std::string frontier_markdown(const std::vector<FrontierPoint>& points) {
       split = pct(p.image.near_grazing->bias_rms()) + " / " + pct(p.image.rest->bias_rms());
     char rss[32] = "— (in the run's process)";
     if (p.peak_rss_mb >= 0) std::snprintf(rss, sizeof rss, "%.0f MB", p.peak_rss_mb);
-    std::snprintf(b, sizeof b, "| %s | %.1f kB | %.0f× | %.1f s%s | %s | %.3f (%.3f) | %s %s | %s | %s, %s (%s) | %.2f s |\n",
-                  p.preset.c_str(), p.output_bytes / 1000.0, p.ratio, p.fit_seconds, p.reused ? " (cached)" : "",
+    std::snprintf(b, sizeof b, "| %s | %.1f kB | %.1f MB | %.0f× | %.1f s%s | %s | %.3f (%.3f) | %s %s | %s | %s, %s (%s) | %.2f s |\n",
+                  p.preset.c_str(), p.output_bytes / 1000.0, p.memory_bytes / 1e6, p.ratio, p.fit_seconds, p.reused ? " (cached)" : "",
                   rss, p.brdf_nrmse, p.brdf_nrmse_grazing, pct(p.image.all.bias_rms()).c_str(),
                   interval(p.image.all).c_str(), split.c_str(), pct(p.windows.mean).c_str(), pct(p.windows.p95).c_str(),
                   pct(p.windows.noise_p95).c_str(), p.render_seconds);

@@ -50,6 +50,7 @@ WindowStats window_stats(const BiasResult& b, const std::vector<uint8_t>& subset
 struct FrontierPoint {
   std::string preset, summary;
   uint64_t output_bytes = 0, input_bytes = 0;  ///< sums over the scene's measured materials
+  uint64_t memory_bytes = 0;                   ///< what they hold in memory to render (Brdf::memory_bytes), summed
   double ratio = 0;                            ///< like for like: input_bytes / output_bytes
   double fit_seconds = 0, peak_rss_mb = 0;     ///< from the fit reports (as fitted, cached or not);
                                                ///< a pack's or corrected fit's: −1, not measured apart (JSON null)

@@ -183,7 +183,9 @@ std::string run_report_markdown(const json& r) {
               "p95: a window p95 near it is mostly noise). BRDF space: nrmse_cos on the fit's validation "
               "pairs (`facet fit`'s report), and of the pairs beyond 80°. The peak memory is that of the "
               "process that made the fit (in `facet run`, the whole run so far; `bench_fit` fits each preset in a "
-              "process of its own).\n\n");
+              "process of its own). In memory: the tables each material holds to render (data, CDFs, lookup "
+              "tables; a fit's bands as evaluated, in float), where the measured file's, for the bands rendered, "
+              "are ", fmt("%.1f MB", num(r, "frontier_measured_memory_bytes") / 1e6), ".\n\n");
     md += r["frontier_markdown"].get<std::string>() + "\n";
     for (const json& plot : r.value("frontier_plots", json::array()))
       md += "![" + plot.get<std::string>() + "](" + plot.get<std::string>() + ")\n\n";

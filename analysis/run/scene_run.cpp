@@ -330,6 +330,9 @@ json run_scene(const RunOptions& opt) {
     fs_setup.progress = opt.progress;
     std::vector<FrontierPoint> points = run_frontier(fs_setup);
     report["frontier"] = frontier_json(points);
+    uint64_t measured_memory = 0;
+    for (const auto& m : loaded_measured) measured_memory += m.second->memory_bytes();
+    report["frontier_measured_memory_bytes"] = measured_memory;
     report["frontier_markdown"] = frontier_markdown(points);
     report["frontier_plots"] = write_frontier_plots(out, points);
   }

@@ -28,6 +28,7 @@ class MerlBrdf final : public Brdf {
   /// values: 3·kCells reflectances (already scaled), channel-major like the file; a cell with
   /// a negative value in any channel is no-data.
   MerlBrdf(std::vector<float> values, std::string name);
+  size_t memory_bytes() const override { return values_.size() * sizeof(float); }
   /// Read and validate a .binary file (size, dimensions, finite values); errors name the file.
   static std::shared_ptr<const MerlBrdf> load(const std::string& path);
 

@@ -53,7 +53,7 @@ class RglBrdf final : public Brdf {
   std::optional<float> ndf(const Vec3& h) const override;
   int reduction() const { return reduction_; }
   /// Bytes of tables held in memory (data and CDFs).
-  size_t memory_bytes() const;
+  size_t memory_bytes() const override;
   const std::string& description() const { return description_; }
 
  private:

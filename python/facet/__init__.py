@@ -48,6 +48,9 @@ class Material:
         isotropic: True where the data hold no azimuth (an isotropic RGL file, MERL, a
             compressed material fitted without one).
         two_sided: True if the material looks the same from both sides.
+        memory_bytes: what it holds in memory to render (tables, CDFs, lookup tables, every
+            band loaded), beside its file's size: a spectral pack or corrected fit holds tables
+            over the file's incidences, a compressed fit its bands' tables in float.
     """
 
     def __init__(self, core):
@@ -59,6 +62,7 @@ class Material:
     bands = property(lambda self: self._m.bands)
     isotropic = property(lambda self: self._m.isotropic)
     two_sided = property(lambda self: self._m.two_sided)
+    memory_bytes = property(lambda self: self._m.memory_bytes)
 
     def describe(self):
         """The multi-line summary of ``facet info`` (format, bands, tables, size, ...)."""

@@ -140,6 +140,10 @@ def test_correct_equals_cli(materials, tmp_path):
     assert open(plain, "rb").read() == open(tmp_path / "cli_plain.bsdf", "rb").read()
     wi, wo = random_pairs(2000, seed=17)
     np.testing.assert_array_equal(facet.load(plain).eval(wi, wo), m.eval(wi, wo))
+    # Its 8 bands are fewer than the basis it would be held as: the same tables as the plain
+    # file's in memory, to the byte; the fit alone holds far less; both are in `facet info`.
+    assert m.memory_bytes == facet.load(plain).memory_bytes > facet.load(fit).memory_bytes > 0
+    assert "in memory" in m.describe()
     with pytest.raises(facet.Error, match="plastic.binary.*not an RGL"):
         facet.correct(materials["merl"], fit, tmp_path / "x.bsdf")
     with pytest.raises(facet.Error, match="ggx.bsdf.*not an .fbrdf"):

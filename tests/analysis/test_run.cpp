@@ -249,9 +249,18 @@ TEST_CASE("facet run --frontier with corrected fits: the fit through the file's 
   // error is left, under the fit's own (measured: 0.027 and 0.046).
   CHECK(f[2]["brdf_nrmse_cos"].get<double>() < f[0]["brdf_nrmse_cos"].get<double>());
   CHECK(f[1]["fit_peak_rss_mb"].is_null());
+  // In memory: the fit holds every band's tables in float where its file holds spectral bases
+  // in half precision, so more than its file; a corrected fit decodes to tables over the file's
+  // incidences and nodes (its vndf and CDFs included), far more than its fit.
+  const uint64_t fit_memory = f[0]["memory_bytes"].get<uint64_t>(), c16_memory = f[2]["memory_bytes"].get<uint64_t>();
+  CHECK(fit_memory > f[0]["output_bytes"].get<uint64_t>());
+  CHECK(c16_memory > f[2]["output_bytes"].get<uint64_t>());
+  CHECK(c16_memory > fit_memory);
+  CHECK(r["frontier_measured_memory_bytes"].get<uint64_t>() > 0);
   std::ifstream md(opt.out_dir + "/report.md");
   std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   CHECK_THAT(text, Catch::Contains("| tiny+c16 |"));
+  CHECK_THAT(text, Catch::Contains("| in memory |") && Catch::Contains("where the measured file's, for the bands rendered, are"));
 
   // A spectral pack is no plain RGL file: a corrected fit named on its own is refused before any work.
   pack_rgl_file(dir + "/gold.bsdf", dir + "/gold.pack.bsdf", SpectralPackOptions{});
