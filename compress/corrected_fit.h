@@ -42,7 +42,7 @@ inline constexpr uint32_t kMaxCorrectionGrid = 64;
 /// band-by-band decode from rank 12 on, but nrmse_cos against the file, every band alike, reads
 /// 0.114 / 0.100 / 0.0952 / 0.0949 at ranks 12 / 16 / 24 / 32 against 0.0947 band by band
 /// (bench_basis_form --measured): 24 is where the spectra's own error stops showing, at 30 MB
-/// in memory (93 MB band by band) and 0.60 µs an evaluation (0.70).
+/// in memory (93 MB band by band) and 0.49 µs an evaluation (0.68).
 inline constexpr int kCorrectedFitBasisRank = 24;
 
 struct CorrectionOptions {

@@ -60,6 +60,7 @@ RglBrdf::RglBrdf(RglTables t, std::string name)
   }
   if (rgb_) bands_.assign(std::begin(kRgbNominal), std::end(kRgbNominal));
   else bands_ = t.wavelengths;
+  if (rank_ > 0) band_index_ = IntervalIndex(bands_);
 }
 
 std::string RglBrdf::describe() const {
@@ -170,8 +171,7 @@ void RglBrdf::spectra(Vec2 sample, const float* param, float scale, std::span<co
     const size_t nb = bands_.size();
     for (size_t k = 0; k < lambda.size(); ++k) {
       const float l = lambda[k];
-      size_t i = size_t(std::upper_bound(bands_.begin(), bands_.end(), l) - bands_.begin());
-      i = i > 0 ? i - 1 : 0;
+      size_t i = band_index_.interval(l);
       if (nb < 2) {
         out[k] = band_value(c, 0) * scale;
         continue;

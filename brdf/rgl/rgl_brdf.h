@@ -94,6 +94,7 @@ class RglBrdf final : public Brdf {
   Warp2D<2> coefficients_;    ///< basis form: K channels a node (φi, θi)
   std::vector<float> basis_;  ///< [K, bands] when the spectra are a basis (else empty)
   size_t rank_ = 0;           ///< K
+  IntervalIndex band_index_;  ///< basis form: the band interval of a wavelength (as values_' last parameter's)
   /// Basis form: the coefficients at a table position, and band b's value from them.
   void coefficients(Vec2 sample, const float* param, float* c) const;
   float band_value(const float* c, size_t b) const;
