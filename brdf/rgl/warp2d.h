@@ -97,7 +97,7 @@ class Warp2D {
   template <int K>
   [[gnu::always_inline]] inline float lookup(const float* p, size_t slice_len,
                                              const ParamPos& pp) const {
-    if constexpr (K == 0) {
+    if constexpr (K <= 0) {  // K < 0: in Warp2D<0>, members never called (clang instantiates them)
       return p[pp.slice * slice_len];
     } else {
       float v0 = lookup<K - 1>(p, slice_len, pp);
