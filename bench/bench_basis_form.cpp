@@ -37,19 +37,17 @@ using Clock = std::chrono::steady_clock;
 int main(int argc, char** argv) {
   std::string path, ranks_arg = "6,8,12,16", measured;
   int pairs = 1 << 18, rounds = 3;
-  for (int i = 1; i < argc; ++i) {
+  bool usage = false;
+  for (int i = 1; i < argc && !usage; ++i) {
     const std::string a = argv[i];
     if (a == "--ranks" && i + 1 < argc) ranks_arg = argv[++i];
     else if (a == "--measured" && i + 1 < argc) measured = argv[++i];
     else if (a == "--pairs" && i + 1 < argc) pairs = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rounds" && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
     else if (path.empty() && a[0] != '-') path = a;
-    else {
-      std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--measured FILE.bsdf] [--pairs N] [--rounds R]\n");
-      return 2;
-    }
+    else usage = true;
   }
-  if (path.empty()) {
+  if (usage || path.empty()) {
     std::fprintf(stderr, "usage: bench_basis_form FILE [--ranks 6,8,12,16] [--measured FILE.bsdf] [--pairs N] [--rounds R]\n");
     return 2;
   }

@@ -643,7 +643,7 @@ BrdfPtr load_material_file(const std::string& path, const LoadOptions& options) 
   return load_measured(path, options);
 }
 
-std::string describe_material_file(const std::string& path) {
+std::string describe_material_file(const std::string& path, const Brdf* loaded) {
   std::string d = is_fbrdf(path)            ? describe_fbrdf(path)
                   : is_corrected_fit(path) ? str("file        ", path, "\n", describe_corrected_fit(path), "\n")
                                            : describe_measured(path);
@@ -651,7 +651,7 @@ std::string describe_material_file(const std::string& path) {
   // to tables over the file's incidences; a fit's bands are held in float).
   char mem[96];
   std::snprintf(mem, sizeof mem, "in memory   %.2f MB to render (tables, CDFs and lookup tables, every band)\n",
-                double(load_material_file(path)->memory_bytes()) / 1e6);
+                double((loaded ? loaded->memory_bytes() : load_material_file(path)->memory_bytes())) / 1e6);
   return d + mem;
 }
 

@@ -40,7 +40,9 @@ bool is_fbrdf(const std::string& path);
 /// chosen by the file's magic bytes; errors name the file and what was wrong.
 BrdfPtr load_material_file(const std::string& path, const LoadOptions& options = {});
 /// `facet info`'s multi-line summary of any of them.
-std::string describe_material_file(const std::string& path);
+/// `loaded`: the material as the caller already loaded it (its memory to render is read from
+/// it); null: loaded here.
+std::string describe_material_file(const std::string& path, const Brdf* loaded = nullptr);
 
 /// Everything a fit can be told. The preset gives the grid, precision, basis and fitter
 /// settings; the optional overrides replace parts of it (tests, experiments).

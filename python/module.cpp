@@ -317,7 +317,7 @@ PYBIND11_MODULE(_facet, m) {
         auto b = x.brdf->bands();
         return py::array_t<float>(py::ssize_t(b.size()), b.data());
       })
-      .def("describe", [](const Material& x) { return compress::describe_material_file(x.path); })
+      .def("describe", [](const Material& x) { return compress::describe_material_file(x.path, x.brdf.get()); })
       .def("summary", [](const Material& x) { return x.brdf->describe(); })
       .def("eval", &Material::eval, py::arg("wi"), py::arg("wo"), py::arg("wavelengths") = py::none())
       .def("pdf", &Material::pdf, py::arg("wi"), py::arg("wo"))

@@ -46,7 +46,11 @@ RglBrdf::RglBrdf(RglTables t, std::string name)
   rank_ = t.basis_rank();
   if (rank_ > 0) {
     // A node's K coefficients side by side ([φi][θi][y][x][k]), so one lookup reads them all.
-    basis_ = std::move(t.basis);
+    // The basis band by band ([b][k]): a band's value reads K neighbouring floats.
+    const size_t nb = t.n_bands();
+    basis_.resize(t.basis.size());
+    for (size_t k = 0; k < rank_; ++k)
+      for (size_t b = 0; b < nb; ++b) basis_[b * rank_ + k] = t.basis[k * nb + b];
     const size_t slices = t.n_phi() * t.n_theta(), nn = size_t(t.n) * t.n;
     std::vector<float> c(t.values.size());
     for (size_t s = 0; s < slices; ++s)
@@ -83,9 +87,9 @@ void RglBrdf::coefficients(Vec2 sample, const float* param, float* c) const {
 }
 
 float RglBrdf::band_value(const float* c, size_t b) const {
-  const size_t nb = bands_.size();
+  const float* row = basis_.data() + b * rank_;
   float v = 0.f;
-  for (size_t k = 0; k < rank_; ++k) v += basis_[k * nb + b] * c[k];
+  for (size_t k = 0; k < rank_; ++k) v += row[k] * c[k];
   return std::max(v, 0.f);
 }
 

@@ -92,7 +92,7 @@ class RglBrdf final : public Brdf {
   Warp2D<2> vndf_, luminance_;
   Warp2D<3> values_;  ///< spectra (φi, θi, λ) or rgb (φi, θi, channel); unused in basis form
   Warp2D<2> coefficients_;    ///< basis form: K channels a node (φi, θi)
-  std::vector<float> basis_;  ///< [K, bands] when the spectra are a basis (else empty)
+  std::vector<float> basis_;  ///< [bands, K] when the spectra are a basis (else empty)
   size_t rank_ = 0;           ///< K
   IntervalIndex band_index_;  ///< basis form: the band interval of a wavelength (as values_' last parameter's)
   /// Basis form: the coefficients at a table position, and band b's value from them.
