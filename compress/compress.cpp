@@ -61,6 +61,8 @@ Preset preset_for(const FitOptions& opt) {
   if (opt.fitter) preset.fitter = *opt.fitter;
   if (opt.max_rank >= 0) preset.max_rank = opt.max_rank;
   if (opt.g_max_rank >= 0) preset.g_max_rank = opt.g_max_rank;
+  if (opt.f_max_rank >= 0) preset.f_max_rank = opt.f_max_rank;
+  if (opt.q_max_rank >= 0) preset.q_max_rank = opt.q_max_rank;
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
   if (opt.lobes > 0) preset.fitter.lobes = opt.lobes;
   if (opt.narrowing >= 0) preset.narrowing = opt.narrowing == 1;
@@ -114,6 +116,12 @@ void choose_azimuth_axes(const Brdf& brdf, const FitOptions& opt, Preset& preset
       preset.select_isotropic_lobes = select && preset.isotropic_lobes > 1;
     }
     if (!opt.fitter && opt.diffuse_shape < 0) preset.fitter.diffuse_shape = preset.isotropic_diffuse_shape;
+    if (const int r = preset.isotropic_max_rank; r > 0) {  // presets.cpp says why
+      if (opt.max_rank < 0) preset.max_rank = std::min(preset.max_rank, r);
+      if (opt.g_max_rank < 0) preset.g_max_rank = std::min(preset.g_max_rank, r);
+      if (opt.f_max_rank < 0) preset.f_max_rank = r;
+      if (opt.q_max_rank < 0) preset.q_max_rank = r;
+    }
   } else if (!sym.half_turn_symmetric()) preset.grid = full_circle(preset.grid);
   rep.d_azimuth_period = double(preset.grid.phi_h.hi) - preset.grid.phi_h.lo;
 }
@@ -152,13 +160,20 @@ LobeTables lobe_tables(const std::vector<BandFit>& fits) {
   return t;
 }
 
-// A re-fit after a basis projection: every lobe's F, ρs (and ρd, and G unless frozen) again,
-// with D (and G) frozen at the projected tables; the traces continue the first fit's clock.
-void refit_frozen(const Resampled& data, const Preset& preset, bool freeze_g, LobeTables& tables,
+// Which tables a re-fit keeps as they are (those a basis holds).
+struct Frozen {
+  bool d = false, g = false, f = false, q = false;
+};
+
+// A re-fit after a basis projection: every lobe's blocks again but the frozen ones (kept at
+// the projected tables), ρs and ρd always; the traces continue the first fit's clock.
+void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, LobeTables& tables,
                   std::vector<BandFit>& fits) {
   FitterOptions fo = preset.fitter;
-  fo.freeze_d = true;
-  fo.freeze_g = freeze_g;
+  fo.freeze_d = frozen.d;
+  fo.freeze_g = frozen.g;
+  fo.freeze_f = frozen.f;
+  fo.freeze_q = frozen.q;
   fo.warm_start = false;
   fo.max_sweeps = preset.refit_sweeps;
   fo.lobe_round_sweeps = preset.refit_sweeps;
@@ -169,9 +184,11 @@ void refit_frozen(const Resampled& data, const Preset& preset, bool freeze_g, Lo
     for (auto& p : refits[b].trace) p.seconds += t_end;
     refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
     std::vector<BandTables> lobes = refits[b].lobes();
-    for (size_t k = 0; k < lobes.size(); ++k) {
-      lobes[k].D = tables[b][k].D;  // frozen: exactly the projection
-      if (freeze_g) lobes[k].G = tables[b][k].G;
+    for (size_t k = 0; k < lobes.size(); ++k) {  // frozen: exactly the projection
+      if (frozen.d) lobes[k].D = tables[b][k].D;
+      if (frozen.g) lobes[k].G = tables[b][k].G;
+      if (frozen.f) lobes[k].F = tables[b][k].F;
+      if (frozen.q) lobes[k].Q = tables[b][k].Q;
     }
     tables[b] = lobes;
     refits[b].sweeps += fits[b].sweeps;
@@ -179,46 +196,93 @@ void refit_frozen(const Resampled& data, const Preset& preset, bool freeze_g, Lo
   }
 }
 
-// Spectral bases (spectral_basis.h), each lobe its own: D's, and G's for a G of elevation and
-// azimuth (rebuilt in the fit's shape); then one re-fit of the other blocks with the projected
-// tables frozen (F, ρs, ρd; and G where it has no basis). One re-fit after both projections,
-// not one after each: the Morpho file's default fit spent as long re-fitting as fitting.
+// The bytes of every band's own table of `entries` values in the file, and of a basis (its rows
+// and, version 8, one vector of coefficients per row).
+uint64_t per_band_bytes(size_t nb, size_t entries, bool half) { return nb * (half ? 4 + 2 * entries : 4 * entries); }
+uint64_t basis_file_bytes(const DBasis& b, size_t nb, bool half) {
+  const uint64_t r = uint64_t(b.rank);
+  return r * (half ? 4 + 2 * uint64_t(b.entries) : 4 * uint64_t(b.entries)) + r * (half ? 4 + 2 * nb : 4 * nb);
+}
+
+// Whether the fit may hold F or Q by a basis, stored in a version 8 file, whose bases keep their
+// coefficients in half precision (an f16 fit rounds them as stored).
+bool writes_v8(const Preset& p) { return p.f_max_rank > 0 || p.q_max_rank > 0; }
+
+// A spectral basis for one table of lobe k in every band, fitted and projected (the tables
+// rebuilt from it, G in the fit's shape). only_if_smaller: kept only where it takes fewer bytes
+// than the bands' own tables (a rank near the band count does not). Returns whether it was kept.
+enum class Table { D, F, G, Q };
+bool project_on_basis(LobeTables& tables, size_t k, Table which, int max_rank, double tol, const Preset& preset,
+                      DBasis& out, bool only_if_smaller) {
+  const size_t nb = tables.size();
+  const bool half = preset.precision == Precision::F16;
+  auto table = [&](BandTables& t) -> std::vector<float>& {
+    return which == Table::D ? t.D : which == Table::F ? t.F : which == Table::G ? t.G : t.Q;
+  };
+  std::vector<std::vector<float>> column;
+  for (auto& band : tables) column.push_back(table(band[k]));
+  DBasis basis = fit_table_basis(column, max_rank, tol, half, false, half && writes_v8(preset));
+  if (only_if_smaller && basis_file_bytes(basis, nb, half) >= per_band_bytes(nb, size_t(basis.entries), half)) return false;
+  for (size_t b = 0; b < nb; ++b) {
+    table(tables[b][k]) = reconstruct_d(basis, b);
+    if (which == Table::G) project_g_shape(table(tables[b][k]), preset.grid);
+  }
+  out = std::move(basis);
+  return true;
+}
+
+// Spectral bases (spectral_basis.h), each lobe its own. First D's, and G's for a G of
+// elevation and azimuth (rebuilt in the fit's shape), then one re-fit of the other blocks with
+// the projected tables frozen (F, ρs, ρd, Q; and G where it has no basis): one re-fit after
+// both projections, not one after each (the Morpho file's default fit spent as long re-fitting
+// as fitting). Then (version 8) F's basis, with a re-fit of G, Q, ρs and ρd; then G's (a G of
+// elevation alone) and Q's, with a re-fit of ρs and ρd. Each of these three is kept only where
+// it is smaller than the bands' own tables: on a 195-band RGL file a band's F, G and Q take 92,
+// 36 and 36 bytes (18, 7 and 7 kB of a 50 kB file), and a few shapes serve every band.
 std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& preset, LobeTables& tables,
                                           std::vector<BandFit>& fits) {
   const size_t nb = tables.size(), K = tables.empty() ? 0 : tables[0].size();
   std::vector<LobeBases> bases(K);
   if (nb < 2) return bases;
-  const bool half = preset.precision == Precision::F16;
-  auto lobe_column = [&](size_t k, bool g) {
-    std::vector<std::vector<float>> col;
-    for (const auto& band : tables) col.push_back(g ? band[k].G : band[k].D);
-    return col;
-  };
   const bool d_basis = preset.max_rank > 0, g_basis = preset.g_max_rank > 0 && preset.grid.g_phi.n > 1;
   for (size_t k = 0; k < K; ++k) {
-    if (d_basis) {
-      bases[k].d = fit_table_basis(lobe_column(k, false), preset.max_rank, preset.rank_tol, half);
-      for (size_t b = 0; b < nb; ++b) tables[b][k].D = reconstruct_d(bases[k].d, b);
-    }
-    if (g_basis) {
-      bases[k].g = fit_table_basis(lobe_column(k, true), preset.g_max_rank, preset.g_rank_tol, half);
-      for (size_t b = 0; b < nb; ++b) {
-        tables[b][k].G = reconstruct_d(bases[k].g, b);
-        project_g_shape(tables[b][k].G, preset.grid);
-      }
-    }
+    if (d_basis) project_on_basis(tables, k, Table::D, preset.max_rank, preset.rank_tol, preset, bases[k].d, false);
+    if (g_basis) project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, false);
   }
-  if (g_basis || (d_basis && preset.refit_after_basis)) refit_frozen(data, preset, g_basis, tables, fits);
+  if (g_basis || (d_basis && preset.refit_after_basis))
+    refit_frozen(data, preset, {d_basis, g_basis, false, false}, tables, fits);
+  if (preset.f_max_rank <= 0) return bases;
+  bool any_f = false;
+  for (size_t k = 0; k < K; ++k)
+    any_f |= project_on_basis(tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
+  if (any_f) refit_frozen(data, preset, {d_basis, g_basis, true, false}, tables, fits);
+  bool any = false;
+  if (!g_basis && preset.g_max_rank > 0)
+    for (size_t k = 0; k < K; ++k)
+      any |= project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, true);
+  if (!tables[0][0].Q.empty() && preset.q_max_rank > 0)
+    any |= project_on_basis(tables, 0, Table::Q, preset.q_max_rank, preset.q_rank_tol, preset, bases[0].q, true);
+  if (any) refit_frozen(data, preset, {d_basis, true, true, true}, tables, fits);
   return bases;
 }
 
 // The tables as an f16 file stores them (those not held by a basis, whose rows are rounded
 // when it is fitted).
 void quantise_tables(LobeTables& tables, const std::vector<LobeBases>& bases) {
+  bool v8 = false;  // a version 8 file also holds ρd and every ρs as f16 vectors over the bands
+  for (const auto& lb : bases) v8 |= lb.f.rank > 0 || lb.q.rank > 0;
+  if (v8 && !tables.empty())
+    for (size_t k = 0; k < tables[0].size(); ++k)
+      for (float BandTables::*rho : {&BandTables::rho_d, &BandTables::rho_s}) {
+        std::vector<float> x;
+        for (const auto& band : tables) x.push_back(band[k].*rho);
+        quantise_half(x);
+        for (size_t b = 0; b < tables.size(); ++b) tables[b][k].*rho = x[b];
+      }
   for (auto& band : tables)
     for (size_t k = 0; k < band.size(); ++k) {
-      quantise_half(band[k].F);
-      if (!band[k].Q.empty()) quantise_half(band[k].Q);
+      if (bases[k].f.rank == 0) quantise_half(band[k].F);
+      if (!band[k].Q.empty() && bases[0].q.rank == 0) quantise_half(band[k].Q);
       if (bases[k].g.rank == 0) quantise_half(band[k].G);
       if (bases[k].d.rank == 0) quantise_half(band[k].D);
     }
@@ -243,7 +307,8 @@ FactoredModel assemble_model(const Brdf& brdf, const Resampled& data, const Pres
 
 // The residual table (residual.h), fitted last to the model as stored.
 void fit_model_residual(const Resampled& data, const Preset& preset, FitResult& res) {
-  ResidualFit rf = fit_residual(*res.brdf, data, preset.residual, preset.precision == Precision::F16);
+  const bool half = preset.precision == Precision::F16;
+  ResidualFit rf = fit_residual(*res.brdf, data, preset.residual, half, half && writes_v8(preset));
   res.model.residual = std::move(rf.table);
   res.brdf = std::make_shared<FactoredBrdf>(res.model);
   FitReport& rep = res.report;
@@ -455,10 +520,22 @@ Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& pr
   rep.selection_pairs = sel.size();
   rep.selection_bands = scored.wavelengths.size();
   if (&scored == &data) return best;
-  Candidate c = fit_candidate(brdf, data, with_lobes(int(best.model.lobes())), opt);
-  rep.fit_seconds += c.fit_seconds;
-  rep.basis_seconds += c.basis_seconds;
-  return c;
+  // The count kept, fitted on every band, is scored again on the subset's bands and pairs: a
+  // fit of several lobes whose spectral bases hold them less well over all the bands than over
+  // the subset's (a red plastic stand-in at `fine`: two lobes read 0.086 where one read 0.037)
+  // gives way to one lobe fewer, until a count holds its own.
+  const std::vector<float> full_max = data_maxima(data);
+  for (int k = int(best.model.lobes());; --k) {
+    Candidate c = fit_candidate(brdf, data, with_lobes(k), opt);
+    rep.fit_seconds += c.fit_seconds;
+    rep.basis_seconds += c.basis_seconds;
+    if (k == 1) return c;
+    FactoredModel clamped = c.model;
+    clamp_to_data(clamped, full_max);
+    const double e = brdf_errors(ref, FactoredBrdf(clamped), scored.wavelengths, sel).overall.log_rmse;
+    if (e < rep.lobe_selection[size_t(k) - 2]) return c;
+    rep.lobe_recheck.push_back(e);
+  }
 }
 
 }  // namespace
@@ -567,12 +644,19 @@ std::string describe_fbrdf(const std::string& path) {
            "\n");
   s += str("bands       ", m.wavelengths.size(), " (", m.wavelengths.front(), " - ", m.wavelengths.back(), " nm)\n");
   s += str("grid        ", m.grid.describe(), "\n");
+  const int f_rank = c.lobe_f_ranks.empty() ? 0 : c.lobe_f_ranks[0];
   s += str("precision   ", c.precision == Precision::F16 ? "f16" : "f32", ", D basis rank ", c.rank,
-           c.rank ? "" : " (none)", ", G basis rank ", c.g_rank, c.g_rank ? "" : " (none)", "\n");
+           c.rank ? "" : " (none)", ", G basis rank ", c.g_rank, c.g_rank ? "" : " (none)",
+           c.version >= 8 ? str(", F basis rank ", f_rank, f_rank ? "" : " (none)") : std::string(),
+           m.has_diffuse_shape() && c.version >= 8 ? str(", Q basis rank ", c.q_rank, c.q_rank ? "" : " (none)") : std::string(),
+           "\n");
   if (m.lobes() > 1) {
     std::string r;
-    for (const auto& [d, g] : c.lobe_ranks) r += str(r.empty() ? "" : ", ", d, "/", g);
-    s += str("lobes       ", m.lobes(), " (D/G basis ranks per lobe: ", r, ")\n");
+    for (size_t k = 0; k < c.lobe_ranks.size(); ++k) {
+      r += str(r.empty() ? "" : ", ", c.lobe_ranks[k].first, "/", c.lobe_ranks[k].second);
+      if (c.version >= 8) r += str("/", c.lobe_f_ranks[k]);
+    }
+    s += str("lobes       ", m.lobes(), " (D/G", c.version >= 8 ? "/F" : "", " basis ranks per lobe: ", r, ")\n");
   }
   if (m.has_diffuse_shape()) {
     // Q at a few elevations, band-averaged (Q(0) = 1 as the fit leaves it).

@@ -61,6 +61,8 @@ struct FitOptions {
   const FitterOptions* fitter = nullptr;
   int max_rank = -1;               ///< -1: the preset's (D's basis)
   int g_max_rank = -1;             ///< -1: the preset's (G's basis)
+  int f_max_rank = -1;             ///< -1: the preset's (F's basis; 0: none, a version 4–7 file)
+  int q_max_rank = -1;             ///< -1: the preset's (the diffuse shape's basis)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
   int lobes = 0;                   ///< 0: the preset's
   int narrowing = -1;              ///< -1: the preset's; 0 off, 1 on (narrowing.h)

@@ -46,7 +46,7 @@ namespace facet::compress {
 
 enum class Precision : uint8_t { F32 = 0, F16 = 1 };
 constexpr char kFbrdfMagic[8] = {'F', 'B', 'R', 'D', 'F', 0, 0, 0};
-constexpr uint32_t kFbrdfVersion = 7;  ///< 4: several lobes; 5: the lobes' narrowing; 6: the diffuse shape; 7: the residual (each written only with one)
+constexpr uint32_t kFbrdfVersion = 8;  ///< 4: several lobes; 5: the lobes' narrowing; 6: the diffuse shape; 7: the residual; 8: spectral bases for F and Q, f16 coefficients (each written only with one)
 
 struct FbrdfContents {
   FactoredModel model;      ///< with D decoded from the basis where there is one
@@ -54,14 +54,17 @@ struct FbrdfContents {
   int rank = 0;
   int g_rank = 0;           ///< G's basis rank (version 3; 0: none)
   std::vector<std::pair<int, int>> lobe_ranks;  ///< per lobe: D's and G's basis ranks (lobe 0: rank, g_rank)
+  std::vector<int> lobe_f_ranks;  ///< per lobe: F's basis rank (version 8; 0: none)
+  int q_rank = 0;                 ///< the diffuse shape's basis rank (version 8; 0: none)
   std::string summary;      ///< the fit summary stored with it (JSON text), may be empty
   uint64_t file_bytes = 0;
   uint32_t version = 0;     ///< the file's format version
 };
 
-/// The spectral bases of one lobe's D and G tables (rank 0: none, every band stores its own).
+/// The spectral bases of one lobe's D, G and F tables, and (lobe 0 only) of the diffuse shape
+/// Q (rank 0: none, every band stores its own). An F or Q basis needs version 8.
 struct LobeBases {
-  DBasis d, g;
+  DBasis d, g, f, q;
 };
 
 /// Bytes the file will have (for the compression ratio before writing). `bases`: empty (no

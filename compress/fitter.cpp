@@ -564,7 +564,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
       st.update_d();
       record(0);
     }
-    st.update_f();
+    if (!opt.freeze_f) st.update_f();
     record(1);
     if (!opt.freeze_g) st.update_g(out.g_rejected);
     record(2);
@@ -572,12 +572,12 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
     record(3);
     if (opt.fit_rho_d) st.update_rd();
     record(4);
-    if (!st.Q.empty()) {
+    if (!st.Q.empty() && !opt.freeze_q) {
       st.update_q();
       record(6);
     }
     double E_new = st.energy(st.gg);
-    if (!opt.freeze_d && !opt.freeze_g) {
+    if (!opt.freeze_d && !opt.freeze_g && !opt.freeze_f && !opt.freeze_q) {
       st.normalise();
       record(5);
       if (opt.record_blocks) E_new = out.block_trace.back();
@@ -690,7 +690,7 @@ std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,
   std::vector<BandFit> fits(nb);
   size_t chains = std::clamp<size_t>(size_t(std::max(1, opt.chains)), 1, nb);
   if (!opt.warm_start || init) chains = nb;
-  Progress bar(opt.freeze_d ? "Re-fitting" : "Fitting", nb, "bands", opt.progress);
+  Progress bar(init ? "Re-fitting" : "Fitting", nb, "bands", opt.progress);
   tbb::parallel_for(size_t(0), chains, [&](size_t c) {
     size_t b0 = c * nb / chains, b1 = (c + 1) * nb / chains;
     for (size_t b = b0; b < b1; ++b) {

@@ -87,6 +87,8 @@ struct FitterOptions {
   bool record_blocks = false; ///< record E after every block update (tests)
   bool freeze_d = false;      ///< keep D as given (re-fit the rest after a basis projection)
   bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)
+  bool freeze_f = false;      ///< keep F as given (re-fit after F's basis projection)
+  bool freeze_q = false;      ///< keep the diffuse shape Q as given (re-fit after Q's basis projection)
   bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
   bool diffuse_shape = false; ///< fit ρd·Q(θi)·Q(θo) (factored_model.h) instead of a constant ρd
   int lobes = 1;              ///< K, the lobes of the model (fit_band_lobes)

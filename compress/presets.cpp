@@ -23,12 +23,14 @@ std::string preset_fingerprint(const Preset& p) {
   const FitterOptions& f = p.fitter;
   return str("fitter v", kFitterVersion, "|", p.name, "|", p.grid.describe(), "|prec ", int(p.precision), "|rank ",
              p.max_rank, " ", p.rank_tol, " refit ", p.refit_after_basis, " ", p.refit_sweeps, "|G rank ",
-             p.g_max_rank, " ", p.g_rank_tol, "|sweeps ",
+             p.g_max_rank, " ", p.g_rank_tol, "|F rank ", p.f_max_rank, " ", p.f_rank_tol, "|Q rank ", p.q_max_rank, " ",
+             p.q_rank_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
              f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(), "|lobes ", f.lobes, " (isotropic ", p.isotropic_lobes,
              p.select_isotropic_lobes ? " or fewer, selected" : "",
              p.isotropic_theta_d ? str(", theta_d ", p.isotropic_theta_d) : std::string(),
+             p.isotropic_max_rank ? str(", bases of rank <= ", p.isotropic_max_rank, " for D, G, F, Q") : std::string(),
              p.isotropic_diffuse_shape ? ", diffuse shape" : "", ") rounds ",
              f.lobe_rounds, " x ", f.lobe_round_sweeps, p.narrowing ? "|narrowing" : "", f.diffuse_shape ? "|diffuse shape" : "", "|symmetry tol ", kIsotropyTolerance, " ", kHalfTurnTolerance,
              p.residual.enabled() ? "|" + p.residual.describe() : std::string());
@@ -43,7 +45,7 @@ namespace {
 // half precision, spectral bases for D and G re-fitted after, warm-started neighbouring bands,
 // plain alternating least squares with the paper's weights; they differ in grid and ranks.
 void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int g_rank, double g_tol, int sweeps,
-                     int lobes, int isotropic_lobes, int isotropic_theta_d) {
+                     int lobes, int isotropic_lobes, int isotropic_theta_d, int isotropic_rank) {
   p.fitter.lobes = lobes;
   p.isotropic_lobes = isotropic_lobes;
   p.isotropic_theta_d = isotropic_theta_d;
@@ -82,6 +84,22 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.g_max_rank = g_rank;
   p.g_rank_tol = g_tol;
   p.refit_after_basis = true;
+  // Isotropic data: every spectral basis of rank <= isotropic_rank, and F and Q held by bases
+  // too (compress.cpp, fit_spectral_bases; a version 8 file). A 195-band RGL file's default
+  // fit was 51 kB, three quarters of it F, G, Q per band and D's coefficients; the ranks the
+  // tolerances chose (D 16, G 8, F 3-8, Q 2-4) bought nothing over 4 each: log-RMSE on the
+  // validation pairs with D/G/F caps 16/8/8 against 4/4/4, both at the tolerances below (`facet
+  // measure --isotropic --preset database`, then `facet fit`): red plastic (α 0.08) 0.0357 /
+  // 0.0366, rough blue plastic (α 0.3) 0.00501 / 0.00501, gold (GGX α 0.2) 0.00944 / 0.00944,
+  // copper (Beckmann α 0.05) 0.0367 / 0.0367, at 18.1 / 13.1 / 20.1 / 17.0 kB against 10.4 /
+  // 10.4 / 11.3 / 9.3 kB (a fit of the 195 bands with one basis per table was 50.8 kB, with
+  // log-RMSE 0.0344 / - / 0.00944 / -). Tolerances ten times looser chose lower ranks and lost
+  // (red plastic 0.051 at 1e-2). Anisotropic data keep F per band: on the Morpho file an F basis
+  // of rank 8 took the default fit from 75.6 to 56.0 kB but its nrmse_cos from 0.119 to 0.125
+  // (its iridescence moves with θd band by band).
+  p.isotropic_max_rank = isotropic_rank;
+  p.f_rank_tol = tol;
+  p.q_rank_tol = tol;
   p.fitter.warm_start = true;
   p.fitter.max_sweeps = sweeps;
   p.fitter.rel_tol = 1e-5;
@@ -89,7 +107,8 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
                   ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
                   ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts, ", lobes,
                   lobes > 1 ? " lobes" : " lobe", " (up to ", isotropic_lobes,
-                  " for isotropic data, which need no azimuth, on ", isotropic_theta_d, " theta_d nodes), log-error weights");
+                  " for isotropic data, which need no azimuth, on ", isotropic_theta_d,
+                  " theta_d nodes, with spectral bases of rank <= ", isotropic_rank, " for D, G, F and Q), log-error weights");
 }
 }  // namespace
 
@@ -135,11 +154,11 @@ Preset make_preset(const std::string& name) {
     // file's last θd bin (89–90°), whose values were measured at 89.5°, past the fit's domain
     // (89.43°); fitting that row wrecked the whole fit of the glossy file (log-RMSE 0.16 at 48
     // and 64 nodes against 0.050 and 0.045 without that row).
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3, 44);
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 3, 44, 4);
   } else if (name == "tiny") {
     // A small file first: two thirds of the θh and θd nodes, half the φh nodes, G 12 × 4
     // (isotropic: 36 θd nodes, up to two lobes).
-    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2, 36);
+    frontier_preset(p, make_grid(32, 12, 24, 8, 12, true, 4), 8, 5e-3, 4, 3e-3, 8, 1, 2, 36, 4);
   } else if (name == "fine") {
     // Fidelity first: default's lobe with a residual table (residual.h) of 24 (θh', square
     // root) × 12 (φh) × 16 (θd) × 6 (φd) nodes at spectral rank 4; for isotropic data up to
@@ -154,7 +173,7 @@ Preset make_preset(const std::string& name) {
     // interpolant between its incidences), which no table over (θh, φh, θd, φd) holds. A finer
     // grid alone bought nothing either (θh 64, φh 32, θd 48, φd 16, G 16 × 16: 185 kB, 7.8 %
     // against default's 7.6 % at the time).
-    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 4, 44);
+    frontier_preset(p, make_grid(48, 24, 32, 12, 16, true, 8), 16, 2e-3, 8, 1e-3, 8, 1, 4, 44, 8);
     p.residual.theta_h = 24;
     p.residual.phi_h = 12;
     p.residual.theta_d = 16;

@@ -28,6 +28,10 @@ struct Preset {
   bool refit_after_basis = false;
   int g_max_rank = 0;          ///< spectral basis for G (a G of elevation and azimuth): 0 none
   double g_rank_tol = 0;       ///< ... its largest relative residual per band
+  int f_max_rank = 0;          ///< spectral basis for F (version 8): 0 none
+  double f_rank_tol = 0;       ///< ... its largest relative residual per band
+  int q_max_rank = 0;          ///< spectral basis for the diffuse shape Q (version 8): 0 none
+  double q_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
   int isotropic_lobes = 1;     ///< the most lobes for isotropic data (fitter.lobes: for the rest)
   /// Isotropic data: fit 1 .. isotropic_lobes lobes and keep the count whose log-RMSE on the
@@ -37,6 +41,9 @@ struct Preset {
   /// input isotropic, no count, fitter or grid given: compress.cpp, choose_azimuth_axes).
   bool select_isotropic_lobes = false;
   int isotropic_theta_d = 0;   ///< θd nodes for isotropic data (0: the grid's)
+  /// Isotropic data: every spectral basis's most rank (D, G), and F and Q held by bases of at
+  /// most this rank too (0: the preset's ranks, F and Q per band).
+  int isotropic_max_rank = 0;
   bool isotropic_diffuse_shape = false;  ///< ρd·Q(θi)·Q(θo) for isotropic data (fitter.diffuse_shape: for the rest)
   bool narrowing = false;      ///< measure and fit the lobes' narrowing toward grazing (narrowing.h)
   ResidualSpec residual;       ///< a residual table fitted last (residual.h; `fine` has one)
@@ -52,7 +59,7 @@ std::string preset_fingerprint(const Preset& p);
 /// (Preset::select_isotropic_lobes; compress.cpp says why 5 %).
 constexpr double kLobeGain = 0.05;
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 8;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd
+constexpr int kFitterVersion = 9;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd; 9: bases for F, G of elevation and Q, f16 coefficients
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

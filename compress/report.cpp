@@ -54,7 +54,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["lobes"] = lobes;
   if (!lobe_selection.empty())
     j["lobe_selection"] = {{"log_rmse_by_lobes", lobe_selection}, {"pairs", selection_pairs},
-                           {"bands", selection_bands}, {"chosen", lobes}};
+                           {"bands", selection_bands}, {"chosen", lobes}, {"refused_on_every_band", lobe_recheck}};
   if (!residual.empty()) {
     j["residual"] = {{"table", residual},
                      {"seconds", residual_seconds},
@@ -280,6 +280,9 @@ std::string FitReport::text() const {
     line("selection   %d lobe%s, by log-rmse on %llu selection pairs%s (%s)", lobes, lobes > 1 ? "s" : "",
          (unsigned long long)selection_pairs,
          selection_bands < bands.size() ? str(" and ", selection_bands, " of the bands").c_str() : "", r.c_str());
+    for (size_t i = 0; i < lobe_recheck.size(); ++i)
+      line("            %d lobes refused: fitted on every band, log-rmse %.4g on those pairs and bands",
+           lobes + int(lobe_recheck.size() - i), lobe_recheck[i]);
   }
   if (!residual.empty())
     line("residual    %s: weighted log misfit on the grid %.4g -> %.4g (basis: worst band residual %.2g), %.1f s",

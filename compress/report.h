@@ -63,6 +63,9 @@ struct FitReport {
   /// fit with 1, 2, ... lobes on selection_pairs pairs, up to the first count that did not pay
   /// (or the preset's most); empty: the preset's count, not selected.
   std::vector<double> lobe_selection;
+  /// Counts refused when fitted on every band (compress.cpp, choose_lobes): the log-RMSE of each
+  /// on the subset's bands and pairs, from the count selected down.
+  std::vector<double> lobe_recheck;
   uint64_t selection_pairs = 0;
   uint64_t selection_bands = 0;  ///< the bands the counts were compared on (all, or a spread of them)
   std::string residual;          ///< the residual table (residual.h): its grid and rank; empty: none

@@ -162,7 +162,8 @@ void band_targets(const Resampled& data, const std::vector<float>& model, size_t
 
 }  // namespace
 
-ResidualFit fit_residual(const FactoredBrdf& model, const Resampled& data, const ResidualSpec& spec, bool half) {
+ResidualFit fit_residual(const FactoredBrdf& model, const Resampled& data, const ResidualSpec& spec, bool half,
+                         bool half_coefficients) {
   auto t0 = std::chrono::steady_clock::now();
   const FactoredModel& m = model.model();
   if (!m.residual.empty()) fail("fit_residual: the model already has a residual");
@@ -207,7 +208,7 @@ ResidualFit fit_residual(const FactoredBrdf& model, const Resampled& data, const
     }
   });
   for (size_t b = 0; b < nb; ++b) out.e_before += e_before[b], out.e_after += e_after[b];
-  DBasis basis = fit_table_basis(tables, std::min(spec.max_rank, kMaxResidualRank), spec.rank_tol, half, true);
+  DBasis basis = fit_table_basis(tables, std::min(spec.max_rank, kMaxResidualRank), spec.rank_tol, half, true, half_coefficients);
   table.rank = basis.rank;
   table.basis = std::move(basis.basis);
   table.coeffs = std::move(basis.coeffs);

@@ -45,6 +45,8 @@ struct ResidualFit {
 
 /// Fit the residual of `model` (which must carry none) to `data`; half: the basis rows as f16
 /// stores them.
-ResidualFit fit_residual(const FactoredBrdf& model, const Resampled& data, const ResidualSpec& spec, bool half);
+/// half_coefficients: the basis's coefficients rounded as a version 8 file stores them.
+ResidualFit fit_residual(const FactoredBrdf& model, const Resampled& data, const ResidualSpec& spec, bool half,
+                         bool half_coefficients = false);
 
 }  // namespace facet::compress

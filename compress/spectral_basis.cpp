@@ -16,7 +16,7 @@ DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double to
 }
 
 DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
-                       bool signed_values) {
+                       bool signed_values, bool half_coefficients) {
   DBasis out;
   if (tables.empty()) return out;
   struct Row {
@@ -88,6 +88,18 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
     for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
     Eigen::VectorXd c = gb.solve(B * d);
     for (int i = 0; i < k; ++i) out.coeffs[b * k + i] = float(c(i));
+  }
+  if (half_coefficients) {  // each row's coefficients over the bands as a version 8 file stores them
+    std::vector<float> column(nb);
+    for (int i = 0; i < k; ++i) {
+      for (size_t b = 0; b < nb; ++b) column[b] = out.coeffs[b * k + i];
+      quantise_half(column);
+      for (size_t b = 0; b < nb; ++b) out.coeffs[b * k + i] = column[b];
+    }
+  }
+  for (size_t b = 0; b < nb; ++b) {
+    Eigen::VectorXd d(ne);
+    for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
     std::vector<float> r = reconstruct_d(out, b, signed_values);
     double err = 0;
     for (size_t e = 0; e < ne; ++e) err += (double(r[e]) - d(long(e))) * (double(r[e]) - d(long(e)));

@@ -32,8 +32,10 @@ struct DBasis {
 DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double tol, bool half);
 /// The same for any per-band table of one size (compress.cpp also fits one to G).
 /// signed: tables of either sign (a residual's log ratio), reconstructed without the clamp.
+/// half_coefficients: each row's coefficients over the bands rounded as a version 8 file stores
+/// them (one f16 vector; fbrdf_file.h), after they are fitted.
 DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
-                       bool signed_values = false);
+                       bool signed_values = false, bool half_coefficients = false);
 /// Band b's table from the basis (clamped at 0 unless signed_values).
 std::vector<float> reconstruct_d(const DBasis& basis, size_t band, bool signed_values = false);
 

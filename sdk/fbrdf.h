@@ -3,8 +3,9 @@
 //
 // Reads every format version facet writes: 1, 2, 3 (one lobe), 4 (one to 16 lobes), 5 (lobes
 // with a narrowing table: D looked up at tan θh' = tan θh / W(θd)), 6 (a diffuse shape:
-// ρd·Q(θi)·Q(θo)) and 7 (a residual: the whole model times exp(r_b(θh', φh, θd, φd))), f32 or
-// f16 storage, with or without spectral bases for D and G (sdk/FORMAT.md is the byte layout).
+// ρd·Q(θi)·Q(θo)), 7 (a residual: the whole model times exp(r_b(θh', φh, θd, φd))) and 8
+// (spectral bases for F and Q too, every basis's coefficients and ρd, ρs as f16 vectors), f32
+// or f16 storage, with or without spectral bases (sdk/FORMAT.md is the byte layout).
 // It checks what facet's reader checks (compress/fbrdf_file.cpp): magic, version, every count
 // against its limits, the size the header implies against the file's size before allocating,
 // the FNV-1a 64 checksum, the grid's rules, every value finite and every table ≥ 0; on bad
@@ -694,8 +695,10 @@ class Material {
   Axis read_axis(detail::Bytes& r, const char* name);
   void check_grid(const detail::Bytes& r) const;
   void check_residual_axes(const detail::Bytes& r) const;
-  void read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, const std::string& what);
+  void read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, uint32_t f_rank,
+                        const std::string& what);
   void basis(detail::Bytes& r, std::vector<float>& out, size_t entries, uint32_t rank, const std::string& what);
+  void scalars(detail::Bytes& r, std::vector<float>& out, const std::string& what);
   void g_shape(float* G) const;
 };
 
@@ -859,18 +862,26 @@ inline void Material::check_grid(const detail::Bytes& r) const {
     r.fail("G's azimuth axis must be periodic over [0, pi) or [0, 2 pi) with 1..128 nodes");
 }
 
-// A spectral basis: `rank` rows of `entries` values, then bands × rank f32 coefficients; each
-// band's table is Σ_i c[b][i]·row_i (in float, in row order), negatives set to 0.
+// A spectral basis: `rank` rows of `entries` values, then the coefficients (version 8: one vec
+// over the bands per row; before: bands × rank f32); each band's table is Σ_i c[b][i]·row_i (in
+// float, in row order), negatives set to 0.
 inline void Material::basis(detail::Bytes& r, std::vector<float>& out, size_t entries, uint32_t rank,
                             const std::string& what) {
   const size_t nb = lambda_.size();
-  std::vector<float> rows(entries * rank), coeffs(nb * rank);
+  std::vector<float> rows(entries * rank), coeffs(nb * rank), column(nb);
   for (uint32_t i = 0; i < rank; ++i) {
     std::ostringstream f;
     f << what << "basis row " << i;
     r.vec(rows.data() + i * entries, entries, half_, f.str());
   }
-  for (auto& c : coeffs) c = r.finite(what + "basis coefficients");
+  if (version_ >= 8) {
+    for (uint32_t i = 0; i < rank; ++i) {
+      r.vec(column.data(), nb, half_, what + "basis coefficients of row " + std::to_string(i));
+      for (size_t b = 0; b < nb; ++b) coeffs[b * rank + i] = column[b];
+    }
+  } else {
+    for (auto& c : coeffs) c = r.finite(what + "basis coefficients");
+  }
   out.assign(nb * entries, 0.f);
   for (size_t b = 0; b < nb; ++b) {
     float* d = out.data() + b * entries;
@@ -881,6 +892,14 @@ inline void Material::basis(detail::Bytes& r, std::vector<float>& out, size_t en
     }
     for (size_t e = 0; e < entries; ++e) d[e] = std::max(d[e], 0.f);
   }
+}
+
+// A per-band scalar (ρd, ρs): version 8 one vec over the bands, before bands × f32.
+inline void Material::scalars(detail::Bytes& r, std::vector<float>& out, const std::string& what) {
+  out.resize(lambda_.size());
+  if (version_ >= 8) r.vec(out.data(), out.size(), half_, what);
+  else
+    for (auto& v : out) v = r.finite(what);
 }
 
 // The shape facet's fit keeps G in, applied to a G rebuilt from a basis (project_g_shape): the
@@ -901,8 +920,8 @@ inline void Material::g_shape(float* G) const {
   for (int m = 0; m < np; ++m) G[size_t(ng - 1) * np + m] = 0.f;
 }
 
-// D (per band, or rebuilt from its basis), then G's basis when there is one.
-inline void Material::read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank,
+// D (per band, or rebuilt from its basis), then F's basis (version 8) and G's when there are.
+inline void Material::read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, uint32_t f_rank,
                                        const std::string& what) {
   const size_t nb = lambda_.size();
   if (rank == 0) {
@@ -911,6 +930,7 @@ inline void Material::read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t ra
   } else {
     basis(r, lobe.D, nd_, rank, what);
   }
+  if (f_rank) basis(r, lobe.F, nf_, f_rank, what + "F ");
   if (g_rank) {
     basis(r, lobe.G, ng_, g_rank, what + "G ");
     for (size_t b = 0; b < nb; ++b) g_shape(lobe.G.data() + b * ng_);
@@ -937,7 +957,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   if (std::memcmp(r.data.data(), "FBRDF\0\0\0", 8) != 0) r.fail("bad magic (expected \"FBRDF\\0\\0\\0\")");
   r.pos = 8;
   version_ = r.get<uint32_t>("version");
-  if (version_ < 1 || version_ > 7) r.fail("version ", version_, " (this reader knows versions 1 to 7)");
+  if (version_ < 1 || version_ > 8) r.fail("version ", version_, " (this reader knows versions 1 to 8)");
   const uint32_t nb = r.get<uint32_t>("band count");
   if (nb < 1 || nb > 100000) r.fail("band count ", nb, " (expected 1..100000)");
   const uint8_t kind = r.get<uint8_t>("band kind"), two = r.get<uint8_t>("two-sided flag");
@@ -993,54 +1013,73 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   ng_ = size_t(g_.n) * size_t(gp_.n);
   // Everything after this point has a size fixed by the header (version 4: and each lobe's two
   // ranks): check it against the file before allocating anything.
-  auto lobe_bytes = [&](uint64_t rk, uint64_t gk) {
-    uint64_t n = 4ull * nb + nb * detail::vec_bytes(nf_, half_);
-    n += gk ? gk * detail::vec_bytes(ng_, half_) + 4ull * nb * gk : nb * detail::vec_bytes(ng_, half_);
-    n += rk ? rk * detail::vec_bytes(nd_, half_) + 4ull * nb * rk : nb * detail::vec_bytes(nd_, half_);
+  const bool v8 = version_ >= 8;
+  auto basis_bytes = [&](uint64_t rank, uint64_t entries) {
+    return rank * detail::vec_bytes(entries, half_) + (v8 ? rank * detail::vec_bytes(nb, half_) : 4ull * nb * rank);
+  };
+  auto lobe_bytes = [&](uint64_t rk, uint64_t gk, uint64_t fk) {
+    uint64_t n = v8 ? detail::vec_bytes(nb, half_) : 4ull * nb;  // ρs
+    n += fk ? basis_bytes(fk, nf_) : nb * detail::vec_bytes(nf_, half_);
+    n += gk ? basis_bytes(gk, ng_) : nb * detail::vec_bytes(ng_, half_);
+    n += rk ? basis_bytes(rk, nd_) : nb * detail::vec_bytes(nd_, half_);
     return n;
+  };
+  auto peek = [&](uint64_t at) {
+    uint32_t x;
+    std::memcpy(&x, r.data.data() + r.pos + at, 4);
+    return x;
   };
   const uint64_t left = r.data.size() - r.pos;
   uint64_t rest;
+  uint32_t q_rank = 0;
   if (version_ <= 3) {
-    rest = 4ull * nb + (version_ >= 2 ? 8ull : 4ull) * nb + lobe_bytes(rank, g_rank) + 8;
+    rest = 4ull * nb + (version_ >= 2 ? 8ull : 4ull) * nb + lobe_bytes(rank, g_rank, 0) + 8;
   } else {
-    rest = 12ull * nb;
-    if (version_ >= 6) {  // the diffuse shape: its node count, then every band's Q
-      if (left < rest + 4) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 4,
-                                  " (truncated or corrupt; the diffuse shape's node count)");
-      uint32_t nq;
-      std::memcpy(&nq, r.data.data() + r.pos + rest, 4);
+    rest = 8ull * nb + (v8 ? detail::vec_bytes(nb, half_) : 4ull * nb);  // wavelengths, clamp; ρd
+    if (version_ >= 6) {  // the diffuse shape: its node count (version 8: and basis rank), then Q
+      const uint64_t fields = v8 ? 8 : 4;
+      if (left < rest + fields) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + fields,
+                                       " (truncated or corrupt; the diffuse shape's node count)");
+      const uint32_t nq = peek(rest);
+      q_rank = v8 ? peek(rest + 4) : 0;
       if (nq != uint32_t(g_.n) && !(version_ >= 7 && nq == 0))
         r.fail("the diffuse shape has ", nq, " nodes, expected one per G elevation node (", g_.n, version_ >= 7 ? ", or 0 for none)" : ")");
-      rest += 4 + (nq ? uint64_t(nb) * detail::vec_bytes(nq, half_) : 0);
+      if (q_rank > nb || (q_rank && !nq)) r.fail("the diffuse shape's basis rank is ", q_rank, " (expected 0..", nq ? nb : 0, ")");
+      rest += fields + (q_rank ? basis_bytes(q_rank, nq) : nq ? uint64_t(nb) * detail::vec_bytes(nq, half_) : 0);
     }
     for (uint32_t k = 0; k < nlobes && rest <= left; ++k) {
-      if (left < rest + 8) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 8,
-                                  " (truncated or corrupt; lobe ", k, "'s basis ranks)");
-      uint32_t rk, gk;
-      std::memcpy(&rk, r.data.data() + r.pos + rest, 4);
-      std::memcpy(&gk, r.data.data() + r.pos + rest + 4, 4);
+      const uint64_t fields = v8 ? 12 : 8;
+      if (left < rest + fields) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + fields,
+                                       " (truncated or corrupt; lobe ", k, "'s basis ranks)");
+      const uint32_t rk = peek(rest), gk = peek(rest + 4), fk = v8 ? peek(rest + 8) : 0;
       if (rk > nb) r.fail("lobe ", k, " D basis rank ", rk, " exceeds the band count ", nb);
       if (gk > nb) r.fail("lobe ", k, " G basis rank ", gk, " exceeds the band count ", nb);
-      rest += 8 + lobe_bytes(rk, gk);
+      if (fk > nb) r.fail("lobe ", k, " F basis rank ", fk, " exceeds the band count ", nb);
+      rest += fields + lobe_bytes(rk, gk, fk);
     }
     if (version_ >= 7 && rest <= left) {  // the residual: rank and axes read here, to size its tables
-      if (left < rest + 4 + 64) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 68,
-                                       " (truncated or corrupt; the residual's rank and axes)");
-      detail::Bytes rr{r.path, {}, 0};
-      const size_t at = r.pos + size_t(rest);
-      rr.data.assign(r.data.begin() + long(at), r.data.begin() + long(at + 68));
-      const uint32_t rank = rr.get<uint32_t>("residual rank");
-      if (rank < 1 || rank > uint32_t(kMaxResidualRank)) r.fail("residual rank ", rank, " (expected 1..", kMaxResidualRank, ")");
-      rth_ = read_axis(rr, "residual theta_h");
-      rph_ = read_axis(rr, "residual phi_h");
-      rtd_ = read_axis(rr, "residual theta_d");
-      rpd_ = read_axis(rr, "residual phi_d");
-      check_residual_axes(r);
-      const uint64_t ne = uint64_t(rth_.n) * uint64_t(rph_.n) * uint64_t(rtd_.n) * uint64_t(rpd_.n);
-      if (ne > (uint64_t(1) << 26)) r.fail("residual grid of ", ne, " nodes (at most ", uint64_t(1) << 26, ")");
-      rrank_ = int(rank);
-      rest += 68 + rank * detail::vec_bytes(ne, half_) + 4ull * rank * nb;
+      if (left < rest + 4) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 4,
+                                  " (truncated or corrupt; the residual's rank)");
+      const uint32_t rank = peek(rest);
+      if ((rank < 1 && !v8) || rank > uint32_t(kMaxResidualRank))
+        r.fail("residual rank ", rank, " (expected ", v8 ? 0 : 1, "..", kMaxResidualRank, ")");
+      rest += 4;
+      if (rank > 0) {
+        if (left < rest + 64) r.fail("file is ", r.data.size(), " bytes but its header implies at least ", r.pos + rest + 64,
+                                     " (truncated or corrupt; the residual's axes)");
+        detail::Bytes rr{r.path, {}, 0};
+        const size_t at = r.pos + size_t(rest);
+        rr.data.assign(r.data.begin() + long(at), r.data.begin() + long(at + 64));
+        rth_ = read_axis(rr, "residual theta_h");
+        rph_ = read_axis(rr, "residual phi_h");
+        rtd_ = read_axis(rr, "residual theta_d");
+        rpd_ = read_axis(rr, "residual phi_d");
+        check_residual_axes(r);
+        const uint64_t ne = uint64_t(rth_.n) * uint64_t(rph_.n) * uint64_t(rtd_.n) * uint64_t(rpd_.n);
+        if (ne > (uint64_t(1) << 26)) r.fail("residual grid of ", ne, " nodes (at most ", uint64_t(1) << 26, ")");
+        rrank_ = int(rank);
+        rest += 64 + basis_bytes(rank, ne);
+      }
     }
     rest += 8;
   }
@@ -1053,7 +1092,8 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
   rho_d_.resize(nb);
   clamp_.assign(nb, std::numeric_limits<float>::infinity());
   for (auto& l : lambda_) l = r.finite("wavelengths");
-  for (auto& v : rho_d_) v = r.finite("rho_d");
+  if (version_ <= 3) for (auto& v : rho_d_) v = r.finite("rho_d");
+  else scalars(r, rho_d_, "rho_d");
   auto read_clamp = [&] {
     for (uint32_t b = 0; b < nb; ++b) {
       const float v = r.get<float>("clamp");
@@ -1061,12 +1101,12 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       clamp_[b] = v;
     }
   };
-  auto read_f_g = [&](Lobe& lobe, bool g, const std::string& what) {
-    lobe.F.resize(nb * nf_);
+  auto read_f_g = [&](Lobe& lobe, bool f, bool g, const std::string& what) {
+    if (f) lobe.F.resize(nb * nf_);
     if (g) lobe.G.resize(nb * ng_);
     for (uint32_t b = 0; b < nb; ++b) {
       const std::string band = what + "band " + std::to_string(b);
-      r.vec(lobe.F.data() + b * nf_, nf_, half_, band + " F");
+      if (f) r.vec(lobe.F.data() + b * nf_, nf_, half_, band + " F");
       if (g) r.vec(lobe.G.data() + b * ng_, ng_, half_, band + " G");
     }
   };
@@ -1076,32 +1116,43 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
     lobe.rho_s.resize(nb);
     for (auto& v : lobe.rho_s) v = r.finite("rho_s");
     if (version_ >= 2) read_clamp();
-    read_f_g(lobe, g_rank == 0, "");
-    read_lobe_tables(r, lobe, rank, g_rank, "");
+    read_f_g(lobe, true, g_rank == 0, "");
+    read_lobe_tables(r, lobe, rank, g_rank, 0, "");
   } else {  // ρd, clamp, the diffuse shape (v6), then per lobe: ranks, ρs, per band F (and G), D, G's basis
     read_clamp();
     if (version_ >= 6) {  // (version 7: 0 nodes, no shape)
       const uint32_t nq = r.get<uint32_t>("diffuse shape nodes");
+      if (v8) r.get<uint32_t>("diffuse shape basis rank");  // q_rank, checked above
       q_.resize(size_t(nb) * nq);
-      if (nq)
+      if (q_rank) basis(r, q_, nq, q_rank, "Q ");
+      else if (nq)
         for (uint32_t b = 0; b < nb; ++b) r.vec(q_.data() + size_t(b) * nq, nq, half_, "band " + std::to_string(b) + " Q");
     }
     for (uint32_t k = 0; k < nlobes; ++k) {
       Lobe& lobe = lobes_[k];
       const std::string what = k == 0 ? std::string() : "lobe " + std::to_string(k) + " ";
       const uint32_t rk = r.get<uint32_t>("lobe D basis rank"), gk = r.get<uint32_t>("lobe G basis rank");
-      lobe.rho_s.resize(nb);
-      for (auto& v : lobe.rho_s) v = r.finite(what + "rho_s");
-      read_f_g(lobe, gk == 0, what);
-      read_lobe_tables(r, lobe, rk, gk, what);
+      const uint32_t fk = v8 ? r.get<uint32_t>("lobe F basis rank") : 0;
+      scalars(r, lobe.rho_s, what + "rho_s");
+      read_f_g(lobe, fk == 0, gk == 0, what);
+      read_lobe_tables(r, lobe, rk, gk, fk, what);
     }
-    if (rrank_ > 0) {  // the residual: rank and axes (checked above), rows, coefficients
-      r.pos += 68;
+    if (version_ >= 7) r.pos += 4;  // the residual's rank (version 8: 0 for none), checked above
+    if (rrank_ > 0) {  // its axes (checked above), rows, coefficients
+      r.pos += 64;
       const size_t ne = size_t(rth_.n) * size_t(rph_.n) * size_t(rtd_.n) * size_t(rpd_.n);
       rbasis_.resize(ne * size_t(rrank_));
       for (int i = 0; i < rrank_; ++i) r.vec(rbasis_.data() + size_t(i) * ne, ne, half_, "residual basis row " + std::to_string(i));
       rcoeffs_.resize(size_t(nb) * size_t(rrank_));
-      for (auto& c : rcoeffs_) c = r.finite("residual basis coefficients");
+      if (v8) {
+        std::vector<float> column(nb);
+        for (int i = 0; i < rrank_; ++i) {
+          r.vec(column.data(), nb, half_, "residual basis coefficients of row " + std::to_string(i));
+          for (size_t b = 0; b < nb; ++b) rcoeffs_[b * size_t(rrank_) + size_t(i)] = column[b];
+        }
+      } else {
+        for (auto& c : rcoeffs_) c = r.finite("residual basis coefficients");
+      }
     }
   }
   // The model's rules: bands (RGB: exactly R, G, B at their nominal labels; spectral: positive,

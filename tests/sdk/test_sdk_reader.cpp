@@ -280,7 +280,7 @@ TEST_CASE("fbrdf.h: a fit at the default preset evaluates and samples as facet's
   check_equal(fit_to_file(ggx(0.15f, 0.35f), "default", dir + "/default.fbrdf"));
 }
 
-TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing, a diffuse shape: version 6) evaluates and samples as facet's") {
+TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing, a diffuse shape, F and Q as spectral bases: version 8) evaluates and samples as facet's") {
   const std::string dir = test::scratch_dir("sdk_glossy");
   BrdfPtr glossy = make_model("glossy", ModelParams::parse({}, "test"));
   FitOptions o;
@@ -293,7 +293,10 @@ TEST_CASE("fbrdf.h: the glossy stand-in's default fit (narrowing toward grazing,
   REQUIRE(r.model.has_diffuse_shape());
   const std::string f = dir + "/glossy.fbrdf";
   save_fit(r, f);
-  CHECK(fbrdf::Material(f).version() == 6u);
+  // Three bands, isotropic: F and Q are held by bases of rank < 3, smaller than per band.
+  CHECK(r.bases.at(0).f.rank > 0);
+  CHECK(r.bases.at(0).q.rank > 0);
+  CHECK(fbrdf::Material(f).version() == 8u);
   check_equal(f);
 }
 
@@ -541,9 +544,9 @@ TEST_CASE("fbrdf.h: bad input is refused with an error naming the file and the f
     spit(bad, x);
     CHECK(error_of(bad).find("band count 4294967295") != std::string::npos);
     x = slurp(good);
-    x[8] = 8;
+    x[8] = 9;
     spit(bad, x);
-    CHECK(error_of(bad).find("version 8") != std::string::npos);
+    CHECK(error_of(bad).find("version 9") != std::string::npos);
     x = slurp(good);
     x[0] = 'X';
     spit(bad, x);
