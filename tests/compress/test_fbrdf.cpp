@@ -423,3 +423,92 @@ TEST_CASE("fbrdf with a G basis: G rebuilt in the fit's shape, the file smaller"
     for (size_t i = 0; i < m.bands[b].G.size(); ++i) CHECK(c.model.bands[b].G[i] == Approx(m.bands[b].G[i]).margin(1e-3));
   }
 }
+
+TEST_CASE("fbrdf version 8: F, G and Q held by bases with f16 coefficients round-trip exactly, and a bad rank or any cut is refused") {
+  std::string dir = test::scratch_dir("fbrdf_v8");
+  FactoredModel m = three_lobes(7, 1);
+  for (size_t b = 0; b < m.bands.size(); ++b)  // a diffuse shape that dims toward grazing, per band
+    for (int i = 0; i < m.grid.g.n; ++i) m.bands[b].Q.push_back(1.f - (0.3f + 0.05f * float(b)) * float(i) / float(m.grid.g.n));
+  for (size_t b = 0; b < m.bands.size(); ++b) m.bands[b].rho_d = 0.02f + 0.013f * float(b);  // ρd of no f16 exact value
+  // Per lobe: D rank 2, F rank 2, G rank 1; Q rank 2; coefficients rounded as version 8 stores them.
+  std::vector<LobeBases> bases(3);
+  for (size_t k = 0; k < 3; ++k) {
+    const auto& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    std::vector<std::vector<float>> ds, fs, gs, qs;
+    for (const auto& t : lobe) ds.push_back(t.D), fs.push_back(t.F), gs.push_back(t.G), qs.push_back(t.Q);
+    bases[k].d = fit_table_basis(ds, 2, 0.0, true, false, true);
+    bases[k].f = fit_table_basis(fs, 2, 0.0, true, false, true);
+    bases[k].g = fit_table_basis(gs, 1, 0.0, true, false, true);
+    if (k == 0) bases[k].q = fit_table_basis(qs, 2, 0.0, true, false, true);
+  }
+  // Every coefficient is an f16 value of its row's column (the writer's vec then stores it exactly).
+  for (const auto& lb : bases)
+    for (const DBasis* b : {&lb.d, &lb.f, &lb.g})
+      for (int i = 0; i < b->rank; ++i) {
+        std::vector<float> col, q;
+        for (size_t band = 0; band < 7; ++band) col.push_back(b->coeffs[band * size_t(b->rank) + size_t(i)]);
+        q = col;
+        quantise_half(q);
+        CHECK(q == col);
+      }
+  const std::string f = dir + "/v8.fbrdf";
+  write_fbrdf(f, m, Precision::F16, bases, "{}");
+  CHECK(std::filesystem::file_size(f) == fbrdf_size(m, Precision::F16, bases, "{}"));
+  FbrdfContents c = read_fbrdf(f);
+  CHECK(c.version == 8);
+  CHECK(c.q_rank == 2);
+  REQUIRE(c.lobe_f_ranks.size() == 3);
+  for (size_t k = 0; k < 3; ++k) {
+    CHECK(c.lobe_f_ranks[k] == 2);
+    CHECK(c.lobe_ranks[k].first == 2);
+    CHECK(c.lobe_ranks[k].second == 1);
+    const auto& lobe = k == 0 ? c.model.bands : c.model.extra_lobes[k - 1];
+    const auto& given = k == 0 ? m.bands : m.extra_lobes[k - 1];
+    std::vector<float> rho_s;
+    for (const auto& t : given) rho_s.push_back(t.rho_s);
+    quantise_half(rho_s);  // ρs: one f16 vector over the bands
+    for (size_t b = 0; b < 7; ++b) {
+      CHECK(lobe[b].D == reconstruct_d(bases[k].d, b));
+      CHECK(lobe[b].F == reconstruct_d(bases[k].f, b));
+      std::vector<float> g = reconstruct_d(bases[k].g, b);
+      project_g_shape(g, c.model.grid);
+      CHECK(lobe[b].G == g);
+      CHECK(lobe[b].rho_s == rho_s[b]);
+      if (k == 0) CHECK(lobe[b].Q == reconstruct_d(bases[0].q, b));
+    }
+  }
+  std::vector<float> rho_d;
+  for (const auto& t : m.bands) rho_d.push_back(t.rho_d);
+  quantise_half(rho_d);
+  for (size_t b = 0; b < 7; ++b) CHECK(c.model.bands[b].rho_d == rho_d[b]);
+  CHECK(c.model.bands[3].rho_d != m.bands[3].rho_d);  // rounded: the check above can tell
+  // The bases take fewer bytes than the tables of the 7 bands would (version 6, per band).
+  write_fbrdf(dir + "/v6.fbrdf", m, Precision::F16, std::vector<LobeBases>{}, "{}");
+  CHECK(read_fbrdf(dir + "/v6.fbrdf").version == 6);
+  CHECK(std::filesystem::file_size(f) < std::filesystem::file_size(dir + "/v6.fbrdf"));
+  // f32: the same layout, every value as given.
+  write_fbrdf(dir + "/v8f32.fbrdf", m, Precision::F32, bases, "{}");
+  FbrdfContents c32 = read_fbrdf(dir + "/v8f32.fbrdf");
+  CHECK(c32.version == 8);
+  CHECK(c32.model.bands[3].rho_d == m.bands[3].rho_d);
+  CHECK(c32.model.extra_lobes[1][5].F == reconstruct_d(bases[2].f, 5));
+  // A rank above the band count is refused by name: Q's rank sits after the wavelengths, ρd's
+  // vector and the clamps, behind the header, the empty narrowing table and the two texts.
+  std::vector<char> d = slurp(f);
+  const size_t q_rank_at = 136 + 4 + 4 + m.source.size() + 4 + 2 + 7 * 4 + (4 + 7 * 2) + 7 * 4 + 4;
+  uint32_t q_rank;
+  std::memcpy(&q_rank, d.data() + q_rank_at, 4);
+  REQUIRE(q_rank == 2);
+  uint32_t big = 99;
+  std::memcpy(d.data() + q_rank_at, &big, 4);
+  fix_checksum(d);
+  spit(dir + "/bad.fbrdf", d, d.size());
+  CHECK(error_of(dir + "/bad.fbrdf").find("diffuse shape's basis rank is 99") != std::string::npos);
+  // Every cut of the file is refused, naming it.
+  d = slurp(f);
+  for (size_t n = 0; n < d.size(); ++n) {
+    spit(dir + "/cut.fbrdf", d, n);
+    const std::string e = error_of(dir + "/cut.fbrdf");
+    if (e.find("cut.fbrdf") == std::string::npos) FAIL_CHECK("a cut at " << n << " bytes read: '" << e << "'");
+  }
+}

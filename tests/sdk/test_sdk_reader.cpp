@@ -356,15 +356,19 @@ FactoredModel synthetic(int lobes, int bands, bool rgb, int ng_phi, bool f_phi, 
   return m;
 }
 
-// Per lobe: D and G bases of the given ranks (0: none), least squares on the f16-stored rows.
-std::vector<LobeBases> bases_of(const FactoredModel& m, int d_rank, int g_rank, bool half) {
+// Per lobe: D, G and F bases of the given ranks (0: none), least squares on the f16-stored
+// rows, and lobe 0's Q basis; with an F or Q basis (version 8) the coefficients f16 too.
+std::vector<LobeBases> bases_of(const FactoredModel& m, int d_rank, int g_rank, bool half, int f_rank = 0, int q_rank = 0) {
   std::vector<LobeBases> out(m.lobes());
+  const bool v8 = half && (f_rank || q_rank);
   for (size_t k = 0; k < m.lobes(); ++k) {
     const auto& lobe = k == 0 ? m.bands : m.extra_lobes[k - 1];
-    std::vector<std::vector<float>> ds, gs;
-    for (const auto& t : lobe) ds.push_back(t.D), gs.push_back(t.G);
-    if (d_rank) out[k].d = fit_table_basis(ds, d_rank, 0.0, half);
-    if (g_rank) out[k].g = fit_table_basis(gs, g_rank, 0.0, half);
+    std::vector<std::vector<float>> ds, gs, fs, qs;
+    for (const auto& t : lobe) ds.push_back(t.D), gs.push_back(t.G), fs.push_back(t.F), qs.push_back(t.Q);
+    if (d_rank) out[k].d = fit_table_basis(ds, d_rank, 0.0, half, false, v8);
+    if (g_rank) out[k].g = fit_table_basis(gs, g_rank, 0.0, half, false, v8);
+    if (f_rank) out[k].f = fit_table_basis(fs, f_rank, 0.0, half, false, v8);
+    if (q_rank && k == 0) out[k].q = fit_table_basis(qs, q_rank, 0.0, half, false, v8);
   }
   return out;
 }
@@ -383,6 +387,7 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     bool narrowing = false;  // a narrowing table W(θd) (version 5)
     bool shape = false;      // a diffuse shape Q(θ) (version 6)
     int residual = 0;        // a residual of this rank (version 7)
+    int f_rank = 0, q_rank = 0;  // F's and Q's spectral bases (version 8)
   };
   const Case cases[] = {
       {"three_f32", 3, 5, false, 4, true, false, false, Precision::F32, 0, 0},
@@ -398,6 +403,9 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
       {"residual_two_f16_bases", 2, 4, false, 4, true, false, true, Precision::F16, 2, 1, false, false, 3},
       {"residual_shape_narrowing_circle_f32", 1, 5, false, 6, false, true, false, Precision::F32, 0, 0, true, true, 2},
       {"residual_rgb_f16", 1, 3, true, 1, false, false, false, Precision::F16, 0, 0, false, false, 1},
+      {"v8_f_q_bases_residual_f16", 2, 5, false, 1, false, false, false, Precision::F16, 2, 1, true, true, 2, 2, 2},
+      {"v8_f_basis_f_azimuth_rgb_f32", 3, 3, true, 4, true, false, true, Precision::F32, 2, 2, false, false, 0, 1, 0},
+      {"v8_q_basis_alone_circle_f16", 1, 6, false, 1, false, true, false, Precision::F16, 0, 0, false, true, 0, 0, 3},
   };
   for (const Case& c : cases) {
     INFO(c.name);
@@ -408,7 +416,7 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
     if (c.shape)  // a base that dims toward grazing, differently per band
       for (size_t b = 0; b < m.bands.size(); ++b)
         for (int i = 0; i < m.grid.g.n; ++i)
-          m.bands[b].Q.push_back(float(1.0 - (0.5 + 0.1 * b) * std::pow(m.grid.g.node(i) / (kPiD / 2), 3)));
+          m.bands[b].Q.push_back(float(std::max(0.0, 1.0 - (0.5 + 0.1 * b) * std::pow(m.grid.g.node(i) / (kPiD / 2), 3))));
     if (c.residual) {  // smooth rows, up to a factor e^±1.2, another mix per band
       ResidualTable& r = m.residual;
       r = residual_axes(m.grid, 5, 3, 4, 3);
@@ -424,8 +432,10 @@ TEST_CASE("fbrdf.h: every structural option (lobes, F of θd × φd, G azimuth, 
         for (int row = 0; row < c.residual; ++row) r.coeffs.push_back(float(1.0 - 0.3 * row + 0.1 * double(b)));
     }
     const std::string f = dir + "/" + c.name + ".fbrdf";
-    write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16), "{\"case\":\"synthetic\"}");
-    CHECK(fbrdf::Material(f).version() == (c.residual ? 7u : c.shape ? 6u : c.narrowing ? 5u : 4u));
+    write_fbrdf(f, m, c.p, bases_of(m, c.d_rank, c.g_rank, c.p == Precision::F16, c.f_rank, c.q_rank),
+                "{\"case\":\"synthetic\"}");
+    CHECK(fbrdf::Material(f).version() ==
+          (c.f_rank || c.q_rank ? 8u : c.residual ? 7u : c.shape ? 6u : c.narrowing ? 5u : 4u));
     CHECK(fbrdf::Material(f).narrowing().size() == (c.narrowing ? size_t(m.grid.theta_d.n) : 0));
     check_equal(f, 2000);
   }
