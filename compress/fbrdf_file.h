@@ -1,6 +1,6 @@
 // The .fbrdf file: the fitted factored model, compact, versioned, checksummed.
 // Layout (little-endian), version 7 (one or several lobes, their narrowing toward grazing, a
-// diffuse shape, a residual). A model without a residual is written as version 6, one without
+// diffuse shape, a residual; version 8 below). A model without a residual is written as version 6, one without
 // the shape either as version 5, without the shape's section, and one without narrowing either
 // as version 4, without the table:
 //   magic    8 bytes "FBRDF\0\0\0"
@@ -24,6 +24,12 @@
 //     (θh', φh, θd, φd; as above) · r × vec basis row[product of the 4 axes' nodes] · f32
 //     coefficients[bands × r]; in version 7 the diffuse shape's node count may be 0 (none)
 //   u64 checksum: FNV-1a 64 of every byte before it.
+// Version 8 (facet's isotropic fits: spectral bases for F and the diffuse shape Q): the layout
+// above with three rank fields per lobe (D, G, F: u32 each), u32 Q basis rank after the diffuse
+// shape's node count, F's and Q's tables per band or as a basis (rows, then one vec of
+// coefficients over the bands per row: every basis's coefficients, the residual's too, are vecs
+// in version 8), ρd and each lobe's ρs as one vec over the bands, and the residual's rank always
+// present (0: none). sdk/FORMAT.md has the byte layout.
 // Older versions, still read: version 3 (one lobe): the header's u32 after the reserved byte is
 // D's basis rank, then G's basis rank, the same 6 axes, then wavelengths, ρd, ρs, clamp, per
 // band F and G (no G basis), D (per band or basis), G's basis; version 2: no G basis rank and

@@ -1,5 +1,6 @@
-// A low-rank spectral basis for the D tables — and, the same way, for the G tables of a G of
-// elevation and azimuth (compress.cpp) — our extension beyond the paper: neighbouring
+// A low-rank spectral basis for the D tables — and, the same way, for the G tables, and for F
+// and the diffuse shape Q of isotropic fits (compress.cpp, fit_spectral_bases; F and Q need a
+// version 8 file, which also keeps the coefficients in f16) — our extension beyond the paper: neighbouring
 // bands' normalised D tables are nearly the same, so the stacked matrix M (bands × D entries)
 // is approximated by a truncated SVD, M ≈ C·B with B (k × entries, orthonormal rows) stored
 // once and C (bands × k) per band. The SVD is of the rows scaled to unit norm (every band

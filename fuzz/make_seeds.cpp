@@ -155,6 +155,21 @@ int main(int argc, char** argv) {
     std::vector<char> narrow = slurp(p);
     fs::remove(p);
     with_mode((out / "fbrdf/v5_narrowing_nochecksum").string(), 1, std::vector<char>(narrow.begin(), narrow.end() - 8));
+    // Version 8: the same with a diffuse shape, F and Q held by bases (f16 coefficients).
+    for (size_t b = 0; b < two.bands.size(); ++b)
+      for (int i = 0; i < two.grid.g.n; ++i) two.bands[b].Q.push_back(1.f - 0.1f * float(b + 1) * float(i) / float(two.grid.g.n));
+    for (int k = 0; k < 2; ++k) {
+      std::vector<std::vector<float>> fs;
+      for (const auto& t : k == 0 ? two.bands : two.extra_lobes[0]) fs.push_back(t.F);
+      bases[size_t(k)].f = compress::fit_table_basis(fs, 1, 1e-3, true, false, true);
+    }
+    std::vector<std::vector<float>> qs;
+    for (const auto& t : two.bands) qs.push_back(t.Q);
+    bases[0].q = compress::fit_table_basis(qs, 2, 1e-3, true, false, true);
+    compress::write_fbrdf(p, two, compress::Precision::F16, bases, "{}");
+    std::vector<char> v8 = slurp(p);
+    fs::remove(p);
+    with_mode((out / "fbrdf/v8_bases_nochecksum").string(), 1, std::vector<char>(v8.begin(), v8.end() - 8));
 
     // EXR: a render (mean + variance layers and the facet:* keys), RGB, RGBA, 1 and 2 channels.
     render::Image mean(3, 2, 3), var(3, 2, 3);
