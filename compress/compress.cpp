@@ -168,15 +168,15 @@ struct Frozen {
 // A re-fit after a basis projection: every lobe's blocks again but the frozen ones (kept at
 // the projected tables), ρs and ρd always; the traces continue the first fit's clock.
 void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, LobeTables& tables,
-                  std::vector<BandFit>& fits) {
+                  std::vector<BandFit>& fits, int sweeps = 0) {
   FitterOptions fo = preset.fitter;
   fo.freeze_d = frozen.d;
   fo.freeze_g = frozen.g;
   fo.freeze_f = frozen.f;
   fo.freeze_q = frozen.q;
   fo.warm_start = false;
-  fo.max_sweeps = preset.refit_sweeps;
-  fo.lobe_round_sweeps = preset.refit_sweeps;
+  fo.max_sweeps = sweeps > 0 ? sweeps : preset.refit_sweeps;
+  fo.lobe_round_sweeps = fo.max_sweeps;
   fo.lobe_rounds = 1;
   std::vector<BandFit> refits = fit_bands(data, fo, &tables);
   for (size_t b = 0; b < fits.size(); ++b) {
@@ -231,14 +231,15 @@ bool project_on_basis(LobeTables& tables, size_t k, Table which, int max_rank, d
   return true;
 }
 
-// Spectral bases (spectral_basis.h), each lobe its own. First D's, and G's for a G of
-// elevation and azimuth (rebuilt in the fit's shape), then one re-fit of the other blocks with
-// the projected tables frozen (F, ρs, ρd, Q; and G where it has no basis): one re-fit after
-// both projections, not one after each (the Morpho file's default fit spent as long re-fitting
-// as fitting). Then (version 8) F's basis, with a re-fit of G, Q, ρs and ρd; then G's (a G of
-// elevation alone) and Q's, with a re-fit of ρs and ρd. Each of these three is kept only where
-// it is smaller than the bands' own tables: on a 195-band RGL file a band's F, G and Q take 92,
-// 36 and 36 bytes (18, 7 and 7 kB of a 50 kB file), and a few shapes serve every band.
+// Spectral bases (spectral_basis.h), each lobe its own. First D's, G's for a G of elevation and
+// azimuth (rebuilt in the fit's shape) and (isotropic fits, version 8) F's, then one re-fit of
+// the other blocks with the projected tables frozen (ρs, ρd, Q; F and G where they have no
+// basis): one re-fit after all the projections, not one after each (the Morpho file's default
+// fit spent as long re-fitting as fitting; on isotropic 195-band stand-ins a re-fit between D's
+// and F's projections took 1.4 s more for the same error to 0.2 %). Then G's (a G of elevation
+// alone) and Q's, with a re-fit of ρs and ρd. F's, G's and Q's bases there are kept only where
+// smaller than the bands' own tables: on a 195-band RGL file a band's F, G and Q take 92, 36 and
+// 36 bytes (18, 7 and 7 kB of a 50 kB file), and a few shapes serve every band.
 std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& preset, LobeTables& tables,
                                           std::vector<BandFit>& fits) {
   const size_t nb = tables.size(), K = tables.empty() ? 0 : tables[0].size();
@@ -249,20 +250,21 @@ std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& p
     if (d_basis) project_on_basis(tables, k, Table::D, preset.max_rank, preset.rank_tol, preset, bases[k].d, false);
     if (g_basis) project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, false);
   }
-  if (g_basis || (d_basis && preset.refit_after_basis))
-    refit_frozen(data, preset, {d_basis, g_basis, false, false}, tables, fits);
-  if (preset.f_max_rank <= 0) return bases;
   bool any_f = false;
-  for (size_t k = 0; k < K; ++k)
-    any_f |= project_on_basis(tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
-  if (any_f) refit_frozen(data, preset, {d_basis, g_basis, true, false}, tables, fits);
+  if (preset.f_max_rank > 0)
+    for (size_t k = 0; k < K; ++k)
+      any_f |= project_on_basis(tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
+  if (g_basis || any_f || (d_basis && preset.refit_after_basis))
+    refit_frozen(data, preset, {d_basis, g_basis, any_f, false}, tables, fits);
+  if (preset.f_max_rank <= 0) return bases;
   bool any = false;
   if (!g_basis && preset.g_max_rank > 0)
     for (size_t k = 0; k < K; ++k)
       any |= project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, true);
   if (!tables[0][0].Q.empty() && preset.q_max_rank > 0)
     any |= project_on_basis(tables, 0, Table::Q, preset.q_max_rank, preset.q_rank_tol, preset, bases[0].q, true);
-  if (any) refit_frozen(data, preset, {d_basis, true, true, true}, tables, fits);
+  // Only ρs and ρd left free: two scalars, each sweep their exact minimisers in turn.
+  if (any) refit_frozen(data, preset, {d_basis, true, true, true}, tables, fits, 2);
   return bases;
 }
 

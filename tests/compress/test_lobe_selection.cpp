@@ -17,8 +17,12 @@ using namespace facet;
 using namespace facet::compress;
 
 namespace {
-FitResult fit_default(const Brdf& model, int lobes) {
+// per_band: F, G and Q per band, no spectral bases for them (the default on isotropic data holds
+// them by bases of rank <= 4, which on three bands also tie the further lobes' F across the bands:
+// three lobes of the rough copper then read 0.0050 like one, no longer overshooting).
+FitResult fit_default(const Brdf& model, int lobes, bool per_band = false) {
   FitOptions o;
+  if (per_band) o.f_max_rank = o.q_max_rank = 0;
   o.progress = false;
   o.wavelengths = {450.f, 550.f, 650.f};
   o.validation_pairs = 8192;
@@ -32,7 +36,7 @@ TEST_CASE("isotropic fits choose their lobe count on selection pairs: fewer wher
   REQUIRE(most >= 3);
   SECTION("rough copper: three lobes overshoot, the chosen count does not") {
     BrdfPtr copper = make_model("beckmann_conductor", ModelParams::parse({"metal=copper", "alpha=0.3"}, "test"));
-    FitResult chosen = fit_default(*copper, 0), three = fit_default(*copper, 3);
+    FitResult chosen = fit_default(*copper, 0, true), three = fit_default(*copper, 3, true);
     INFO("chosen " << chosen.model.lobes() << " lobes: log-rmse " << chosen.report.errors.overall.log_rmse
                    << ", three: " << three.report.errors.overall.log_rmse);
     const auto& e = chosen.report.lobe_selection;
