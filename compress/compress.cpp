@@ -22,6 +22,7 @@
 #include "compress/resample.h"
 #include "compress/residual.h"
 #include "compress/narrowing.h"
+#include "compress/spectral_fit.h"
 #include "compress/symmetry.h"
 
 namespace facet::compress {
@@ -152,142 +153,10 @@ Resampled resample_input(const Brdf& brdf, const Preset& preset, const FitOption
   return data;
 }
 
-using LobeTables = std::vector<std::vector<BandTables>>;  // [band][lobe]
-
 LobeTables lobe_tables(const std::vector<BandFit>& fits) {
   LobeTables t;
   for (const auto& f : fits) t.push_back(f.lobes());
   return t;
-}
-
-// Which tables a re-fit keeps as they are (those a basis holds).
-struct Frozen {
-  bool d = false, g = false, f = false, q = false;
-};
-
-// A re-fit after a basis projection: every lobe's blocks again but the frozen ones (kept at
-// the projected tables), ρs and ρd always; the traces continue the first fit's clock.
-void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, LobeTables& tables,
-                  std::vector<BandFit>& fits, int sweeps = 0) {
-  FitterOptions fo = preset.fitter;
-  fo.freeze_d = frozen.d;
-  fo.freeze_g = frozen.g;
-  fo.freeze_f = frozen.f;
-  fo.freeze_q = frozen.q;
-  fo.warm_start = false;
-  fo.max_sweeps = sweeps > 0 ? sweeps : preset.refit_sweeps;
-  fo.lobe_round_sweeps = fo.max_sweeps;
-  fo.lobe_rounds = 1;
-  std::vector<BandFit> refits = fit_bands(data, fo, &tables);
-  for (size_t b = 0; b < fits.size(); ++b) {
-    const double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-    for (auto& p : refits[b].trace) p.seconds += t_end;
-    refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
-    std::vector<BandTables> lobes = refits[b].lobes();
-    for (size_t k = 0; k < lobes.size(); ++k) {  // frozen: exactly the projection
-      if (frozen.d) lobes[k].D = tables[b][k].D;
-      if (frozen.g) lobes[k].G = tables[b][k].G;
-      if (frozen.f) lobes[k].F = tables[b][k].F;
-      if (frozen.q) lobes[k].Q = tables[b][k].Q;
-    }
-    tables[b] = lobes;
-    refits[b].sweeps += fits[b].sweeps;
-    fits[b] = std::move(refits[b]);
-  }
-}
-
-// The bytes of every band's own table of `entries` values in the file, and of a basis (its rows
-// and, version 8, one vector of coefficients per row).
-uint64_t per_band_bytes(size_t nb, size_t entries, bool half) { return nb * (half ? 4 + 2 * entries : 4 * entries); }
-uint64_t basis_file_bytes(const DBasis& b, size_t nb, bool half) {
-  const uint64_t r = uint64_t(b.rank);
-  return r * (half ? 4 + 2 * uint64_t(b.entries) : 4 * uint64_t(b.entries)) + r * (half ? 4 + 2 * nb : 4 * nb);
-}
-
-// Whether the fit may hold F or Q by a basis, stored in a version 8 file, whose bases keep their
-// coefficients in half precision (an f16 fit rounds them as stored).
-bool writes_v8(const Preset& p) { return p.f_max_rank > 0 || p.q_max_rank > 0; }
-
-// A spectral basis for one table of lobe k in every band, fitted and projected (the tables
-// rebuilt from it, G in the fit's shape). only_if_smaller: kept only where it takes fewer bytes
-// than the bands' own tables (a rank near the band count does not). Returns whether it was kept.
-enum class Table { D, F, G, Q };
-bool project_on_basis(LobeTables& tables, size_t k, Table which, int max_rank, double tol, const Preset& preset,
-                      DBasis& out, bool only_if_smaller) {
-  const size_t nb = tables.size();
-  const bool half = preset.precision == Precision::F16;
-  auto table = [&](BandTables& t) -> std::vector<float>& {
-    return which == Table::D ? t.D : which == Table::F ? t.F : which == Table::G ? t.G : t.Q;
-  };
-  std::vector<std::vector<float>> column;
-  for (auto& band : tables) column.push_back(table(band[k]));
-  DBasis basis = fit_table_basis(column, max_rank, tol, half, false, half && writes_v8(preset));
-  if (only_if_smaller && basis_file_bytes(basis, nb, half) >= per_band_bytes(nb, size_t(basis.entries), half)) return false;
-  for (size_t b = 0; b < nb; ++b) {
-    table(tables[b][k]) = reconstruct_d(basis, b);
-    if (which == Table::G) project_g_shape(table(tables[b][k]), preset.grid);
-  }
-  out = std::move(basis);
-  return true;
-}
-
-// Spectral bases (spectral_basis.h), each lobe its own. First D's, G's for a G of elevation and
-// azimuth (rebuilt in the fit's shape) and (isotropic fits, version 8) F's, then one re-fit of
-// the other blocks with the projected tables frozen (ρs, ρd, Q; F and G where they have no
-// basis): one re-fit after all the projections, not one after each (the Morpho file's default
-// fit spent as long re-fitting as fitting; on isotropic 195-band stand-ins a re-fit between D's
-// and F's projections took 1.4 s more for the same error to 0.2 %). Then G's (a G of elevation
-// alone) and Q's, with a re-fit of ρs and ρd. F's, G's and Q's bases there are kept only where
-// smaller than the bands' own tables: on a 195-band RGL file a band's F, G and Q take 92, 36 and
-// 36 bytes (18, 7 and 7 kB of a 50 kB file), and a few shapes serve every band.
-std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& preset, LobeTables& tables,
-                                          std::vector<BandFit>& fits) {
-  const size_t nb = tables.size(), K = tables.empty() ? 0 : tables[0].size();
-  std::vector<LobeBases> bases(K);
-  if (nb < 2) return bases;
-  const bool d_basis = preset.max_rank > 0, g_basis = preset.g_max_rank > 0 && preset.grid.g_phi.n > 1;
-  for (size_t k = 0; k < K; ++k) {
-    if (d_basis) project_on_basis(tables, k, Table::D, preset.max_rank, preset.rank_tol, preset, bases[k].d, false);
-    if (g_basis) project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, false);
-  }
-  bool any_f = false;
-  if (preset.f_max_rank > 0)
-    for (size_t k = 0; k < K; ++k)
-      any_f |= project_on_basis(tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
-  if (g_basis || any_f || (d_basis && preset.refit_after_basis))
-    refit_frozen(data, preset, {d_basis, g_basis, any_f, false}, tables, fits);
-  if (preset.f_max_rank <= 0) return bases;
-  bool any = false;
-  if (!g_basis && preset.g_max_rank > 0)
-    for (size_t k = 0; k < K; ++k)
-      any |= project_on_basis(tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, true);
-  if (!tables[0][0].Q.empty() && preset.q_max_rank > 0)
-    any |= project_on_basis(tables, 0, Table::Q, preset.q_max_rank, preset.q_rank_tol, preset, bases[0].q, true);
-  // Only ρs and ρd left free: two scalars, each sweep their exact minimisers in turn.
-  if (any) refit_frozen(data, preset, {d_basis, true, true, true}, tables, fits, 2);
-  return bases;
-}
-
-// The tables as an f16 file stores them (those not held by a basis, whose rows are rounded
-// when it is fitted).
-void quantise_tables(LobeTables& tables, const std::vector<LobeBases>& bases) {
-  bool v8 = false;  // a version 8 file also holds ρd and every ρs as f16 vectors over the bands
-  for (const auto& lb : bases) v8 |= lb.f.rank > 0 || lb.q.rank > 0;
-  if (v8 && !tables.empty())
-    for (size_t k = 0; k < tables[0].size(); ++k)
-      for (float BandTables::*rho : {&BandTables::rho_d, &BandTables::rho_s}) {
-        std::vector<float> x;
-        for (const auto& band : tables) x.push_back(band[k].*rho);
-        quantise_half(x);
-        for (size_t b = 0; b < tables.size(); ++b) tables[b][k].*rho = x[b];
-      }
-  for (auto& band : tables)
-    for (size_t k = 0; k < band.size(); ++k) {
-      if (bases[k].f.rank == 0) quantise_half(band[k].F);
-      if (!band[k].Q.empty() && bases[0].q.rank == 0) quantise_half(band[k].Q);
-      if (bases[k].g.rank == 0) quantise_half(band[k].G);
-      if (bases[k].d.rank == 0) quantise_half(band[k].D);
-    }
 }
 
 FactoredModel assemble_model(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,

@@ -21,6 +21,18 @@ uint64_t fnv1a64(const void* data, size_t n, uint64_t h) {
   return h;
 }
 
+uint64_t fbrdf_vec_bytes(uint64_t n, Precision p) { return p == Precision::F32 ? 4 * n : 4 + 2 * n; }
+
+uint64_t fbrdf_basis_bytes(uint64_t rank, uint64_t entries, uint64_t nb, Precision p, uint32_t version) {
+  return rank * fbrdf_vec_bytes(entries, p) + (version >= 8 ? rank * fbrdf_vec_bytes(nb, p) : 4 * nb * rank);
+}
+
+bool fbrdf_needs_version_8(const std::vector<LobeBases>& bases) {
+  for (const auto& lb : bases)
+    if (lb.f.rank > 0 || lb.q.rank > 0) return true;
+  return false;
+}
+
 namespace {
 
 constexpr size_t kHeaderV4 = 8 + 4 + 4 + 4 + 4 + 7 * 16;  // magic, version, bands, flags, lobes, axes
@@ -46,7 +58,6 @@ struct Writer {
   }
 };
 
-uint64_t vec_bytes(uint64_t n, Precision p) { return p == Precision::F32 ? 4 * n : 4 + 2 * n; }
 
 void put_axis(Writer& w, const Axis& a) {
   w.put(uint32_t(a.n));
@@ -89,7 +100,7 @@ struct Reader {
     return s;
   }
   std::vector<float> vec(size_t n, Precision p, const std::string& field) {
-    need(vec_bytes(n, p), field.c_str());
+    need(fbrdf_vec_bytes(n, p), field.c_str());
     std::vector<float> v(n);
     float s = 1;
     if (p == Precision::F16) {
@@ -131,26 +142,18 @@ namespace {
 // The version a model needs: 8 with a spectral basis for F or Q (its layout holds every other
 // feature too), 7 with a residual, 6 with a diffuse shape, 5 with a narrowing table, else 4
 // (read by every reader since lobes).
-bool needs_v8(const std::vector<LobeBases>& bases) {
-  for (const auto& lb : bases)
-    if (lb.f.rank > 0 || lb.q.rank > 0) return true;
-  return false;
-}
 uint32_t version_for(const FactoredModel& m, const std::vector<LobeBases>& bases) {
-  if (needs_v8(bases)) return 8;
+  if (fbrdf_needs_version_8(bases)) return 8;
   return !m.residual.empty() ? 7 : m.has_diffuse_shape() ? 6 : m.grid.narrowing.empty() ? 4 : 5;
 }
 constexpr uint64_t kAxisBytes = 16;
-// A spectral basis of `rank` rows of `entries`: the rows, then its coefficients (version 8:
-// one vec over the bands per row; before: nb × rank f32).
-uint64_t basis_bytes(uint64_t rank, uint64_t entries, uint64_t nb, Precision p, uint32_t v) {
-  return rank * vec_bytes(entries, p) + (v >= 8 ? rank * vec_bytes(nb, p) : 4 * nb * rank);
-}
+// Bytes of a per-band scalar (ρd, ρs): version 8 one vec over the bands, before nb × f32.
+uint64_t scalar_bytes(uint64_t nb, Precision p, uint32_t v) { return v >= 8 ? fbrdf_vec_bytes(nb, p) : 4 * nb; }
 // Bytes of the residual section (version 7: rank, 4 axes, basis rows, coefficients; version
 // 8: the rank alone where there is none).
 uint64_t residual_bytes(const FactoredModel& m, Precision p, uint32_t v) {
   if (m.residual.empty()) return v >= 8 ? 4 : 0;
-  return 4 + 4 * kAxisBytes + basis_bytes(uint64_t(m.residual.rank), m.residual.size(), m.bands.size(), p, v);
+  return 4 + 4 * kAxisBytes + fbrdf_basis_bytes(uint64_t(m.residual.rank), m.residual.size(), m.bands.size(), p, v);
 }
 // Bytes of the narrowing table (version 5 on: its entry count and entries).
 uint64_t narrowing_bytes(const FactoredModel& m, uint32_t v) { return v >= 5 ? 4 + 4 * m.grid.narrowing.size() : 0; }
@@ -160,7 +163,7 @@ uint64_t diffuse_shape_bytes(const FactoredModel& m, Precision p, uint32_t v, co
   if (v < 6) return 0;  // version 7 without a shape: the count (0) alone
   const uint64_t nb = m.bands.size(), nq = uint64_t(m.grid.g.n);
   uint64_t n = v >= 8 ? 8 : 4;
-  if (m.has_diffuse_shape()) n += q.rank ? basis_bytes(uint64_t(q.rank), nq, nb, p, v) : nb * vec_bytes(nq, p);
+  if (m.has_diffuse_shape()) n += q.rank ? fbrdf_basis_bytes(uint64_t(q.rank), nq, nb, p, v) : nb * fbrdf_vec_bytes(nq, p);
   return n;
 }
 
@@ -168,10 +171,10 @@ uint64_t diffuse_shape_bytes(const FactoredModel& m, Precision p, uint32_t v, co
 // lobe's ρs, F, G and D): ρs (version 8: a vec), F and G per band or as bases, D.
 uint64_t lobe_bytes(uint64_t nb, uint64_t nd, uint64_t ng, uint64_t nf, Precision p, uint64_t rank, uint64_t g_rank,
                     uint64_t f_rank, uint32_t v) {
-  uint64_t n = v >= 8 ? vec_bytes(nb, p) : 4 * nb;  // ρs
-  n += f_rank ? basis_bytes(f_rank, nf, nb, p, v) : nb * vec_bytes(nf, p);
-  n += g_rank ? basis_bytes(g_rank, ng, nb, p, v) : nb * vec_bytes(ng, p);
-  n += rank ? basis_bytes(rank, nd, nb, p, v) : nb * vec_bytes(nd, p);
+  uint64_t n = scalar_bytes(nb, p, v);  // ρs
+  n += f_rank ? fbrdf_basis_bytes(f_rank, nf, nb, p, v) : nb * fbrdf_vec_bytes(nf, p);
+  n += g_rank ? fbrdf_basis_bytes(g_rank, ng, nb, p, v) : nb * fbrdf_vec_bytes(ng, p);
+  n += rank ? fbrdf_basis_bytes(rank, nd, nb, p, v) : nb * fbrdf_vec_bytes(nd, p);
   return n;
 }
 // The bytes of a lobe's rank fields: D's and G's (version 4 on), and F's (version 8).
@@ -239,7 +242,7 @@ uint64_t fbrdf_size(const FactoredModel& m, Precision p, const std::vector<LobeB
   const uint32_t v = version_for(m, bases);
   const uint64_t nb = m.bands.size();
   uint64_t n = kHeaderV4 + narrowing_bytes(m, v) + 4 + m.source.size() + 4 + summary.size() +
-               8 * nb + (v >= 8 ? vec_bytes(nb, p) : 4 * nb) +  // wavelengths and clamp, ρd
+               8 * nb + scalar_bytes(nb, p, v) +  // wavelengths and clamp, ρd
                diffuse_shape_bytes(m, p, v, bases[0].q) + residual_bytes(m, p, v);
   for (const auto& lb : bases)
     n += rank_field_bytes(v) + lobe_bytes(nb, m.grid.d_size(), m.grid.g_size(), m.grid.f_size(), p,
@@ -532,7 +535,7 @@ FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>&
   if (version <= 3) {
     rest = 4ull * nb + (version >= 2 ? 8ull : 4ull) * nb + lobe_bytes(nb, nd, ng, ntd, p, rank, g_rank, 0, version) + 8;
   } else {
-    rest = 8ull * nb + (version >= 8 ? vec_bytes(nb, p) : 4ull * nb);  // wavelengths, clamp; ρd
+    rest = 8ull * nb + scalar_bytes(nb, p, version);  // wavelengths, clamp; ρd
     if (version >= 6) {
       const uint64_t at = r.pos + rest, fields = version >= 8 ? 8 : 4;
       if (data.size() < at + fields)
@@ -544,7 +547,7 @@ FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>&
              version >= 7 ? ", or 0 for none)" : ")");
       if (rq > nb || (rq && !nq))
         fail(path, ": the diffuse shape's basis rank is ", rq, " (expected 0..", nq ? nb : 0, ")");
-      rest += fields + (rq ? basis_bytes(rq, nq, nb, p, version) : nq ? uint64_t(nb) * vec_bytes(nq, p) : 0);
+      rest += fields + (rq ? fbrdf_basis_bytes(rq, nq, nb, p, version) : nq ? uint64_t(nb) * fbrdf_vec_bytes(nq, p) : 0);
     }
     for (uint32_t k = 0; k < lobes; ++k) {
       const uint64_t at = r.pos + rest, fields = rank_field_bytes(version);
@@ -582,7 +585,7 @@ FbrdfContents read_fbrdf_bytes(const std::string& path, const std::vector<char>&
         res.rank = int(rank);
         if (res.size() > (uint64_t(1) << 26))
           fail(path, ": residual grid of ", res.size(), " nodes (at most ", uint64_t(1) << 26, ")");
-        rest += 4 * kAxisBytes + basis_bytes(rank, res.size(), nb, p, version);
+        rest += 4 * kAxisBytes + fbrdf_basis_bytes(rank, res.size(), nb, p, version);
       }
     }
     rest += 8;

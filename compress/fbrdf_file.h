@@ -73,6 +73,14 @@ struct LobeBases {
   DBasis d, g, f, q;
 };
 
+/// Bytes of a vec of n values (f32: 4n; f16: its scale and n halves).
+uint64_t fbrdf_vec_bytes(uint64_t n, Precision precision);
+/// Bytes of a spectral basis of `rank` rows of `entries` values over nb bands: its rows, then its
+/// coefficients (version 8: one vec over the bands per row; before: nb × rank f32).
+uint64_t fbrdf_basis_bytes(uint64_t rank, uint64_t entries, uint64_t nb, Precision precision, uint32_t version);
+/// Whether a model written with these bases is version 8 (an F or Q basis).
+bool fbrdf_needs_version_8(const std::vector<LobeBases>& bases);
+
 /// Bytes the file will have (for the compression ratio before writing). `bases`: empty (no
 /// basis) or one per lobe.
 uint64_t fbrdf_size(const FactoredModel& model, Precision precision, const std::vector<LobeBases>& bases,

@@ -698,6 +698,7 @@ class Material {
   void read_lobe_tables(detail::Bytes& r, Lobe& lobe, uint32_t rank, uint32_t g_rank, uint32_t f_rank,
                         const std::string& what);
   void basis(detail::Bytes& r, std::vector<float>& out, size_t entries, uint32_t rank, const std::string& what);
+  void coefficients(detail::Bytes& r, std::vector<float>& out, uint32_t rank, const std::string& what);
   void scalars(detail::Bytes& r, std::vector<float>& out, const std::string& what);
   void g_shape(float* G) const;
 };
@@ -868,20 +869,13 @@ inline void Material::check_grid(const detail::Bytes& r) const {
 inline void Material::basis(detail::Bytes& r, std::vector<float>& out, size_t entries, uint32_t rank,
                             const std::string& what) {
   const size_t nb = lambda_.size();
-  std::vector<float> rows(entries * rank), coeffs(nb * rank), column(nb);
+  std::vector<float> rows(entries * rank), coeffs;
   for (uint32_t i = 0; i < rank; ++i) {
     std::ostringstream f;
     f << what << "basis row " << i;
     r.vec(rows.data() + i * entries, entries, half_, f.str());
   }
-  if (version_ >= 8) {
-    for (uint32_t i = 0; i < rank; ++i) {
-      r.vec(column.data(), nb, half_, what + "basis coefficients of row " + std::to_string(i));
-      for (size_t b = 0; b < nb; ++b) coeffs[b * rank + i] = column[b];
-    }
-  } else {
-    for (auto& c : coeffs) c = r.finite(what + "basis coefficients");
-  }
+  coefficients(r, coeffs, rank, what);
   out.assign(nb * entries, 0.f);
   for (size_t b = 0; b < nb; ++b) {
     float* d = out.data() + b * entries;
@@ -891,6 +885,22 @@ inline void Material::basis(detail::Bytes& r, std::vector<float>& out, size_t en
       for (size_t e = 0; e < entries; ++e) d[e] += c * row[e];
     }
     for (size_t e = 0; e < entries; ++e) d[e] = std::max(d[e], 0.f);
+  }
+}
+
+// A basis's coefficients, [band][row]: version 8 one vec over the bands per row, before
+// bands × rank f32.
+inline void Material::coefficients(detail::Bytes& r, std::vector<float>& out, uint32_t rank, const std::string& what) {
+  const size_t nb = lambda_.size();
+  out.resize(nb * rank);
+  if (version_ < 8) {
+    for (auto& c : out) c = r.finite(what + "basis coefficients");
+    return;
+  }
+  std::vector<float> column(nb);
+  for (uint32_t i = 0; i < rank; ++i) {
+    r.vec(column.data(), nb, half_, what + "basis coefficients of row " + std::to_string(i));
+    for (size_t b = 0; b < nb; ++b) out[b * rank + i] = column[b];
   }
 }
 
@@ -1143,16 +1153,7 @@ inline void Material::read(const std::string& path, const char* bytes, size_t si
       const size_t ne = size_t(rth_.n) * size_t(rph_.n) * size_t(rtd_.n) * size_t(rpd_.n);
       rbasis_.resize(ne * size_t(rrank_));
       for (int i = 0; i < rrank_; ++i) r.vec(rbasis_.data() + size_t(i) * ne, ne, half_, "residual basis row " + std::to_string(i));
-      rcoeffs_.resize(size_t(nb) * size_t(rrank_));
-      if (v8) {
-        std::vector<float> column(nb);
-        for (int i = 0; i < rrank_; ++i) {
-          r.vec(column.data(), nb, half_, "residual basis coefficients of row " + std::to_string(i));
-          for (size_t b = 0; b < nb; ++b) rcoeffs_[b * size_t(rrank_) + size_t(i)] = column[b];
-        }
-      } else {
-        for (auto& c : rcoeffs_) c = r.finite("residual basis coefficients");
-      }
+      coefficients(r, rcoeffs_, uint32_t(rrank_), "residual ");
     }
   }
   // The model's rules: bands (RGB: exactly R, G, B at their nominal labels; spectral: positive,
