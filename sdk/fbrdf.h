@@ -50,7 +50,8 @@
 //   Material::build_sampler             the sampler's tables
 //   Material::check_residual_axes       the residual's axes' rules (version 7)
 //   Material::read_axis, check_grid     the grid as read, and its rules
-//   Material::basis, g_shape,           spectral bases, G's shape, a lobe's tables
+//   Material::basis, coefficients,      spectral bases (version 8: coefficient vectors),
+//     scalars, g_shape,                   per-band scalars, G's shape, a lobe's tables
 //     read_lobe_tables
 //   Material::read                      the file: header, sizes checked before allocating,
 //                                       tables, the model's rules
