@@ -154,7 +154,7 @@ struct State {
     }
   }
 
-  void update_f() {
+  void update_f(double f_floor) {
     size_t nf = F.size();
     std::vector<double> num(nf, 0.0), den(nf, 0.0);
     for (size_t c = 0; c < ncell(); ++c) {
@@ -167,6 +167,12 @@ struct State {
     }
     for (size_t m = 0; m < nf; ++m)
       if (den[m] > 0) F[m] = std::max(0.0, num[m] / den[m]);
+    // The floor (fitter.h, f_floor): each node's minimiser clamped to it, the exact minimiser
+    // of the block under that bound (E is separable over F's nodes).
+    if (f_floor > 0) {
+      const double lo = f_floor * *std::max_element(F.begin(), F.end());
+      for (size_t m = 0; m < nf; ++m) F[m] = std::max(F[m], lo);
+    }
   }
 
   // The shape constraint on G (fitter.h; project_g_shape, the one rule for every G): a node no
@@ -564,7 +570,7 @@ BandFit fit_band(const SampleSet& s, const float* values, const FitterOptions& o
       st.update_d();
       record(0);
     }
-    if (!opt.freeze_f) st.update_f();
+    if (!opt.freeze_f) st.update_f(opt.f_floor);
     record(1);
     if (!opt.freeze_g) st.update_g(out.g_rejected);
     record(2);
@@ -643,6 +649,7 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
     lo.max_sweeps = sweeps;
     lo.weights.log_error = true;  // several lobes: the log-error weight (fitter.h says why)
     lo.fit_rho_d = opt.fit_rho_d && k == 0;  // ρd belongs to lobe 0
+    if (k > 0) lo.f_floor = opt.further_lobe_f_floor;
     const double t = elapsed();
     BandFit f = fit_band(s, values, lo, start, k == 0 && !start && !init ? nullptr : offset.data());
     lobes[size_t(k)] = f.tables;
@@ -675,6 +682,29 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
   out.extra_lobes.assign(lobes.begin() + 1, lobes.end());
   for (auto& t : out.extra_lobes) t.rho_d = 0.f;
   return out;
+}
+
+TableCurvature table_curvature(const SampleSet& s, const float* values, const FitterOptions& opt,
+                               const BandTables& lobe) {
+  FitterOptions o = opt;
+  if (o.lobes > 1) o.weights.log_error = true;  // as fit_band_lobes weighs every lobe's fit
+  State st(s);
+  BandFit out;
+  set_targets(st, values, nullptr, o, out);
+  st.G.assign(lobe.G.begin(), lobe.G.end());
+  st.compute_gg(st.G, st.gg);
+  TableCurvature c;
+  c.e_data = out.E_data;
+  c.d.assign(st.ncell(), 0.0);
+  c.f.assign(lobe.F.size(), 0.0);
+  const double rs = lobe.rho_s;
+  for (size_t cell = 0; cell < st.ncell(); ++cell)
+    for (uint32_t j = s.d_begin[cell]; j < s.d_begin[cell + 1]; ++j) {
+      const double a = rs * st.gg[j], f = lobe.F[s.f_node[j]], d = lobe.D[cell];
+      c.d[cell] += st.w[j] * (a * f) * (a * f);
+      c.f[s.f_node[j]] += st.w[j] * (a * d) * (a * d);
+    }
+  return c;
 }
 
 std::vector<BandTables> BandFit::lobes() const {

@@ -89,6 +89,19 @@ struct FitterOptions {
   bool freeze_g = false;      ///< keep G as given (re-fit after G's basis projection)
   bool freeze_f = false;      ///< keep F as given (re-fit after F's basis projection)
   bool freeze_q = false;      ///< keep the diffuse shape Q as given (re-fit after Q's basis projection)
+  /// F ≥ f_floor · max F after each F update (0: F ≥ 0 only); fit_band_lobes sets it to
+  /// further_lobe_f_floor for every lobe but the first.
+  double f_floor = 0;
+  /// A further lobe's F spans at most five decades. Without the bound, on a coloured plastic of
+  /// 195 bands (the RGL acquisition) a second lobe took ρs 1e6 and F 6e-8 at normal incidence
+  /// in the bands where the base's colour changes: a lobe held by its ρs, which f16 (its step
+  /// 6e-8 of a vector's largest value) stores to 100 % and whose F, from band to band, no
+  /// low-rank basis holds (log-RMSE 0.155 with rank-4 bases, one lobe 0.037; with the bound and
+  /// the weighted projection of spectral_fit.cpp, 0.025). On a rough copper (three bands, F per
+  /// band) three lobes read 0.063 without it, 0.0064 with it (one: 0.0049). The first lobe is
+  /// free: it carries the data's own range (the glossy stand-in's peak grows 2·10⁴× toward
+  /// grazing, and a bound on its F took that fit from log-RMSE 0.042 to 0.58).
+  double further_lobe_f_floor = 1e-5;
   bool fit_rho_d = true;      ///< false: ρd stays as given (0 from a cold start): a further lobe
   bool diffuse_shape = false; ///< fit ρd·Q(θi)·Q(θo) (factored_model.h) instead of a constant ρd
   int lobes = 1;              ///< K, the lobes of the model (fit_band_lobes)
@@ -138,6 +151,20 @@ void lobe_values(const SampleSet& s, const BandTables& t, std::vector<float>& ou
 /// cannot increase, every lobe's fit being a descent from where it is).
 BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOptions& opt,
                        const std::vector<BandTables>* init = nullptr);
+
+/// How much a change of each entry of one lobe's D or F costs a band's fit. With the other
+/// tables fixed, E is quadratic in F and separable over its nodes: E(F + Δ) = E(F) + gᵀΔ +
+/// Σ_m f[m]·Δ_m², f[m] = Σ_j w_j a_j² over the samples of node m (a_j what the lobe gives there
+/// per unit of F: half the Hessian, which is diagonal), and g = 0 at the block's minimiser;
+/// the same for D's cells. At the lobe's tables, with the weights the fit used (several lobes:
+/// the log-error weight). The spectral bases weigh their projection by it (spectral_fit.h).
+/// e_data: the band's Σ w ρ*², to compare bands.
+struct TableCurvature {
+  std::vector<double> d, f;
+  double e_data = 0;
+};
+TableCurvature table_curvature(const SampleSet& s, const float* values, const FitterOptions& opt,
+                               const BandTables& lobe);
 
 /// Fit every band of a resampled data set (in parallel chains, fit_band_lobes each). init:
 /// optional starting tables, [band][lobe], used instead of warm-starting.

@@ -59,7 +59,7 @@ std::string preset_fingerprint(const Preset& p);
 /// (Preset::select_isotropic_lobes; compress.cpp says why 5 %).
 constexpr double kLobeGain = 0.05;
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 9;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd; 9: bases for F, G of elevation and Q, f16 coefficients
+constexpr int kFitterVersion = 10;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd; 9: bases for F, G of elevation and Q, f16 coefficients; 10: a further lobe's F floor, D and F bases weighted by the fit's curvature
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

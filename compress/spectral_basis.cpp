@@ -15,8 +15,55 @@ DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double to
   return fit_table_basis(rows, max_rank, tol, half);
 }
 
+namespace {
+
+// The least weight of an entry, as a fraction of its band's mean (fit_table_basis). Measured on
+// 195-band stand-ins, `default` (log-RMSE on the validation pairs): at 1e-6 the gold's G basis
+// fell to rank 2 after the re-fit (0.0099 against 0.0094 at 1e-3 and unweighted); from 1e-3 to
+// 1e-2 the gold, copper, rough blue and both plastics read the same to 2 %.
+constexpr double kWeightFloor = 1e-3;
+
+// The weighted rank-k basis (fit_table_basis's weights): alternating least squares from the
+// rows given, each half-step the exact minimiser of Σ_b Σ_e w_be (t_be − C_b·B_e)² in C or in
+// B (so the sum cannot increase), until it falls by less than 1e-6 of itself. Rows come back
+// orthonormal (a QR of the rows, the coefficients taking the triangle), so that their f16
+// rounding is relative to rows of one scale.
+void weighted_rows(const Eigen::MatrixXd& T, const Eigen::MatrixXd& W, std::vector<std::vector<float>>& rows) {
+  const long nb = T.rows(), ne = T.cols(), k = long(rows.size());
+  Eigen::MatrixXd B(k, ne), C(nb, k);
+  for (long i = 0; i < k; ++i)
+    for (long e = 0; e < ne; ++e) B(i, e) = rows[size_t(i)][size_t(e)];
+  auto solve_c = [&] {
+    for (long b = 0; b < nb; ++b) {
+      Eigen::MatrixXd H = B * W.row(b).asDiagonal() * B.transpose();
+      H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
+      C.row(b) = H.ldlt().solve(B * W.row(b).asDiagonal() * T.row(b).transpose()).transpose();
+    }
+  };
+  auto objective = [&] { return (W.array() * (T - C * B).array().square()).sum(); };
+  solve_c();
+  double prev = objective();
+  for (int it = 0; it < 200; ++it) {
+    for (long e = 0; e < ne; ++e) {
+      Eigen::MatrixXd H = C.transpose() * W.col(e).asDiagonal() * C;
+      H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
+      B.col(e) = H.ldlt().solve(C.transpose() * W.col(e).asDiagonal() * T.col(e));
+    }
+    solve_c();
+    const double now = objective();
+    if (!(prev - now > 1e-6 * prev)) break;
+    prev = now;
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(B.transpose());
+  Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(ne, k);
+  for (long i = 0; i < k; ++i)
+    for (long e = 0; e < ne; ++e) rows[size_t(i)][size_t(e)] = float(Q(e, i));
+}
+
+}  // namespace
+
 DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
-                       bool signed_values, bool half_coefficients) {
+                       bool signed_values, bool half_coefficients, const std::vector<std::vector<double>>* weights) {
   DBasis out;
   if (tables.empty()) return out;
   struct Row {
@@ -68,7 +115,29 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
     rows.push_back(std::move(row));
   }
   int k = std::max<int>(1, int(rows.size()));
-  if (rows.empty()) rows.push_back(std::vector<float>(ne, 0.f));
+  const bool all_zero = rows.empty();  // tables all zero: one zero row
+  if (all_zero) rows.push_back(std::vector<float>(ne, 0.f));
+  // Per band, every entry keeps a weight of at least kWeightFloor of the band's mean, so that an
+  // entry the samples barely weigh (a node beyond the data, which the fit filled from its
+  // neighbour) is still held to its table.
+  Eigen::MatrixXd W;
+  if (weights) {
+    if (weights->size() != nb) fail("spectral basis: ", weights->size(), " weight rows for ", nb, " bands");
+    W.resize(long(nb), long(ne));
+    Eigen::MatrixXd T(static_cast<long>(nb), static_cast<long>(ne));
+    for (size_t b = 0; b < nb; ++b) {
+      if ((*weights)[b].size() != ne) fail("spectral basis: band ", b, " has weights of another size");
+      double mean = 0;
+      for (double x : (*weights)[b]) mean += std::max(0.0, x) / double(ne);
+      for (size_t e = 0; e < ne; ++e) {
+        W(long(b), long(e)) = std::max(0.0, (*weights)[b][e]) + kWeightFloor * mean + 1e-300;
+        T(long(b), long(e)) = bands[b].D[e];
+      }
+    }
+    if (!all_zero) weighted_rows(T, W, rows);
+    if (half)
+      for (auto& row : rows) quantise_half(row);
+  }
   out.rank = k;
   double kept = 0;
   for (int i = 0; i < k && i < int(ev.size()); ++i) kept += ev(i);
@@ -86,7 +155,14 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
   for (size_t b = 0; b < nb; ++b) {
     Eigen::VectorXd d(ne);
     for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
-    Eigen::VectorXd c = gb.solve(B * d);
+    Eigen::VectorXd c;
+    if (weights) {
+      Eigen::MatrixXd H = B * W.row(long(b)).asDiagonal() * B.transpose();
+      H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
+      c = H.ldlt().solve(B * W.row(long(b)).asDiagonal() * d);
+    } else {
+      c = gb.solve(B * d);
+    }
     for (int i = 0; i < k; ++i) out.coeffs[b * k + i] = float(c(i));
   }
   if (half_coefficients) {  // each row's coefficients over the bands as a version 8 file stores them

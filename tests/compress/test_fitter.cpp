@@ -5,12 +5,14 @@
 // non-negative tables with the masks reported.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "compress/compress.h"
 #include "compress/fitter.h"
 #include "compress/presets.h"
 #include "compress/resample.h"
+#include "compress/weights.h"
 #include "test_models.h"
 
 using namespace facet;
@@ -489,4 +491,51 @@ TEST_CASE("the diffuse shape: E never increases with its block, and the fit reco
   CHECK(with_shape <= 0.02);
   CHECK(without > 0.1);
   CHECK(f.E < 0.1 * flat.E);  // the shape is what the constant ρd misses
+}
+
+TEST_CASE("table_curvature is E's curvature in each entry of F and of D") {
+  test::TestGgx g;
+  g.ax = g.ay = 0.2f;
+  GridSpec grid = small_grid();
+  auto data = resample(g, grid, std::vector<float>{550.f}, false);
+  FitterOptions o = quiet("default", 12, 1e-5);
+  BandFit f = fit_band(data.samples, data.band(0), o);
+  const BandTables& t = f.tables;
+  const TableCurvature c = table_curvature(data.samples, data.band(0), o, t);
+  REQUIRE(c.f.size() == t.F.size());
+  REQUIRE(c.d.size() == t.D.size());
+  std::vector<float> w;
+  compute_weights(data.samples, data.band(0), o.weights, w);
+  auto energy = [&](const BandTables& x) {
+    std::vector<float> m;
+    lobe_values(data.samples, x, m);
+    double e = 0, e_data = 0;
+    for (size_t j = 0; j < m.size(); ++j) {
+      const double y = std::isnan(data.band(0)[j]) ? 0.0 : data.band(0)[j];
+      e += w[j] * (m[j] - y) * (m[j] - y);
+      e_data += w[j] * y * y;
+    }
+    CHECK(e_data == Approx(c.e_data).epsilon(1e-6));
+    return e;
+  };
+  // E is quadratic in one entry with the rest fixed: E(x + δ) + E(x − δ) − 2 E(x) = 2 c δ²
+  // exactly, up to the float model values (relative 6e-8 of each term of a sum whose change is
+  // taken at δ a tenth of the table's largest entry: far under 1e-3 of the change).
+  const double e0 = energy(t);
+  for (bool of_d : {false, true}) {
+    const std::vector<float>& table = of_d ? t.D : t.F;
+    const std::vector<double>& curv = of_d ? c.d : c.f;
+    const size_t m = size_t(std::max_element(curv.begin(), curv.end()) - curv.begin());
+    const size_t quiet_entry = size_t(std::min_element(curv.begin(), curv.end()) - curv.begin());
+    const double delta = 0.1 * *std::max_element(table.begin(), table.end());
+    for (size_t entry : {m, quiet_entry, table.size() / 2}) {
+      BandTables up = t, down = t;
+      (of_d ? up.D : up.F)[entry] += float(delta);
+      (of_d ? down.D : down.F)[entry] -= float(delta);
+      const double second = energy(up) + energy(down) - 2 * e0;
+      INFO((of_d ? "D" : "F") << " entry " << entry << ": curvature " << curv[entry] << ", second difference " << second);
+      CHECK(second == Approx(2 * curv[entry] * delta * delta).epsilon(1e-3).margin(1e-9 * e0));
+    }
+    CHECK(curv[m] > 0);
+  }
 }

@@ -4,11 +4,14 @@
 // and the model in memory is exactly what the file stores.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 
+#include "brdf/measured_writer.h"
 #include "brdf/model_registry.h"
 #include "compress/compress.h"
 #include "compress/presets.h"
+#include "compress/spectral_basis.h"
 #include "support/test_paths.h"
 
 using namespace facet;
@@ -72,4 +75,102 @@ TEST_CASE("an isotropic fit of 40 bands holds F, G and Q by spectral bases: far 
     loaded->eval_bands(normalize(wi), normalize(wo), b);
     for (int k = 0; k < 40; ++k) CHECK(a[size_t(k)] == b[size_t(k)]);
   }
+}
+
+TEST_CASE("a weighted spectral basis spends its rank where the weights are, and with a band's own constant weight is the unweighted one") {
+  // 24 bands of 20 entries: entries 0-9 are two shapes in proportions that change from band to
+  // band (rank 2), entries 10-19 unstructured (full rank) and as large. Bases of rank 2.
+  const size_t nb = 24, ne = 20;
+  std::vector<std::vector<float>> tables(nb, std::vector<float>(ne));
+  uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1u << 24);
+  };
+  for (size_t b = 0; b < nb; ++b)
+    for (size_t e = 0; e < ne; ++e)
+      tables[b][e] = e < 10 ? std::sin(0.3f * float(e + 1)) * float(b + 1) / 24.f + std::cos(0.2f * float(e)) * float(nb - b) / 24.f
+                            : 2.f * next();
+  std::vector<std::vector<double>> heavy(nb, std::vector<double>(ne)), per_band(nb, std::vector<double>(ne));
+  for (size_t b = 0; b < nb; ++b) {
+    double n2 = 0;
+    for (float v : tables[b]) n2 += double(v) * v;
+    for (size_t e = 0; e < ne; ++e) {
+      heavy[b][e] = e < 10 ? 1.0 : 0.0;
+      per_band[b][e] = 1.0 / n2;  // the unit-norm rows' own objective
+    }
+  }
+  const DBasis plain = fit_table_basis(tables, 2, 0.0, false, true);
+  const DBasis weighted = fit_table_basis(tables, 2, 0.0, false, true, false, &heavy);
+  const DBasis same = fit_table_basis(tables, 2, 0.0, false, true, false, &per_band);
+  REQUIRE(plain.rank == 2);
+  REQUIRE(weighted.rank == 2);
+  REQUIRE(same.rank == 2);
+  double err_plain = 0, err_weighted = 0, diff_same = 0, scale = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    const auto p = reconstruct_d(plain, b, true), w = reconstruct_d(weighted, b, true), s = reconstruct_d(same, b, true);
+    for (size_t e = 0; e < ne; ++e) {
+      if (e < 10) {
+        err_plain += std::pow(double(p[e]) - tables[b][e], 2);
+        err_weighted += std::pow(double(w[e]) - tables[b][e], 2);
+      }
+      diff_same += std::pow(double(s[e]) - p[e], 2);
+      scale += double(tables[b][e]) * tables[b][e];
+    }
+  }
+  INFO("weighted entries' misfit: unweighted basis " << err_plain << ", weighted " << err_weighted
+                                                      << "; per-band weights against unweighted " << diff_same);
+  // The weighted entries are two shapes exactly: a rank-2 basis weighted to them fits them but
+  // for what the floor's weight on the others (1e-3 of the band's mean, spectral_basis.cpp)
+  // trades against them, of the order of that weight squared; the unweighted basis spends its
+  // rows on both halves alike.
+  CHECK(err_weighted < 1e-3 * err_plain);
+  // A band's own constant weight is the unit-norm rows' objective, whose optimum the SVD is:
+  // alternating least squares from it stays there (to its stopping rule, 1e-6 of the sum).
+  CHECK(diff_same < 1e-6 * scale);
+}
+
+TEST_CASE("two lobes of a coloured plastic over 195 bands keep to spectral bases of rank 4") {
+  // The RGL acquisition of the red plastic (the database preset: 195 bands over 360-1000 nm),
+  // fitted at `default`. Before the further lobes' F floor and the weighted projection
+  // (fitter.h, further_lobe_f_floor; spectral_fit.cpp, entry_weights) two lobes read log-RMSE
+  // 0.155 with the bases where one read 0.037: in the bands where the base's colour changes,
+  // the second lobe took ρs 1e6 and F 6e-8 at normal incidence, which neither f16 nor a basis
+  // holds. Measured now: two lobes 0.025, one 0.035.
+  const std::string dir = test::scratch_dir("spectral_bases_195");
+  const BrdfPtr plastic = make_model(
+      "plastic", ModelParams::parse({"albedo=0.05,0.08,0.1,0.3,0.7,0.75", "wavelengths=380,450,520,580,640,800", "alpha=0.08"},
+                                    "test"));
+  MeasuredWriteOptions mo;
+  mo.isotropic = true;
+  mo.progress = false;
+  write_measured(*plastic, dir + "/red.bsdf", mo);
+  const BrdfPtr file = load_material_file(dir + "/red.bsdf");
+  REQUIRE(file->bands().size() == 195);
+  auto fit = [&](int lobes, bool bases) {
+    FitOptions o;
+    o.preset = "default";
+    o.progress = false;
+    o.validation_pairs = 8192;
+    o.lobes = lobes;
+    if (!bases) o.f_max_rank = o.q_max_rank = 0;
+    return fit_brdf(*file, o);
+  };
+  const FitResult two = fit(2, true), two_per_band = fit(2, false), one = fit(1, true);
+  const double e2 = two.report.errors.overall.log_rmse, e2p = two_per_band.report.errors.overall.log_rmse,
+               e1 = one.report.errors.overall.log_rmse;
+  INFO("log-RMSE: two lobes " << e2 << " (F and Q per band " << e2p << "), one " << e1);
+  REQUIRE(two.model.lobes() == 2);
+  for (const LobeBases& lb : two.bases) {
+    CHECK(lb.d.rank >= 1);
+    CHECK(lb.f.rank >= 1);
+  }
+  // The bases cost two lobes what they cost one stand-in elsewhere (the 40-band case above:
+  // 15 % allowed), and the second lobe pays for itself as the selection asks (kLobeGain).
+  CHECK(e2 <= 1.15 * e2p);
+  CHECK(e2 < (1 - kLobeGain) * e1);
+  // So the selection keeps two, after its re-check over every band (compress.cpp, choose_lobes).
+  const FitResult chosen = fit(0, true);
+  CHECK(chosen.model.lobes() == 2);
+  CHECK(chosen.report.lobe_recheck.empty());
 }
