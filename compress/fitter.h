@@ -53,9 +53,11 @@
 //    preset's: the paper's weights give grazing pairs almost no say (wI → cos², wC → (αx)^-p),
 //    and a further lobe fitted on a residual then grows unchecked where no data weigh (a gold
 //    GGX RGB file, three lobes: 5.7·10⁴ times its data at 87°; with the log-error weight 0.98,
-//    and the Morpho image error 5.9 % against 8.5 %). Each lobe is normalised as
+//    and the Morpho image error 5.9 % against 8.5 %). A further lobe's F is kept within five
+//    decades of its largest value (further_lobe_f_floor, below, says why; the F block's
+//    clamped minimiser is again exact). Each lobe is normalised as
 //    above, so a lobe's tables are as alike from band to band as one lobe's are, and every
-//    lobe gets spectral bases of its own (compress.cpp).
+//    lobe gets spectral bases of its own (spectral_fit.h, weighted by table_curvature).
 //  - The diffuse shape (ours, factored_model.h; FitterOptions::diffuse_shape): ρd·Q(θi)·Q(θo),
 //    Q on G's elevation nodes, fitted after ρd in every sweep of lobe 0 by a projected
 //    Gauss-Newton step on its nodes (Q ≥ 0 and non-increasing in θ: a base only dims toward

@@ -54,7 +54,8 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   // choose_lobes). More lobes are not always better off the grid: on a rough copper stand-in
   // (MERL file, `beckmann_conductor metal=copper alpha=0.3`) three lobes read log-RMSE 0.061
   // where one reads 0.0067 (their extra lobes overshoot near grazing, where the grid's
-  // weights see little), while a rough plastic (`plastic alpha=0.3`, analytic) needs three
+  // weights see little; measured before the further lobes' F floor of fitter.h, which on the
+  // analytic copper of test_lobe_selection.cpp took three lobes from 0.063 to 0.0064), while a rough plastic (`plastic alpha=0.3`, analytic) needs three
   // (selection pairs: 0.0078 with one, 0.0034 with two, 0.0026 with three).
   p.select_isotropic_lobes = true;
   // The lobes' narrowing toward grazing, measured from the data (narrowing.h): on the glossy

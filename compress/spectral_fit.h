@@ -1,7 +1,8 @@
 // The spectral bases of a fit, our extension beyond the paper (compress.cpp calls it between the
 // band fits and the model): each lobe's D — and G, and on isotropic data F and the diffuse shape
 // Q — held by a basis of a few tables shared by the bands (spectral_basis.h), fitted to the
-// per-band fits and projected onto, with re-fits of what stays free (fitter.h: freeze_*); then
+// per-band fits (D's and F's in the fit's own norm: fitter.h, table_curvature) and projected
+// onto, with re-fits of what stays free (fitter.h: freeze_*); then
 // the tables rounded as an f16 .fbrdf file stores them (fbrdf_file.h; F or Q bases: version 8).
 #pragma once
 
