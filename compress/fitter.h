@@ -100,7 +100,7 @@ struct FitterOptions {
   /// 6e-8 of a vector's largest value) stores to 100 % and whose F, from band to band, no
   /// low-rank basis holds (log-RMSE 0.155 with rank-4 bases, one lobe 0.037; with the bound and
   /// the weighted projection of spectral_fit.cpp, 0.025). On a rough copper (three bands, F per
-  /// band) three lobes read 0.063 without it, 0.0064 with it (one: 0.0049). The first lobe is
+  /// band) three lobes read 0.063 without it, 0.0046 with it (one: 0.0049). The first lobe is
   /// free: it carries the data's own range (the glossy stand-in's peak grows 2·10⁴× toward
   /// grazing, and a bound on its F took that fit from log-RMSE 0.042 to 0.58).
   double further_lobe_f_floor = 1e-5;

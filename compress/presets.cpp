@@ -42,6 +42,8 @@ std::vector<std::string> preset_names() { return {"paper", "tiny", "default", "f
 std::vector<std::string> preset_ladder() { return {"tiny", "default", "fine"}; }
 
 namespace {
+constexpr double kBasisCost = 0.05;  // the most a D or F basis may raise a band's fit error
+
 // The choices `tiny`, `default` and `fine` share (see `default` below for what each buys):
 // half precision, spectral bases for D and G re-fitted after, warm-started neighbouring bands,
 // plain alternating least squares with the paper's weights; they differ in grid and ranks.
@@ -55,8 +57,9 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   // (MERL file, `beckmann_conductor metal=copper alpha=0.3`) three lobes read log-RMSE 0.061
   // where one reads 0.0067 (their extra lobes overshoot near grazing, where the grid's
   // weights see little; measured before the further lobes' F floor of fitter.h, which on the
-  // analytic copper of test_lobe_selection.cpp took three lobes from 0.063 to 0.0064), while a rough plastic (`plastic alpha=0.3`, analytic) needs three
-  // (selection pairs: 0.0078 with one, 0.0034 with two, 0.0026 with three).
+  // analytic copper of test_lobe_selection.cpp took three lobes from 0.063 to 0.0046), while a
+  // rough plastic (`plastic alpha=0.3`, analytic) needs three (selection pairs: 0.0078 with
+  // one, 0.0034 with two, 0.0026 with three).
   p.select_isotropic_lobes = true;
   // The lobes' narrowing toward grazing, measured from the data (narrowing.h): on the glossy
   // stand-in the default fit's mirror peak at 75/80/85° reads 1.18/1.09/1.37 of the data with it
@@ -82,7 +85,14 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   p.grid = grid;
   p.precision = Precision::F16;
   p.max_rank = rank;
-  p.rank_tol = tol;
+  // D's and F's ranks: the smallest that raise no band's fit error by more than 5 % (their
+  // bases fitted in the fit's own norm, spectral_fit.cpp). Until fitter version 10 the rank
+  // was the smallest at which every band's table was within `tol` relative (2e-3 at default):
+  // on the Morpho file that took D to rank 16 (the cap), 75.6 kB; by E, rank 9, 53.9 kB, nrmse_cos
+  // 0.1185 against 0.1186. On the 195-band isotropic stand-ins the files went from 17.4 / 15.3 /
+  // 10.4 / 11.3 / 9.3 kB to 16.9 / 13.3 / 10.9 / 9.9 / 8.4 kB (red plastic, plastic, rough blue,
+  // gold, copper) with the log-RMSE within 1 %; 2 % and 10 % chose the same ranks.
+  p.rank_tol = kBasisCost;
   p.g_max_rank = g_rank;
   p.g_rank_tol = g_tol;
   p.refit_after_basis = true;
@@ -100,14 +110,14 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   // of rank 8 took the default fit from 75.6 to 56.0 kB but its nrmse_cos from 0.119 to 0.125
   // (its iridescence moves with θd band by band).
   p.isotropic_max_rank = isotropic_rank;
-  p.f_rank_tol = tol;
+  p.f_rank_tol = kBasisCost;
   p.q_rank_tol = tol;
   p.fitter.warm_start = true;
   p.fitter.max_sweeps = sweeps;
   p.fitter.rel_tol = 1e-5;
   p.summary = str(p.name, ": grid ", grid.theta_h.n, "(sqrt)x", grid.phi_h.n, "x", grid.theta_d.n, "x", grid.phi_d.n,
                   ", G ", grid.g.n, "x", grid.g_phi.n, " (elevation x azimuth), f16, spectral bases for D (rank <= ", rank,
-                  ", residual <= ", tol, " per band) and G (rank <= ", g_rank, "), warm starts, ", lobes,
+                  ", raising no band's error by more than ", kBasisCost, ") and G (rank <= ", g_rank, "), warm starts, ", lobes,
                   lobes > 1 ? " lobes" : " lobe", " (up to ", isotropic_lobes,
                   " for isotropic data, which need no azimuth, on ", isotropic_theta_d,
                   " theta_d nodes, with spectral bases of rank <= ", isotropic_rank, " for D, G, F and Q), log-error weights");

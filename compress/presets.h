@@ -24,12 +24,14 @@ struct Preset {
   GridSpec grid;
   Precision precision = Precision::F32;
   int max_rank = 0;            ///< spectral basis for D: 0 none, else at most this rank
-  double rank_tol = 0;         ///< largest relative D residual per band that fixes the rank
+  /// D's rank: the smallest at which no band's fit error E rises by more than this fraction
+  /// when D is projected (to second order; spectral_fit.cpp, entry_weights)
+  double rank_tol = 0;
   bool refit_after_basis = false;
   int g_max_rank = 0;          ///< spectral basis for G (a G of elevation and azimuth): 0 none
   double g_rank_tol = 0;       ///< ... its largest relative residual per band
   int f_max_rank = 0;          ///< spectral basis for F (version 8): 0 none
-  double f_rank_tol = 0;       ///< ... its largest relative residual per band
+  double f_rank_tol = 0;       ///< ... its rank as D's (rank_tol)
   int q_max_rank = 0;          ///< spectral basis for the diffuse shape Q (version 8): 0 none
   double q_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection

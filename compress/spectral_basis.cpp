@@ -23,6 +23,25 @@ namespace {
 // 1e-2 the gold, copper, rough blue and both plastics read the same to 2 %.
 constexpr double kWeightFloor = 1e-3;
 
+// The coefficients of every band on the rows B (k × entries) in the weights W: each band's
+// weighted least squares (a tiny relative ridge keeps a rank-deficient system defined).
+Eigen::MatrixXd weighted_coefficients(const Eigen::MatrixXd& T, const Eigen::MatrixXd& W, const Eigen::MatrixXd& B) {
+  const long nb = T.rows(), k = B.rows();
+  Eigen::MatrixXd C(nb, k);
+  for (long b = 0; b < nb; ++b) {
+    Eigen::MatrixXd H = B * W.row(b).asDiagonal() * B.transpose();
+    H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
+    C.row(b) = H.ldlt().solve(B * W.row(b).asDiagonal() * T.row(b).transpose()).transpose();
+  }
+  return C;
+}
+
+// The largest weighted misfit of a band, Σ_e w_be (t_be − C_b·B_e)², with C weighted_coefficients'.
+double worst_weighted_misfit(const Eigen::MatrixXd& T, const Eigen::MatrixXd& W, const Eigen::MatrixXd& B) {
+  const Eigen::MatrixXd R = T - weighted_coefficients(T, W, B) * B;
+  return (W.array() * R.array().square()).rowwise().sum().maxCoeff();
+}
+
 // The weighted rank-k basis (fit_table_basis's weights): alternating least squares from the
 // rows given, each half-step the exact minimiser of Σ_b Σ_e w_be (t_be − C_b·B_e)² in C or in
 // B (so the sum cannot increase), until it falls by less than 1e-6 of itself. Rows come back
@@ -33,13 +52,7 @@ void weighted_rows(const Eigen::MatrixXd& T, const Eigen::MatrixXd& W, std::vect
   Eigen::MatrixXd B(k, ne), C(nb, k);
   for (long i = 0; i < k; ++i)
     for (long e = 0; e < ne; ++e) B(i, e) = rows[size_t(i)][size_t(e)];
-  auto solve_c = [&] {
-    for (long b = 0; b < nb; ++b) {
-      Eigen::MatrixXd H = B * W.row(b).asDiagonal() * B.transpose();
-      H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
-      C.row(b) = H.ldlt().solve(B * W.row(b).asDiagonal() * T.row(b).transpose()).transpose();
-    }
-  };
+  auto solve_c = [&] { C = weighted_coefficients(T, W, B); };
   auto objective = [&] { return (W.array() * (T - C * B).array().square()).sum(); };
   solve_c();
   double prev = objective();
@@ -100,7 +113,8 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
       if (norm[b] > 0) w = std::max(w, std::sqrt(std::max(0.0, left[b])) / norm[b]);
     return w;
   };
-  for (int i = 0; i < cap && worst() > tol; ++i) {
+  // With weights, every row up to the cap: the rank is chosen below, in the weights' norm.
+  for (int i = 0; i < cap && (weights || worst() > tol); ++i) {
     double s = std::sqrt(ev(i));
     if (!(s > 1e-12 * std::sqrt(std::max(total, 1e-300)))) break;
     Eigen::VectorXd v = M.transpose() * U.col(i) / s;  // unit right singular vector
@@ -134,7 +148,20 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
         T(long(b), long(e)) = bands[b].D[e];
       }
     }
-    if (!all_zero) weighted_rows(T, W, rows);
+    if (!all_zero) {
+      // The smallest rank whose SVD rows, with weighted coefficients, keep every band's
+      // weighted misfit within tol (the alternating least squares then lower it further).
+      size_t kk = 1;
+      for (; kk < rows.size(); ++kk) {
+        Eigen::MatrixXd B(static_cast<long>(kk), static_cast<long>(ne));
+        for (size_t i = 0; i < kk; ++i)
+          for (size_t e = 0; e < ne; ++e) B(long(i), long(e)) = rows[i][e];
+        if (worst_weighted_misfit(T, W, B) <= tol) break;
+      }
+      rows.resize(kk);
+      k = int(kk);
+      weighted_rows(T, W, rows);
+    }
     if (half)
       for (auto& row : rows) quantise_half(row);
   }

@@ -35,11 +35,14 @@ DBasis fit_d_basis(const std::vector<BandTables>& bands, int max_rank, double to
 /// signed: tables of either sign (a residual's log ratio), reconstructed without the clamp.
 /// half_coefficients: each row's coefficients over the bands rounded as a version 8 file stores
 /// them (one f16 vector; fbrdf_file.h), after they are fitted.
-/// weights (optional, one per entry of every band): the rank chosen as above, the basis is then
-/// the weighted least-squares one at that rank, Σ_b Σ_e w_be (t_be − C_b·B_e)² (alternating
-/// least squares from the SVD's, Srebro & Jaakkola 2003), and so are the coefficients: the
-/// fit weighs what a change of each entry costs it (fitter.h, table_curvature), so that an
-/// entry the data see little does not take the rows from one they see much.
+/// weights (optional, one per entry of every band): the fit in their norm. The rank is the
+/// smallest (≤ max_rank) at which the SVD's rows, with weighted least-squares coefficients,
+/// keep every band's weighted misfit Σ_e w_be (t_be − C_b·B_e)² within `tol` (the weights'
+/// scale says what tol means); the basis is then the weighted least-squares one at that rank
+/// (alternating least squares from the SVD's, Srebro & Jaakkola 2003), and so are the
+/// coefficients. The fit weighs what a change of each entry costs it (fitter.h,
+/// table_curvature), so that an entry the data see little does not take the rows from one they
+/// see much.
 DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_rank, double tol, bool half,
                        bool signed_values = false, bool half_coefficients = false,
                        const std::vector<std::vector<double>>* weights = nullptr);

@@ -5,6 +5,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
 #include "compress/half.h"
 
 namespace facet::compress {
@@ -52,23 +54,24 @@ void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, Lo
 enum class Table { D, F, G, Q };
 
 // The weights of lobe k's D or F entries in every band: table_curvature's (what a change of
-// each entry costs the band's fit, exactly for these two blocks), over the band's Σ w ρ*², so
-// that each band counts by its relative error as the unit-norm rows of the unweighted basis
-// do. A projection weighted so spends its rank where the fit sees the table: on the coloured
+// each entry costs the band's fit, exactly for these two blocks), over the band's fit error E,
+// so that a band's weighted misfit is the fraction by which the projection raises its E (to
+// second order): the rank tolerance of D and F (Preset::rank_tol, f_rank_tol) bounds that. A projection weighted so spends its rank where the fit sees the table: on the coloured
 // plastic of 195 bands (the RGL acquisition, `default`, log-RMSE on the validation pairs), two
 // lobes with rank-4 bases read 0.025 with these weights and the further lobes' F floor
 // (fitter.h), 0.040 with the floor (then on every lobe) and unweighted bases, and 0.155 with
 // neither; one lobe reads 0.035. Weighting G's basis too (by the diagonal of its Gauss-Newton
 // JᵀWJ: G is not quadratic) made that plastic worse, 0.031, so G and Q keep the unweighted one.
 std::vector<std::vector<double>> entry_weights(const Resampled& data, const Preset& preset, const LobeTables& tables,
-                                               size_t k, Table which) {
+                                               const std::vector<BandFit>& fits, size_t k, Table which) {
   std::vector<std::vector<double>> w(tables.size());
   FitterOptions fo = preset.fitter;
   fo.lobes = int(tables[0].size());
   tbb::parallel_for(size_t(0), tables.size(), [&](size_t b) {
     TableCurvature c = table_curvature(data.samples, data.band(b), fo, tables[b][k]);
     w[b] = which == Table::D ? std::move(c.d) : std::move(c.f);
-    const double scale = c.e_data > 0 ? 1.0 / c.e_data : 0.0;
+    const double e = std::max(fits[b].E, 1e-14 * c.e_data);  // an exact fit: float's precision
+    const double scale = e > 0 ? 1.0 / e : 0.0;
     for (double& x : w[b]) x *= scale;
   });
   return w;
@@ -82,7 +85,7 @@ std::vector<std::vector<double>> entry_weights(const Resampled& data, const Pres
 // rebuilt from it, G in the fit's shape); D's and F's weighted by entry_weights. only_if_smaller:
 // kept only where it takes fewer bytes than the bands' own tables (a rank near the band count
 // does not). Returns whether it was kept.
-bool project_on_basis(const Resampled& data, LobeTables& tables, size_t k, Table which, int max_rank, double tol,
+bool project_on_basis(const Resampled& data, const std::vector<BandFit>& fits, LobeTables& tables, size_t k, Table which, int max_rank, double tol,
                       const Preset& preset, DBasis& out, bool only_if_smaller) {
   const size_t nb = tables.size();
   const bool half = preset.precision == Precision::F16;
@@ -92,7 +95,7 @@ bool project_on_basis(const Resampled& data, LobeTables& tables, size_t k, Table
   std::vector<std::vector<float>> column;
   for (auto& band : tables) column.push_back(table(band[k]));
   std::vector<std::vector<double>> w;
-  if (which == Table::D || which == Table::F) w = entry_weights(data, preset, tables, k, which);
+  if (which == Table::D || which == Table::F) w = entry_weights(data, preset, tables, fits, k, which);
   DBasis basis = fit_table_basis(column, max_rank, tol, half, false, half && writes_v8(preset), w.empty() ? nullptr : &w);
   const uint64_t entries = uint64_t(basis.entries);
   if (only_if_smaller && fbrdf_basis_bytes(uint64_t(basis.rank), entries, nb, preset.precision, 8) >=
@@ -124,22 +127,22 @@ std::vector<LobeBases> fit_spectral_bases(const Resampled& data, const Preset& p
   if (nb < 2) return bases;
   const bool d_basis = preset.max_rank > 0, g_basis = preset.g_max_rank > 0 && preset.grid.g_phi.n > 1;
   for (size_t k = 0; k < K; ++k) {
-    if (d_basis) project_on_basis(data, tables, k, Table::D, preset.max_rank, preset.rank_tol, preset, bases[k].d, false);
-    if (g_basis) project_on_basis(data, tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, false);
+    if (d_basis) project_on_basis(data, fits, tables, k, Table::D, preset.max_rank, preset.rank_tol, preset, bases[k].d, false);
+    if (g_basis) project_on_basis(data, fits, tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, false);
   }
   bool any_f = false;
   if (preset.f_max_rank > 0)
     for (size_t k = 0; k < K; ++k)
-      any_f |= project_on_basis(data, tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
+      any_f |= project_on_basis(data, fits, tables, k, Table::F, preset.f_max_rank, preset.f_rank_tol, preset, bases[k].f, true);
   if (g_basis || any_f || (d_basis && preset.refit_after_basis))
     refit_frozen(data, preset, {d_basis, g_basis, any_f, false}, tables, fits);
   if (preset.f_max_rank <= 0) return bases;
   bool any = false;
   if (!g_basis && preset.g_max_rank > 0)
     for (size_t k = 0; k < K; ++k)
-      any |= project_on_basis(data, tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, true);
+      any |= project_on_basis(data, fits, tables, k, Table::G, preset.g_max_rank, preset.g_rank_tol, preset, bases[k].g, true);
   if (!tables[0][0].Q.empty() && preset.q_max_rank > 0)
-    any |= project_on_basis(data, tables, 0, Table::Q, preset.q_max_rank, preset.q_rank_tol, preset, bases[0].q, true);
+    any |= project_on_basis(data, fits, tables, 0, Table::Q, preset.q_max_rank, preset.q_rank_tol, preset, bases[0].q, true);
   // Only ρs and ρd left free: two scalars, each sweep their exact minimisers in turn.
   if (any) refit_frozen(data, preset, {d_basis, true, true, true}, tables, fits, 2);
   return bases;

@@ -2,10 +2,11 @@
 // select_isotropic_lobes): the fit tries 1 .. the preset's isotropic lobes and keeps the count
 // with the lowest log-RMSE on selection pairs drawn apart from the validation pairs. Asserted on
 // two stand-ins where a fixed count is wrong one way or the other (measured at `default`, 450 /
-// 550 / 650 nm, validation log-RMSE): a rough copper, where three lobes read worse than one
-// (0.0064 against 0.0049, which the selection keeps: two gain under 5 %; before the further
-// lobes' F floor of fitter.h, three overshot near grazing, 0.063), and a rough plastic
-// (α = 0.3), which one lobe cannot hold (0.0078 on the selection pairs, three 0.0026).
+// 550 / 650 nm, validation log-RMSE): a rough copper, where further lobes gain little (three
+// read 0.0046 against one's 0.0049, which the selection keeps: two gain under 5 %; before
+// fitter version 10, whose further lobes' F floor is in fitter.h, three overshot near grazing
+// and read 0.063), and a rough plastic (α = 0.3), which one lobe cannot hold (0.0078 on the
+// selection pairs, three 0.0026).
 #include <catch2/catch.hpp>
 
 #include "brdf/model_registry.h"
@@ -35,7 +36,7 @@ FitResult fit_default(const Brdf& model, int lobes, bool per_band = false) {
 TEST_CASE("isotropic fits choose their lobe count on selection pairs: fewer where more overshoot, more where one cannot hold a coat over its base") {
   const int most = make_preset("default").isotropic_lobes;
   REQUIRE(most >= 3);
-  SECTION("rough copper: three lobes read worse than the count chosen") {
+  SECTION("rough copper: further lobes gain under the selection's threshold, fewer are kept") {
     BrdfPtr copper = make_model("beckmann_conductor", ModelParams::parse({"metal=copper", "alpha=0.3"}, "test"));
     FitResult chosen = fit_default(*copper, 0, true), three = fit_default(*copper, 3, true);
     INFO("chosen " << chosen.model.lobes() << " lobes: log-rmse " << chosen.report.errors.overall.log_rmse
@@ -44,8 +45,11 @@ TEST_CASE("isotropic fits choose their lobe count on selection pairs: fewer wher
     const size_t k = chosen.model.lobes();
     CHECK(three.report.lobe_selection.empty());  // a count asked for is not selected
     CHECK(k < 3);
-    // On the validation pairs (which the selection never saw): 0.0049 against 0.0064.
-    CHECK(chosen.report.errors.overall.log_rmse < three.report.errors.overall.log_rmse);
+    // On the validation pairs (which the selection never saw) the count kept gives up at most
+    // what it declined: each further lobe gained under kLobeGain on the selection pairs, so
+    // three lobes read no lower than (1 − kLobeGain)² of it, up to the two pair sets' sampling
+    // (measured: one lobe 0.0049, three 0.0046).
+    CHECK(chosen.report.errors.overall.log_rmse * (1 - kLobeGain) * (1 - kLobeGain) < three.report.errors.overall.log_rmse);
     // The selection's record: the counts tried, up to the first that did not pay (or the most);
     // the one kept is the lowest of them but for kLobeGain, and each count kept paid its gain.
     REQUIRE(e.size() >= k);

@@ -128,6 +128,17 @@ TEST_CASE("a weighted spectral basis spends its rank where the weights are, and 
   // A band's own constant weight is the unit-norm rows' objective, whose optimum the SVD is:
   // alternating least squares from it stays there (to its stopping rule, 1e-6 of the sum).
   CHECK(diff_same < 1e-6 * scale);
+  // With weights the rank is the smallest that keeps every band's weighted misfit within tol:
+  // one row where anything goes, the cap where nothing is enough, and no more rows for a looser
+  // bound.
+  CHECK(fit_table_basis(tables, 4, 1e30, false, true, false, &heavy).rank == 1);
+  CHECK(fit_table_basis(tables, 4, 0.0, false, true, false, &heavy).rank == 4);
+  int previous = 5;
+  for (double tol : {1e-8, 1e-4, 1e-2, 1.0}) {
+    const int r = fit_table_basis(tables, 4, tol, false, true, false, &heavy).rank;
+    CHECK(r <= previous);
+    previous = r;
+  }
 }
 
 TEST_CASE("two lobes of a coloured plastic over 195 bands keep to spectral bases of rank 4") {
