@@ -1,4 +1,5 @@
-// Truncated SVD of the stacked D tables (see spectral_basis.h).
+// Truncated SVD of the stacked D tables, and its weighted form by alternating least squares (see
+// spectral_basis.h).
 #include "compress/spectral_basis.h"
 
 #include <Eigen/Dense>

@@ -9,7 +9,9 @@
 // a few bands with an unusual D lose most of it). Coefficients are the least-squares fit to
 // the rows as stored (f16-rounded where the file is f16). Reconstructed tables are clamped at
 // 0 (the model needs D ≥ 0); the fit of the other blocks is then redone with D frozen
-// (fitter.h, freeze_d) so ρs, F, G, ρd absorb what the truncation changed.
+// (fitter.h, freeze_d) so ρs, F, G, ρd absorb what the truncation changed. The fit's own D and
+// F bases are weighted (fit_table_basis's weights: what each entry costs the fit), their rank
+// chosen in that norm (spectral_fit.cpp).
 #pragma once
 
 #include <vector>
