@@ -54,8 +54,9 @@
 //    and a further lobe fitted on a residual then grows unchecked where no data weigh (a gold
 //    GGX RGB file, three lobes: 5.7·10⁴ times its data at 87°; with the log-error weight 0.98,
 //    and the Morpho image error 5.9 % against 8.5 %). A further lobe's F is kept within five
-//    decades of its largest value (further_lobe_f_floor, below, says why; the F block's
-//    clamped minimiser is again exact). Each lobe is normalised as
+//    decades of its largest value (further_lobe_f_floor, below, says why): the clamped
+//    minimiser is exact under the bound the update sets, but that bound moves with max F, so
+//    there E may rise by what the clamp adds at the nodes below it. Each lobe is normalised as
 //    above, so a lobe's tables are as alike from band to band as one lobe's are, and every
 //    lobe gets spectral bases of its own (spectral_fit.h, weighted by table_curvature).
 //  - The diffuse shape (ours, factored_model.h; FitterOptions::diffuse_shape): ρd·Q(θi)·Q(θo),
