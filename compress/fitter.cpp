@@ -3,7 +3,8 @@
 // (free_system, fill_line_from_nearest); State, one band's tables and its block updates
 // (update_d, update_f, update_g with its ratio variables and line search, update_rs, update_rd,
 // update_q, normalise, fill_holes); set_targets and set_start; fit_band (the sweeps);
-// fit_band_lobes (greedy lobes, then back-fitting); fit_bands (bands in warm-start chains).
+// fit_band_lobes (greedy lobes, then back-fitting); table_curvature (what a change of D or F
+// costs a band's fit, for the spectral bases); fit_bands (bands in warm-start chains).
 #include "compress/fitter.h"
 
 #include <tbb/parallel_for.h>

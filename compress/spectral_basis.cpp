@@ -135,11 +135,11 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
   // Per band, every entry keeps a weight of at least kWeightFloor of the band's mean, so that an
   // entry the samples barely weigh (a node beyond the data, which the fit filled from its
   // neighbour) is still held to its table.
-  Eigen::MatrixXd W;
+  Eigen::MatrixXd W, T;
   if (weights) {
     if (weights->size() != nb) fail("spectral basis: ", weights->size(), " weight rows for ", nb, " bands");
     W.resize(long(nb), long(ne));
-    Eigen::MatrixXd T(static_cast<long>(nb), static_cast<long>(ne));
+    T.resize(long(nb), long(ne));
     for (size_t b = 0; b < nb; ++b) {
       if ((*weights)[b].size() != ne) fail("spectral basis: band ", b, " has weights of another size");
       double mean = 0;
@@ -173,24 +173,19 @@ DBasis fit_table_basis(const std::vector<std::vector<float>>& tables, int max_ra
   for (int i = 0; i < int(ev.size()); ++i) out.singular_values.push_back(std::sqrt(ev(i)));
   out.basis.assign(size_t(k) * ne, 0.f);
   for (int i = 0; i < k; ++i) std::copy(rows[i].begin(), rows[i].end(), out.basis.begin() + size_t(i) * ne);
-  // Coefficients: least squares on the stored (float/f16) rows, via their small Gram matrix.
+  // Coefficients: least squares on the stored (float/f16) rows, via their small Gram matrix
+  // (weighted where weights are given).
   Eigen::MatrixXd B(k, ne);
   for (int i = 0; i < k; ++i)
     for (size_t e = 0; e < ne; ++e) B(i, long(e)) = out.basis[size_t(i) * ne + e];
   Eigen::LDLT<Eigen::MatrixXd> gb(B * B.transpose());
   out.coeffs.assign(nb * size_t(k), 0.f);
   out.max_residual = 0;
+  const Eigen::MatrixXd weighted = weights ? weighted_coefficients(T, W, B) : Eigen::MatrixXd();
   for (size_t b = 0; b < nb; ++b) {
     Eigen::VectorXd d(ne);
     for (size_t e = 0; e < ne; ++e) d(long(e)) = bands[b].D[e];
-    Eigen::VectorXd c;
-    if (weights) {
-      Eigen::MatrixXd H = B * W.row(long(b)).asDiagonal() * B.transpose();
-      H.diagonal().array() += 1e-12 * (H.trace() / double(k) + 1e-300);
-      c = H.ldlt().solve(B * W.row(long(b)).asDiagonal() * d);
-    } else {
-      c = gb.solve(B * d);
-    }
+    const Eigen::VectorXd c = weights ? Eigen::VectorXd(weighted.row(long(b)).transpose()) : Eigen::VectorXd(gb.solve(B * d));
     for (int i = 0; i < k; ++i) out.coeffs[b * k + i] = float(c(i));
   }
   if (half_coefficients) {  // each row's coefficients over the bands as a version 8 file stores them

@@ -56,8 +56,9 @@ enum class Table { D, F, G, Q };
 // The weights of lobe k's D or F entries in every band: table_curvature's (what a change of
 // each entry costs the band's fit, exactly for these two blocks), over the band's fit error E,
 // so that a band's weighted misfit is the fraction by which the projection raises its E (to
-// second order): the rank tolerance of D and F (Preset::rank_tol, f_rank_tol) bounds that. A projection weighted so spends its rank where the fit sees the table: on the coloured
-// plastic of 195 bands (the RGL acquisition, `default`, log-RMSE on the validation pairs), two
+// second order): the rank tolerance of D and F (Preset::rank_tol, f_rank_tol) bounds that. A
+// projection weighted so spends its rank where the fit sees the table: on the coloured plastic
+// of 195 bands (the RGL acquisition, `default`, log-RMSE on the validation pairs), two
 // lobes with rank-4 bases read 0.025 with these weights and the further lobes' F floor
 // (fitter.h), 0.040 with the floor (then on every lobe) and unweighted bases, and 0.155 with
 // neither; one lobe reads 0.035. Weighting G's basis too (by the diagonal of its Gauss-Newton
@@ -81,12 +82,8 @@ std::vector<std::vector<double>> entry_weights(const Resampled& data, const Pres
 // rebuilt from it, G in the fit's shape); D's and F's weighted by entry_weights. only_if_smaller:
 // kept only where it takes fewer bytes than the bands' own tables (a rank near the band count
 // does not). Returns whether it was kept.
-// A spectral basis for one table of lobe k in every band, fitted and projected (the tables
-// rebuilt from it, G in the fit's shape); D's and F's weighted by entry_weights. only_if_smaller:
-// kept only where it takes fewer bytes than the bands' own tables (a rank near the band count
-// does not). Returns whether it was kept.
-bool project_on_basis(const Resampled& data, const std::vector<BandFit>& fits, LobeTables& tables, size_t k, Table which, int max_rank, double tol,
-                      const Preset& preset, DBasis& out, bool only_if_smaller) {
+bool project_on_basis(const Resampled& data, const std::vector<BandFit>& fits, LobeTables& tables, size_t k,
+                      Table which, int max_rank, double tol, const Preset& preset, DBasis& out, bool only_if_smaller) {
   const size_t nb = tables.size();
   const bool half = preset.precision == Precision::F16;
   auto table = [&](BandTables& t) -> std::vector<float>& {
