@@ -34,6 +34,7 @@ void add_fit_command(CLI::App& app) {
     std::vector<float> wavelengths;
     float lambda_min = 0.f, lambda_max = 1e30f;
     int threads = 0, validation = 16384;
+    double band_tol = -1;
     uint32_t correction = 0;
     double target = 0;
     std::vector<int> residual;
@@ -50,6 +51,10 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--report", a.report, "directory for fit_report.json, fit_bands.csv, fit_trace.csv");
   cmd->add_option("--lambda-min", a.lambda_min, "shortest wavelength needed (nm)");
   cmd->add_option("--lambda-max", a.lambda_max, "longest wavelength needed (nm)");
+  cmd->add_option("--band-tol", a.band_tol,
+                  "fit only the bands the data need, each band left out within this of linear interpolation between "
+                  "its kept neighbours (log metric; 0: every band; default: the preset's)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", a.threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--model", a.model, "fit an analytic model instead of a file");
   cmd->add_option("--param", a.params, "model parameter key=value (repeatable)");
@@ -77,6 +82,7 @@ void add_fit_command(CLI::App& app) {
     o.threads = capped_threads(a.threads);
     o.progress = progress_enabled();
     o.validation_pairs = a.validation;
+    o.band_tol = a.band_tol;
     if (!a.residual.empty()) {
       if (a.residual.size() < 4) fail("facet fit: --residual needs TH,PH,TD,PD[,RANK], got ", a.residual.size(), " numbers");
       o.residual.theta_h = a.residual[0];

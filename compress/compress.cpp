@@ -16,6 +16,7 @@
 
 #include "brdf/measured_file.h"
 #include "brdf/util/error.h"
+#include "compress/band_selection.h"
 #include "compress/half.h"
 #include "compress/fit_cache.h"
 #include "compress/metrics.h"
@@ -64,6 +65,7 @@ Preset preset_for(const FitOptions& opt) {
   if (opt.g_max_rank >= 0) preset.g_max_rank = opt.g_max_rank;
   if (opt.f_max_rank >= 0) preset.f_max_rank = opt.f_max_rank;
   if (opt.q_max_rank >= 0) preset.q_max_rank = opt.q_max_rank;
+  if (opt.band_tol >= 0) preset.band_tol = opt.band_tol;
   if (opt.precision >= 0) preset.precision = Precision(opt.precision);
   if (opt.lobes > 0) preset.fitter.lobes = opt.lobes;
   if (opt.narrowing >= 0) preset.narrowing = opt.narrowing == 1;
@@ -269,18 +271,19 @@ void clamp_to_data(FactoredModel& model, const std::vector<float>& data_max) {
 // near-mirror grazing set, against the largest value of the data on the grid and wherever the
 // reference was evaluated inside the fit's domain; then the file's clamp at kFitBoundFactor
 // times it (a safety net for the extrapolation at grazing pairs that carry no weight in the
-// fit: the report says how often it engaged), and the errors on the validation pairs.
+// fit: the report says how often it engaged), and the errors on the validation pairs, at every
+// band of the input (`input_bands`; the fit holds those of `keep`, band_selection.h).
 void check_and_measure(const Brdf& brdf, const FitOptions& opt, const ValidationSet& vs, std::vector<float> data_max,
-                       FitResult& res) {
+                       const std::vector<float>& input_bands, const std::vector<size_t>& keep, FitResult& res) {
   FitReport& rep = res.report;
   const size_t nb = res.model.bands.size();
   SampledValues vs_ref;
   if (opt.validation_pairs > 0) {
     ValidationSet gs = grazing_mirror_pairs(std::max(4096, opt.validation_pairs / 2));
-    vs_ref = sample_values(brdf, res.model.wavelengths, vs);
+    vs_ref = sample_values(brdf, input_bands, vs);  // every band of the input, those the fit left out too
     std::vector<float> mv = reference_max(vs_ref, vs),
                        mg = reference_max(sample_values(brdf, res.model.wavelengths, gs), gs);
-    for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], mv[b], mg[b]});
+    for (size_t b = 0; b < nb; ++b) data_max[b] = std::max({data_max[b], mv[keep[b]], mg[b]});
     BoundCheck a = check_bound(*res.brdf, data_max, vs);
     BoundCheck g = check_bound(*res.brdf, data_max, gs);
     rep.bound = a.max_ratio >= g.max_ratio ? a : g;
@@ -292,8 +295,8 @@ void check_and_measure(const Brdf& brdf, const FitOptions& opt, const Validation
   res.brdf = std::make_shared<FactoredBrdf>(res.model);
   if (opt.validation_pairs > 0) {
     rep.validation_pairs = vs.size();
-    rep.errors = brdf_errors(vs_ref, *res.brdf, res.model.wavelengths, vs);
-    for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[b];
+    rep.errors = brdf_errors(vs_ref, *res.brdf, input_bands, vs);
+    for (size_t b = 0; b < nb; ++b) rep.bands[b].error = rep.errors.per_band[keep[b]];
   }
 }
 
@@ -306,10 +309,53 @@ struct Candidate {
   double fit_seconds = 0, basis_seconds = 0;
 };
 
+// Every band fitted again from its own tables (fitter.h, fit_bands' init: its lobes back-fitted
+// once more and swept), `passes` times at most, each band keeping the better of its two fits,
+// until a pass lowers the bands' summed relative error by less than 10⁻³ of itself. A band's fit
+// from a cold start stops in a worse minimum than one warm-started along a chain of neighbours
+// (on a 195-band plastic the chain's first band read E/E_data 0.0173, its last 0.0139), so a fit
+// of a few bands chosen from many (band_selection.h) spends on these passes what the bands left
+// out would have cost.
+// Σ E/E_data over the bands.
+double relative_error(const std::vector<BandFit>& fits) {
+  double e = 0;
+  for (const auto& f : fits) e += f.E_data > 0 ? f.E / f.E_data : 0.0;
+  return e;
+}
+
+void refine_fits(const Resampled& data, const FitterOptions& fo, int passes, std::vector<BandFit>& fits) {
+  auto total = [&] { return relative_error(fits); };
+  for (int pass = 0; pass < passes; ++pass) {
+    const double before = total();
+    const LobeTables init = lobe_tables(fits);
+    std::vector<BandFit> again = fit_bands(data, fo, &init);
+    for (size_t b = 0; b < fits.size(); ++b) {
+      if (!(again[b].E < fits[b].E)) continue;
+      const double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
+      for (auto& p : again[b].trace) p.seconds += t_end;
+      again[b].trace.insert(again[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+      again[b].sweeps += fits[b].sweeps;
+      fits[b] = std::move(again[b]);
+    }
+    if (!(before - total() > 1e-3 * before)) break;
+  }
+}
+
 Candidate fit_candidate(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt) {
   Candidate c;
   auto tf = Clock::now();
   c.fits = fit_bands(data, preset.fitter);
+  if (preset.refine_passes > 0) {
+    // A few bands of many: every band cold as well as along the chains, each route refined, and
+    // the one of the lower summed relative error kept (the fit is not convex: on the 195-band
+    // stand-ins each route was up to 9 % worse than the other on one material).
+    refine_fits(data, preset.fitter, preset.refine_passes, c.fits);
+    FitterOptions cold = preset.fitter;
+    cold.chains = int(data.wavelengths.size());
+    std::vector<BandFit> other = fit_bands(data, cold);
+    refine_fits(data, cold, preset.refine_passes, other);
+    if (relative_error(other) < relative_error(c.fits)) c.fits = std::move(other);
+  }
   c.fit_seconds = since(tf);
   auto tb = Clock::now();
   LobeTables tables = lobe_tables(c.fits);
@@ -334,22 +380,8 @@ Candidate fit_candidate(const Brdf& brdf, const Resampled& data, const Preset& p
 // share), and the count kept is then fitted on every band: on a 195-band isotropic RGL file the
 // selection on every band took 7.6 s against 3.1 s for three lobes alone.
 constexpr int kSelectionPairs = 8192;
+constexpr int kMaxRefinePasses = 3;
 constexpr size_t kSelectionBands = 12;
-
-// `data` with only the bands `keep` (indices, increasing).
-Resampled band_subset(const Resampled& data, const std::vector<size_t>& keep) {
-  Resampled s;
-  s.samples = data.samples;
-  s.kind = data.kind;
-  s.no_data = data.no_data;
-  const size_t n = data.samples.size();
-  for (size_t b : keep) {
-    s.wavelengths.push_back(data.wavelengths[b]);
-    s.masked.push_back(data.masked[b]);
-    s.values.insert(s.values.end(), data.band(b), data.band(b) + n);
-  }
-  return s;
-}
 
 Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
                        FitReport& rep) {
@@ -425,6 +457,22 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     choose_narrowing(brdf, opt, preset);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
+    // The bands the data need (band_selection.h), of an input with bands of its own (a measured
+    // file; an analytic model is fitted at the wavelengths asked for); the errors are measured
+    // at all of them.
+    const std::vector<float> input_bands = data.wavelengths;
+    auto tb = Clock::now();
+    const std::vector<size_t> keep = select_fit_bands(data, brdf.bands().empty() ? 0.0 : preset.band_tol);
+    if (keep.size() < input_bands.size()) data = band_subset(data, keep);
+    rep.band_selection_seconds = since(tb);
+    // What the bands left out would have cost buys the kept ones passes again (refine_fits),
+    // and the warm-start chains keep their share of the bands (a chain's first band is fitted
+    // cold, and ends in a worse minimum than its warm-started neighbours: fitter.h, chains).
+    preset.refine_passes = std::min<int>(kMaxRefinePasses, int(input_bands.size() / keep.size()) - 1);
+    if (keep.size() < input_bands.size())
+      preset.fitter.chains = std::max<int>(1, int((uint64_t(preset.fitter.chains) * keep.size() + input_bands.size() - 1) / input_bands.size()));
+    rep.input_bands = input_bands.size();
+    rep.band_tol = preset.band_tol;
     Candidate c;
     if (preset.select_isotropic_lobes) {
       c = choose_lobes(brdf, data, preset, opt, rep);
@@ -440,7 +488,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     res.brdf = std::make_shared<FactoredBrdf>(res.model);
     report_fit(brdf, data, preset, opt, res, threads, rep);
     if (preset.residual.enabled()) fit_model_residual(data, preset, res);
-    report_input_size(opt, data, res.fits.size(), rep);
+    report_input_size(opt, data, input_bands.size(), rep);
     std::vector<float> data_max = data_maxima(data);
     auto tm = Clock::now();
     // The validation pairs, of the input alone (metrics.h); the local bound reads the samples.
@@ -450,7 +498,7 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
       rep.local_bound = check_local_bound(*res.brdf, data, vs);
     }
     data = Resampled{};  // release the samples before the error pass
-    check_and_measure(brdf, opt, vs, std::move(data_max), res);
+    check_and_measure(brdf, opt, vs, std::move(data_max), input_bands, keep, res);
     rep.metrics_seconds = since(tm);
   });
   rep.total_seconds = since(t0);

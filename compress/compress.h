@@ -63,6 +63,7 @@ struct FitOptions {
   int g_max_rank = -1;             ///< -1: the preset's (G's basis)
   int f_max_rank = -1;             ///< -1: the preset's (F's basis; 0: none, a version 4–7 file)
   int q_max_rank = -1;             ///< -1: the preset's (the diffuse shape's basis)
+  double band_tol = -1;            ///< < 0: the preset's; 0: fit every band (band_selection.h)
   int precision = -1;              ///< -1: the preset's; 0 f32; 1 f16
   int lobes = 0;                   ///< 0: the preset's
   int narrowing = -1;              ///< -1: the preset's; 0 off, 1 on (narrowing.h)

@@ -24,7 +24,7 @@ std::string preset_fingerprint(const Preset& p) {
   return str("fitter v", kFitterVersion, "|", p.name, "|", p.grid.describe(), "|prec ", int(p.precision), "|rank ",
              p.max_rank, " ", p.rank_tol, " refit ", p.refit_after_basis, " ", p.refit_sweeps, "|G rank ",
              p.g_max_rank, " ", p.g_rank_tol, "|F rank ", p.f_max_rank, " ", p.f_rank_tol, "|Q rank ", p.q_max_rank, " ",
-             p.q_rank_tol, "|sweeps ",
+             p.q_rank_tol, "|band tol ", p.band_tol, "|sweeps ",
              f.max_sweeps, " tol ", f.rel_tol, " ", f.abs_tol, " warm ", f.warm_start, " chains ", f.chains,
              "|wC p ", f.weights.p, " alpha ", f.weights.alpha, " wI^", f.weights.importance_exponent,
              f.weights.log_error ? " log-error" : "", f.weights.log_floor != 1.0 ? str(" floor ", f.weights.log_floor) : std::string(),
@@ -111,6 +111,7 @@ void frontier_preset(Preset& p, const GridSpec& grid, int rank, double tol, int 
   // (its iridescence moves with θd band by band).
   p.isotropic_max_rank = isotropic_rank;
   p.f_rank_tol = kBasisCost;
+  p.band_tol = kBandTolerance;
   p.q_rank_tol = tol;
   p.fitter.warm_start = true;
   p.fitter.max_sweeps = sweeps;

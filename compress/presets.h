@@ -35,6 +35,14 @@ struct Preset {
   int q_max_rank = 0;          ///< spectral basis for the diffuse shape Q (version 8): 0 none
   double q_rank_tol = 0;       ///< ... its largest relative residual per band
   int refit_sweeps = 4;        ///< sweeps of the frozen-D re-fit after the basis projection
+  /// Spectral data with bands of their own (a measured file; an analytic model is fitted at the
+  /// wavelengths asked for): fit only the bands the data need (band_selection.h), the others
+  /// within this of linear interpolation between them in the validation's log metric (0: every
+  /// band).
+  double band_tol = 0;
+  /// Passes of every band's fit again from its own tables after the first (the fit's copy of
+  /// the preset: set where bands were left out, compress.cpp, fit_brdf).
+  int refine_passes = 0;
   int isotropic_lobes = 1;     ///< the most lobes for isotropic data (fitter.lobes: for the rest)
   /// Isotropic data: fit 1 .. isotropic_lobes lobes and keep the count whose log-RMSE on the
   /// selection pairs (metrics.h: make_selection_set, pairs of the input apart from the
@@ -61,7 +69,12 @@ std::string preset_fingerprint(const Preset& p);
 /// (Preset::select_isotropic_lobes; compress.cpp says why 5 %).
 constexpr double kLobeGain = 0.05;
 /// Bumped whenever the fitter's algorithm changes what it returns for the same options.
-constexpr int kFitterVersion = 10;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd; 9: bases for F, G of elevation and Q, f16 coefficients; 10: a further lobe's F floor, D and F bases weighted by the fit's curvature
+/// The bands a fit keeps (band_selection.h): every band left out within 10⁻³ of the linear
+/// interpolation of its kept neighbours, in the validation's log metric ln(1 + f·cos θi): a
+/// fifth of the lowest log-RMSE of the 195-band stand-ins' fits (0.0049, the rough blue
+/// plastic), so it adds at most 2 % to it in quadrature (less to the others, 0.009 to 0.04).
+constexpr double kBandTolerance = 1e-3;
+constexpr int kFitterVersion = 11;  ///< 2: G shape constraint, no-data masking; 3: G(θ, φ); 4: lobes, symmetry; 5: narrowing; 6: diffuse shape; 7: residual; 8: isotropic lobe selection and θd; 9: bases for F, G of elevation and Q, f16 coefficients; 10: a further lobe's F floor, D and F bases weighted by the fit's curvature; 11: the bands the data need
 std::vector<std::string> preset_names();
 /// The presets on the size–error frontier, smallest first (`facet fit --target-error` walks it).
 std::vector<std::string> preset_ladder();

@@ -75,6 +75,8 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["output_bytes"] = output_bytes;
   j["compression_ratio"] = ratio;
   j["bands"] = bands.size();
+  j["input_bands"] = input_bands;
+  j["band_tol"] = band_tol;
   j["grid_nodes"] = grid_nodes;
   j["fitted_samples"] = fitted_samples;
   j["masked_nodes"] = compress::to_json(geometry);
@@ -82,7 +84,7 @@ nlohmann::json FitReport::to_json(bool with_traces) const {
   j["no_data_nodes"] = no_data_nodes;
   if (bound_checked) j["bound"] = bound_json();
   if (bound_checked) j["local_bound"] = local_bound_json();
-  j["seconds"] = {{"resample", resample_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
+  j["seconds"] = {{"resample", resample_seconds}, {"band_selection", band_selection_seconds}, {"fit", fit_seconds}, {"basis", basis_seconds},
                   {"metrics", metrics_seconds}, {"total", total_seconds}, {"cpu", cpu_seconds}};
   j["peak_rss_mb"] = peak_rss_mb;
   j["threads"] = threads;
@@ -292,6 +294,10 @@ std::string FitReport::text() const {
   if (input_file_bytes != input_bytes)
     line("            (the whole input file is %llu bytes: ratio %.1fx)", (unsigned long long)input_file_bytes,
          output_bytes ? double(input_file_bytes) / double(output_bytes) : 0.0);
+  if (input_bands > bands.size())
+    line("bands       %zu of the input's %llu fitted (each band left out within %.3g of linear interpolation between "
+         "its kept neighbours; the errors below at all %llu), %.2f s",
+         bands.size(), (unsigned long long)input_bands, band_tol, (unsigned long long)input_bands, band_selection_seconds);
   line("samples     %llu grid nodes, %llu fitted; masked nodes: %llu below horizon, %llu grazing, %llu no data",
        (unsigned long long)grid_nodes, (unsigned long long)fitted_samples,
        (unsigned long long)geometry.below_horizon, (unsigned long long)geometry.grazing,
@@ -341,7 +347,8 @@ std::string FitReport::text() const {
 
 std::string FitReport::input_kind_text() const {
   switch (input_kind) {
-    case InputKind::File: return str("the input file's bytes that hold the ", bands.size(), " bands fitted");
+    case InputKind::File:
+      return str("the input file's bytes that hold the ", std::max<uint64_t>(input_bands, bands.size()), " bands fitted");
     case InputKind::Given: return "the size given for the input";
     default: return "the resampled data (analytic input)";
   }

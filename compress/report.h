@@ -82,6 +82,12 @@ struct FitReport {
   uint64_t output_bytes = 0;
   double ratio = 0;
   uint64_t grid_nodes = 0, fitted_samples = 0;
+  /// The input's bands in the fitted range, and those the fit holds (band_selection.h: the
+  /// others within band_tol of linear interpolation between them; the errors are measured at
+  /// every one of the input's bands).
+  uint64_t input_bands = 0;
+  double band_tol = 0;
+  double band_selection_seconds = 0;
   MaskCounts geometry, values;   ///< node masks (horizon, grazing) and value masks (all bands)
   uint64_t no_data_nodes = 0;    ///< fit nodes where the input holds no measurement (masked)
   bool bound_checked = false;

@@ -61,7 +61,8 @@ def materials(tmp_path_factory):
     facet.measure("ggx_conductor", gold, "small", files["rgl_spectral"])
     facet.measure("ggx_conductor", gold, "small", files["rgl_rgb"], rgb=True)
     facet.measure("plastic", {"alpha": 0.1, "albedo": 0.4}, "small", files["merl"])
-    run_cli("fit", files["rgl_spectral"], "-o", files["fbrdf_spectral"], "--preset", "tiny")
+    # every band of the file (--band-tol 0): the tests compare the fit's bands with the file's
+    run_cli("fit", files["rgl_spectral"], "-o", files["fbrdf_spectral"], "--preset", "tiny", "--band-tol", "0")
     run_cli("pack", files["rgl_spectral"], "-o", files["rgl_pack"], "--rank", "4")
     run_cli("pack", files["rgl_spectral"], "--fit", files["fbrdf_spectral"], "--correction", "4", "-o", files["corrected_fit"])
     run_cli("fit", files["merl"], "-o", files["fbrdf_rgb"], "--preset", "tiny", "--validation-pairs", "2048")

@@ -28,6 +28,7 @@ TEST_CASE("fit_brdf with basis and f16: saved file loads to the same model, repo
   o.grid = &grid;
   o.progress = false;
   o.validation_pairs = 3000;
+  o.band_tol = 0;  // every band: the facade's files and reports per band are what is tested
   FitResult r = fit_brdf(g, o);
   CHECK(r.precision == Precision::F16);
   CHECK(r.bases.at(0).d.rank >= 1);

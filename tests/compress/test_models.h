@@ -2,18 +2,36 @@
 // spectral diffuse base, spectral Schlick F0 and an optional wavelength-dependent roughness
 // (Walter et al. 2007 GGX, anisotropic form of Heitz 2014 with height-correlated Smith
 // masking), and a wrapper that corrupts another BRDF's values (NaN, negative, huge) or keeps
-// them only in part of the domain.
+// them only in part of the domain. And the red plastic stand-in's 195-band RGL file.
 #pragma once
 
 #include <cmath>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "brdf/brdf.h"
+#include "brdf/measured_writer.h"
+#include "brdf/model_registry.h"
 #include "brdf/sampling.h"
 #include "brdf/spectrum.h"
+#include "compress/compress.h"
 
 namespace facet::test {
+
+/// The red plastic (a coloured base, albedo 0.05-0.75 over six knots, under a smooth coat, α
+/// 0.08) as the RGL acquisition measures it (the database preset: 195 bands over 360-1000 nm,
+/// isotropic), written to DIR/red.bsdf and loaded as a measured file.
+inline BrdfPtr red_plastic_file(const std::string& dir) {
+  const BrdfPtr plastic = make_model(
+      "plastic", ModelParams::parse({"albedo=0.05,0.08,0.1,0.3,0.7,0.75", "wavelengths=380,450,520,580,640,800", "alpha=0.08"},
+                                    "test"));
+  MeasuredWriteOptions mo;
+  mo.isotropic = true;
+  mo.progress = false;
+  write_measured(*plastic, dir + "/red.bsdf", mo);
+  return compress::load_material_file(dir + "/red.bsdf");
+}
 
 class TestGgx final : public Brdf {
  public:

@@ -13,6 +13,7 @@
 #include "compress/presets.h"
 #include "compress/spectral_basis.h"
 #include "support/test_paths.h"
+#include "test_models.h"
 
 using namespace facet;
 using namespace facet::compress;
@@ -149,14 +150,7 @@ TEST_CASE("two lobes of a coloured plastic over 195 bands keep to spectral bases
   // the second lobe took ρs 1e6 and F 6e-8 at normal incidence, which neither f16 nor a basis
   // holds. Measured now: two lobes 0.025, one 0.035.
   const std::string dir = test::scratch_dir("spectral_bases_195");
-  const BrdfPtr plastic = make_model(
-      "plastic", ModelParams::parse({"albedo=0.05,0.08,0.1,0.3,0.7,0.75", "wavelengths=380,450,520,580,640,800", "alpha=0.08"},
-                                    "test"));
-  MeasuredWriteOptions mo;
-  mo.isotropic = true;
-  mo.progress = false;
-  write_measured(*plastic, dir + "/red.bsdf", mo);
-  const BrdfPtr file = load_material_file(dir + "/red.bsdf");
+  const BrdfPtr file = test::red_plastic_file(dir);
   REQUIRE(file->bands().size() == 195);
   auto fit = [&](int lobes, bool bases) {
     FitOptions o;
@@ -164,6 +158,7 @@ TEST_CASE("two lobes of a coloured plastic over 195 bands keep to spectral bases
     o.progress = false;
     o.validation_pairs = 8192;
     o.lobes = lobes;
+    o.band_tol = 0;  // every band, as the bases over 195 bands are what is tested
     if (!bases) o.f_max_rank = o.q_max_rank = 0;
     return fit_brdf(*file, o);
   };
