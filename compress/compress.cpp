@@ -309,13 +309,6 @@ struct Candidate {
   double fit_seconds = 0, basis_seconds = 0;
 };
 
-// Every band fitted again from its own tables (fitter.h, fit_bands' init: its lobes back-fitted
-// once more and swept), `passes` times at most, each band keeping the better of its two fits,
-// until a pass lowers the bands' summed relative error by less than 10⁻³ of itself. A band's fit
-// from a cold start stops in a worse minimum than one warm-started along a chain of neighbours
-// (on a 195-band plastic the chain's first band read E/E_data 0.0173, its last 0.0139), so a fit
-// of a few bands chosen from many (band_selection.h) spends on these passes what the bands left
-// out would have cost.
 // Σ E/E_data over the bands.
 double relative_error(const std::vector<BandFit>& fits) {
   double e = 0;
@@ -323,6 +316,13 @@ double relative_error(const std::vector<BandFit>& fits) {
   return e;
 }
 
+// Every band fitted again from its own tables (fitter.h, fit_bands' init: its lobes back-fitted
+// once more and swept), `passes` times at most, each band keeping the better of its two fits,
+// until a pass lowers the bands' summed relative error by less than 10⁻³ of itself. A band's fit
+// from a cold start stops in a worse minimum than one warm-started along a chain of neighbours
+// (on a 195-band plastic the chain's first band read E/E_data 0.0173, its last 0.0139), so a fit
+// of a few bands chosen from many (band_selection.h) spends on these passes what the bands left
+// out would have cost.
 void refine_fits(const Resampled& data, const FitterOptions& fo, int passes, std::vector<BandFit>& fits) {
   auto total = [&] { return relative_error(fits); };
   for (int pass = 0; pass < passes; ++pass) {
