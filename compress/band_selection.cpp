@@ -4,6 +4,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace facet::compress {
@@ -48,15 +49,16 @@ std::vector<size_t> select_fit_bands(const Resampled& data, double tol) {
   keep.push_back(0);
   while (a + 1 < nb) {
     size_t good = a + 1, step = 1;  // a + 1 always holds (nothing between)
-    size_t bad = nb;                // the first span found not to hold (nb: none yet)
     while (good + step < nb && holds(a, good + step)) {
       good += step;
       step *= 2;
     }
-    if (good + step < nb) bad = good + step;
-    else if (good + 1 < nb && !holds(a, nb - 1)) bad = nb - 1;
-    else if (good + 1 < nb) good = nb - 1;
-    while (bad < nb && bad - good > 1) {
+    size_t bad = good + step;  // the first span found not to hold; past the end: the last band decides
+    if (bad >= nb) {
+      bad = nb - 1;
+      if (good < bad && holds(a, bad)) good = bad;
+    }
+    while (bad - good > 1) {
       const size_t mid = good + (bad - good) / 2;
       if (holds(a, mid)) good = mid;
       else bad = mid;
@@ -67,19 +69,19 @@ std::vector<size_t> select_fit_bands(const Resampled& data, double tol) {
   return keep;
 }
 
-Resampled band_subset(const Resampled& data, const std::vector<size_t>& keep) {
-  Resampled s;
-  s.samples = data.samples;
-  s.kind = data.kind;
-  s.no_data = data.no_data;
-  s.seconds = data.seconds;
+Resampled band_subset(Resampled data, const std::vector<size_t>& keep) {
+  // In place: band keep[i] to position i (keep[i] ≥ i, so each copy reads ahead of where it writes).
   const size_t n = data.samples.size();
-  for (size_t b : keep) {
-    s.wavelengths.push_back(data.wavelengths[b]);
-    s.masked.push_back(data.masked[b]);
-    s.values.insert(s.values.end(), data.band(b), data.band(b) + n);
+  for (size_t i = 0; i < keep.size(); ++i) {
+    const size_t b = keep[i];
+    data.wavelengths[i] = data.wavelengths[b];
+    data.masked[i] = data.masked[b];
+    if (b != i) std::copy_n(data.values.begin() + ptrdiff_t(b * n), n, data.values.begin() + ptrdiff_t(i * n));
   }
-  return s;
+  data.wavelengths.resize(keep.size());
+  data.masked.resize(keep.size());
+  data.values.resize(keep.size() * n);
+  return data;
 }
 
 }  // namespace facet::compress

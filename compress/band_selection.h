@@ -24,7 +24,8 @@ std::vector<size_t> select_fit_bands(const Resampled& data, double tol);
 /// The error of band c interpolated linearly in wavelength between bands a < c < b: RMS over the
 /// samples valid in all three of ln(1 + f̂·cos θi) − ln(1 + f·cos θi).
 double interpolation_error(const Resampled& data, size_t a, size_t c, size_t b);
-/// `data` with only the bands `keep` (indices, increasing).
-Resampled band_subset(const Resampled& data, const std::vector<size_t>& keep);
+/// `data` with only the bands `keep` (indices, increasing): pass it moved where it is not needed
+/// whole after (the samples then move with it).
+Resampled band_subset(Resampled data, const std::vector<size_t>& keep);
 
 }  // namespace facet::compress

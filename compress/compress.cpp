@@ -324,20 +324,16 @@ double relative_error(const std::vector<BandFit>& fits) {
 // of a few bands chosen from many (band_selection.h) spends on these passes what the bands left
 // out would have cost.
 void refine_fits(const Resampled& data, const FitterOptions& fo, int passes, std::vector<BandFit>& fits) {
-  auto total = [&] { return relative_error(fits); };
   for (int pass = 0; pass < passes; ++pass) {
-    const double before = total();
+    const double before = relative_error(fits);
     const LobeTables init = lobe_tables(fits);
     std::vector<BandFit> again = fit_bands(data, fo, &init);
     for (size_t b = 0; b < fits.size(); ++b) {
       if (!(again[b].E < fits[b].E)) continue;
-      const double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-      for (auto& p : again[b].trace) p.seconds += t_end;
-      again[b].trace.insert(again[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
-      again[b].sweeps += fits[b].sweeps;
+      continue_fit(fits[b], again[b]);
       fits[b] = std::move(again[b]);
     }
-    if (!(before - total() > 1e-3 * before)) break;
+    if (!(before - relative_error(fits) > 1e-3 * before)) break;
   }
 }
 
@@ -382,6 +378,28 @@ Candidate fit_candidate(const Brdf& brdf, const Resampled& data, const Preset& p
 constexpr int kSelectionPairs = 8192;
 constexpr int kMaxRefinePasses = 3;
 constexpr size_t kSelectionBands = 12;
+
+// The bands the data need (band_selection.h), of an input with bands of its own (a measured
+// file; an analytic model is fitted at the wavelengths asked for): `data` left with those alone,
+// and the preset's fit given what the bands left out would have cost: passes again
+// (refine_fits), and warm-start chains of their share of the bands (a chain's first band is
+// fitted cold, and ends in a worse minimum than its warm-started neighbours). Returns the
+// indices kept.
+std::vector<size_t> keep_needed_bands(const Brdf& brdf, Preset& preset, Resampled& data, FitReport& rep) {
+  auto t0 = Clock::now();
+  const size_t nb = data.wavelengths.size();
+  const std::vector<size_t> keep = select_fit_bands(data, brdf.bands().empty() ? 0.0 : preset.band_tol);
+  const size_t kept = keep.size();
+  if (kept < nb) {
+    data = band_subset(std::move(data), keep);
+    preset.refine_passes = std::min<int>(kMaxRefinePasses, int(nb / kept) - 1);
+    preset.fitter.chains = std::max<int>(1, int((uint64_t(preset.fitter.chains) * kept + nb - 1) / nb));
+  }
+  rep.band_selection_seconds = since(t0);
+  rep.input_bands = nb;
+  rep.band_tol = preset.band_tol;
+  return keep;
+}
 
 Candidate choose_lobes(const Brdf& brdf, const Resampled& data, const Preset& preset, const FitOptions& opt,
                        FitReport& rep) {
@@ -457,22 +475,8 @@ FitResult fit_brdf(const Brdf& brdf, const FitOptions& opt) {
     choose_narrowing(brdf, opt, preset);
     Resampled data = resample_input(brdf, preset, opt);
     rep.resample_seconds = data.seconds;
-    // The bands the data need (band_selection.h), of an input with bands of its own (a measured
-    // file; an analytic model is fitted at the wavelengths asked for); the errors are measured
-    // at all of them.
-    const std::vector<float> input_bands = data.wavelengths;
-    auto tb = Clock::now();
-    const std::vector<size_t> keep = select_fit_bands(data, brdf.bands().empty() ? 0.0 : preset.band_tol);
-    if (keep.size() < input_bands.size()) data = band_subset(data, keep);
-    rep.band_selection_seconds = since(tb);
-    // What the bands left out would have cost buys the kept ones passes again (refine_fits),
-    // and the warm-start chains keep their share of the bands (a chain's first band is fitted
-    // cold, and ends in a worse minimum than its warm-started neighbours: fitter.h, chains).
-    preset.refine_passes = std::min<int>(kMaxRefinePasses, int(input_bands.size() / keep.size()) - 1);
-    if (keep.size() < input_bands.size())
-      preset.fitter.chains = std::max<int>(1, int((uint64_t(preset.fitter.chains) * keep.size() + input_bands.size() - 1) / input_bands.size()));
-    rep.input_bands = input_bands.size();
-    rep.band_tol = preset.band_tol;
+    const std::vector<float> input_bands = data.wavelengths;  // the errors are measured at all of them
+    const std::vector<size_t> keep = keep_needed_bands(brdf, preset, data, rep);
     Candidate c;
     if (preset.select_isotropic_lobes) {
       c = choose_lobes(brdf, data, preset, opt, rep);

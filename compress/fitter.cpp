@@ -3,8 +3,9 @@
 // (free_system, fill_line_from_nearest); State, one band's tables and its block updates
 // (update_d, update_f, update_g with its ratio variables and line search, update_rs, update_rd,
 // update_q, normalise, fill_holes); set_targets and set_start; fit_band (the sweeps);
-// fit_band_lobes (greedy lobes, then back-fitting); table_curvature (what a change of D or F
-// costs a band's fit, for the spectral bases); fit_bands (bands in warm-start chains).
+// fit_band_lobes (greedy lobes, then back-fitting); continue_fit (a re-fit as the continuation
+// of a fit); table_curvature (what a change of D or F costs a band's fit, for the spectral
+// bases); fit_bands (bands in warm-start chains).
 #include "compress/fitter.h"
 
 #include <tbb/parallel_for.h>
@@ -683,6 +684,13 @@ BandFit fit_band_lobes(const SampleSet& s, const float* values, const FitterOpti
   out.extra_lobes.assign(lobes.begin() + 1, lobes.end());
   for (auto& t : out.extra_lobes) t.rho_d = 0.f;
   return out;
+}
+
+void continue_fit(const BandFit& earlier, BandFit& later) {
+  const double t_end = earlier.trace.empty() ? 0.0 : earlier.trace.back().seconds;
+  for (auto& p : later.trace) p.seconds += t_end;
+  later.trace.insert(later.trace.begin(), earlier.trace.begin(), earlier.trace.end());
+  later.sweeps += earlier.sweeps;
 }
 
 TableCurvature table_curvature(const SampleSet& s, const float* values, const FitterOptions& opt,

@@ -169,6 +169,10 @@ struct TableCurvature {
 TableCurvature table_curvature(const SampleSet& s, const float* values, const FitterOptions& opt,
                                const BandTables& lobe);
 
+/// `later`, a fit of a band started from `earlier`'s tables (fit_bands' init), made the
+/// continuation of it: its trace after earlier's on one clock, their sweeps summed.
+void continue_fit(const BandFit& earlier, BandFit& later);
+
 /// Fit every band of a resampled data set (in parallel chains, fit_band_lobes each). init:
 /// optional starting tables, [band][lobe], used instead of warm-starting.
 std::vector<BandFit> fit_bands(const Resampled& data, const FitterOptions& opt,

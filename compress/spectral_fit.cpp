@@ -35,9 +35,7 @@ void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, Lo
   fo.lobe_rounds = 1;
   std::vector<BandFit> refits = fit_bands(data, fo, &tables);
   for (size_t b = 0; b < fits.size(); ++b) {
-    const double t_end = fits[b].trace.empty() ? 0.0 : fits[b].trace.back().seconds;
-    for (auto& p : refits[b].trace) p.seconds += t_end;
-    refits[b].trace.insert(refits[b].trace.begin(), fits[b].trace.begin(), fits[b].trace.end());
+    continue_fit(fits[b], refits[b]);
     std::vector<BandTables> lobes = refits[b].lobes();
     for (size_t k = 0; k < lobes.size(); ++k) {  // frozen: exactly the projection
       if (frozen.d) lobes[k].D = tables[b][k].D;
@@ -46,7 +44,6 @@ void refit_frozen(const Resampled& data, const Preset& preset, Frozen frozen, Lo
       if (frozen.q) lobes[k].Q = tables[b][k].Q;
     }
     tables[b] = lobes;
-    refits[b].sweeps += fits[b].sweeps;
     fits[b] = std::move(refits[b]);
   }
 }
